@@ -1,0 +1,1 @@
+//! Flexible bar with rotor modules (RVM paper): gramians, LQR, placement, module design.

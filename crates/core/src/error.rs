@@ -1,0 +1,117 @@
+//! The core's error type: small, `Copy`, allocation-free, and specific about what went wrong.
+
+use core::fmt;
+
+/// Everything the core can refuse or fail at. Each variant says what and where.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Error {
+    /// An input value is NaN or infinite. `what` names the input, `index` the element.
+    NonFinite {
+        /// Name of the input (e.g. `"joint angles q"`).
+        what: &'static str,
+        /// Index of the offending element.
+        index: usize,
+    },
+    /// A parameter is outside its physical range (negative mass, zero length, ...).
+    InvalidParameter {
+        /// Name of the parameter and the rule it breaks.
+        what: &'static str,
+        /// Index of the link, joint, rotor or module it belongs to.
+        index: usize,
+        /// The value given.
+        value: f64,
+    },
+    /// An input has the wrong length.
+    WrongLength {
+        /// Name of the input.
+        what: &'static str,
+        /// Expected length.
+        expected: usize,
+        /// Length given.
+        got: usize,
+    },
+    /// A value is beyond its limit (joint angle beyond the joint limit, ...).
+    OutOfLimits {
+        /// Name of the quantity.
+        what: &'static str,
+        /// Index of the element.
+        index: usize,
+        /// Value given.
+        value: f64,
+        /// Lower limit.
+        lower: f64,
+        /// Upper limit.
+        upper: f64,
+    },
+    /// A matrix that must be inverted is singular or too badly conditioned.
+    Singular {
+        /// Which matrix.
+        what: &'static str,
+    },
+    /// An iteration did not converge within its cap.
+    NotConverged {
+        /// Which iteration.
+        what: &'static str,
+        /// Iterations done.
+        iterations: usize,
+        /// Residual reached.
+        residual: f64,
+    },
+    /// A computation produced a non-finite number (caught before it could reach an actuator).
+    NumericalFailure {
+        /// Where it happened.
+        what: &'static str,
+    },
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Error::NonFinite { what, index } => {
+                write!(f, "{what}: element {index} is not a finite number")
+            }
+            Error::InvalidParameter { what, index, value } => {
+                write!(f, "invalid parameter {what} (index {index}): {value}")
+            }
+            Error::WrongLength {
+                what,
+                expected,
+                got,
+            } => write!(f, "{what}: expected {expected} values, got {got}"),
+            Error::OutOfLimits {
+                what,
+                index,
+                value,
+                lower,
+                upper,
+            } => write!(
+                f,
+                "{what}: element {index} = {value} is outside its limits [{lower}, {upper}]"
+            ),
+            Error::Singular { what } => write!(f, "{what} is singular"),
+            Error::NotConverged {
+                what,
+                iterations,
+                residual,
+            } => write!(
+                f,
+                "{what} did not converge in {iterations} iterations (residual {residual:e})"
+            ),
+            Error::NumericalFailure { what } => {
+                write!(f, "numerical failure in {what}: a non-finite value was produced")
+            }
+        }
+    }
+}
+
+impl core::error::Error for Error {}
+
+/// Checks that every element of `values` is finite.
+pub fn check_finite(what: &'static str, values: &[f64]) -> Result<(), Error> {
+    for (index, v) in values.iter().enumerate() {
+        if !v.is_finite() {
+            return Err(Error::NonFinite { what, index });
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,13 @@
+//! The DRAGON-type multilink robot: parameters, forward kinematics, wrench maps, feasibility.
+
+pub mod feasibility;
+pub mod joints;
+pub mod kinematics;
+pub mod params;
+pub mod quad;
+pub mod wrench;
+
+pub use joints::JointAngles;
+// pub use kinematics::Kinematics;
+pub use params::{GimbalParams, JointParams, LinkParams, RigidBodyParams, RobotParams};
+pub use quad::DRAGON_QUAD;

@@ -1,0 +1,106 @@
+//! Command-line interface: argument parsing (clap), dispatch, errors and exit codes.
+//!
+//! Exit codes: 0 success, 2 bad input (a message names the argument), 1 a failure of the
+//! computation itself.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+pub mod demo;
+pub mod dragon;
+pub mod rvm;
+
+/// aerolink: flight control and simulation for distributed-rotor robots.
+#[derive(Debug, Parser)]
+#[command(name = "aerolink", version, about, long_about = None)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Top-level commands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// DRAGON-type multilink robot: allocation, feasibility, hover.
+    #[command(subcommand)]
+    Dragon(dragon::DragonCommand),
+    /// Flexible bar with rotor vibration-suppression modules (RVMs).
+    #[command(subcommand)]
+    Rvm(rvm::RvmCommand),
+    /// The main demonstration (see README).
+    Demo(demo::DemoArgs),
+}
+
+/// An error of a CLI command with its exit code.
+#[derive(Debug)]
+pub struct CliError {
+    /// Message for standard error.
+    pub message: String,
+    /// Process exit code: 2 for bad input, 1 for a failed computation.
+    pub code: u8,
+}
+
+impl CliError {
+    /// Bad input (exit code 2); the message should name the argument.
+    pub fn input(message: impl Into<String>) -> Self {
+        Self {
+            message: message.into(),
+            code: 2,
+        }
+    }
+
+    /// A computation that failed (exit code 1).
+    pub fn failure(message: impl Into<String>) -> Self {
+        Self {
+            message: message.into(),
+            code: 1,
+        }
+    }
+}
+
+/// Parses a comma-separated list of numbers given to `--{arg}`; names the argument on error.
+pub fn parse_list(arg: &str, text: &str) -> Result<Vec<f64>, CliError> {
+    text.split(',')
+        .map(|s| s.trim())
+        .enumerate()
+        .map(|(i, s)| {
+            let v: f64 = s.parse().map_err(|_| {
+                CliError::input(format!(
+                    "--{arg}: element {i} ({s:?}) is not a number (expected a comma-separated list)"
+                ))
+            })?;
+            if v.is_finite() {
+                Ok(v)
+            } else {
+                Err(CliError::input(format!("--{arg}: element {i} is not finite")))
+            }
+        })
+        .collect()
+}
+
+/// Prints a JSON value, pretty when asked.
+pub fn print_json(value: &serde_json::Value) {
+    println!(
+        "{}",
+        serde_json::to_string_pretty(value).unwrap_or_else(|_| value.to_string())
+    );
+}
+
+/// Parses the arguments, runs the command and maps errors to exit codes.
+pub fn run() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Dragon(cmd) => dragon::run(cmd),
+        Command::Rvm(cmd) => rvm::run(cmd),
+        Command::Demo(args) => demo::run(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {}", e.message);
+            ExitCode::from(e.code)
+        }
+    }
+}
