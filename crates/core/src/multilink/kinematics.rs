@@ -1,1 +1,331 @@
-//! (in progress)
+//! Forward kinematics of the multilink robot (DRAGON paper, Sec. 2.1 and App. B): the CoG frame,
+//! total mass, composite inertia I_Σ(q, φ, θ) (eq. 127), link and gimbal rotations, rotor
+//! positions p_Fi, thrust directions u_i and torques v_i (eq. 1–2), and the analytic derivatives
+//! of the CoG and of p_Fi with respect to the gimbal angles (the CoG moves with φ, θ because the
+//! gimbal modules have mass; p_Fi moves with φ because of the {G}→{F} offset).
+//!
+//! The CoG frame `{CoG}` has its origin at the composite CoG and the axes of the base link
+//! (`RobotParams::base_link`, by default the root link 1).
+
+use nalgebra::{Matrix3, Vector3};
+
+use super::joints::JointAngles;
+use super::params::RobotParams;
+use crate::math::{axis_rotation, rot_x, rot_y};
+use crate::Error;
+
+/// Everything the controller and the allocator need to know about one pose (q, φ, θ).
+/// All vectors and rotations are expressed in `{CoG}` unless a field says otherwise.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Kinematics<const N: usize> {
+    /// Total mass m_Σ [kg].
+    pub total_mass: f64,
+    /// Composite CoG in the root link frame `{L_1}` [m].
+    pub cog_in_root: Vector3<f64>,
+    /// `{L_1}R_{CoG}`: orientation of the CoG frame in the root link frame.
+    pub cog_rotation_in_root: Matrix3<f64>,
+    /// Composite inertia I_Σ about the CoG in CoG axes [kg m²] (eq. 127).
+    pub inertia: Matrix3<f64>,
+    /// `{CoG}R_{L_i}`.
+    pub link_rotations: [Matrix3<f64>; N],
+    /// Origin of `{L_i}` [m].
+    pub link_origins: [Vector3<f64>; N],
+    /// `{CoG}R_{G_i}(φ_i)`: gimbal roll frames.
+    pub gimbal_rotations: [Matrix3<f64>; N],
+    /// `{CoG}R_{F_i}(φ_i, θ_i)`: thrust frames.
+    pub rotor_rotations: [Matrix3<f64>; N],
+    /// `{CoG}p_{F_i}`: thrust application points relative to the CoG [m].
+    pub rotor_positions: [Vector3<f64>; N],
+    /// Unit thrust directions u_i (eq. 1).
+    pub thrust_directions: [Vector3<f64>; N],
+    /// Torque per unit thrust v_i = p_Fi × u_i (eq. 2) [m].
+    pub thrust_torques: [Vector3<f64>; N],
+    /// Gimbal roll axes (the link x axes).
+    pub roll_axes: [Vector3<f64>; N],
+    /// Gimbal pitch axes (the roll frames' y axes).
+    pub pitch_axes: [Vector3<f64>; N],
+    /// ∂(CoG position)/∂φ_i: velocity of the CoG point per unit φ̇_i [m/rad].
+    pub d_cog_d_phi: [Vector3<f64>; N],
+    /// ∂(CoG position)/∂θ_i [m/rad].
+    pub d_cog_d_theta: [Vector3<f64>; N],
+    /// ∂(position of `{F_i}`)/∂φ_i, the motion of the point itself (not relative to the CoG).
+    pub d_rotor_d_phi: [Vector3<f64>; N],
+    /// Gimbal roll angles φ used [rad].
+    pub phi: [f64; N],
+    /// Gimbal pitch angles θ used [rad].
+    pub theta: [f64; N],
+    /// Joint angles used.
+    pub q: JointAngles<N>,
+    // q-only part, kept for cheap gimbal updates (root frame).
+    fixed_mass_moment: Vector3<f64>,
+    fixed_second_moment: Matrix3<f64>,
+    root_link_rotations: [Matrix3<f64>; N],
+    root_link_origins: [Vector3<f64>; N],
+}
+
+fn v3(a: &[f64; 3]) -> Vector3<f64> {
+    Vector3::new(a[0], a[1], a[2])
+}
+
+/// `m (|r|² I − r rᵀ)`: the point-mass inertia of m at r about the origin.
+fn point_inertia(mass: f64, r: &Vector3<f64>) -> Matrix3<f64> {
+    (Matrix3::identity() * r.norm_squared() - r * r.transpose()) * mass
+}
+
+/// Derivative of [`point_inertia`] for a velocity `dr` of the point.
+fn point_inertia_derivative(mass: f64, r: &Vector3<f64>, dr: &Vector3<f64>) -> Matrix3<f64> {
+    (Matrix3::identity() * (2.0 * r.dot(dr)) - dr * r.transpose() - r * dr.transpose()) * mass
+}
+
+/// Root-frame quantities of one gimbal for given (φ, θ).
+struct GimbalPose {
+    roll_rotation: Matrix3<f64>,
+    rotor_rotation: Matrix3<f64>,
+    roll_origin: Vector3<f64>,
+    rotor_origin: Vector3<f64>,
+    roll_cog: Vector3<f64>,
+    pitch_cog: Vector3<f64>,
+    roll_axis: Vector3<f64>,
+    pitch_axis: Vector3<f64>,
+}
+
+impl<const N: usize> Kinematics<N> {
+    /// Computes the kinematics of `params` at joint angles `q` and gimbal angles `phi`, `theta`.
+    ///
+    /// Only finiteness is checked here; [`super::model::RobotModel::kinematics`] also checks
+    /// joint limits.
+    pub fn compute(
+        params: &RobotParams<N>,
+        q: &JointAngles<N>,
+        phi: &[f64; N],
+        theta: &[f64; N],
+    ) -> Result<Self, Error> {
+        crate::error::check_finite("joint pitch angles", &q.pitch)?;
+        crate::error::check_finite("joint yaw angles", &q.yaw)?;
+        let mut root_link_rotations = [Matrix3::identity(); N];
+        let mut root_link_origins = [Vector3::zeros(); N];
+        let mut fixed_mass_moment = Vector3::zeros();
+        let mut fixed_second_moment = Matrix3::zeros();
+        let mut rotation = Matrix3::identity();
+        let mut origin = Vector3::zeros();
+        for (i, link) in params.links.iter().enumerate() {
+            if let (Some(r), Some(o)) = (root_link_rotations.get_mut(i), root_link_origins.get_mut(i)) {
+                *r = rotation;
+                *o = origin;
+            }
+            let body = &link.body;
+            let r_cog = origin + rotation * body.cog_vector();
+            fixed_mass_moment += r_cog * body.mass;
+            fixed_second_moment += rotation * body.inertia_matrix() * rotation.transpose()
+                + point_inertia(body.mass, &r_cog);
+            if i + 1 < N {
+                let j = &link.joint;
+                let pitch = q.pitch.get(i).copied().unwrap_or(0.0);
+                let yaw = q.yaw.get(i).copied().unwrap_or(0.0);
+                let inter_rotation = rotation * axis_rotation(&v3(&j.pitch_axis), pitch);
+                let inter_origin = origin + rotation * v3(&j.pitch_origin);
+                let ij = &j.inter_joint;
+                let r_ij = inter_origin + inter_rotation * ij.cog_vector();
+                fixed_mass_moment += r_ij * ij.mass;
+                fixed_second_moment += inter_rotation * ij.inertia_matrix() * inter_rotation.transpose()
+                    + point_inertia(ij.mass, &r_ij);
+                origin = inter_origin + inter_rotation * v3(&j.yaw_origin);
+                rotation = inter_rotation * axis_rotation(&v3(&j.yaw_axis), yaw);
+            }
+        }
+        let mut kin = Self {
+            total_mass: params.total_mass(),
+            cog_in_root: Vector3::zeros(),
+            cog_rotation_in_root: Matrix3::identity(),
+            inertia: Matrix3::zeros(),
+            link_rotations: [Matrix3::identity(); N],
+            link_origins: [Vector3::zeros(); N],
+            gimbal_rotations: [Matrix3::identity(); N],
+            rotor_rotations: [Matrix3::identity(); N],
+            rotor_positions: [Vector3::zeros(); N],
+            thrust_directions: [Vector3::z(); N],
+            thrust_torques: [Vector3::zeros(); N],
+            roll_axes: [Vector3::x(); N],
+            pitch_axes: [Vector3::y(); N],
+            d_cog_d_phi: [Vector3::zeros(); N],
+            d_cog_d_theta: [Vector3::zeros(); N],
+            d_rotor_d_phi: [Vector3::zeros(); N],
+            phi: [0.0; N],
+            theta: [0.0; N],
+            q: *q,
+            fixed_mass_moment,
+            fixed_second_moment,
+            root_link_rotations,
+            root_link_origins,
+        };
+        kin.cog_rotation_in_root = root_link_rotations
+            .get(params.base_link)
+            .copied()
+            .unwrap_or_else(Matrix3::identity);
+        kin.update_gimbals(params, phi, theta)?;
+        Ok(kin)
+    }
+
+    fn gimbal_pose(&self, params: &RobotParams<N>, i: usize, phi: f64, theta: f64) -> Option<GimbalPose> {
+        let link = params.links.get(i)?;
+        let rl = self.root_link_rotations.get(i)?;
+        let ol = self.root_link_origins.get(i)?;
+        let g = &link.gimbal;
+        let roll_rotation = rl * rot_x(phi);
+        let rotor_rotation = roll_rotation * rot_y(theta);
+        let roll_origin = ol + rl * v3(&g.roll_origin);
+        let rotor_origin = roll_origin + roll_rotation * Vector3::new(0.0, 0.0, g.pitch_offset);
+        Some(GimbalPose {
+            roll_cog: roll_origin + roll_rotation * g.roll_module.cog_vector(),
+            pitch_cog: rotor_origin + rotor_rotation * g.pitch_module.cog_vector(),
+            roll_axis: rl.column(0).into_owned(),
+            pitch_axis: roll_rotation.column(1).into_owned(),
+            roll_rotation,
+            rotor_rotation,
+            roll_origin,
+            rotor_origin,
+        })
+    }
+
+    /// Recomputes every gimbal-dependent quantity for new `phi`, `theta` at the same q
+    /// (the allocation iterations call this; the q-dependent part is reused).
+    pub fn update_gimbals(
+        &mut self,
+        params: &RobotParams<N>,
+        phi: &[f64; N],
+        theta: &[f64; N],
+    ) -> Result<(), Error> {
+        crate::error::check_finite("gimbal roll angles phi", phi)?;
+        crate::error::check_finite("gimbal pitch angles theta", theta)?;
+        let total_mass = self.total_mass;
+        if !(total_mass.is_finite() && total_mass > 0.0) {
+            return Err(Error::InvalidParameter {
+                what: "total mass must be > 0",
+                index: 0,
+                value: total_mass,
+            });
+        }
+        let mut mass_moment = self.fixed_mass_moment;
+        let mut second_moment = self.fixed_second_moment;
+        let mut poses: [Option<GimbalPose>; N] = [const { None }; N];
+        for (i, slot) in poses.iter_mut().enumerate() {
+            let (Some(&p), Some(&t), Some(link)) = (phi.get(i), theta.get(i), params.links.get(i)) else {
+                continue;
+            };
+            let Some(pose) = self.gimbal_pose(params, i, p, t) else {
+                continue;
+            };
+            let g = &link.gimbal;
+            mass_moment += pose.roll_cog * g.roll_module.mass + pose.pitch_cog * g.pitch_module.mass;
+            second_moment += pose.roll_rotation * g.roll_module.inertia_matrix() * pose.roll_rotation.transpose()
+                + point_inertia(g.roll_module.mass, &pose.roll_cog)
+                + pose.rotor_rotation * g.pitch_module.inertia_matrix() * pose.rotor_rotation.transpose()
+                + point_inertia(g.pitch_module.mass, &pose.pitch_cog);
+            *slot = Some(pose);
+        }
+        let cog = mass_moment / total_mass;
+        let rb = self.cog_rotation_in_root;
+        let rbt = rb.transpose();
+        let inertia_root = second_moment - point_inertia(total_mass, &cog);
+        self.cog_in_root = cog;
+        self.inertia = rbt * inertia_root * rb;
+        self.phi = *phi;
+        self.theta = *theta;
+        for i in 0..N {
+            let (Some(rl), Some(ol)) = (self.root_link_rotations.get(i), self.root_link_origins.get(i)) else {
+                continue;
+            };
+            if let Some(r) = self.link_rotations.get_mut(i) {
+                *r = rbt * rl;
+            }
+            if let Some(o) = self.link_origins.get_mut(i) {
+                *o = rbt * (ol - cog);
+            }
+        }
+        for (i, pose) in poses.iter().enumerate() {
+            let (Some(pose), Some(link)) = (pose, params.links.get(i)) else {
+                continue;
+            };
+            let g = &link.gimbal;
+            let u = rbt * pose.rotor_rotation.column(2);
+            let p = rbt * (pose.rotor_origin - cog);
+            let a = pose.roll_axis;
+            let b = pose.pitch_axis;
+            let d_roll_cog = a.cross(&(pose.roll_cog - pose.roll_origin));
+            let d_pitch_cog_phi = a.cross(&(pose.pitch_cog - pose.roll_origin));
+            let d_pitch_cog_theta = b.cross(&(pose.pitch_cog - pose.rotor_origin));
+            let d_cog_phi = (d_roll_cog * g.roll_module.mass + d_pitch_cog_phi * g.pitch_module.mass) / total_mass;
+            let d_cog_theta = d_pitch_cog_theta * (g.pitch_module.mass / total_mass);
+            let d_rotor_phi = a.cross(&(pose.rotor_origin - pose.roll_origin));
+            set(&mut self.gimbal_rotations, i, rbt * pose.roll_rotation);
+            set(&mut self.rotor_rotations, i, rbt * pose.rotor_rotation);
+            set(&mut self.rotor_positions, i, p);
+            set(&mut self.thrust_directions, i, u);
+            set(&mut self.thrust_torques, i, p.cross(&u));
+            set(&mut self.roll_axes, i, rbt * a);
+            set(&mut self.pitch_axes, i, rbt * b);
+            set(&mut self.d_cog_d_phi, i, rbt * d_cog_phi);
+            set(&mut self.d_cog_d_theta, i, rbt * d_cog_theta);
+            set(&mut self.d_rotor_d_phi, i, rbt * d_rotor_phi);
+        }
+        if !self.inertia.iter().all(|v| v.is_finite()) || !cog.iter().all(|v| v.is_finite()) {
+            return Err(Error::NumericalFailure { what: "forward kinematics" });
+        }
+        Ok(())
+    }
+
+    /// ∂I_Σ/∂φ_i and ∂I_Σ/∂θ_i in CoG axes (eq. 127 differentiated; the parallel-axis terms of
+    /// the CoG shift cancel because Σ m_s p_s = 0). Not used on the hot path.
+    pub fn inertia_derivatives(&self, params: &RobotParams<N>) -> ([Matrix3<f64>; N], [Matrix3<f64>; N]) {
+        let mut d_phi = [Matrix3::zeros(); N];
+        let mut d_theta = [Matrix3::zeros(); N];
+        let rb = self.cog_rotation_in_root;
+        let rbt = rb.transpose();
+        let cog = self.cog_in_root;
+        for i in 0..N {
+            let (Some(&p), Some(&t), Some(link)) = (self.phi.get(i), self.theta.get(i), params.links.get(i)) else {
+                continue;
+            };
+            let Some(pose) = self.gimbal_pose(params, i, p, t) else {
+                continue;
+            };
+            let g = &link.gimbal;
+            let a = crate::math::skew(&pose.roll_axis);
+            let b = crate::math::skew(&pose.pitch_axis);
+            let roll_i = pose.roll_rotation * g.roll_module.inertia_matrix() * pose.roll_rotation.transpose();
+            let pitch_i = pose.rotor_rotation * g.pitch_module.inertia_matrix() * pose.rotor_rotation.transpose();
+            let rc = pose.roll_cog - cog;
+            let pc = pose.pitch_cog - cog;
+            let d_rc_phi = pose.roll_axis.cross(&(pose.roll_cog - pose.roll_origin));
+            let d_pc_phi = pose.roll_axis.cross(&(pose.pitch_cog - pose.roll_origin));
+            let d_pc_theta = pose.pitch_axis.cross(&(pose.pitch_cog - pose.rotor_origin));
+            let dphi = a * roll_i - roll_i * a + a * pitch_i - pitch_i * a
+                + point_inertia_derivative(g.roll_module.mass, &rc, &d_rc_phi)
+                + point_inertia_derivative(g.pitch_module.mass, &pc, &d_pc_phi);
+            let dtheta = b * pitch_i - pitch_i * b + point_inertia_derivative(g.pitch_module.mass, &pc, &d_pc_theta);
+            set(&mut d_phi, i, rbt * dphi * rb);
+            set(&mut d_theta, i, rbt * dtheta * rb);
+        }
+        (d_phi, d_theta)
+    }
+
+    /// World position of the CoG for a root link at `root_position` with attitude `root_rotation`.
+    pub fn cog_position_in_world(
+        &self,
+        root_position: &Vector3<f64>,
+        root_rotation: &Matrix3<f64>,
+    ) -> Vector3<f64> {
+        root_position + root_rotation * self.cog_in_root
+    }
+
+    /// `{W}R_{CoG}` for a root link attitude `{W}R_{L_1}`.
+    pub fn cog_attitude_in_world(&self, root_rotation: &Matrix3<f64>) -> Matrix3<f64> {
+        root_rotation * self.cog_rotation_in_root
+    }
+}
+
+fn set<T: Copy, const N: usize>(array: &mut [T; N], i: usize, value: T) {
+    if let Some(slot) = array.get_mut(i) {
+        *slot = value;
+    }
+}

@@ -3,11 +3,13 @@
 pub mod feasibility;
 pub mod joints;
 pub mod kinematics;
+pub mod model;
 pub mod params;
 pub mod quad;
 pub mod wrench;
 
 pub use joints::JointAngles;
-// pub use kinematics::Kinematics;
+pub use kinematics::Kinematics;
+pub use model::RobotModel;
 pub use params::{GimbalParams, JointParams, LinkParams, RigidBodyParams, RobotParams};
 pub use quad::DRAGON_QUAD;
