@@ -1,1 +1,505 @@
-//! (in progress)
+//! Control allocation (DRAGON paper, Sec. 3.1.2, 3.3, 3.5.2, 3.6): from the desired wrenches to
+//! thrusts λ and gimbal angles φ, θ.
+//!
+//! * [`AllocationMethod::TwoStage`] (default): stage 1 allocates the truncated wrench
+//!   `w_tr` (eq. 44) over λ, φ, θ and is solved to the constrained minimum of eq. 45 (see
+//!   [`solver`]); φ is then fixed, optionally moved off a singular pose (eq. 82–89); stage 2
+//!   allocates the full wrench `w` over λ, θ (eq. 62–69); if the thrusts jump by more than Δλ
+//!   from stage 1, Alg. 1 (eq. 75–76) limits the jump. The internal wrench (eq. 73–74) enters as
+//!   the reference of both stages.
+//! * [`AllocationMethod::Paper`]: the same with the paper's literal iterations (eq. 50–53 then
+//!   eq. 60–61; eq. 65–67 then eq. 62–63), which stop at the first feasible point.
+//! * [`AllocationMethod::Conventional`]: the single-stage allocation of the full wrench (eq.
+//!   31–32) of Zhao et al. (2021), solved to its minimum.
+//!
+//! Thrust and gimbal limits are respected; a command that had to be clamped is flagged
+//! [`AllocationStatus::Saturated`]. Nothing non-finite is ever written to a [`Command`].
+
+pub mod large_thrust;
+pub mod literal;
+pub mod singularity;
+pub mod solver;
+
+use nalgebra::{Vector3, Vector6};
+
+use crate::multilink::kinematics::Kinematics;
+use crate::multilink::model::RobotModel;
+use crate::multilink::wrench::{achieved_wrench, stack};
+use crate::Error;
+use solver::{solve_min_norm, RotorFreedom, SolveInfo, SolveSettings};
+
+/// Which allocation to run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AllocationMethod {
+    /// Two-stage allocation solved to the constrained minimum (default).
+    TwoStage,
+    /// Two-stage allocation with the paper's literal iterations.
+    Paper,
+    /// Conventional single-stage allocation of the full wrench (eq. 31–32).
+    Conventional,
+}
+
+/// Allocator settings. Defaults from Table 2 and the original robot's configuration
+/// (`shared/data/dragon_quad.json`, `control_paper_code.allocation`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AllocatorConfig {
+    /// Method, default [`AllocationMethod::TwoStage`].
+    pub method: AllocationMethod,
+    /// Tolerances and iteration cap of each stage (default ‖ε‖ ≤ 1e-6, KKT ≤ 1e-6, 30 iterations).
+    pub solve: SolveSettings,
+    /// Enable the large-thrust avoidance of Alg. 1 (default true).
+    pub large_thrust_avoidance: bool,
+    /// Δλ of Alg. 1 [N], default 1.5 (Table 2).
+    pub thrust_gap_threshold: f64,
+    /// Δw of Alg. 1 [m/s², rad/s²] (wrench error divided by m_Σ and I_Σ), default 0.05.
+    pub wrench_error_threshold: f64,
+    /// Initial ε_sr of Alg. 1, default 1 (Sec. 3.6.1).
+    pub sr_initial: f64,
+    /// Cap on the halvings/doublings of ε_sr, default 40.
+    pub sr_max_steps: usize,
+    /// Enable the singularity avoidance of eq. 82–89 (default true).
+    pub singularity_avoidance: bool,
+    /// Lower bound τ̲ on τ'_min(φ) of eq. 83 [m: N m per N], default 0.15 (the original
+    /// robot's `fctmin_thresh`).
+    pub tau_min_threshold: f64,
+    /// Lower bound f̲ on f'_min(φ) of eq. 82 [N per N], default 0 (off).
+    pub f_min_threshold: f64,
+    /// Initial roll offset Δφ of eq. 86 [rad], default 0.5 (Table 2).
+    pub roll_offset: f64,
+    /// Number of Δφ enlargements tried (Δφ, 2Δφ, …) when the bounds still fail, default 3.
+    pub roll_offset_attempts: usize,
+    /// Hysteresis: once engaged, avoidance stays on until τ'_min without it exceeds
+    /// `tau_min_threshold · (1 + hysteresis)`, default 0.2.
+    pub hysteresis: f64,
+}
+
+impl Default for AllocatorConfig {
+    fn default() -> Self {
+        Self {
+            method: AllocationMethod::TwoStage,
+            solve: SolveSettings::default(),
+            large_thrust_avoidance: true,
+            thrust_gap_threshold: 1.5,
+            wrench_error_threshold: 0.05,
+            sr_initial: 1.0,
+            sr_max_steps: 40,
+            singularity_avoidance: true,
+            tau_min_threshold: 0.15,
+            f_min_threshold: 0.0,
+            roll_offset: 0.5,
+            roll_offset_attempts: 3,
+            hysteresis: 0.2,
+        }
+    }
+}
+
+/// What to allocate: the desired wrenches (CoG frame) and the internal wrench.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AllocationRequest<const N: usize> {
+    /// Full desired wrench w^des (eq. 30 / 40, 42).
+    pub full: Vector6<f64>,
+    /// Truncated desired wrench w_tr^des (eq. 44); equal to `full` for the conventional method.
+    pub truncated: Vector6<f64>,
+    /// External force (CoG frame) whose moment is in the desired torque (Sec. 3.5.1).
+    pub external_force: Vector3<f64>,
+    /// Internal wrench: the extra vectored force of each rotor (CoG frame), eq. 70–74.
+    pub internal_forces: [Vector3<f64>; N],
+}
+
+impl<const N: usize> AllocationRequest<N> {
+    /// A request for one wrench (both stages the same), no external or internal wrench.
+    pub fn wrench(w: Vector6<f64>) -> Self {
+        Self {
+            full: w,
+            truncated: w,
+            external_force: Vector3::zeros(),
+            internal_forces: [Vector3::zeros(); N],
+        }
+    }
+
+    fn check(&self) -> Result<(), Error> {
+        crate::error::check_finite("full desired wrench", self.full.as_slice())?;
+        crate::error::check_finite("truncated desired wrench", self.truncated.as_slice())?;
+        crate::error::check_finite("external force", self.external_force.as_slice())?;
+        for (i, f) in self.internal_forces.iter().enumerate() {
+            if !f.iter().all(|v| v.is_finite()) {
+                return Err(Error::NonFinite {
+                    what: "internal forces",
+                    index: i,
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Actuator command: thrusts [N] and gimbal angles [rad].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Command<const N: usize> {
+    /// Thrust λ_i of each dual rotor [N].
+    pub lambda: [f64; N],
+    /// Gimbal roll angles φ_i [rad].
+    pub phi: [f64; N],
+    /// Gimbal pitch angles θ_i [rad].
+    pub theta: [f64; N],
+}
+
+impl<const N: usize> Default for Command<N> {
+    fn default() -> Self {
+        Self {
+            lambda: [0.0; N],
+            phi: [0.0; N],
+            theta: [0.0; N],
+        }
+    }
+}
+
+/// Overall outcome of an allocation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AllocationStatus {
+    /// The wrench is met to tolerance within all limits.
+    Converged,
+    /// Alg. 1 limited the thrust jump; the full wrench is met only approximately.
+    LargeThrustAvoidance,
+    /// A thrust or gimbal limit was hit and the command clamped, or the wrench is unreachable.
+    Saturated,
+    /// An iteration reached its cap without meeting the tolerance.
+    NotConverged,
+}
+
+impl AllocationStatus {
+    /// Lower-case name used in JSON (`converged`, `large_thrust_avoidance`, `saturated`,
+    /// `not_converged`).
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            AllocationStatus::Converged => "converged",
+            AllocationStatus::LargeThrustAvoidance => "large_thrust_avoidance",
+            AllocationStatus::Saturated => "saturated",
+            AllocationStatus::NotConverged => "not_converged",
+        }
+    }
+}
+
+/// Diagnostics of one allocation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AllocationReport {
+    /// Overall status.
+    pub status: AllocationStatus,
+    /// Stage 1 (or the single stage of the conventional method).
+    pub stage1: SolveInfo,
+    /// Stage 2 (equal to stage 1 for the conventional method).
+    pub stage2: SolveInfo,
+    /// ‖w_tr − Q(θ_tr, φ_tr) λ_tr‖ after stage 1.
+    pub truncated_residual: f64,
+    /// ‖w − Q(θ, φ) λ‖ of the final command (full wrench).
+    pub residual: f64,
+    /// Total iterations of all stages.
+    pub iterations: usize,
+    /// ε_sr chosen by Alg. 1 when it engaged.
+    pub sr_damping: Option<f64>,
+    /// Whether singularity avoidance moved φ this cycle.
+    pub singularity_avoidance: bool,
+    /// Roll offset applied to the pivot rotor [rad] (0 when off).
+    pub roll_offset: f64,
+    /// τ'_min(φ) of the commanded φ (eq. 78) [m].
+    pub tau_min_fixed_phi: f64,
+    /// f'_min(φ) of the commanded φ (eq. 77).
+    pub f_min_fixed_phi: f64,
+    /// Whether a thrust was clamped to [λ_min, λ_max].
+    pub thrust_clamped: bool,
+    /// Whether a gimbal angle was clamped to its limits.
+    pub gimbal_clamped: bool,
+}
+
+/// The allocator: configuration plus the state kept between cycles (warm start, hysteresis).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Allocator<const N: usize> {
+    /// Settings.
+    pub config: AllocatorConfig,
+    warm_start: Option<([f64; N], [f64; N])>,
+    singularity_engaged: bool,
+}
+
+impl<const N: usize> Allocator<N> {
+    /// A new allocator (no warm start).
+    pub fn new(config: AllocatorConfig) -> Self {
+        Self {
+            config,
+            warm_start: None,
+            singularity_engaged: false,
+        }
+    }
+
+    /// Forgets the warm start and the hysteresis state.
+    pub fn reset(&mut self) {
+        self.warm_start = None;
+        self.singularity_engaged = false;
+    }
+
+    /// Allocates `request` for the pose `kin` (the measured q, φ, θ; its φ, θ are the starting
+    /// geometry unless a warm start from the previous cycle exists) into `command`.
+    pub fn allocate(
+        &mut self,
+        model: &RobotModel<N>,
+        kin: &Kinematics<N>,
+        request: &AllocationRequest<N>,
+        command: &mut Command<N>,
+    ) -> Result<AllocationReport, Error> {
+        request.check()?;
+        let params = model.params();
+        let cog_reference = kin.cog_in_root;
+        let mut work = *kin;
+        if let Some((phi, theta)) = self.warm_start {
+            work.update_gimbals(params, &phi, &theta)?;
+        }
+        let mut reference = [Vector3::zeros(); N];
+        for ((r, f), rot) in reference
+            .iter_mut()
+            .zip(request.internal_forces.iter())
+            .zip(kin.link_rotations.iter())
+        {
+            *r = rot.transpose() * f;
+        }
+        let settings = self.config.solve;
+        let method = self.config.method;
+        let stage1_target = if method == AllocationMethod::Conventional {
+            request.full
+        } else {
+            request.truncated
+        };
+        // Stage 1 (or the single stage).
+        let mut forces = [Vector3::zeros(); N];
+        let free = [RotorFreedom::Free; N];
+        let mut stage1 = match method {
+            AllocationMethod::Paper => {
+                let closed_form = SolveSettings {
+                    max_iterations: 1,
+                    ..settings
+                };
+                solve_min_norm(
+                    params,
+                    &mut work,
+                    &stage1_target,
+                    &request.external_force,
+                    &cog_reference,
+                    &reference,
+                    &free,
+                    &closed_form,
+                    &mut forces,
+                )?;
+                let mut lambda = thrusts_of(&forces);
+                let mut info = literal::literal_newton(
+                    params,
+                    &mut work,
+                    &stage1_target,
+                    &request.external_force,
+                    &cog_reference,
+                    &mut lambda,
+                    true,
+                    &settings,
+                )?;
+                info.iterations += 1;
+                forces = literal::forces_of(&work, &lambda);
+                info
+            }
+            _ => solve_min_norm(
+                params,
+                &mut work,
+                &stage1_target,
+                &request.external_force,
+                &cog_reference,
+                &reference,
+                &free,
+                &settings,
+                &mut forces,
+            )?,
+        };
+        let mut singularity = singularity::SingularityOutcome::inactive(&work);
+        if method != AllocationMethod::Conventional && self.config.singularity_avoidance {
+            singularity = singularity::avoid(
+                &self.config,
+                params,
+                &mut work,
+                &stage1_target,
+                &request.external_force,
+                &cog_reference,
+                &reference,
+                &mut forces,
+                &mut stage1,
+                &mut self.singularity_engaged,
+            )?;
+        }
+        let stage1_lambda = thrusts_of(&forces);
+        let stage1_forces = forces;
+        let stage1_kin = work;
+        let truncated_residual = stage1.residual;
+        let mut stage2 = stage1;
+        let mut sr_damping = None;
+        if method != AllocationMethod::Conventional {
+            // Stage 2: φ fixed at the stage-1 result (eq. 62–69).
+            let mut fixed = [RotorFreedom::Free; N];
+            for (slot, p) in fixed.iter_mut().zip(work.phi.iter()) {
+                *slot = RotorFreedom::FixedRoll(*p);
+            }
+            let mut reference2 = reference;
+            for (r, p) in reference2.iter_mut().zip(work.phi.iter()) {
+                let normal = crate::math::rot_x(*p).column(1).into_owned();
+                *r -= normal * normal.dot(r);
+            }
+            stage2 = match method {
+                AllocationMethod::Paper => {
+                    let closed_form = SolveSettings {
+                        max_iterations: 1,
+                        ..settings
+                    };
+                    solve_min_norm(
+                        params,
+                        &mut work,
+                        &request.full,
+                        &request.external_force,
+                        &cog_reference,
+                        &reference2,
+                        &fixed,
+                        &closed_form,
+                        &mut forces,
+                    )?;
+                    let mut lambda = thrusts_of(&forces);
+                    let mut info = literal::literal_newton(
+                        params,
+                        &mut work,
+                        &request.full,
+                        &request.external_force,
+                        &cog_reference,
+                        &mut lambda,
+                        false,
+                        &settings,
+                    )?;
+                    info.iterations += 1;
+                    forces = literal::forces_of(&work, &lambda);
+                    info
+                }
+                _ => solve_min_norm(
+                    params,
+                    &mut work,
+                    &request.full,
+                    &request.external_force,
+                    &cog_reference,
+                    &reference2,
+                    &fixed,
+                    &settings,
+                    &mut forces,
+                )?,
+            };
+            if self.config.large_thrust_avoidance {
+                let gap = max_gap(&thrusts_of(&forces), &stage1_lambda);
+                if gap > self.config.thrust_gap_threshold {
+                    work = stage1_kin;
+                    let outcome = large_thrust::limit_thrust_jump(
+                        &self.config,
+                        params,
+                        &mut work,
+                        &request.full,
+                        &request.truncated,
+                        &stage1_forces,
+                        &mut forces,
+                    )?;
+                    sr_damping = Some(outcome.sr_damping);
+                }
+            }
+        }
+        // Final command, limits, residual.
+        let mut lambda = thrusts_of(&forces);
+        let mut phi = work.phi;
+        let mut theta = work.theta;
+        let mut thrust_clamped = false;
+        let mut gimbal_clamped = false;
+        for (i, link) in params.links.iter().enumerate() {
+            let g = &link.gimbal;
+            if let Some(l) = lambda.get_mut(i) {
+                let c = l.clamp(g.thrust_min, g.thrust_max);
+                thrust_clamped |= c != *l;
+                *l = c;
+            }
+            if let Some(p) = phi.get_mut(i) {
+                let c = p.clamp(g.roll_limits[0], g.roll_limits[1]);
+                gimbal_clamped |= c != *p;
+                *p = c;
+            }
+            if let Some(t) = theta.get_mut(i) {
+                let c = t.clamp(g.pitch_limits[0], g.pitch_limits[1]);
+                gimbal_clamped |= c != *t;
+                *t = c;
+            }
+        }
+        if gimbal_clamped {
+            work.update_gimbals(params, &phi, &theta)?;
+        }
+        let shift = work.cog_rotation_in_root.transpose() * (work.cog_in_root - cog_reference);
+        let target = request.full + stack(&Vector3::zeros(), &shift.cross(&request.external_force));
+        let residual = (target - achieved_wrench(&work, &lambda)).norm();
+        let all_finite = lambda
+            .iter()
+            .chain(phi.iter())
+            .chain(theta.iter())
+            .all(|v| v.is_finite());
+        if !all_finite || !residual.is_finite() {
+            return Err(Error::NumericalFailure {
+                what: "allocation output",
+            });
+        }
+        let status = if thrust_clamped
+            || gimbal_clamped
+            || stage1.rank_deficient
+            || stage2.rank_deficient
+        {
+            AllocationStatus::Saturated
+        } else if sr_damping.is_some() {
+            AllocationStatus::LargeThrustAvoidance
+        } else if !stage1.converged || !stage2.converged {
+            AllocationStatus::NotConverged
+        } else {
+            AllocationStatus::Converged
+        };
+        command.lambda = lambda;
+        command.phi = phi;
+        command.theta = theta;
+        self.warm_start = Some((phi, theta));
+        let feasibility_now = singularity::fixed_phi_feasibility(&work);
+        Ok(AllocationReport {
+            status,
+            stage1,
+            stage2,
+            truncated_residual,
+            residual,
+            iterations: stage1.iterations
+                + if method == AllocationMethod::Conventional {
+                    0
+                } else {
+                    stage2.iterations
+                },
+            sr_damping,
+            singularity_avoidance: singularity.engaged,
+            roll_offset: singularity.roll_offset,
+            tau_min_fixed_phi: feasibility_now.1,
+            f_min_fixed_phi: feasibility_now.0,
+            thrust_clamped,
+            gimbal_clamped,
+        })
+    }
+}
+
+/// λ_i = ‖f_i‖ (eq. 51).
+pub fn thrusts_of<const N: usize>(forces: &[Vector3<f64>; N]) -> [f64; N] {
+    let mut out = [0.0; N];
+    for (slot, f) in out.iter_mut().zip(forces.iter()) {
+        *slot = f.norm();
+    }
+    out
+}
+
+/// ‖a − b‖∞.
+pub fn max_gap<const N: usize>(a: &[f64; N], b: &[f64; N]) -> f64 {
+    a.iter()
+        .zip(b.iter())
+        .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()))
+}

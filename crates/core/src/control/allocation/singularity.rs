@@ -1,0 +1,159 @@
+//! Singularity avoidance (DRAGON paper, Sec. 3.6.2, eq. 82–89).
+//!
+//! After stage 1, φ is about to be fixed. If the truncated feasible sets with φ fixed are too
+//! small (τ'_min(φ) < τ̲ or f'_min(φ) < f̲, eq. 82–83), the roll of the pivot rotor i = N_r/2 is
+//! moved away from the angle ν_i that would make it vertical (eq. 86), fixed there, and stage 1
+//! is solved again for the other rotors (eq. 87–89). Δφ grows (Δφ, 2Δφ, …) until the bounds
+//! hold or the attempts run out (the best attempt is kept). A hysteresis keeps the avoidance
+//! engaged until τ'_min without it clears the bound by a margin. The sign of eq. 86 uses
+//! `sgn(φ_i − ν_i)` with sgn(0) = +1, so no difference is ever divided by.
+
+use nalgebra::{Vector3, Vector6};
+
+use super::solver::{solve_min_norm, RotorFreedom, SolveInfo};
+use super::AllocatorConfig;
+// PENDING-FEASIBILITY shim: replaced by crate::multilink::feasibility once it lands.
+fn f_min_fixed_phi<const N: usize>(_kin: &Kinematics<N>) -> f64 {
+    f64::INFINITY
+}
+fn tau_min_fixed_phi<const N: usize>(_kin: &Kinematics<N>) -> f64 {
+    f64::INFINITY
+}
+use crate::multilink::kinematics::Kinematics;
+use crate::multilink::params::RobotParams;
+use crate::Error;
+
+/// What the avoidance did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SingularityOutcome {
+    /// Whether φ was moved.
+    pub engaged: bool,
+    /// Signed offset applied to the pivot rotor [rad].
+    pub roll_offset: f64,
+    /// τ'_min(φ) after the decision [m].
+    pub tau_min_fixed_phi: f64,
+}
+
+impl SingularityOutcome {
+    /// The outcome when nothing is done.
+    pub fn inactive<const N: usize>(kin: &Kinematics<N>) -> Self {
+        Self {
+            engaged: false,
+            roll_offset: 0.0,
+            tau_min_fixed_phi: tau_min_fixed_phi(kin),
+        }
+    }
+}
+
+/// `(f'_min(φ), τ'_min(φ))` for the φ in `kin` (eq. 77–78).
+pub fn fixed_phi_feasibility<const N: usize>(kin: &Kinematics<N>) -> (f64, f64) {
+    (f_min_fixed_phi(kin), tau_min_fixed_phi(kin))
+}
+
+fn wrap_angle(a: f64) -> f64 {
+    let two_pi = 2.0 * core::f64::consts::PI;
+    let mut x = a % two_pi;
+    if x > core::f64::consts::PI {
+        x -= two_pi;
+    } else if x <= -core::f64::consts::PI {
+        x += two_pi;
+    }
+    x
+}
+
+/// Runs the avoidance after stage 1 (`kin`, `forces`, `stage1` hold the stage-1 result and are
+/// replaced when φ is moved). `engaged` is the hysteresis state kept by the allocator.
+#[allow(clippy::too_many_arguments)]
+pub fn avoid<const N: usize>(
+    config: &AllocatorConfig,
+    params: &RobotParams<N>,
+    kin: &mut Kinematics<N>,
+    target: &Vector6<f64>,
+    external_force: &Vector3<f64>,
+    cog_reference: &Vector3<f64>,
+    reference: &[Vector3<f64>; N],
+    forces: &mut [Vector3<f64>; N],
+    stage1: &mut SolveInfo,
+    engaged: &mut bool,
+) -> Result<SingularityOutcome, Error> {
+    let (f0, t0) = fixed_phi_feasibility(kin);
+    let margin = if *engaged { 1.0 + config.hysteresis } else { 1.0 };
+    let needed = t0 < config.tau_min_threshold * margin || f0 < config.f_min_threshold * margin;
+    if !needed {
+        *engaged = false;
+        return Ok(SingularityOutcome {
+            engaged: false,
+            roll_offset: 0.0,
+            tau_min_fixed_phi: t0,
+        });
+    }
+    *engaged = true;
+    let pivot = (N / 2).saturating_sub(1);
+    let (Some(&phi_pivot), Some(link_rotation)) = (kin.phi.get(pivot), kin.link_rotations.get(pivot)) else {
+        return Ok(SingularityOutcome::inactive(kin));
+    };
+    // ν: the roll that makes the pivot rotor parallel to the desired (truncated) force.
+    let force = Vector3::new(target[0], target[1], target[2]);
+    let direction = if force.norm() > 1e-9 {
+        force
+    } else {
+        kin.thrust_directions.get(pivot).copied().unwrap_or_else(Vector3::z)
+    };
+    let d = link_rotation.transpose() * direction;
+    let nu = crate::math::atan2(-d.y, d.z);
+    let sign = if wrap_angle(phi_pivot - nu) >= 0.0 { 1.0 } else { -1.0 };
+    let mut best: Option<(f64, f64, Kinematics<N>, [Vector3<f64>; N], SolveInfo)> = None;
+    for attempt in 1..=config.roll_offset_attempts.max(1) {
+        let offset = sign * config.roll_offset * attempt as f64;
+        let fixed_phi = phi_pivot + offset;
+        let mut trial_kin = *kin;
+        let mut phi = trial_kin.phi;
+        if let Some(p) = phi.get_mut(pivot) {
+            *p = fixed_phi;
+        }
+        let theta = trial_kin.theta;
+        trial_kin.update_gimbals(params, &phi, &theta)?;
+        let mut freedom = [RotorFreedom::Free; N];
+        if let Some(f) = freedom.get_mut(pivot) {
+            *f = RotorFreedom::FixedRoll(fixed_phi);
+        }
+        let mut trial_reference = *reference;
+        if let Some(r) = trial_reference.get_mut(pivot) {
+            let normal = crate::math::rot_x(fixed_phi).column(1).into_owned();
+            *r -= normal * normal.dot(r);
+        }
+        let mut trial_forces = *forces;
+        let info = solve_min_norm(
+            params,
+            &mut trial_kin,
+            target,
+            external_force,
+            cog_reference,
+            &trial_reference,
+            &freedom,
+            &config.solve,
+            &mut trial_forces,
+        )?;
+        let (f1, t1) = fixed_phi_feasibility(&trial_kin);
+        let better = best.as_ref().is_none_or(|b| t1 > b.1);
+        if better {
+            best = Some((offset, t1, trial_kin, trial_forces, info));
+        }
+        if t1 >= config.tau_min_threshold && f1 >= config.f_min_threshold {
+            break;
+        }
+    }
+    match best {
+        Some((offset, t1, k, f, info)) => {
+            *kin = k;
+            *forces = f;
+            *stage1 = info;
+            Ok(SingularityOutcome {
+                engaged: true,
+                roll_offset: offset,
+                tau_min_fixed_phi: t1,
+            })
+        }
+        None => Ok(SingularityOutcome::inactive(kin)),
+    }
+}

@@ -1,0 +1,324 @@
+//! Minimum-norm allocation in the space of vectored forces (DRAGON paper, eq. 45–53 and 62–69,
+//! solved to the constrained minimum).
+//!
+//! Variables: the vectored force `{L_i}f_i` of every rotor (eq. 46; `‖f_i‖ = λ_i`, so
+//! `Σ‖f_i‖² = ‖λ‖²`). A rotor is either *free* (λ, φ, θ all follow f_i through eq. 51–53) or has
+//! its roll angle *fixed* (f_i stays in the roll frame's x–z plane, eq. 65–69). The constraint
+//! `c(F) = Q(θ, φ) λ = w` is nonlinear because p_Fi and the CoG move with φ, θ.
+//!
+//! Each iteration minimises `‖F − F_ref‖²` subject to the constraint linearised at the current
+//! F with its exact Jacobian `A = ∂c/∂F` (built from J_w of eq. 56–59 by the chain rule
+//! through eq. 51–53):
+//! `F⁺ = F_ref + Aᵀ (A Aᵀ)⁻¹ (ε + A (F − F_ref))`. The first step, taken with the Jacobian of the
+//! fixed geometry, is exactly the closed form of eq. 50 (eq. 65 for fixed rolls). At a fixed
+//! point `F − F_ref = Aᵀ μ` and `c(F) = w`: the KKT conditions of eq. 45 (with the internal
+//! wrench of eq. 73–74 as `F_ref`). Everything is a sum of per-rotor 6×3 blocks, so only 6×6
+//! systems are solved.
+
+use nalgebra::{Matrix3, Matrix6, Matrix6x3, Vector3, Vector6};
+
+use crate::math::{rot_x, solve_symmetric};
+use crate::multilink::kinematics::Kinematics;
+use crate::multilink::params::RobotParams;
+use crate::multilink::wrench::{
+    achieved_wrench, stack, thrust_gradients, vectored_force_block, vectored_force_to_thrust,
+    wrench_jacobian,
+};
+use crate::Error;
+
+/// How one rotor may move in a solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RotorFreedom {
+    /// λ, φ, θ all free.
+    Free,
+    /// φ fixed at the given angle [rad]; λ and θ free (eq. 62–69).
+    FixedRoll(f64),
+}
+
+/// Outcome of one minimum-norm solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolveInfo {
+    /// Iterations taken (the closed form counts as the first).
+    pub iterations: usize,
+    /// ‖w − Q(θ, φ) λ‖ at the end.
+    pub residual: f64,
+    /// Stationarity ‖(F − F_ref) − Aᵀμ‖ / max(‖F‖, 1) at the end (KKT of eq. 45).
+    pub kkt_residual: f64,
+    /// Whether both tolerances were met.
+    pub converged: bool,
+    /// Whether a Gram matrix was rank-deficient (the wrench is not reachable exactly).
+    pub rank_deficient: bool,
+}
+
+/// Settings of a solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolveSettings {
+    /// Wrench residual tolerance ‖ε‖ (N, N m mixed) — default 1e-6 (Sec. 3.3.1: ‖ε‖ ~ 1e-6).
+    pub residual_tolerance: f64,
+    /// KKT stationarity tolerance (relative) — default 1e-6.
+    pub kkt_tolerance: f64,
+    /// Iteration cap — default 50.
+    pub max_iterations: usize,
+}
+
+impl Default for SolveSettings {
+    fn default() -> Self {
+        Self {
+            residual_tolerance: 1e-6,
+            kkt_tolerance: 1e-6,
+            max_iterations: 50,
+        }
+    }
+}
+
+/// Unit normal of the roll plane of a rotor with roll φ, in the link frame (roll-frame y).
+fn roll_plane_normal(phi: f64) -> Vector3<f64> {
+    rot_x(phi).column(1).into_owned()
+}
+
+/// (λ, φ, θ) of a vectored force under the rotor's freedom.
+pub fn force_to_angles(f: &Vector3<f64>, freedom: RotorFreedom) -> (f64, f64, f64) {
+    match freedom {
+        RotorFreedom::Free => vectored_force_to_thrust(f),
+        RotorFreedom::FixedRoll(phi) => {
+            let in_roll = rot_x(phi).transpose() * f;
+            (
+                f.norm(),
+                phi,
+                crate::math::atan2(in_roll.x, in_roll.z),
+            )
+        }
+    }
+}
+
+/// Applies the angles of `forces` to `kin` and returns λ.
+fn apply<const N: usize>(
+    params: &RobotParams<N>,
+    kin: &mut Kinematics<N>,
+    forces: &[Vector3<f64>; N],
+    freedom: &[RotorFreedom; N],
+) -> Result<[f64; N], Error> {
+    let mut lambda = [0.0; N];
+    let mut phi = kin.phi;
+    let mut theta = kin.theta;
+    for i in 0..N {
+        let (Some(f), Some(fr)) = (forces.get(i), freedom.get(i)) else {
+            continue;
+        };
+        let (l, p, t) = force_to_angles(f, *fr);
+        if let (Some(ls), Some(ps), Some(ts)) = (lambda.get_mut(i), phi.get_mut(i), theta.get_mut(i)) {
+            *ls = l;
+            // A (near) zero force keeps the previous angles: eq. 52–53 are undefined there.
+            if l > 1e-9 {
+                *ps = p;
+                *ts = t;
+            }
+        }
+    }
+    kin.update_gimbals(params, &phi, &theta)?;
+    Ok(lambda)
+}
+
+/// Target wrench at the current geometry: the moment of the external force about the CoG moves
+/// with the CoG (Sec. 3.5.1): `w + [0; Δc × f_ex]`, Δc the CoG shift since `cog_reference`.
+fn target_at<const N: usize>(
+    kin: &Kinematics<N>,
+    target: &Vector6<f64>,
+    external_force: &Vector3<f64>,
+    cog_reference: &Vector3<f64>,
+) -> Vector6<f64> {
+    let shift = kin.cog_rotation_in_root.transpose() * (kin.cog_in_root - cog_reference);
+    target + stack(&Vector3::zeros(), &shift.cross(external_force))
+}
+
+/// Blocks `A_i = ∂c/∂f_i` at the current forces (6×3, link frame columns).
+fn exact_blocks<const N: usize>(
+    kin: &Kinematics<N>,
+    forces: &[Vector3<f64>; N],
+    lambda: &[f64; N],
+    freedom: &[RotorFreedom; N],
+    external_force: &Vector3<f64>,
+) -> Option<[Matrix6x3<f64>; N]> {
+    let jac = wrench_jacobian(kin, lambda, external_force);
+    let mut blocks = [Matrix6x3::zeros(); N];
+    for i in 0..N {
+        let f = forces.get(i)?;
+        let (jl, jp, jt) = (jac.d_lambda.get(i)?, jac.d_phi.get(i)?, jac.d_theta.get(i)?);
+        let block = match freedom.get(i)? {
+            RotorFreedom::Free => {
+                let (gl, gp, gt) = thrust_gradients(f)?;
+                -(jl * gl.transpose() + jp * gp.transpose() + jt * gt.transpose())
+            }
+            RotorFreedom::FixedRoll(phi) => {
+                let r = rot_x(*phi);
+                let fr = r.transpose() * f;
+                let n2 = fr.x * fr.x + fr.z * fr.z;
+                let n = f.norm();
+                if !(n2 > 1e-18 && n > 1e-9) {
+                    return None;
+                }
+                let gt = r * Vector3::new(fr.z, 0.0, -fr.x) / n2;
+                let gl = f / n;
+                let projector = Matrix3::identity() - {
+                    let a = roll_plane_normal(*phi);
+                    a * a.transpose()
+                };
+                -(jl * gl.transpose() + jt * gt.transpose()) * projector
+            }
+        };
+        if let Some(slot) = blocks.get_mut(i) {
+            *slot = block;
+        }
+    }
+    Some(blocks)
+}
+
+/// Blocks of the fixed-geometry map (eq. 49, or eq. 69 written in the link frame).
+pub(crate) fn geometric_blocks<const N: usize>(
+    kin: &Kinematics<N>,
+    freedom: &[RotorFreedom; N],
+) -> Option<[Matrix6x3<f64>; N]> {
+    let mut blocks = [Matrix6x3::zeros(); N];
+    for i in 0..N {
+        let mut b = vectored_force_block(kin, i)?;
+        if let RotorFreedom::FixedRoll(phi) = freedom.get(i)? {
+            let a = roll_plane_normal(*phi);
+            b *= Matrix3::identity() - a * a.transpose();
+        }
+        if let Some(slot) = blocks.get_mut(i) {
+            *slot = b;
+        }
+    }
+    Some(blocks)
+}
+
+/// One minimum-norm step: `F⁺ = F_ref + Aᵀ (A Aᵀ)⁻¹ rhs` with `rhs = ε + A (F − F_ref)`.
+/// Returns whether `A Aᵀ` had full rank.
+fn min_norm_step<const N: usize>(
+    blocks: &[Matrix6x3<f64>; N],
+    forces: &mut [Vector3<f64>; N],
+    reference: &[Vector3<f64>; N],
+    residual: &Vector6<f64>,
+) -> Result<bool, Error> {
+    let mut gram = Matrix6::zeros();
+    let mut rhs = *residual;
+    for ((b, f), r) in blocks.iter().zip(forces.iter()).zip(reference.iter()) {
+        gram += b * b.transpose();
+        rhs += b * (f - r);
+    }
+    let (mu, full_rank) = solve_symmetric(&gram, &rhs)?;
+    for ((b, f), r) in blocks.iter().zip(forces.iter_mut()).zip(reference.iter()) {
+        *f = r + b.transpose() * mu;
+    }
+    Ok(full_rank)
+}
+
+/// KKT stationarity of `min ‖F − F_ref‖²` s.t. `c(F) = w`: ‖(F − F_ref) − Aᵀμ‖ with the
+/// least-squares multiplier μ, relative to max(‖F‖, 1).
+fn kkt_residual<const N: usize>(
+    blocks: &[Matrix6x3<f64>; N],
+    forces: &[Vector3<f64>; N],
+    reference: &[Vector3<f64>; N],
+) -> Result<f64, Error> {
+    let mut gram = Matrix6::zeros();
+    let mut rhs = Vector6::zeros();
+    let mut norm_sq = 0.0;
+    for ((b, f), r) in blocks.iter().zip(forces.iter()).zip(reference.iter()) {
+        gram += b * b.transpose();
+        rhs += b * (f - r);
+        norm_sq += f.norm_squared();
+    }
+    let (mu, _) = solve_symmetric(&gram, &rhs)?;
+    let mut s = 0.0;
+    for ((b, f), r) in blocks.iter().zip(forces.iter()).zip(reference.iter()) {
+        s += ((f - r) - b.transpose() * mu).norm_squared();
+    }
+    Ok(crate::math::sqrt(s) / crate::math::sqrt(norm_sq).max(1.0))
+}
+
+/// Solves `min ‖F − F_ref‖²` s.t. `Q(θ, φ) λ = w` to the constrained minimum.
+///
+/// `kin` enters with the geometry of the previous solution (warm start; its gimbal angles are
+/// overwritten with the solution's), `forces` receives the vectored forces (link frames),
+/// `reference` is F_ref (the internal wrench, eq. 74, or zero), `cog_reference` the CoG (root
+/// frame) at which `target` was computed.
+#[allow(clippy::too_many_arguments)]
+pub fn solve_min_norm<const N: usize>(
+    params: &RobotParams<N>,
+    kin: &mut Kinematics<N>,
+    target: &Vector6<f64>,
+    external_force: &Vector3<f64>,
+    cog_reference: &Vector3<f64>,
+    reference: &[Vector3<f64>; N],
+    freedom: &[RotorFreedom; N],
+    settings: &SolveSettings,
+    forces: &mut [Vector3<f64>; N],
+) -> Result<SolveInfo, Error> {
+    // Closed form at the incoming geometry (eq. 50 / eq. 65).
+    let blocks = geometric_blocks(kin, freedom).ok_or(Error::NumericalFailure {
+        what: "allocation blocks",
+    })?;
+    let w0 = target_at(kin, target, external_force, cog_reference);
+    // With F = F_ref as the linearisation point, the step gives F_ref + Q̃ᵀ(Q̃Q̃ᵀ)⁻¹(w − Q̃F_ref).
+    let mut start_residual = w0;
+    for (b, r) in blocks.iter().zip(reference.iter()) {
+        start_residual -= b * r;
+    }
+    *forces = *reference;
+    let mut rank_deficient = !min_norm_step(&blocks, forces, reference, &start_residual)?;
+    let mut lambda = apply(params, kin, forces, freedom)?;
+    let mut info = SolveInfo {
+        iterations: 1,
+        residual: f64::INFINITY,
+        kkt_residual: f64::INFINITY,
+        converged: false,
+        rank_deficient,
+    };
+    loop {
+        let w = target_at(kin, target, external_force, cog_reference);
+        let epsilon = w - achieved_wrench(kin, &lambda);
+        info.residual = epsilon.norm();
+        let Some(blocks) = exact_blocks(kin, forces, &lambda, freedom, external_force) else {
+            // Singular spherical map (zero thrust or thrust along the roll axis): stop here.
+            info.kkt_residual = f64::INFINITY;
+            break;
+        };
+        info.kkt_residual = kkt_residual(&blocks, forces, reference)?;
+        if info.residual <= settings.residual_tolerance && info.kkt_residual <= settings.kkt_tolerance {
+            info.converged = true;
+            break;
+        }
+        if info.iterations >= settings.max_iterations {
+            break;
+        }
+        let previous_forces = *forces;
+        let previous_kin = *kin;
+        rank_deficient |= !min_norm_step(&blocks, forces, reference, &epsilon)?;
+        info.rank_deficient = rank_deficient;
+        let full_step = *forces;
+        lambda = apply(params, kin, forces, freedom)?;
+        // Globalisation: halve the step while it increases the wrench residual markedly (far
+        // from the solution the linearisation can overshoot); near the solution full steps.
+        let mut alpha = 1.0;
+        for _ in 0..8 {
+            let w_new = target_at(kin, target, external_force, cog_reference);
+            let new_residual = (w_new - achieved_wrench(kin, &lambda)).norm();
+            if new_residual <= info.residual.max(settings.residual_tolerance) * 1.5 {
+                break;
+            }
+            alpha *= 0.5;
+            *kin = previous_kin;
+            for ((f, p), s) in forces.iter_mut().zip(previous_forces.iter()).zip(full_step.iter()) {
+                *f = p + (s - p) * alpha;
+            }
+            lambda = apply(params, kin, forces, freedom)?;
+        }
+        info.iterations += 1;
+    }
+    if !info.residual.is_finite() {
+        return Err(Error::NumericalFailure {
+            what: "minimum-norm allocation",
+        });
+    }
+    Ok(info)
+}

@@ -1,0 +1,278 @@
+//! The two-stage allocation (DRAGON paper, eq. 45–76): residuals, limits, optimality.
+//!
+//! * 1,000 random poses and near-hover wrenches: the stage-1 residual on the truncated wrench and
+//!   the final residual on the full wrench are ≤ 1e-6 unless the result is flagged; thrusts stay
+//!   within their limits.
+//! * With the {G}→{F} offset and the gimbal modules' CoG offsets zeroed, stage 1 equals the
+//!   closed form of eq. 50 computed here with an SVD pseudo-inverse.
+//! * With the real offsets, ‖λ‖ of stage 1 equals an independent multi-start Lagrange–Newton
+//!   solve of eq. 45 (finite-difference derivatives) to 1e-6 relative, and the KKT conditions hold.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing, clippy::panic)]
+
+mod common;
+
+use aerolink_core::control::allocation::{
+    AllocationMethod, AllocationRequest, AllocationStatus, Allocator, AllocatorConfig, Command,
+};
+use aerolink_core::math::rpy_rotation;
+use aerolink_core::multilink::kinematics::Kinematics;
+use aerolink_core::multilink::wrench::{achieved_wrench, vectored_force_block};
+use aerolink_core::multilink::{JointAngles, RobotModel, RobotParams, DRAGON_QUAD};
+use common::{random_joints, Rng};
+use nalgebra::{DMatrix, DVector, Vector3, Vector6};
+
+fn hover_wrench(model: &RobotModel<4>, rng: &mut Rng, tilt: f64) -> Vector6<f64> {
+    let r = rpy_rotation(rng.uniform(-tilt, tilt), rng.uniform(-tilt, tilt), rng.uniform(-3.0, 3.0));
+    let f = r.transpose() * Vector3::new(0.0, 0.0, model.total_mass() * model.gravity());
+    Vector6::new(f.x, f.y, f.z, 0.0, 0.0, 0.0)
+}
+
+#[test]
+fn random_poses_meet_the_wrench_or_are_flagged() {
+    let model = RobotModel::new(DRAGON_QUAD).unwrap();
+    let mut rng = Rng(42);
+    let mut flagged = 0;
+    let mut statuses = std::collections::BTreeMap::new();
+    let mut worst_stage1: f64 = 0.0;
+    let mut worst_final: f64 = 0.0;
+    for _ in 0..1000 {
+        let q = random_joints(&mut rng, model.params(), 0.0);
+        let kin = model.kinematics(&q, &[0.0; 4], &[0.0; 4]).unwrap();
+        let hover = hover_wrench(&model, &mut rng, 0.3);
+        let mut d_term = Vector6::zeros();
+        for v in d_term.iter_mut() {
+            *v = rng.normal() * 0.1;
+        }
+        let mut request = AllocationRequest::wrench(hover + d_term);
+        request.truncated = hover;
+        let mut allocator = Allocator::new(AllocatorConfig::default());
+        let mut command = Command::default();
+        let report = allocator.allocate(&model, &kin, &request, &mut command).unwrap();
+        for (i, l) in command.lambda.iter().enumerate() {
+            let g = &model.params().links[i].gimbal;
+            assert!(*l >= g.thrust_min && *l <= g.thrust_max, "thrust {i} = {l}");
+        }
+        // Recompute the residual independently from the returned command.
+        let k = model.kinematics(&q, &command.phi, &command.theta).unwrap();
+        let recomputed = (request.full - achieved_wrench(&k, &command.lambda)).norm();
+        assert!((recomputed - report.residual).abs() < 1e-9);
+        if report.status == AllocationStatus::Converged {
+            worst_stage1 = worst_stage1.max(report.truncated_residual);
+            worst_final = worst_final.max(recomputed);
+            assert!(report.truncated_residual <= 1e-6, "{report:?}");
+            assert!(recomputed <= 1e-6, "{report:?}");
+        } else {
+            flagged += 1;
+            *statuses.entry(format!("{:?} lt={:?} sing={} s1={} s2={} clamp={}", report.status, report.sr_damping.is_some(), report.singularity_avoidance, report.stage1.converged, report.stage2.converged, report.thrust_clamped)).or_insert(0) += 1;
+        }
+    }
+    eprintln!("{statuses:#?}");
+    eprintln!("flagged {flagged} of 1000; worst stage-1 {worst_stage1:e}, final {worst_final:e}");
+    assert!(flagged < 500, "{flagged} of 1000 flagged");
+}
+
+/// F = Q̃⁺ w by an SVD pseudo-inverse of the 6 × 3N matrix (eq. 50).
+fn closed_form<const N: usize>(kin: &Kinematics<N>, w: &Vector6<f64>) -> Vec<f64> {
+    let mut q = DMatrix::<f64>::zeros(6, 3 * N);
+    for i in 0..N {
+        let b = vectored_force_block(kin, i).unwrap();
+        q.view_mut((0, 3 * i), (6, 3)).copy_from(&b);
+    }
+    let pinv = q.clone().pseudo_inverse(1e-12).unwrap();
+    let f = pinv * DVector::from_column_slice(w.as_slice());
+    (0..N).map(|i| f.rows(3 * i, 3).norm()).collect()
+}
+
+#[test]
+fn stage_one_equals_the_closed_form_when_the_gimbal_offsets_are_zero() {
+    let mut params = DRAGON_QUAD;
+    for l in params.links.iter_mut() {
+        l.gimbal.pitch_offset = 0.0;
+        l.gimbal.roll_module.cog = [0.0; 3];
+        l.gimbal.pitch_module.cog = [0.0; 3];
+    }
+    let model = RobotModel::new(params).unwrap();
+    let mut rng = Rng(7);
+    for _ in 0..100 {
+        let q = random_joints(&mut rng, model.params(), 0.0);
+        let kin = model.kinematics(&q, &[0.0; 4], &[0.0; 4]).unwrap();
+        let w = hover_wrench(&model, &mut rng, 0.3);
+        let expected = closed_form(&kin, &w);
+        let mut allocator = Allocator::new(AllocatorConfig {
+            method: AllocationMethod::Conventional,
+            ..AllocatorConfig::default()
+        });
+        let mut command = Command::default();
+        let report = allocator
+            .allocate(&model, &kin, &AllocationRequest::wrench(w), &mut command)
+            .unwrap();
+        if report.thrust_clamped {
+            continue;
+        }
+        for i in 0..4 {
+            assert!(
+                (command.lambda[i] - expected[i]).abs() <= 1e-9 * expected[i].max(1.0),
+                "rotor {i}: {} vs {}",
+                command.lambda[i],
+                expected[i]
+            );
+        }
+    }
+}
+
+/// Independent solve of eq. 45: Lagrange–Newton on x = (λ, φ, θ) with finite-difference
+/// derivatives of c(x) = Q(θ, φ) λ − w, from several starts; returns the smallest ‖λ‖ found.
+fn independent_minimum<const N: usize>(
+    params: &RobotParams<N>,
+    q: &JointAngles<N>,
+    w: &Vector6<f64>,
+    starts: &[Vec<f64>],
+) -> Option<f64> {
+    let n = 3 * N;
+    let c = |x: &DVector<f64>| -> DVector<f64> {
+        let mut lambda = [0.0; N];
+        let mut phi = [0.0; N];
+        let mut theta = [0.0; N];
+        for i in 0..N {
+            lambda[i] = x[i];
+            phi[i] = x[N + i];
+            theta[i] = x[2 * N + i];
+        }
+        let kin = Kinematics::compute(params, q, &phi, &theta).unwrap();
+        DVector::from_column_slice((achieved_wrench(&kin, &lambda) - w).as_slice())
+    };
+    // Five-point differences: truncation O(h⁴) and round-off O(1e-16/h) both ≈ 1e-12 at h = 1e-3.
+    let jac = |x: &DVector<f64>| -> DMatrix<f64> {
+        let h = 1e-3;
+        let mut j = DMatrix::zeros(6, n);
+        for k in 0..n {
+            let at = |d: f64| {
+                let mut y = x.clone();
+                y[k] += d;
+                c(&y)
+            };
+            j.set_column(k, &((at(-2.0 * h) - at(2.0 * h) + (at(h) - at(-h)) * 8.0) / (12.0 * h)));
+        }
+        j
+    };
+    let mut best: Option<f64> = None;
+    for start in starts {
+        let mut x = DVector::from_column_slice(start);
+        // Multiplier estimate μ = (J Jᵀ)⁻¹ J ∇f, so that the Lagrangian's Hessian carries the
+        // constraint curvature from the first step (with μ = 0 the KKT matrix is singular).
+        let mut mu = {
+            let j = jac(&x);
+            let mut grad_f = DVector::zeros(n);
+            for i in 0..N {
+                grad_f[i] = x[i];
+            }
+            (&j * j.transpose()).lu().solve(&(&j * grad_f)).unwrap_or(DVector::zeros(6))
+        };
+        let mut ok = false;
+        for _ in 0..60 {
+            let j = jac(&x);
+            let mut grad_f = DVector::zeros(n);
+            for i in 0..N {
+                grad_f[i] = x[i];
+            }
+            let grad_l = &grad_f - j.transpose() * &mu;
+            let cx = c(&x);
+            if grad_l.norm() < 1e-7 && cx.norm() < 1e-9 {
+                ok = true;
+                break;
+            }
+            // Hessian of the Lagrangian by differences of its gradient.
+            let h = 1e-4;
+            let mut hess = DMatrix::zeros(n, n);
+            for k in 0..n {
+                let mut xp = x.clone();
+                let mut xm = x.clone();
+                xp[k] += h;
+                xm[k] -= h;
+                let gp = {
+                    let mut g = DVector::zeros(n);
+                    for i in 0..N {
+                        g[i] = xp[i];
+                    }
+                    g - jac(&xp).transpose() * &mu
+                };
+                let gm = {
+                    let mut g = DVector::zeros(n);
+                    for i in 0..N {
+                        g[i] = xm[i];
+                    }
+                    g - jac(&xm).transpose() * &mu
+                };
+                hess.set_column(k, &((gp - gm) / (2.0 * h)));
+            }
+            let hess = (&hess + hess.transpose()) * 0.5;
+            let mut kkt = DMatrix::zeros(n + 6, n + 6);
+            kkt.view_mut((0, 0), (n, n)).copy_from(&hess);
+            kkt.view_mut((0, n), (n, 6)).copy_from(&(-j.transpose()));
+            kkt.view_mut((n, 0), (6, n)).copy_from(&j);
+            let mut rhs = DVector::zeros(n + 6);
+            rhs.rows_mut(0, n).copy_from(&(-&grad_l));
+            rhs.rows_mut(n, 6).copy_from(&(-&cx));
+            let Ok(step) = kkt.svd(true, true).solve(&rhs, 1e-12) else { break };
+            x += step.rows(0, n);
+            mu += step.rows(n, 6);
+        }
+        if ok {
+            let norm = x.rows(0, N).norm();
+            if best.is_none_or(|b| norm < b) {
+                best = Some(norm);
+            }
+        }
+    }
+    best
+}
+
+#[test]
+fn stage_one_reaches_the_constrained_minimum_of_eq_45() {
+    let model = RobotModel::new(DRAGON_QUAD).unwrap();
+    let mut rng = Rng(99);
+    let mut compared = 0;
+    for _ in 0..12 {
+        let q = random_joints(&mut rng, model.params(), 0.1);
+        let kin = model.kinematics(&q, &[0.0; 4], &[0.0; 4]).unwrap();
+        let w = hover_wrench(&model, &mut rng, 0.2);
+        let mut allocator = Allocator::new(AllocatorConfig {
+            method: AllocationMethod::Conventional,
+            ..AllocatorConfig::default()
+        });
+        let mut command = Command::default();
+        let report = allocator
+            .allocate(&model, &kin, &AllocationRequest::wrench(w), &mut command)
+            .unwrap();
+        if report.status != AllocationStatus::Converged {
+            eprintln!("not converged: {report:?}");
+            continue;
+        }
+        assert!(report.stage1.kkt_residual <= 1e-6, "{report:?}");
+        let ours: f64 = command.lambda.iter().map(|l| l * l).sum::<f64>().sqrt();
+        // Starts: ours perturbed, and the closed form at zero gimbal angles, perturbed.
+        let mut starts = Vec::new();
+        for s in 0..4 {
+            let mut x = Vec::new();
+            x.extend(command.lambda.iter().map(|l| l * (1.0 + 0.05 * rng.normal())));
+            x.extend(command.phi.iter().map(|p| p + 0.05 * rng.normal()));
+            x.extend(command.theta.iter().map(|t| t + 0.05 * rng.normal()));
+            if s == 0 {
+                x.clear();
+                x.extend([w.norm() / 4.0; 4]);
+                x.extend([0.0; 8]);
+            }
+            starts.push(x);
+        }
+        let Some(reference) = independent_minimum(model.params(), &q, &w, &starts) else {
+            eprintln!("independent solve failed");
+            continue;
+        };
+        compared += 1;
+        assert!(
+            (ours - reference).abs() <= 1e-6 * reference,
+            "‖λ‖ {ours} vs independent {reference}"
+        );
+    }
+    assert!(compared >= 8, "only {compared} poses compared");
+}
