@@ -1,19 +1,323 @@
 //! `aerolink dragon …`: allocation, feasibility and hover of a DRAGON-type robot.
+//!
+//! Wrenches are `[fx, fy, fz, tx, ty, tz]` in the CoG frame (origin at the composite CoG, axes of
+//! the base link, by default the root link 1), torques about the CoG. Angles in radians.
 
-use clap::Subcommand;
+use std::path::PathBuf;
 
-use super::CliError;
+use aerolink::analysis::model_file::{dragon_quad, load_robot, AnyRobot};
+use aerolink::analysis::with_robot;
+use aerolink::core::control::allocation::{
+    AllocationMethod, AllocationReport, AllocationRequest, Allocator, AllocatorConfig, Command,
+};
+use aerolink::core::math::rpy_rotation;
+use aerolink::core::multilink::feasibility::{
+    f_min, f_min_fixed_phi_with_up, tau_min, tau_min_fixed_phi,
+};
+use aerolink::core::multilink::{JointAngles, Kinematics, RobotModel};
+use clap::{Args, Subcommand, ValueEnum};
+use nalgebra::{Vector3, Vector6};
+use serde_json::{json, Value};
+
+use super::{parse_list, print_json, CliError};
 
 /// DRAGON subcommands.
 #[derive(Debug, Subcommand)]
 pub enum DragonCommand {
-    /// Hover allocation (gravity only).
-    Hover,
+    /// Allocate a wrench (CoG frame) to thrusts λ and gimbal angles φ, θ (eq. 31–32, 45–76).
+    Allocate(AllocateArgs),
+    /// Guaranteed minimum control force and torque, free and with φ fixed (eq. 5–10, 77–81).
+    Feasibility(FeasibilityArgs),
+    /// Hover allocation (gravity only) with feasibility, total mass and CoG.
+    Hover(HoverArgs),
+}
+
+/// Options shared by the DRAGON commands.
+#[derive(Debug, Args)]
+pub struct RobotArgs {
+    /// Joint angles q = [pitch_1, yaw_1, …] [rad], comma-separated (2(N−1) values).
+    #[arg(long, allow_hyphen_values = true, value_name = "Q1,Q2,…")]
+    pub joints: String,
+    /// Robot description file (TOML, see models/dragon_quad.toml); default: the built-in quad.
+    #[arg(long, value_name = "FILE")]
+    pub robot: Option<PathBuf>,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Allocation methods on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum MethodArg {
+    /// Two-stage allocation, stage 1 solved to the constrained minimum of eq. 45 (default).
+    TwoStage,
+    /// Two-stage allocation with the paper's literal iterations (eq. 60–63).
+    Paper,
+    /// Single-stage allocation of the full wrench (eq. 31–32).
+    Conventional,
+}
+
+impl From<MethodArg> for AllocationMethod {
+    fn from(m: MethodArg) -> Self {
+        match m {
+            MethodArg::TwoStage => AllocationMethod::TwoStage,
+            MethodArg::Paper => AllocationMethod::Paper,
+            MethodArg::Conventional => AllocationMethod::Conventional,
+        }
+    }
+}
+
+/// `dragon allocate`.
+#[derive(Debug, Args)]
+pub struct AllocateArgs {
+    #[command(flatten)]
+    robot: RobotArgs,
+    /// Desired wrench [fx, fy, fz, tx, ty, tz] in the CoG frame [N, N m].
+    #[arg(long, allow_hyphen_values = true, value_name = "FX,FY,FZ,TX,TY,TZ")]
+    wrench: String,
+    /// Truncated wrench for stage 1 (eq. 44); default: the same as --wrench.
+    #[arg(long, allow_hyphen_values = true, value_name = "FX,FY,FZ,TX,TY,TZ")]
+    truncated: Option<String>,
+    /// Allocation method.
+    #[arg(long, value_enum, default_value = "two-stage")]
+    method: MethodArg,
+    /// Disable singularity avoidance (eq. 82–89).
+    #[arg(long)]
+    no_singularity_avoidance: bool,
+    /// Disable large-thrust avoidance (Alg. 1).
+    #[arg(long)]
+    no_large_thrust_avoidance: bool,
+}
+
+/// `dragon feasibility`.
+#[derive(Debug, Args)]
+pub struct FeasibilityArgs {
+    #[command(flatten)]
+    robot: RobotArgs,
+    /// Fixed roll angles φ [rad] for f'_min, τ'_min; default: the hover allocation's φ.
+    #[arg(long, allow_hyphen_values = true, value_name = "PHI1,…")]
+    phi: Option<String>,
+    /// Attitude {W}R_{CoG} as roll,pitch,yaw [rad] (Z-Y-X), for gravity and "up"; default level.
+    #[arg(long, allow_hyphen_values = true, value_name = "R,P,Y")]
+    attitude: Option<String>,
+}
+
+/// `dragon hover`.
+#[derive(Debug, Args)]
+pub struct HoverArgs {
+    #[command(flatten)]
+    robot: RobotArgs,
+    /// Attitude {W}R_{CoG} as roll,pitch,yaw [rad] (Z-Y-X); default level.
+    #[arg(long, allow_hyphen_values = true, value_name = "R,P,Y")]
+    attitude: Option<String>,
+    /// Allocation method.
+    #[arg(long, value_enum, default_value = "two-stage")]
+    method: MethodArg,
 }
 
 /// Runs a DRAGON subcommand.
 pub fn run(cmd: DragonCommand) -> Result<(), CliError> {
-    match cmd {
-        DragonCommand::Hover => Err(CliError::failure("dragon hover: not built yet")),
+    let robot_args = match &cmd {
+        DragonCommand::Allocate(a) => &a.robot,
+        DragonCommand::Feasibility(a) => &a.robot,
+        DragonCommand::Hover(a) => &a.robot,
+    };
+    let robot = load(robot_args)?;
+    let json_out = robot_args.json;
+    let out = with_robot!(&robot, model => match &cmd {
+        DragonCommand::Allocate(a) => allocate(model, a)?,
+        DragonCommand::Feasibility(a) => feasibility(model, a)?,
+        DragonCommand::Hover(a) => hover(model, a)?,
+    });
+    if json_out {
+        print_json(&out);
+    } else {
+        print_human(&out);
     }
+    Ok(())
+}
+
+fn print_human(v: &Value) {
+    if let Value::Object(map) = v {
+        for (k, val) in map {
+            println!("{k:>22}: {val}");
+        }
+    }
+}
+
+/// Loads `--robot` or the built-in quad.
+pub fn load(args: &RobotArgs) -> Result<AnyRobot, CliError> {
+    match &args.robot {
+        Some(path) => load_robot(path).map_err(|e| CliError::input(format!("--robot: {e}"))),
+        None => dragon_quad()
+            .map(AnyRobot::L4)
+            .map_err(CliError::failure),
+    }
+}
+
+fn joints<const N: usize>(model: &RobotModel<N>, text: &str) -> Result<JointAngles<N>, CliError> {
+    let q = parse_list("joints", text)?;
+    let q = JointAngles::<N>::from_slice(&q).map_err(|e| CliError::input(format!("--joints: {e}")))?;
+    q.check_limits(model.params())
+        .map_err(|e| CliError::input(format!("--joints: {e}")))?;
+    Ok(q)
+}
+
+fn wrench_arg(name: &str, text: &str) -> Result<Vector6<f64>, CliError> {
+    let w = parse_list(name, text)?;
+    if w.len() != 6 {
+        return Err(CliError::input(format!(
+            "--{name}: expected 6 values [fx,fy,fz,tx,ty,tz], got {}",
+            w.len()
+        )));
+    }
+    Ok(Vector6::from_column_slice(&w))
+}
+
+fn attitude_arg(text: Option<&String>) -> Result<nalgebra::Matrix3<f64>, CliError> {
+    match text {
+        None => Ok(nalgebra::Matrix3::identity()),
+        Some(t) => {
+            let a = parse_list("attitude", t)?;
+            if a.len() != 3 {
+                return Err(CliError::input(format!(
+                    "--attitude: expected roll,pitch,yaw (3 values), got {}",
+                    a.len()
+                )));
+            }
+            Ok(rpy_rotation(a[0], a[1], a[2]))
+        }
+    }
+}
+
+fn gimbal_arg<const N: usize>(name: &str, text: &str) -> Result<[f64; N], CliError> {
+    let v = parse_list(name, text)?;
+    let mut out = [0.0; N];
+    if v.len() != N {
+        return Err(CliError::input(format!(
+            "--{name}: expected {N} values (one per rotor), got {}",
+            v.len()
+        )));
+    }
+    out.copy_from_slice(&v);
+    Ok(out)
+}
+
+/// Gravity compensation `[m g Rᵀ e_z; 0]` in the CoG frame for attitude `R = {W}R_{CoG}`.
+pub fn gravity_wrench<const N: usize>(
+    model: &RobotModel<N>,
+    attitude: &nalgebra::Matrix3<f64>,
+) -> Vector6<f64> {
+    let f = attitude.transpose() * Vector3::new(0.0, 0.0, model.total_mass() * model.gravity());
+    Vector6::new(f.x, f.y, f.z, 0.0, 0.0, 0.0)
+}
+
+/// Allocates `request` at q from zero gimbal angles; returns the command, report and the
+/// kinematics at the command.
+pub fn run_allocation<const N: usize>(
+    model: &RobotModel<N>,
+    q: &JointAngles<N>,
+    request: &AllocationRequest<N>,
+    config: AllocatorConfig,
+) -> Result<(Command<N>, AllocationReport, Kinematics<N>), CliError> {
+    let kin = model
+        .kinematics(q, &[0.0; N], &[0.0; N])
+        .map_err(|e| CliError::input(format!("--joints: {e}")))?;
+    let mut allocator = Allocator::new(config);
+    let mut command = Command::default();
+    let report = allocator
+        .allocate(model, &kin, request, &mut command)
+        .map_err(|e| CliError::failure(format!("allocation failed: {e}")))?;
+    let at_command = model
+        .kinematics(q, &command.phi, &command.theta)
+        .map_err(|e| CliError::failure(format!("kinematics at the command: {e}")))?;
+    Ok((command, report, at_command))
+}
+
+fn report_json<const N: usize>(command: &Command<N>, report: &AllocationReport) -> Value {
+    json!({
+        "lambda": command.lambda.to_vec(),
+        "phi": command.phi.to_vec(),
+        "theta": command.theta.to_vec(),
+        "residual": report.residual,
+        "truncated_residual": report.truncated_residual,
+        "kkt_residual": report.stage1.kkt_residual,
+        "iterations": report.iterations,
+        "status": report.status.as_str(),
+        "singularity_avoidance": report.singularity_avoidance,
+        "roll_offset": report.roll_offset,
+        "sr_damping": report.sr_damping,
+        "tau_min_fixed_phi": report.tau_min_fixed_phi,
+    })
+}
+
+fn allocate<const N: usize>(model: &RobotModel<N>, a: &AllocateArgs) -> Result<Value, CliError> {
+    let q = joints(model, &a.robot.joints)?;
+    let full = wrench_arg("wrench", &a.wrench)?;
+    let truncated = match &a.truncated {
+        Some(t) => wrench_arg("truncated", t)?,
+        None => full,
+    };
+    let mut request = AllocationRequest::wrench(full);
+    request.truncated = truncated;
+    let config = AllocatorConfig {
+        method: a.method.into(),
+        singularity_avoidance: !a.no_singularity_avoidance,
+        large_thrust_avoidance: !a.no_large_thrust_avoidance,
+        ..AllocatorConfig::default()
+    };
+    let (command, report, _) = run_allocation(model, &q, &request, config)?;
+    Ok(report_json(&command, &report))
+}
+
+fn feasibility<const N: usize>(
+    model: &RobotModel<N>,
+    a: &FeasibilityArgs,
+) -> Result<Value, CliError> {
+    let q = joints(model, &a.robot.joints)?;
+    let attitude = attitude_arg(a.attitude.as_ref())?;
+    let request = AllocationRequest::wrench(gravity_wrench(model, &attitude));
+    let (command, _, hover_kin) = run_allocation(model, &q, &request, AllocatorConfig::default())?;
+    let (phi, theta) = match &a.phi {
+        Some(t) => (gimbal_arg::<N>("phi", t)?, command.theta),
+        None => (command.phi, command.theta),
+    };
+    let kin = model
+        .kinematics(&q, &phi, &theta)
+        .map_err(|e| CliError::input(format!("--phi: {e}")))?;
+    let up = attitude.transpose() * Vector3::z();
+    Ok(json!({
+        "f_min": f_min(&hover_kin),
+        "tau_min": tau_min(&hover_kin),
+        "f_min_fixed_phi": f_min_fixed_phi_with_up(&kin, &up).map_err(|e| CliError::failure(e.to_string()))?,
+        "tau_min_fixed_phi": tau_min_fixed_phi(&kin),
+        "phi": phi.to_vec(),
+    }))
+}
+
+fn hover<const N: usize>(model: &RobotModel<N>, a: &HoverArgs) -> Result<Value, CliError> {
+    let q = joints(model, &a.robot.joints)?;
+    let attitude = attitude_arg(a.attitude.as_ref())?;
+    let request = AllocationRequest::wrench(gravity_wrench(model, &attitude));
+    let config = AllocatorConfig {
+        method: a.method.into(),
+        ..AllocatorConfig::default()
+    };
+    let (command, report, kin) = run_allocation(model, &q, &request, config)?;
+    let up = attitude.transpose() * Vector3::z();
+    let mut out = report_json(&command, &report);
+    if let Value::Object(map) = &mut out {
+        map.insert("f_min".into(), json!(f_min(&kin)));
+        map.insert("tau_min".into(), json!(tau_min(&kin)));
+        map.insert(
+            "f_min_fixed_phi".into(),
+            json!(f_min_fixed_phi_with_up(&kin, &up).map_err(|e| CliError::failure(e.to_string()))?),
+        );
+        map.insert("total_mass".into(), json!(kin.total_mass));
+        map.insert(
+            "cog_in_root".into(),
+            json!([kin.cog_in_root.x, kin.cog_in_root.y, kin.cog_in_root.z]),
+        );
+    }
+    Ok(out)
 }

@@ -1,1 +1,318 @@
-//! Robot description files (TOML).
+//! Robot description files (TOML) for N-link DRAGON-type robots, read into the core's
+//! [`RobotParams`]. The format (see `models/dragon_quad.toml`):
+//!
+//! ```toml
+//! name = "dragon_quad"
+//! base_link = 0            # CoG-frame axes (0 = root link)
+//! gravity = 9.80665
+//! [gimbal]                 # default gimbal of every link (a link may override it)
+//! [joint]                  # default joint after every link but the last
+//! [[link]]                 # one per link, root first
+//! mass = 0.74
+//! cog = [0.23, -0.007, -0.026]
+//! inertia = [ixx, iyy, izz, ixy, ixz, iyz]
+//! ```
+//!
+//! Every number is validated by [`RobotModel::new`]; errors name the file, the link and the key.
+
+use std::path::Path;
+
+use aerolink_core::multilink::{
+    GimbalParams, JointParams, LinkParams, RigidBodyParams, RobotModel, RobotParams,
+};
+use serde::Deserialize;
+
+/// The built-in quad description, the same numbers as the core's `DRAGON_QUAD`.
+pub const DRAGON_QUAD_TOML: &str = include_str!("../../../models/dragon_quad.toml");
+
+/// A body in a file: mass [kg], CoG [m], inertia `[ixx, iyy, izz, ixy, ixz, iyz]` [kg m²].
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodyFile {
+    /// Mass [kg].
+    pub mass: f64,
+    /// CoG in the body's frame [m].
+    pub cog: [f64; 3],
+    /// `[ixx, iyy, izz, ixy, ixz, iyz]` about the CoG [kg m²].
+    pub inertia: [f64; 6],
+}
+
+impl From<&BodyFile> for RigidBodyParams {
+    fn from(b: &BodyFile) -> Self {
+        let i = b.inertia;
+        RigidBodyParams {
+            mass: b.mass,
+            cog: b.cog,
+            inertia: [[i[0], i[3], i[4]], [i[3], i[1], i[5]], [i[4], i[5], i[2]]],
+        }
+    }
+}
+
+/// A gimbal in a file (fields as in [`GimbalParams`]).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GimbalFile {
+    /// Roll axis origin in the link frame [m].
+    pub roll_origin: [f64; 3],
+    /// {G}→{F} offset along the roll frame's z [m].
+    pub pitch_offset: f64,
+    /// Roll module (roll frame).
+    pub roll_module: BodyFile,
+    /// Pitch module with rotors (thrust frame).
+    pub pitch_module: BodyFile,
+    /// Thrust limits [N].
+    pub thrust_limits: [f64; 2],
+    /// Roll limits [rad].
+    pub roll_limits: [f64; 2],
+    /// Pitch limits [rad].
+    pub pitch_limits: [f64; 2],
+    /// One rotor's mass [kg] (eq. 15).
+    pub rotor_mass: f64,
+    /// Rotor distance from the roll axis [m] (eq. 15).
+    pub rotor_arm: f64,
+}
+
+/// A joint in a file (fields as in [`JointParams`]).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointFile {
+    /// Pitch axis origin in the link frame [m].
+    pub pitch_origin: [f64; 3],
+    /// Pitch axis (unit).
+    pub pitch_axis: [f64; 3],
+    /// Yaw axis origin in the inter-joint frame [m].
+    pub yaw_origin: [f64; 3],
+    /// Yaw axis (unit).
+    pub yaw_axis: [f64; 3],
+    /// Inter-joint module (inter-joint frame).
+    pub inter_joint: BodyFile,
+    /// Pitch limits [rad].
+    pub pitch_limits: [f64; 2],
+    /// Yaw limits [rad].
+    pub yaw_limits: [f64; 2],
+    /// Torque limit [N m].
+    pub max_torque: f64,
+    /// Speed limit [rad/s].
+    pub max_speed: f64,
+}
+
+/// A link in a file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinkFile {
+    /// Link mass [kg].
+    pub mass: f64,
+    /// Link CoG [m].
+    pub cog: [f64; 3],
+    /// Link inertia `[ixx, iyy, izz, ixy, ixz, iyz]`.
+    pub inertia: [f64; 6],
+    /// Gimbal of this link (default: the file's `[gimbal]`).
+    pub gimbal: Option<GimbalFile>,
+    /// Joint to the next link (default: the file's `[joint]`).
+    pub joint: Option<JointFile>,
+}
+
+/// A whole robot file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotFile {
+    /// Name of the robot.
+    pub name: Option<String>,
+    /// Base link of the CoG frame's axes (default 0).
+    #[serde(default)]
+    pub base_link: usize,
+    /// Gravity [m/s²] (default 9.80665).
+    pub gravity: Option<f64>,
+    /// Default gimbal.
+    pub gimbal: Option<GimbalFile>,
+    /// Default joint.
+    pub joint: Option<JointFile>,
+    /// Links, root first.
+    pub link: Vec<LinkFile>,
+}
+
+/// A validated robot of any supported link count.
+#[derive(Debug, Clone)]
+pub enum AnyRobot {
+    /// 2 links.
+    L2(RobotModel<2>),
+    /// 3 links.
+    L3(RobotModel<3>),
+    /// 4 links.
+    L4(RobotModel<4>),
+    /// 5 links.
+    L5(RobotModel<5>),
+    /// 6 links.
+    L6(RobotModel<6>),
+    /// 7 links.
+    L7(RobotModel<7>),
+    /// 8 links.
+    L8(RobotModel<8>),
+}
+
+/// Runs `$body` with `$model` bound to the `RobotModel<N>` inside an [`AnyRobot`].
+#[macro_export]
+macro_rules! with_robot {
+    ($robot:expr, $model:ident => $body:expr) => {
+        match $robot {
+            $crate::model_file::AnyRobot::L2($model) => $body,
+            $crate::model_file::AnyRobot::L3($model) => $body,
+            $crate::model_file::AnyRobot::L4($model) => $body,
+            $crate::model_file::AnyRobot::L5($model) => $body,
+            $crate::model_file::AnyRobot::L6($model) => $body,
+            $crate::model_file::AnyRobot::L7($model) => $body,
+            $crate::model_file::AnyRobot::L8($model) => $body,
+        }
+    };
+}
+
+fn params_of<const N: usize>(file: &RobotFile) -> Result<RobotParams<N>, String> {
+    let mut links = [RobotParams::<N>::dragon_like().links[0]; N];
+    for (i, (slot, link)) in links.iter_mut().zip(file.link.iter()).enumerate() {
+        let gimbal = link
+            .gimbal
+            .as_ref()
+            .or(file.gimbal.as_ref())
+            .ok_or_else(|| format!("link {i}: no [link.gimbal] and no default [gimbal]"))?;
+        let joint = match link.joint.as_ref().or(file.joint.as_ref()) {
+            Some(j) => JointParams {
+                pitch_origin: j.pitch_origin,
+                pitch_axis: j.pitch_axis,
+                yaw_origin: j.yaw_origin,
+                yaw_axis: j.yaw_axis,
+                inter_joint: (&j.inter_joint).into(),
+                pitch_limits: j.pitch_limits,
+                yaw_limits: j.yaw_limits,
+                max_torque: j.max_torque,
+                max_speed: j.max_speed,
+            },
+            // The last link has no joint after it: any value is ignored.
+            None if i + 1 == N => aerolink_core::multilink::quad::JOINT,
+            None => return Err(format!("link {i}: no [link.joint] and no default [joint]")),
+        };
+        *slot = LinkParams {
+            body: RigidBodyParams::from(&BodyFile {
+                mass: link.mass,
+                cog: link.cog,
+                inertia: link.inertia,
+            }),
+            gimbal: GimbalParams {
+                roll_origin: gimbal.roll_origin,
+                pitch_offset: gimbal.pitch_offset,
+                roll_module: (&gimbal.roll_module).into(),
+                pitch_module: (&gimbal.pitch_module).into(),
+                thrust_min: gimbal.thrust_limits[0],
+                thrust_max: gimbal.thrust_limits[1],
+                roll_limits: gimbal.roll_limits,
+                pitch_limits: gimbal.pitch_limits,
+                rotor_mass: gimbal.rotor_mass,
+                rotor_arm: gimbal.rotor_arm,
+            },
+            joint,
+        };
+    }
+    Ok(RobotParams {
+        links,
+        base_link: file.base_link,
+        gravity: file
+            .gravity
+            .unwrap_or(aerolink_core::multilink::quad::STANDARD_GRAVITY),
+    })
+}
+
+fn build<const N: usize>(file: &RobotFile, origin: &str) -> Result<RobotModel<N>, String> {
+    let params = params_of::<N>(file).map_err(|e| format!("{origin}: {e}"))?;
+    RobotModel::new(params).map_err(|e| format!("{origin}: {e}"))
+}
+
+/// Parses a robot description from TOML text; `origin` names it in errors.
+pub fn parse_robot(text: &str, origin: &str) -> Result<AnyRobot, String> {
+    let file: RobotFile =
+        toml::from_str(text).map_err(|e| format!("{origin}: malformed robot file: {e}"))?;
+    Ok(match file.link.len() {
+        2 => AnyRobot::L2(build(&file, origin)?),
+        3 => AnyRobot::L3(build(&file, origin)?),
+        4 => AnyRobot::L4(build(&file, origin)?),
+        5 => AnyRobot::L5(build(&file, origin)?),
+        6 => AnyRobot::L6(build(&file, origin)?),
+        7 => AnyRobot::L7(build(&file, origin)?),
+        8 => AnyRobot::L8(build(&file, origin)?),
+        n => {
+            return Err(format!(
+                "{origin}: {n} [[link]] entries; aerolink supports 2 to 8 links"
+            ))
+        }
+    })
+}
+
+/// Reads a robot description file.
+pub fn load_robot(path: &Path) -> Result<AnyRobot, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("{}: cannot read robot file: {e}", path.display()))?;
+    parse_robot(&text, &path.display().to_string())
+}
+
+/// The built-in quad DRAGON (from [`DRAGON_QUAD_TOML`]).
+pub fn dragon_quad() -> Result<RobotModel<4>, String> {
+    match parse_robot(DRAGON_QUAD_TOML, "models/dragon_quad.toml")? {
+        AnyRobot::L4(m) => Ok(m),
+        _ => Err("models/dragon_quad.toml: expected 4 links".into()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use aerolink_core::multilink::DRAGON_QUAD;
+
+    #[test]
+    fn the_toml_quad_equals_the_cores_built_in_quad() {
+        let model = dragon_quad().unwrap();
+        assert_eq!(*model.params(), DRAGON_QUAD);
+    }
+
+    #[test]
+    fn the_toml_quad_matches_the_source_data_file() {
+        // Independent source: shared/data/dragon_quad.json (paper_era_2021).
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/dragon_quad.json");
+        let Ok(text) = std::fs::read_to_string(&path) else {
+            panic!("shared data file missing at {}", path.display());
+        };
+        let json: serde_json::Value = serde_json::from_str(&text).unwrap();
+        let era = &json["paper_era_2021"];
+        let model = dragon_quad().unwrap();
+        let p = model.params();
+        let links = ["link1_head", "link2_baselink", "link3_general", "link4_end"];
+        for (i, name) in links.iter().enumerate() {
+            let l = &era["links"][name];
+            assert_eq!(p.links[i].body.mass, l["mass"].as_f64().unwrap());
+            for k in 0..3 {
+                assert_eq!(p.links[i].body.cog[k], l["cog"][k].as_f64().unwrap());
+            }
+            // The roll-inertia fix moved diag(0, 2e-4, 2e-4) from the link to the roll module.
+            let iyy = l["inertia"]["iyy"].as_f64().unwrap();
+            assert!((p.links[i].body.inertia[1][1] - (iyy - 2e-4)).abs() < 1e-15);
+        }
+        let roll = &era["gimbal_modules_per_link"]["gimbal_roll_module"];
+        assert_eq!(p.links[0].gimbal.roll_module.mass, roll["mass"].as_f64().unwrap());
+        let ixx = roll["inertia"]["ixx"].as_f64().unwrap();
+        assert_eq!(p.links[0].gimbal.roll_module.inertia[0][0], ixx);
+        let offset = era["kinematics"]["offset_G_to_F_gimbal_pitch_origin_in_roll_frame"]["xyz"][2]
+            .as_f64()
+            .unwrap();
+        assert_eq!(p.links[0].gimbal.pitch_offset, offset);
+        assert_eq!(p.links[0].joint.pitch_origin[0], era["kinematics"]["link_length_L"].as_f64().unwrap());
+        assert!((model.total_mass() - 7.355).abs() < 1e-3);
+    }
+
+    #[test]
+    fn malformed_files_give_errors_naming_the_problem() {
+        let err = parse_robot("link = 3", "x.toml").unwrap_err();
+        assert!(err.contains("x.toml") && err.contains("malformed"), "{err}");
+        let one_link = DRAGON_QUAD_TOML.replacen("[[link]]", "[[ignored]]", 3);
+        assert!(parse_robot(&one_link, "y.toml").is_err());
+        let negative = DRAGON_QUAD_TOML.replacen("mass = 0.7408", "mass = -0.7408", 1);
+        let err = parse_robot(&negative, "z.toml").unwrap_err();
+        assert!(err.contains("mass"), "{err}");
+    }
+}

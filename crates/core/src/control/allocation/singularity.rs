@@ -12,13 +12,7 @@ use nalgebra::{Vector3, Vector6};
 
 use super::solver::{solve_min_norm, RotorFreedom, SolveInfo};
 use super::AllocatorConfig;
-// PENDING-FEASIBILITY shim: replaced by crate::multilink::feasibility once it lands.
-fn f_min_fixed_phi<const N: usize>(_kin: &Kinematics<N>) -> f64 {
-    f64::INFINITY
-}
-fn tau_min_fixed_phi<const N: usize>(_kin: &Kinematics<N>) -> f64 {
-    f64::INFINITY
-}
+use crate::multilink::feasibility::{f_min_fixed_phi, tau_min_fixed_phi};
 use crate::multilink::kinematics::Kinematics;
 use crate::multilink::params::RobotParams;
 use crate::Error;
