@@ -54,7 +54,7 @@ fn h3(g: &[Vector3<f64>], n: &Vector3<f64>) -> f64 {
 /// min over the unit circle of h, by sampling and zooming around the best samples.
 fn brute_force_2d(g: &[Vector2<f64>]) -> f64 {
     let samples = 100_000;
-    let step = std::f64::consts::PI / samples as f64;
+    let step = core::f64::consts::PI / samples as f64;
     let mut values: Vec<(f64, f64)> = (0..samples)
         .map(|k| {
             let a = k as f64 * step;
@@ -84,7 +84,7 @@ fn brute_force_2d(g: &[Vector2<f64>]) -> f64 {
 
 /// Fibonacci sphere of `count` directions.
 fn fibonacci_sphere(count: usize) -> Vec<Vector3<f64>> {
-    let golden = std::f64::consts::PI * (3.0 - 5.0_f64.sqrt());
+    let golden = core::f64::consts::PI * (3.0 - 5.0_f64.sqrt());
     (0..count)
         .map(|k| {
             let z = 1.0 - 2.0 * (k as f64 + 0.5) / count as f64;
@@ -211,7 +211,7 @@ fn assert_matches(label: &str, exact: f64, brute: f64) {
 }
 
 fn random_unit_2d(rng: &mut Rng) -> Vector2<f64> {
-    let a = rng.uniform(0.0, std::f64::consts::TAU);
+    let a = rng.uniform(0.0, core::f64::consts::TAU);
     Vector2::new(a.cos(), a.sin())
 }
 
@@ -303,8 +303,8 @@ fn force_generators_fixed_phi<const N: usize>(kin: &Kinematics<N>) -> Vec<Vector
 
 fn random_pose<const N: usize>(rng: &mut Rng) -> (Vec<f64>, [f64; N], [f64; N]) {
     let q: Vec<f64> = (0..2 * (N - 1)).map(|_| rng.uniform(-1.5, 1.5)).collect();
-    let phi = std::array::from_fn(|_| rng.uniform(-1.2, 1.2));
-    let theta = std::array::from_fn(|_| rng.uniform(-1.2, 1.2));
+    let phi = core::array::from_fn(|_| rng.uniform(-1.2, 1.2));
+    let theta = core::array::from_fn(|_| rng.uniform(-1.2, 1.2));
     (q, phi, theta)
 }
 
@@ -387,7 +387,7 @@ fn fig6c_vertical_thrust_collapses_tau_min_fixed_phi_and_a_roll_offset_restores_
         );
         // |ν_i| = π/2 in this pose (Sec. 3.6.2).
         assert!(
-            (phi[i].abs() - std::f64::consts::FRAC_PI_2).abs() < 1e-9,
+            (phi[i].abs() - core::f64::consts::FRAC_PI_2).abs() < 1e-9,
             "phi_{i} = {}",
             phi[i]
         );

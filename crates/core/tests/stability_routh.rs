@@ -38,28 +38,35 @@ impl Rng {
     }
 }
 
-/// Roots of `Σ c_k s^k` (ascending, `c_D ≠ 0`) as the eigenvalues of the D × D companion matrix.
-fn companion_roots<const D: usize>(c: &[f64]) -> Vec<Complex<f64>> {
-    let lead = c[D];
-    let mut m = SMatrix::<f64, D, D>::zeros();
-    for i in 1..D {
-        m[(i, i - 1)] = 1.0;
-    }
-    for i in 0..D {
-        m[(i, D - 1)] = -c[i] / lead;
-    }
-    m.complex_eigenvalues().iter().copied().collect()
+/// Roots of `Σ c_k s^k` (ascending, `c_D ≠ 0`) as the eigenvalues of the D × D companion
+/// matrix (a macro: nalgebra's Schur decomposition needs a concrete size).
+macro_rules! companion_roots {
+    ($d:literal, $c:expr) => {{
+        let c: &[f64] = $c;
+        let lead = c[$d];
+        let mut m = SMatrix::<f64, $d, $d>::zeros();
+        for i in 1..$d {
+            m[(i, i - 1)] = 1.0;
+        }
+        for i in 0..$d {
+            m[(i, $d - 1)] = -c[i] / lead;
+        }
+        m.complex_eigenvalues()
+            .iter()
+            .copied()
+            .collect::<Vec<Complex<f64>>>()
+    }};
 }
 
 fn roots(c: &[f64]) -> Vec<Complex<f64>> {
     match c.len() - 1 {
         1 => vec![Complex::new(-c[0] / c[1], 0.0)],
-        2 => companion_roots::<2>(c),
-        3 => companion_roots::<3>(c),
-        4 => companion_roots::<4>(c),
-        5 => companion_roots::<5>(c),
-        6 => companion_roots::<6>(c),
-        7 => companion_roots::<7>(c),
+        2 => companion_roots!(2, c),
+        3 => companion_roots!(3, c),
+        4 => companion_roots!(4, c),
+        5 => companion_roots!(5, c),
+        6 => companion_roots!(6, c),
+        7 => companion_roots!(7, c),
         d => panic!("degree {d}"),
     }
 }
@@ -126,6 +133,7 @@ fn routh_hurwitz_agrees_with_companion_eigenvalues_for_random_polynomials() {
             stable += usize::from(r.stable);
         }
     }
+    println!("random: {decided} decided, {stable} stable");
     assert!(decided >= 350, "only {decided} cases decided");
     assert!(
         stable >= 30 && decided - stable >= 30,
@@ -180,6 +188,7 @@ fn routh_hurwitz_agrees_with_constructed_roots_including_the_imaginary_axis() {
             assert!(result.zero_row, "case {case}: roots {r:?} {result:?}");
         }
     }
+    println!("constructed: {marginal} of 200 with roots on the imaginary axis");
     assert!(marginal >= 30, "only {marginal} marginal cases");
 }
 
@@ -214,6 +223,7 @@ fn zero_pivot_families_follow_the_epsilon_method() {
             decided += 1;
         }
     }
+    println!("zero pivot: {decided} of 120 decided by the eigenvalues");
     assert!(decided >= 100, "only {decided} decided");
     // (s + a)(s² + b): the s¹ row vanishes (auxiliary polynomial a s² + a b).
     for &(a, b) in &[(1.0, 2.0), (0.5, 3.0), (2.5, 0.7)] {

@@ -1,5 +1,10 @@
-//! Pose control, control allocation and actuator models (DRAGON paper, Sec. 2.3 and 3).
+//! Pose control, control allocation and actuator models (DRAGON paper, Sec. 2.3 and 3), and the
+//! control step that chains them.
 
 pub mod actuators;
 pub mod allocation;
+pub mod oscillation;
 pub mod pose;
+pub mod step;
+
+pub use step::{ControlMethod, FlightController, RobotEstimate, StepOutput};

@@ -1,1 +1,1228 @@
-//! (in progress)
+//! Full-pose control of the composite CoG: the conventional PID / SO(3) controller of the DRAGON
+//! paper (Sec. 3.1.1, eq. 23–30) and the splitted controller (Sec. 3.2, eq. 40–44).
+//!
+//! # What is computed
+//!
+//! Translation (eq. 23–25), with `R = {W}R_{CoG}`, `e_r = r^des − r`, `ė_r = v^des − v` (world):
+//!
+//! ```text
+//! f^des = m_Σ Rᵀ sat(K_f,p e_r + K_f,i ∫e_r + K_f,d ė_r) + Rᵀ f_ff,   f_ff = m_Σ g e_z − Σ f_ex
+//! ```
+//!
+//! Rotation (eq. 26–29) with the geometric SO(3) errors of Lee, Leok and McClamroch (2010):
+//!
+//! ```text
+//! e_R = ½ (R_desᵀ R − Rᵀ R_des)^∨,   e_ω = ω − Rᵀ R_des ω_des                       (Lee's signs)
+//! τ^des = I_Σ sat(−K_τ,p e_R − K_τ,i ∫e_R − K_τ,d e_ω) + ω × I_Σ ω + τ_ff,   τ_ff = −Σ(τ_ex + p_ex × f_ex)
+//! ```
+//!
+//! The paper's eq. 27–28 define the same errors with the opposite sign (`e_R^paper = −e_R`,
+//! `e_ω^paper = −e_ω`) so that eq. 26 carries `+K` gains; both write the same torque. The public
+//! helpers [`attitude_error`] and [`angular_velocity_error`] return Lee's signs; internally the PID
+//! acts on the paper's signs (`−e_R`, `−e_ω`), so that every PID axis, translational or rotational,
+//! is "gain × (desired − actual)" and the integrator [`PoseController::attitude_integral`] holds
+//! `∫(−e_R) dt`.
+//!
+//! Splitted control (eq. 40–44): the *truncated* wrench drops the D terms and `ω × I_Σ ω`:
+//!
+//! ```text
+//! f_tr = m_Σ Rᵀ sat(K_f,p e_r + K_f,i ∫e_r) + Rᵀ f_ff        (eq. 41)
+//! τ_tr = I_Σ sat(−K_τ,p e_R − K_τ,i ∫e_R) + τ_ff             (eq. 43)
+//! ```
+//!
+//! and the full wrench (eq. 40, 42) is the same as the conventional one (eq. 30). When no limit is
+//! active, `full − truncated` is exactly `[m_Σ Rᵀ K_f,d ė_r ; −I_Σ K_τ,d e_ω + ω × I_Σ ω]`.
+//!
+//! # Limits
+//!
+//! `sat(·)` is the per-axis PID of the source controller (`control_paper_code.pid` in
+//! `data/dragon_quad.json`): the P error is clamped to `limit_err_p`, each of the P, I and D terms
+//! to its own limit and their sum to `limit_sum`. The limits are in acceleration units (m/s²,
+//! rad/s²), i.e. they bound the PID output *before* it is multiplied by m_Σ or I_Σ. Translation
+//! axes are the world x, y, z axes; rotation axes are the CoG-frame roll, pitch, yaw axes.
+//!
+//! Anti-windup: the integral of each axis is clamped so that `|K_i ∫e| ≤ limit_i`, and it is not
+//! integrated at all while the axis' total (full) output is at `limit_sum` in the direction of its
+//! error (conditional integration). In the splitted mode the truncated output is
+//! `sat_sum(P + I)` and the full output `sat_sum(P + I + D)`, each within `limit_sum`.
+
+use nalgebra::{Matrix3, SymmetricEigen, Vector3, Vector6};
+
+use crate::error::check_finite;
+use crate::math::vee;
+use crate::Error;
+
+/// Tolerance on `‖RᵀR − I‖_F` and on `|det R − 1|` for an attitude matrix to be accepted as a
+/// rotation \[-\]. Loose enough for an estimator's slightly drifting matrix or one converted from
+/// `f32` (≈ 1e-7), tight enough to catch a wrong input (a scaled or non-orthogonal matrix).
+pub const ROTATION_TOLERANCE: f64 = 1e-4;
+
+/// Relative tolerance on the asymmetry `‖I − Iᵀ‖_F / ‖I‖_F` of an inertia tensor \[-\].
+pub const INERTIA_SYMMETRY_TOLERANCE: f64 = 1e-9;
+
+/// Position error e_r = r^des − r (eq. 24), world frame \[m\].
+pub fn position_error(position: &Vector3<f64>, position_des: &Vector3<f64>) -> Vector3<f64> {
+    position_des - position
+}
+
+/// Attitude error on SO(3), `e_R = ½ (R_desᵀ R − Rᵀ R_des)^∨` in the CoG frame \[-\] (Lee et al.
+/// 2010; eq. 27 of the DRAGON paper with the opposite sign).
+///
+/// `attitude` is `R = {W}R_{CoG}`, `attitude_des` is `R_des`. For `R = R_des Exp(α a)` (a unit
+/// axis, α an angle) this is `sin(α) a`: equal to the rotation vector `α a` to first order, and
+/// zero only at `R = R_des` or at a half-turn.
+pub fn attitude_error(attitude: &Matrix3<f64>, attitude_des: &Matrix3<f64>) -> Vector3<f64> {
+    let m = attitude_des.transpose() * attitude - attitude.transpose() * attitude_des;
+    // `vee` returns the vee of the skew part, ½(M − Mᵀ)^∨, which is M^∨ for a skew M.
+    vee(&m) * 0.5
+}
+
+/// Angular-velocity error `e_ω = ω − Rᵀ R_des ω_des` in the CoG frame \[rad/s\] (Lee et al. 2010;
+/// eq. 28 of the DRAGON paper with the opposite sign). `angular_velocity` is `{CoG}ω`,
+/// `angular_velocity_des` is the desired angular velocity in the desired frame.
+pub fn angular_velocity_error(
+    attitude: &Matrix3<f64>,
+    angular_velocity: &Vector3<f64>,
+    attitude_des: &Matrix3<f64>,
+    angular_velocity_des: &Vector3<f64>,
+) -> Vector3<f64> {
+    angular_velocity - attitude.transpose() * (attitude_des * angular_velocity_des)
+}
+
+/// Limits of one group of three PID axes (translation x, y, z in the world frame, or rotation
+/// roll, pitch, yaw in the CoG frame). A limit of `f64::INFINITY` means "no limit". All limits
+/// must be > 0 (and not NaN). `Default` is "no limit" on every axis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PidLimits {
+    /// Clamp `limit_err_p` on the error entering the P and I terms \[m or rad\], default ∞.
+    pub error_p: Vector3<f64>,
+    /// Clamp `limit_p` on the P term \[m/s² or rad/s²\], default ∞.
+    pub p: Vector3<f64>,
+    /// Clamp `limit_i` on the I term (the integral is clamped so that `|K_i ∫e| ≤ limit_i`)
+    /// \[m/s² or rad/s²\], default ∞.
+    pub i: Vector3<f64>,
+    /// Clamp `limit_d` on the D term \[m/s² or rad/s²\], default ∞.
+    pub d: Vector3<f64>,
+    /// Clamp `limit_sum` on the sum P + I + D (and P + I for the truncated output)
+    /// \[m/s² or rad/s²\], default ∞.
+    pub sum: Vector3<f64>,
+}
+
+impl Default for PidLimits {
+    fn default() -> Self {
+        let inf = Vector3::repeat(f64::INFINITY);
+        Self {
+            error_p: inf,
+            p: inf,
+            i: inf,
+            d: inf,
+            sum: inf,
+        }
+    }
+}
+
+impl PidLimits {
+    /// Translation limits of the source controller (`control_paper_code.pid` xy and z):
+    /// xy: `limit_p = limit_i = limit_d = limit_sum = 10` m/s², no error clamp;
+    /// z: `limit_err_p = 1.0` m, `limit_p = limit_i = limit_d = 20` m/s², `limit_sum = 28` m/s².
+    pub fn dragon_position() -> Self {
+        Self {
+            error_p: Vector3::new(f64::INFINITY, f64::INFINITY, 1.0),
+            p: Vector3::new(10.0, 10.0, 20.0),
+            i: Vector3::new(10.0, 10.0, 20.0),
+            d: Vector3::new(10.0, 10.0, 20.0),
+            sum: Vector3::new(10.0, 10.0, 28.0),
+        }
+    }
+
+    /// Rotation limits of the source controller (`control_paper_code.pid` roll_pitch and yaw):
+    /// roll, pitch: `limit_p = limit_i = limit_d = limit_sum = 10` rad/s², no error clamp;
+    /// yaw: `limit_err_p = 0.4` rad, `limit_sum = 10` rad/s². The source sets no yaw P/I/D term
+    /// limits (its code default is 1e6, i.e. none): they are ∞ here.
+    pub fn dragon_attitude() -> Self {
+        Self {
+            error_p: Vector3::new(f64::INFINITY, f64::INFINITY, 0.4),
+            p: Vector3::new(10.0, 10.0, f64::INFINITY),
+            i: Vector3::new(10.0, 10.0, f64::INFINITY),
+            d: Vector3::new(10.0, 10.0, f64::INFINITY),
+            sum: Vector3::new(10.0, 10.0, 10.0),
+        }
+    }
+
+    /// Checks every limit is > 0 and not NaN (∞ allowed).
+    pub fn validate(&self, what: &'static str) -> Result<(), Error> {
+        for v in [&self.error_p, &self.p, &self.i, &self.d, &self.sum] {
+            for (index, &l) in v.iter().enumerate() {
+                if l.is_nan() || l <= 0.0 {
+                    return Err(Error::InvalidParameter {
+                        what,
+                        index,
+                        value: l,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Gains and limits of the pose controller (eq. 23, 26; DRAGON paper Table 2). Gains are the
+/// diagonals of the diagonal gain matrices, all finite and ≥ 0. Translational gains act on world
+/// axes x, y, z; rotational gains on CoG-frame roll, pitch, yaw.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PoseGains {
+    /// K_f,p: position P gain \[1/s²\], default diag(3.6, 3.6, 2.8) (Table 2).
+    pub kf_p: Vector3<f64>,
+    /// K_f,i: position I gain \[1/s³\], default diag(0.03, 0.03, 1.2) (Table 2).
+    pub kf_i: Vector3<f64>,
+    /// K_f,d: position D gain \[1/s\], default diag(4, 4, 2.8) (Table 2).
+    pub kf_d: Vector3<f64>,
+    /// K_τ,p: attitude P gain \[1/s²\], default diag(15, 15, 10) (Table 2).
+    pub ktau_p: Vector3<f64>,
+    /// K_τ,i: attitude I gain \[1/s³\], default diag(0.3, 0.3, 0.1) (Table 2; the source
+    /// controller's branch used 0.3 for yaw).
+    pub ktau_i: Vector3<f64>,
+    /// K_τ,d: attitude D gain \[1/s\], default 5·I (Table 2).
+    pub ktau_d: Vector3<f64>,
+    /// Limits of the translational PID in m and m/s², default [`PidLimits::dragon_position`].
+    pub position_limits: PidLimits,
+    /// Limits of the rotational PID in rad and rad/s², default [`PidLimits::dragon_attitude`].
+    pub attitude_limits: PidLimits,
+}
+
+impl Default for PoseGains {
+    fn default() -> Self {
+        Self {
+            kf_p: Vector3::new(3.6, 3.6, 2.8),
+            kf_i: Vector3::new(0.03, 0.03, 1.2),
+            kf_d: Vector3::new(4.0, 4.0, 2.8),
+            ktau_p: Vector3::new(15.0, 15.0, 10.0),
+            ktau_i: Vector3::new(0.3, 0.3, 0.1),
+            ktau_d: Vector3::new(5.0, 5.0, 5.0),
+            position_limits: PidLimits::dragon_position(),
+            attitude_limits: PidLimits::dragon_attitude(),
+        }
+    }
+}
+
+impl PoseGains {
+    /// Table 2 gains without any limit (every [`PidLimits`] field ∞): the linear controller of
+    /// eq. 23, 26 and 40–43 exactly.
+    pub fn unlimited() -> Self {
+        Self {
+            position_limits: PidLimits::default(),
+            attitude_limits: PidLimits::default(),
+            ..Self::default()
+        }
+    }
+
+    /// Checks every gain is finite and ≥ 0 and every limit > 0.
+    pub fn validate(&self) -> Result<(), Error> {
+        let groups: [(&'static str, &Vector3<f64>); 6] = [
+            ("pose gain K_f,p: must be finite and >= 0", &self.kf_p),
+            ("pose gain K_f,i: must be finite and >= 0", &self.kf_i),
+            ("pose gain K_f,d: must be finite and >= 0", &self.kf_d),
+            ("pose gain K_tau,p: must be finite and >= 0", &self.ktau_p),
+            ("pose gain K_tau,i: must be finite and >= 0", &self.ktau_i),
+            ("pose gain K_tau,d: must be finite and >= 0", &self.ktau_d),
+        ];
+        for (what, v) in groups {
+            for (index, &k) in v.iter().enumerate() {
+                if !(k.is_finite() && k >= 0.0) {
+                    return Err(Error::InvalidParameter {
+                        what,
+                        index,
+                        value: k,
+                    });
+                }
+            }
+        }
+        self.position_limits
+            .validate("position PID limit: must be > 0")?;
+        self.attitude_limits
+            .validate("attitude PID limit: must be > 0")?;
+        Ok(())
+    }
+}
+
+/// Measured rigid-body state of the composite CoG frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RigidState {
+    /// CoG position `{W}r_{CoG}` in the world frame \[m\].
+    pub position: Vector3<f64>,
+    /// CoG velocity `{W}ṙ_{CoG}` in the world frame \[m/s\].
+    pub velocity: Vector3<f64>,
+    /// Attitude `R = {W}R_{CoG}` (maps CoG-frame vectors to the world frame) \[-\].
+    pub attitude: Matrix3<f64>,
+    /// Angular velocity `{CoG}ω` in the CoG frame \[rad/s\].
+    pub angular_velocity: Vector3<f64>,
+}
+
+impl Default for RigidState {
+    /// At the origin, level, at rest.
+    fn default() -> Self {
+        Self {
+            position: Vector3::zeros(),
+            velocity: Vector3::zeros(),
+            attitude: Matrix3::identity(),
+            angular_velocity: Vector3::zeros(),
+        }
+    }
+}
+
+/// Desired CoG pose and twist with the feed-forward external wrench of eq. 25 and 29.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PoseSetpoint {
+    /// Desired CoG position `r^des` in the world frame \[m\], default 0.
+    pub position: Vector3<f64>,
+    /// Desired CoG velocity `v^des` in the world frame \[m/s\], default 0.
+    pub velocity: Vector3<f64>,
+    /// Desired attitude `R_des = {W}R_{CoG}^des` \[-\], default identity.
+    pub attitude: Matrix3<f64>,
+    /// Desired angular velocity `ω_des` in the desired frame \[rad/s\], default 0.
+    pub angular_velocity: Vector3<f64>,
+    /// Sum of the external forces `Σ {W}f_ex` acting on the robot, world frame \[N\], default 0
+    /// (eq. 25).
+    pub external_force_world: Vector3<f64>,
+    /// Sum of the external moments about the CoG, `Σ ({CoG}τ_ex + {CoG}p_ex × {CoG}f_ex)`, in the
+    /// CoG frame \[N m\], default 0 (eq. 29).
+    pub external_torque_cog: Vector3<f64>,
+}
+
+impl Default for PoseSetpoint {
+    fn default() -> Self {
+        Self {
+            position: Vector3::zeros(),
+            velocity: Vector3::zeros(),
+            attitude: Matrix3::identity(),
+            angular_velocity: Vector3::zeros(),
+            external_force_world: Vector3::zeros(),
+            external_torque_cog: Vector3::zeros(),
+        }
+    }
+}
+
+/// Which pose control law fills [`DesiredWrench::truncated`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ControlMode {
+    /// Conventional control (eq. 23–30, Zhao et al. 2021): a single wrench, `truncated == full`.
+    Conventional,
+    /// Splitted control (eq. 40–44): the truncated wrench has no D terms and no `ω × I_Σ ω`.
+    #[default]
+    Splitted,
+}
+
+/// Output of [`PoseController::update`]. Wrenches are `[force ; torque]` in the CoG frame, the
+/// torque about the CoG, in \[N\] and \[N m\].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DesiredWrench {
+    /// Full desired wrench `w^des` (eq. 30 = eq. 40 + 42).
+    pub full: Vector6<f64>,
+    /// Truncated desired wrench `w_tr^des` (eq. 41 + 43, eq. 44); equals `full` in
+    /// [`ControlMode::Conventional`].
+    pub truncated: Vector6<f64>,
+    /// The external force `Rᵀ Σ {W}f_ex` in the CoG frame \[N\], whose moment is in τ_ff; needed by
+    /// the allocator's ∂w/∂φ term (Sec. 3.5.1).
+    pub external_force_cog: Vector3<f64>,
+    /// Position error e_r (eq. 24), world frame \[m\].
+    pub position_error: Vector3<f64>,
+    /// Attitude error e_R in Lee's sign ([`attitude_error`]), CoG frame \[-\].
+    pub attitude_error: Vector3<f64>,
+    /// Any error clamp, term limit, sum limit or integrator limit was active this step.
+    pub saturated: bool,
+    /// Per-axis saturation `[x, y, z, roll, pitch, yaw]`.
+    pub saturated_axes: [bool; 6],
+}
+
+/// The pose controller: gains, mode and the integrator state. All storage is in `self`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PoseController {
+    gains: PoseGains,
+    mode: ControlMode,
+    /// ∫ e_r dt of the clamped position error, world frame \[m s\].
+    position_integral: Vector3<f64>,
+    /// ∫ (−e_R) dt of the clamped attitude error (paper's sign), CoG frame \[s\].
+    attitude_integral: Vector3<f64>,
+}
+
+impl Default for PoseController {
+    /// Table 2 gains, source limits, splitted mode, zero integrators.
+    fn default() -> Self {
+        Self {
+            gains: PoseGains::default(),
+            mode: ControlMode::default(),
+            position_integral: Vector3::zeros(),
+            attitude_integral: Vector3::zeros(),
+        }
+    }
+}
+
+/// One axis' gains and limits.
+#[derive(Debug, Clone, Copy)]
+struct AxisPid {
+    kp: f64,
+    ki: f64,
+    kd: f64,
+    limit_err_p: f64,
+    limit_p: f64,
+    limit_i: f64,
+    limit_d: f64,
+    limit_sum: f64,
+}
+
+/// One axis' output.
+#[derive(Debug, Clone, Copy)]
+struct AxisOut {
+    full: f64,
+    truncated: f64,
+    integral: f64,
+    saturated: bool,
+}
+
+/// Three axes' output.
+#[derive(Debug, Clone, Copy)]
+struct GroupOut {
+    full: Vector3<f64>,
+    truncated: Vector3<f64>,
+    integral: Vector3<f64>,
+    saturated: [bool; 3],
+}
+
+fn cx(v: &Vector3<f64>) -> f64 {
+    v.x
+}
+fn cy(v: &Vector3<f64>) -> f64 {
+    v.y
+}
+fn cz(v: &Vector3<f64>) -> f64 {
+    v.z
+}
+
+/// Component selectors: field access, no fallible indexing.
+const AXES: [fn(&Vector3<f64>) -> f64; 3] = [cx, cy, cz];
+
+/// Symmetric clamp `x ∈ [−limit, limit]` (limit > 0, possibly ∞), and whether it clipped. Never
+/// panics (unlike `f64::clamp` with NaN bounds).
+fn clamp_sym(x: f64, limit: f64) -> (f64, bool) {
+    if x > limit {
+        (limit, true)
+    } else if x < -limit {
+        (-limit, true)
+    } else {
+        (x, false)
+    }
+}
+
+/// Per-axis PID with error clamp, term limits, sum limit, integral clamp and conditional
+/// integration (see the module doc).
+/// `splitted` says whether the truncated output is used (its saturation then counts).
+fn pid_axis(
+    g: &AxisPid,
+    err_p: f64,
+    err_d: f64,
+    integral: f64,
+    dt: f64,
+    splitted: bool,
+) -> AxisOut {
+    let (e, s_err) = clamp_sym(err_p, g.limit_err_p);
+    let (p_term, s_p) = clamp_sym(g.kp * e, g.limit_p);
+    let (d_term, s_d) = clamp_sym(g.kd * err_d, g.limit_d);
+    // Conditional integration: hold the integral while the total output, with the integral as
+    // it stands, is at the sum limit in the direction the error would push it.
+    let (i_old, _) = clamp_sym(g.ki * integral, g.limit_i);
+    let pre = p_term + i_old + d_term;
+    let held = pre.abs() >= g.limit_sum && pre * e > 0.0;
+    let candidate = if held { integral } else { integral + e * dt };
+    // Integral clamp so that |K_i ∫e| ≤ limit_i; a zero gain keeps the integral at zero.
+    let integral_max = if g.ki > 0.0 { g.limit_i / g.ki } else { 0.0 };
+    let (new_integral, s_int) = clamp_sym(candidate, integral_max);
+    let s_int = s_int && g.ki > 0.0;
+    let (i_term, _) = clamp_sym(g.ki * new_integral, g.limit_i);
+    let (full, s_sum) = clamp_sym(p_term + i_term + d_term, g.limit_sum);
+    let (truncated, s_tr) = clamp_sym(p_term + i_term, g.limit_sum);
+    AxisOut {
+        full,
+        truncated,
+        integral: new_integral,
+        saturated: s_err || s_p || s_d || held || s_int || s_sum || (splitted && s_tr),
+    }
+}
+
+/// Runs [`pid_axis`] on three axes.
+#[allow(clippy::too_many_arguments)]
+fn pid_group(
+    kp: &Vector3<f64>,
+    ki: &Vector3<f64>,
+    kd: &Vector3<f64>,
+    limits: &PidLimits,
+    err_p: &Vector3<f64>,
+    err_d: &Vector3<f64>,
+    integral: &Vector3<f64>,
+    dt: f64,
+    splitted: bool,
+) -> GroupOut {
+    let [x, y, z] = AXES.map(|c| {
+        let g = AxisPid {
+            kp: c(kp),
+            ki: c(ki),
+            kd: c(kd),
+            limit_err_p: c(&limits.error_p),
+            limit_p: c(&limits.p),
+            limit_i: c(&limits.i),
+            limit_d: c(&limits.d),
+            limit_sum: c(&limits.sum),
+        };
+        pid_axis(&g, c(err_p), c(err_d), c(integral), dt, splitted)
+    });
+    GroupOut {
+        full: Vector3::new(x.full, y.full, z.full),
+        truncated: Vector3::new(x.truncated, y.truncated, z.truncated),
+        integral: Vector3::new(x.integral, y.integral, z.integral),
+        saturated: [x.saturated, y.saturated, z.saturated],
+    }
+}
+
+/// Checks `m` is a rotation matrix within [`ROTATION_TOLERANCE`].
+fn check_rotation(what: &'static str, m: &Matrix3<f64>) -> Result<(), Error> {
+    let orthogonality = (m.transpose() * m - Matrix3::identity()).norm();
+    if orthogonality.is_nan() || orthogonality > ROTATION_TOLERANCE {
+        return Err(Error::InvalidParameter {
+            what,
+            index: 0,
+            value: orthogonality,
+        });
+    }
+    let det = m.determinant();
+    if det.is_nan() || (det - 1.0).abs() > ROTATION_TOLERANCE {
+        return Err(Error::InvalidParameter {
+            what,
+            index: 1,
+            value: det,
+        });
+    }
+    Ok(())
+}
+
+/// Checks the inertia tensor is finite, symmetric and positive definite.
+fn check_inertia(inertia: &Matrix3<f64>) -> Result<(), Error> {
+    check_finite("inertia I_Σ", inertia.as_slice())?;
+    let scale = inertia.norm();
+    let asymmetry = (inertia - inertia.transpose()).norm();
+    if asymmetry.is_nan() || asymmetry > INERTIA_SYMMETRY_TOLERANCE * scale {
+        return Err(Error::InvalidParameter {
+            what: "inertia I_Σ: not symmetric (value = ‖I − Iᵀ‖_F)",
+            index: 0,
+            value: asymmetry,
+        });
+    }
+    let eig = SymmetricEigen::new(*inertia);
+    let min_ev = eig.eigenvalues.iter().fold(f64::INFINITY, |m, v| m.min(*v));
+    if min_ev.is_nan() || min_ev <= 0.0 {
+        return Err(Error::InvalidParameter {
+            what: "inertia I_Σ: not positive definite (value = smallest eigenvalue)",
+            index: 1,
+            value: min_ev,
+        });
+    }
+    Ok(())
+}
+
+fn check_state(state: &RigidState) -> Result<(), Error> {
+    check_finite("state position", state.position.as_slice())?;
+    check_finite("state velocity", state.velocity.as_slice())?;
+    check_finite("state attitude", state.attitude.as_slice())?;
+    check_finite("state angular velocity", state.angular_velocity.as_slice())?;
+    check_rotation(
+        "state attitude: not a rotation (index 0: ‖RᵀR − I‖, 1: det R)",
+        &state.attitude,
+    )
+}
+
+fn check_setpoint(sp: &PoseSetpoint) -> Result<(), Error> {
+    check_finite("setpoint position", sp.position.as_slice())?;
+    check_finite("setpoint velocity", sp.velocity.as_slice())?;
+    check_finite("setpoint attitude", sp.attitude.as_slice())?;
+    check_finite("setpoint angular velocity", sp.angular_velocity.as_slice())?;
+    check_finite(
+        "setpoint external force (world)",
+        sp.external_force_world.as_slice(),
+    )?;
+    check_finite(
+        "setpoint external torque (CoG)",
+        sp.external_torque_cog.as_slice(),
+    )?;
+    check_rotation(
+        "setpoint attitude: not a rotation (index 0: ‖RᵀR − I‖, 1: det R)",
+        &sp.attitude,
+    )
+}
+
+impl PoseController {
+    /// A controller with validated `gains`, the given `mode` and zero integrators.
+    pub fn new(gains: PoseGains, mode: ControlMode) -> Result<Self, Error> {
+        gains.validate()?;
+        Ok(Self {
+            gains,
+            mode,
+            position_integral: Vector3::zeros(),
+            attitude_integral: Vector3::zeros(),
+        })
+    }
+
+    /// The gains and limits.
+    pub fn gains(&self) -> &PoseGains {
+        &self.gains
+    }
+
+    /// Replaces the gains after validating them; the integrators are kept but re-clamped to the
+    /// new integral limits on the next [`update`](Self::update).
+    pub fn set_gains(&mut self, gains: PoseGains) -> Result<(), Error> {
+        gains.validate()?;
+        self.gains = gains;
+        Ok(())
+    }
+
+    /// The control mode.
+    pub fn mode(&self) -> ControlMode {
+        self.mode
+    }
+
+    /// Switches between the conventional and the splitted law (integrators kept).
+    pub fn set_mode(&mut self, mode: ControlMode) {
+        self.mode = mode;
+    }
+
+    /// Zeroes both integrators.
+    pub fn reset(&mut self) {
+        self.position_integral = Vector3::zeros();
+        self.attitude_integral = Vector3::zeros();
+    }
+
+    /// The position integrator `∫ e_r dt` (clamped error), world frame \[m s\].
+    pub fn position_integral(&self) -> Vector3<f64> {
+        self.position_integral
+    }
+
+    /// The attitude integrator `∫ (−e_R) dt` (paper's sign, clamped error), CoG frame \[s\].
+    pub fn attitude_integral(&self) -> Vector3<f64> {
+        self.attitude_integral
+    }
+
+    /// One control step: eq. 23–30 (conventional) or eq. 40–44 (splitted).
+    ///
+    /// `mass` is m_Σ \[kg\] (> 0), `inertia` is `{CoG}I_Σ` about the CoG in CoG axes \[kg m²\]
+    /// (symmetric positive definite), `gravity` is g \[m/s²\] (≥ 0, acting along −z of the world
+    /// frame), `dt` is the time since the last step \[s\] (> 0), used by the integrators.
+    ///
+    /// Errors (integrators untouched): [`Error::NonFinite`] naming the input for NaN/∞ in any
+    /// input; [`Error::InvalidParameter`] for `dt ≤ 0`, `mass ≤ 0`, `gravity < 0`, an inertia
+    /// that is not symmetric positive definite, or an attitude that is not a rotation;
+    /// [`Error::NumericalFailure`] if the output is not finite.
+    pub fn update(
+        &mut self,
+        mass: f64,
+        inertia: &Matrix3<f64>,
+        gravity: f64,
+        state: &RigidState,
+        setpoint: &PoseSetpoint,
+        dt: f64,
+    ) -> Result<DesiredWrench, Error> {
+        check_finite("dt", &[dt])?;
+        if dt <= 0.0 {
+            return Err(Error::InvalidParameter {
+                what: "dt: must be > 0",
+                index: 0,
+                value: dt,
+            });
+        }
+        check_finite("mass m_Σ", &[mass])?;
+        if mass <= 0.0 {
+            return Err(Error::InvalidParameter {
+                what: "mass m_Σ: must be > 0",
+                index: 0,
+                value: mass,
+            });
+        }
+        check_finite("gravity g", &[gravity])?;
+        if gravity < 0.0 {
+            return Err(Error::InvalidParameter {
+                what: "gravity g: must be >= 0 (it acts along −z)",
+                index: 0,
+                value: gravity,
+            });
+        }
+        check_inertia(inertia)?;
+        check_state(state)?;
+        check_setpoint(setpoint)?;
+
+        let g = &self.gains;
+        let splitted = self.mode == ControlMode::Splitted;
+        let r = &state.attitude;
+        let rt = r.transpose();
+
+        // Errors (eq. 24; Lee's e_R, e_ω).
+        let e_r = position_error(&state.position, &setpoint.position);
+        let e_r_dot = setpoint.velocity - state.velocity;
+        let e_att = attitude_error(r, &setpoint.attitude);
+        let e_omega = angular_velocity_error(
+            r,
+            &state.angular_velocity,
+            &setpoint.attitude,
+            &setpoint.angular_velocity,
+        );
+
+        // Translational PID in the world frame [m/s²].
+        let pos = pid_group(
+            &g.kf_p,
+            &g.kf_i,
+            &g.kf_d,
+            &g.position_limits,
+            &e_r,
+            &e_r_dot,
+            &self.position_integral,
+            dt,
+            splitted,
+        );
+        // Rotational PID in the CoG frame on the paper's signs (−e_R, −e_ω) [rad/s²].
+        let att = pid_group(
+            &g.ktau_p,
+            &g.ktau_i,
+            &g.ktau_d,
+            &g.attitude_limits,
+            &(-e_att),
+            &(-e_omega),
+            &self.attitude_integral,
+            dt,
+            splitted,
+        );
+
+        // Feed-forward (eq. 25, 29).
+        let f_ff = Vector3::new(0.0, 0.0, mass * gravity) - setpoint.external_force_world;
+        let tau_ff = -setpoint.external_torque_cog;
+        let omega = &state.angular_velocity;
+        let gyro = omega.cross(&(inertia * omega));
+
+        // Full wrench (eq. 23, 26, 30 = eq. 40, 42).
+        let f_full = rt * (pos.full * mass + f_ff);
+        let tau_full = inertia * att.full + gyro + tau_ff;
+        // Truncated wrench (eq. 41, 43, 44).
+        let (f_tr, tau_tr) = match self.mode {
+            ControlMode::Conventional => (f_full, tau_full),
+            ControlMode::Splitted => (
+                rt * (pos.truncated * mass + f_ff),
+                inertia * att.truncated + tau_ff,
+            ),
+        };
+
+        let full = Vector6::new(
+            f_full.x, f_full.y, f_full.z, tau_full.x, tau_full.y, tau_full.z,
+        );
+        let truncated = Vector6::new(f_tr.x, f_tr.y, f_tr.z, tau_tr.x, tau_tr.y, tau_tr.z);
+        let external_force_cog = rt * setpoint.external_force_world;
+        if !(full.iter().all(|v| v.is_finite())
+            && truncated.iter().all(|v| v.is_finite())
+            && external_force_cog.iter().all(|v| v.is_finite())
+            && pos.integral.iter().all(|v| v.is_finite())
+            && att.integral.iter().all(|v| v.is_finite()))
+        {
+            return Err(Error::NumericalFailure {
+                what: "pose controller output",
+            });
+        }
+
+        self.position_integral = pos.integral;
+        self.attitude_integral = att.integral;
+        let [sx, sy, sz] = pos.saturated;
+        let [sr, sp, syaw] = att.saturated;
+        let saturated_axes = [sx, sy, sz, sr, sp, syaw];
+        Ok(DesiredWrench {
+            full,
+            truncated,
+            external_force_cog,
+            position_error: e_r,
+            attitude_error: e_att,
+            saturated: saturated_axes.iter().any(|s| *s),
+            saturated_axes,
+        })
+    }
+}
+
+#[cfg(test)]
+#[allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::indexing_slicing,
+    clippy::panic
+)]
+mod tests {
+    //! Each test pins one property of eq. 23–30 / 40–44 against an independent computation: the
+    //! hover wrench written out by hand, Lee's e_R against a quaternion formula, the D terms
+    //! computed by hand, the anti-windup bound, and a closed-loop rigid-body simulation.
+    use super::*;
+    use crate::math::{axis_rotation, rpy_rotation};
+    use nalgebra::{Quaternion, UnitQuaternion};
+
+    const M: f64 = 8.0155;
+    const G: f64 = 9.80665;
+
+    fn inertia() -> Matrix3<f64> {
+        // The quad in its square form (data/dragon_quad.json, derived_by_us).
+        Matrix3::new(
+            0.30161, -0.01489, -0.00126, -0.01489, 0.30044, -0.00142, -0.00126, -0.00142, 0.58353,
+        )
+    }
+
+    fn split(w: &Vector6<f64>) -> (Vector3<f64>, Vector3<f64>) {
+        (
+            Vector3::new(w[0], w[1], w[2]),
+            Vector3::new(w[3], w[4], w[5]),
+        )
+    }
+
+    #[test]
+    fn hover_at_the_setpoint_gives_gravity_compensation_and_the_gyroscopic_torque() {
+        let r = rpy_rotation(0.2, -0.3, 0.5);
+        let omega = Vector3::new(0.1, -0.2, 0.3);
+        let state = RigidState {
+            position: Vector3::new(1.0, -2.0, 3.0),
+            velocity: Vector3::new(0.4, 0.1, -0.2),
+            attitude: r,
+            angular_velocity: omega,
+        };
+        let sp = PoseSetpoint {
+            position: state.position,
+            velocity: state.velocity,
+            attitude: r,
+            angular_velocity: omega,
+            ..PoseSetpoint::default()
+        };
+        let i = inertia();
+        // Independent: Rᵀ e_z is the third row of R; ω × Iω written out component-wise.
+        let f_expected = Vector3::new(r[(2, 0)], r[(2, 1)], r[(2, 2)]) * (M * G);
+        let l = i * omega;
+        let gyro = Vector3::new(
+            omega.y * l.z - omega.z * l.y,
+            omega.z * l.x - omega.x * l.z,
+            omega.x * l.y - omega.y * l.x,
+        );
+        let mut conv =
+            PoseController::new(PoseGains::default(), ControlMode::Conventional).unwrap();
+        let w = conv.update(M, &i, G, &state, &sp, 0.025).unwrap();
+        let (f, tau) = split(&w.full);
+        assert!((f - f_expected).norm() < 1e-12);
+        assert!((tau - gyro).norm() < 1e-12);
+        assert_eq!(w.full, w.truncated);
+        assert!(!w.saturated);
+
+        // Splitted: same full wrench; the truncated torque drops ω × Iω.
+        let mut spl = PoseController::new(PoseGains::default(), ControlMode::Splitted).unwrap();
+        let w = spl.update(M, &i, G, &state, &sp, 0.025).unwrap();
+        let (f, tau) = split(&w.full);
+        assert!((f - f_expected).norm() < 1e-12);
+        assert!((tau - gyro).norm() < 1e-12);
+        let (f_tr, tau_tr) = split(&w.truncated);
+        assert!((f_tr - f_expected).norm() < 1e-12);
+        assert!(tau_tr.norm() < 1e-12);
+
+        // Static hover (ω = 0): truncated = full (Sec. 3.2).
+        let state0 = RigidState {
+            angular_velocity: Vector3::zeros(),
+            ..state
+        };
+        let sp0 = PoseSetpoint {
+            angular_velocity: Vector3::zeros(),
+            ..sp
+        };
+        let w = spl.update(M, &i, G, &state0, &sp0, 0.025).unwrap();
+        assert!((w.full - w.truncated).norm() < 1e-12);
+        assert_eq!(spl.position_integral(), Vector3::zeros());
+        assert_eq!(spl.attitude_integral(), Vector3::zeros());
+    }
+
+    /// Lee's e_R from a quaternion: for R_des⁻¹R = Exp(α a), q = (cos α/2, sin α/2 a) and
+    /// sin α a = 2 q_w q_v.
+    fn e_r_from_quaternion(r: &Matrix3<f64>, r_des: &Matrix3<f64>) -> Vector3<f64> {
+        let q = UnitQuaternion::from_matrix(&(r_des.transpose() * r));
+        let q: &Quaternion<f64> = q.as_ref();
+        q.imag() * (2.0 * q.w)
+    }
+
+    #[test]
+    fn attitude_error_is_sin_angle_times_axis_and_matches_the_quaternion_formula() {
+        let axes = [
+            Vector3::new(1.0, 0.0, 0.0),
+            Vector3::new(0.0, 1.0, 0.0),
+            Vector3::new(0.0, 0.0, 1.0),
+            Vector3::new(1.0, 2.0, -3.0).normalize(),
+            Vector3::new(-0.3, 0.4, 0.5).normalize(),
+        ];
+        let r_des_list = [Matrix3::identity(), rpy_rotation(0.7, -0.4, 2.0)];
+        for a in axes {
+            for &alpha in &[1e-4, 0.01, 0.1, 0.5, 1.0, 2.5, -0.8] {
+                // R_des = I: e_R = sin α a.
+                let r = axis_rotation(&a, alpha);
+                let e = attitude_error(&r, &Matrix3::identity());
+                assert!(
+                    (e - a * alpha.sin()).norm() < 1e-14,
+                    "axis {a:?} alpha {alpha}"
+                );
+                // General R_des, R = R_des Exp(α a): the quaternion formula.
+                for r_des in &r_des_list {
+                    let r = r_des * axis_rotation(&a, alpha);
+                    let e = attitude_error(&r, r_des);
+                    assert!((e - e_r_from_quaternion(&r, r_des)).norm() < 1e-12);
+                    assert!((e - a * alpha.sin()).norm() < 1e-12);
+                }
+                // Small rotations: e_R equals the rotation vector (log map) to O(α³).
+                if alpha.abs() <= 0.01 {
+                    let log = UnitQuaternion::from_matrix(&r).scaled_axis();
+                    assert!((e - log).norm() <= alpha.abs().powi(3) / 6.0 + 1e-15);
+                }
+            }
+        }
+        // e_ω = ω − Rᵀ R_des ω_des (Lee): zero when the body spins as desired.
+        let r_des = rpy_rotation(0.1, 0.2, 0.3);
+        let r = rpy_rotation(-0.2, 0.1, 0.5);
+        let w_des = Vector3::new(0.3, -0.1, 0.2);
+        let w = r.transpose() * r_des * w_des;
+        assert!(angular_velocity_error(&r, &w, &r_des, &w_des).norm() < 1e-15);
+        let e = angular_velocity_error(&r, &(w + Vector3::x()), &r_des, &w_des);
+        assert!((e - Vector3::x()).norm() < 1e-15);
+    }
+
+    #[test]
+    fn splitted_full_equals_conventional_and_the_difference_is_the_d_terms() {
+        let i = inertia();
+        let r = rpy_rotation(0.05, -0.08, 0.3);
+        let r_des = rpy_rotation(0.0, 0.02, 0.25);
+        let state = RigidState {
+            position: Vector3::new(0.1, -0.05, 0.95),
+            velocity: Vector3::new(0.2, -0.1, 0.05),
+            attitude: r,
+            angular_velocity: Vector3::new(0.1, 0.2, -0.15),
+        };
+        let sp = PoseSetpoint {
+            position: Vector3::new(0.0, 0.0, 1.0),
+            velocity: Vector3::new(0.05, 0.0, 0.0),
+            attitude: r_des,
+            angular_velocity: Vector3::new(0.0, 0.0, 0.1),
+            external_force_world: Vector3::new(1.0, -2.0, 0.5),
+            external_torque_cog: Vector3::new(0.1, 0.2, -0.3),
+        };
+        let mut conv =
+            PoseController::new(PoseGains::default(), ControlMode::Conventional).unwrap();
+        let mut spl = PoseController::new(PoseGains::default(), ControlMode::Splitted).unwrap();
+        for _ in 0..5 {
+            let wc = conv.update(M, &i, G, &state, &sp, 0.025).unwrap();
+            let ws = spl.update(M, &i, G, &state, &sp, 0.025).unwrap();
+            assert!(!wc.saturated && !ws.saturated);
+            assert!((wc.full - ws.full).norm() < 1e-12);
+            assert_eq!(wc.full, wc.truncated);
+            // By hand: D terms and ω × Iω.
+            let kfd = Matrix3::from_diagonal(&Vector3::new(4.0, 4.0, 2.8));
+            let f_d = r.transpose() * (kfd * (sp.velocity - state.velocity)) * M;
+            let e_omega = state.angular_velocity - r.transpose() * r_des * sp.angular_velocity;
+            let w = state.angular_velocity;
+            let tau_d = i * (e_omega * -5.0) + w.cross(&(i * w));
+            let (df, dtau) = split(&(ws.full - ws.truncated));
+            assert!((df - f_d).norm() < 1e-10, "{df} vs {f_d}");
+            assert!((dtau - tau_d).norm() < 1e-10, "{dtau} vs {tau_d}");
+            assert!(
+                (ws.external_force_cog - r.transpose() * sp.external_force_world).norm() < 1e-12
+            );
+        }
+    }
+
+    #[test]
+    fn integral_stays_within_its_limit_and_recovers_when_the_error_reverses() {
+        let i = inertia();
+        let dt = 0.025;
+        let mut c = PoseController::new(PoseGains::default(), ControlMode::Splitted).unwrap();
+        // z: 0.1 m error; P = 0.28 m/s², so the sum (≤ 20.28) never reaches limit_sum = 28 and the
+        // integral clamp |K_i ∫e| ≤ limit_i = 20 is what stops the windup.
+        let state = RigidState::default();
+        let mut sp = PoseSetpoint {
+            position: Vector3::new(0.0, 0.0, 0.1),
+            ..PoseSetpoint::default()
+        };
+        let bound = 20.0 / 1.2;
+        let mut max_seen: f64 = 0.0;
+        for _ in 0..8000 {
+            c.update(M, &i, G, &state, &sp, dt).unwrap();
+            max_seen = max_seen.max(c.position_integral().z);
+        }
+        assert!(max_seen <= bound * (1.0 + 1e-12));
+        assert!((c.position_integral().z - bound).abs() < 1e-9);
+        let w = c.update(M, &i, G, &state, &sp, dt).unwrap();
+        assert!(w.saturated_axes[2] && !w.saturated_axes[0]);
+        // The output at the clamp: thrust = m (g + 0.28 + 20).
+        assert!((w.full[2] - M * (G + 0.28 + 20.0)).abs() < 1e-9);
+        // Reverse the error: the integral decreases at once, 0.1 m × 10 s later it is bound − 1.
+        sp.position.z = -0.1;
+        for _ in 0..400 {
+            c.update(M, &i, G, &state, &sp, dt).unwrap();
+        }
+        assert!((c.position_integral().z - (bound - 1.0)).abs() < 1e-9);
+
+        // x: a 5 m error makes P = 18 → limit_p = 10 = limit_sum: the output is saturated in the
+        // direction of the error, so the integral is not integrated at all.
+        let mut c = PoseController::new(PoseGains::default(), ControlMode::Conventional).unwrap();
+        sp.position = Vector3::new(5.0, 0.0, 0.0);
+        for _ in 0..1000 {
+            let w = c.update(M, &i, G, &state, &sp, dt).unwrap();
+            assert!(w.saturated && w.saturated_axes[0]);
+            assert!((w.full[0] - M * 10.0).abs() < 1e-9);
+        }
+        assert_eq!(c.position_integral().x, 0.0);
+        // Reverse: integration resumes immediately.
+        sp.position = Vector3::new(-0.05, 0.0, 0.0);
+        c.update(M, &i, G, &state, &sp, dt).unwrap();
+        assert!((c.position_integral().x - (-0.05 * dt)).abs() < 1e-15);
+
+        // Yaw: the error entering P is clamped to limit_err_p = 0.4 rad.
+        let mut c = PoseController::new(PoseGains::default(), ControlMode::Splitted).unwrap();
+        let sp = PoseSetpoint {
+            attitude: crate::math::rot_z(1.0),
+            ..PoseSetpoint::default()
+        };
+        let w = c.update(M, &i, G, &state, &sp, dt).unwrap();
+        // τ_tr = I (10·0.4 + 0.1·0.4·dt) e_z (e_R = −sin(1) e_z, paper sign +).
+        let alpha = Vector3::new(0.0, 0.0, 10.0 * 0.4 + 0.1 * 0.4 * dt);
+        let (_, tau_tr) = split(&w.truncated);
+        assert!((tau_tr - i * alpha).norm() < 1e-12);
+        assert!(w.saturated_axes[5]);
+    }
+
+    /// Rigid body: m r̈ = R f − m g e_z, I ω̇ = τ − ω × Iω, q̇ = ½ q ⊗ (0, ω).
+    #[derive(Clone, Copy)]
+    struct Body {
+        r: Vector3<f64>,
+        v: Vector3<f64>,
+        q: Quaternion<f64>,
+        w: Vector3<f64>,
+    }
+
+    fn deriv(b: &Body, f: &Vector3<f64>, tau: &Vector3<f64>, i: &Matrix3<f64>) -> Body {
+        let rot = UnitQuaternion::from_quaternion(b.q)
+            .to_rotation_matrix()
+            .into_inner();
+        let acc = rot * f / M - Vector3::new(0.0, 0.0, G);
+        let wdot = i.try_inverse().unwrap() * (tau - b.w.cross(&(i * b.w)));
+        let qdot = b.q * Quaternion::from_imag(b.w) * 0.5;
+        Body {
+            r: b.v,
+            v: acc,
+            q: qdot,
+            w: wdot,
+        }
+    }
+
+    fn axpy(b: &Body, k: &Body, h: f64) -> Body {
+        Body {
+            r: b.r + k.r * h,
+            v: b.v + k.v * h,
+            q: b.q + k.q * h,
+            w: b.w + k.w * h,
+        }
+    }
+
+    fn rk4(b: &Body, f: &Vector3<f64>, tau: &Vector3<f64>, i: &Matrix3<f64>, h: f64) -> Body {
+        let k1 = deriv(b, f, tau, i);
+        let k2 = deriv(&axpy(b, &k1, h / 2.0), f, tau, i);
+        let k3 = deriv(&axpy(b, &k2, h / 2.0), f, tau, i);
+        let k4 = deriv(&axpy(b, &k3, h), f, tau, i);
+        let mut out = Body {
+            r: b.r + (k1.r + k2.r * 2.0 + k3.r * 2.0 + k4.r) * (h / 6.0),
+            v: b.v + (k1.v + k2.v * 2.0 + k3.v * 2.0 + k4.v) * (h / 6.0),
+            q: b.q + (k1.q + k2.q * 2.0 + k3.q * 2.0 + k4.q) * (h / 6.0),
+            w: b.w + (k1.w + k2.w * 2.0 + k3.w * 2.0 + k4.w) * (h / 6.0),
+        };
+        out.q = out.q.normalize();
+        out
+    }
+
+    /// Runs the closed loop (plant RK4 at 1 kHz, controller at 40 Hz, zero-order hold) from a
+    /// 0.3 m / 0.2 rad pose error and returns (‖e_r‖, ‖e_R‖) at each whole second.
+    fn closed_loop(
+        gains: PoseGains,
+        mode: ControlMode,
+        seconds: usize,
+    ) -> std::vec::Vec<(f64, f64)> {
+        let i = inertia();
+        let sp = PoseSetpoint {
+            position: Vector3::new(0.0, 0.0, 1.0),
+            attitude: crate::math::rot_z(0.3),
+            ..PoseSetpoint::default()
+        };
+        let axis = Vector3::new(1.0, 2.0, 3.0).normalize();
+        let r0 = sp.attitude * axis_rotation(&axis, 0.2);
+        let mut b = Body {
+            r: sp.position + Vector3::new(1.0, -1.0, 1.0).normalize() * 0.3,
+            v: Vector3::zeros(),
+            q: *UnitQuaternion::from_matrix(&r0).as_ref(),
+            w: Vector3::zeros(),
+        };
+        let mut c = PoseController::new(gains, mode).unwrap();
+        let mut out = std::vec::Vec::new();
+        let (mut f, mut tau) = (Vector3::zeros(), Vector3::zeros());
+        for k in 0..=seconds * 1000 {
+            let rot = UnitQuaternion::from_quaternion(b.q)
+                .to_rotation_matrix()
+                .into_inner();
+            if k % 1000 == 0 {
+                out.push((
+                    (sp.position - b.r).norm(),
+                    attitude_error(&rot, &sp.attitude).norm(),
+                ));
+            }
+            if k % 25 == 0 {
+                let state = RigidState {
+                    position: b.r,
+                    velocity: b.v,
+                    attitude: rot,
+                    angular_velocity: b.w,
+                };
+                let w = c.update(M, &i, G, &state, &sp, 0.025).unwrap();
+                (f, tau) = split(&w.full);
+            }
+            b = rk4(&b, &f, &tau, &i, 1e-3);
+        }
+        out
+    }
+
+    /// With Table 2 gains the I terms add one slow real closed-loop pole per axis near
+    /// −K_i/K_p (x, y: −0.0083 1/s; roll, pitch: −0.02 1/s; yaw: −0.01 1/s), so after 20 s a
+    /// millimetre-level error is left that decays over minutes. The test therefore checks:
+    /// the PD loop (K_i = 0) is below 1e-3 after 20 s; with Table 2 gains the fast transient is
+    /// gone after 20 s (only the slow mode, monotonically decaying, is left) and the errors are
+    /// below 1e-3 after 150 s. The plant is driven by the full wrench, which does not depend on
+    /// the mode: both modes must give the same trajectory (checked over 20 s; the 150 s run is
+    /// done once, in the splitted mode, to keep the debug-build test short).
+    #[test]
+    fn closed_loop_converges_from_a_pose_error_in_both_modes() {
+        let pd = PoseGains {
+            kf_i: Vector3::zeros(),
+            ktau_i: Vector3::zeros(),
+            ..PoseGains::default()
+        };
+        let conv = closed_loop(pd, ControlMode::Conventional, 20);
+        let spl = closed_loop(pd, ControlMode::Splitted, 20);
+        assert_eq!(conv, spl);
+        let (er0, eatt0) = spl[0];
+        assert!((er0 - 0.3).abs() < 1e-12 && (eatt0 - 0.2f64.sin()).abs() < 1e-12);
+        let (er, eatt) = spl[20];
+        std::println!("PD at 20 s: e_r {er}, e_R {eatt}");
+        assert!(er < 1e-3 && eatt < 1e-3, "PD: e_r {er}, e_R {eatt}");
+
+        let conv = closed_loop(PoseGains::default(), ControlMode::Conventional, 20);
+        let spl = closed_loop(PoseGains::default(), ControlMode::Splitted, 150);
+        assert_eq!(conv[..], spl[..=20]);
+        let (er, eatt) = spl[20];
+        assert!(er < 5e-3 && eatt < 2e-3, "20 s: e_r {er}, e_R {eatt}");
+        for pair in spl[20..].windows(2) {
+            assert!(
+                pair[1].0 < pair[0].0 && pair[1].1 < pair[0].1,
+                "not monotone: {pair:?}"
+            );
+        }
+        let (er, eatt) = spl[150];
+        assert!(er < 1e-3 && eatt < 1e-3, "150 s: e_r {er}, e_R {eatt}");
+        std::println!("Table 2 gains: 20 s {:?}, 150 s {:?}", spl[20], spl[150]);
+    }
+
+    #[test]
+    fn bad_input_is_refused_without_touching_the_integrators() {
+        let i = inertia();
+        let mut c = PoseController::default();
+        let ok_state = RigidState::default();
+        let ok_sp = PoseSetpoint {
+            position: Vector3::new(0.1, 0.0, 0.0),
+            ..PoseSetpoint::default()
+        };
+        c.update(M, &i, G, &ok_state, &ok_sp, 0.025).unwrap();
+        let before = (c.position_integral(), c.attitude_integral());
+
+        let mut s = ok_state;
+        s.velocity.y = f64::NAN;
+        assert!(matches!(
+            c.update(M, &i, G, &s, &ok_sp, 0.025),
+            Err(Error::NonFinite {
+                what: "state velocity",
+                index: 1
+            })
+        ));
+        let mut s = ok_state;
+        s.attitude[(1, 2)] = f64::INFINITY;
+        assert!(matches!(
+            c.update(M, &i, G, &s, &ok_sp, 0.025),
+            Err(Error::NonFinite {
+                what: "state attitude",
+                ..
+            })
+        ));
+        let mut s = ok_state;
+        s.attitude *= 2.0;
+        assert!(matches!(
+            c.update(M, &i, G, &s, &ok_sp, 0.025),
+            Err(Error::InvalidParameter { index: 0, .. })
+        ));
+        let mut sp = ok_sp;
+        sp.external_torque_cog.z = f64::NAN;
+        assert!(matches!(
+            c.update(M, &i, G, &ok_state, &sp, 0.025),
+            Err(Error::NonFinite {
+                what: "setpoint external torque (CoG)",
+                index: 2
+            })
+        ));
+        let mut sp = ok_sp;
+        sp.position.x = f64::NAN;
+        assert!(matches!(
+            c.update(M, &i, G, &ok_state, &sp, 0.025),
+            Err(Error::NonFinite {
+                what: "setpoint position",
+                index: 0
+            })
+        ));
+        assert!(matches!(
+            c.update(M, &i, G, &ok_state, &ok_sp, 0.0),
+            Err(Error::InvalidParameter {
+                what: "dt: must be > 0",
+                ..
+            })
+        ));
+        assert!(matches!(
+            c.update(M, &i, G, &ok_state, &ok_sp, f64::NAN),
+            Err(Error::NonFinite { what: "dt", .. })
+        ));
+        assert!(matches!(
+            c.update(0.0, &i, G, &ok_state, &ok_sp, 0.025),
+            Err(Error::InvalidParameter {
+                what: "mass m_Σ: must be > 0",
+                ..
+            })
+        ));
+        assert!(matches!(
+            c.update(M, &i, -1.0, &ok_state, &ok_sp, 0.025),
+            Err(Error::InvalidParameter { .. })
+        ));
+        let singular = Matrix3::from_diagonal(&Vector3::new(0.3, 0.3, 0.0));
+        assert!(matches!(
+            c.update(M, &singular, G, &ok_state, &ok_sp, 0.025),
+            Err(Error::InvalidParameter { index: 1, .. })
+        ));
+        let asym = inertia() + Matrix3::new(0.0, 0.1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        assert!(matches!(
+            c.update(M, &asym, G, &ok_state, &ok_sp, 0.025),
+            Err(Error::InvalidParameter { index: 0, .. })
+        ));
+        assert_eq!((c.position_integral(), c.attitude_integral()), before);
+
+        let mut gains = PoseGains::default();
+        gains.kf_p.y = -1.0;
+        assert!(PoseController::new(gains, ControlMode::Splitted).is_err());
+        let mut gains = PoseGains::default();
+        gains.attitude_limits.sum.z = f64::NAN;
+        assert!(c.set_gains(gains).is_err());
+    }
+}

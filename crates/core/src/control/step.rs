@@ -1,0 +1,171 @@
+//! The control step (DESIGN.md, "hot path"): estimate → kinematics → pose control → allocation.
+//!
+//! ```text
+//! RobotModel::kinematics(q, φ, θ) → Kinematics<N>
+//! PoseController::update(&kin, &estimate, &setpoint, dt) → DesiredWrench { full, truncated }
+//! Allocator::allocate(&kin, &desired, internal) → Command { λ, φ, θ } + diagnostics
+//! ```
+//!
+//! Everything is on the stack; nothing allocates; every failure is an `Err`, never a NaN command.
+
+use nalgebra::{Matrix3, Vector3};
+
+use super::allocation::{
+    AllocationMethod, AllocationReport, AllocationRequest, Allocator, AllocatorConfig, Command,
+};
+use super::pose::{ControlMode, DesiredWrench, PoseController, PoseGains, PoseSetpoint, RigidState};
+use crate::multilink::{JointAngles, Kinematics, RobotModel};
+use crate::Error;
+
+/// Which control method a [`FlightController`] runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ControlMethod {
+    /// Splitted control (eq. 40–44) with the two-stage allocation to the constrained minimum.
+    Proposed,
+    /// Splitted control with the paper's literal two-stage iterations (eq. 60–63).
+    PaperLiteral,
+    /// Conventional full-pose control (eq. 23–30) with single-stage allocation (eq. 31–32).
+    Conventional,
+}
+
+/// What the robot measures: the root link's pose and twist (motion capture, gyro) and the
+/// encoders. The CoG state follows by forward kinematics with q̇ ≈ 0 (Sec. 2.4).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RobotEstimate<const N: usize> {
+    /// Root link position `{W}r_{L_1}` [m].
+    pub root_position: Vector3<f64>,
+    /// Root link velocity in the world frame [m/s].
+    pub root_velocity: Vector3<f64>,
+    /// Root link attitude `{W}R_{L_1}`.
+    pub root_attitude: Matrix3<f64>,
+    /// Root link angular velocity in its own frame [rad/s] (gyro).
+    pub root_angular_velocity: Vector3<f64>,
+    /// Joint angles (encoders) [rad].
+    pub q: JointAngles<N>,
+    /// Gimbal roll angles (encoders) [rad].
+    pub phi: [f64; N],
+    /// Gimbal pitch angles (encoders) [rad].
+    pub theta: [f64; N],
+}
+
+impl<const N: usize> RobotEstimate<N> {
+    /// The CoG frame's state from the root link's (eq. 19–20 with q̇ ≈ 0).
+    pub fn cog_state(&self, kin: &Kinematics<N>) -> RigidState {
+        let r = self.root_attitude;
+        let offset = r * kin.cog_in_root;
+        RigidState {
+            position: self.root_position + offset,
+            velocity: self.root_velocity + (r * self.root_angular_velocity).cross(&offset),
+            attitude: r * kin.cog_rotation_in_root,
+            angular_velocity: kin.cog_rotation_in_root.transpose() * self.root_angular_velocity,
+        }
+    }
+}
+
+/// One control step's output.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepOutput<const N: usize> {
+    /// The actuator command.
+    pub command: Command<N>,
+    /// The desired wrenches of the pose controller.
+    pub desired: DesiredWrench,
+    /// Allocation diagnostics.
+    pub report: AllocationReport,
+    /// The CoG state the controller used.
+    pub state: RigidState,
+}
+
+/// Kinematics + pose control + allocation of one robot, with all their state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlightController<const N: usize> {
+    model: RobotModel<N>,
+    method: ControlMethod,
+    pose: PoseController,
+    allocator: Allocator<N>,
+}
+
+impl<const N: usize> FlightController<N> {
+    /// A controller for `model` running `method` with `gains` and allocator settings `config`
+    /// (its `method` field is overridden to match `method`).
+    pub fn new(
+        model: RobotModel<N>,
+        method: ControlMethod,
+        gains: PoseGains,
+        config: AllocatorConfig,
+    ) -> Result<Self, Error> {
+        let (mode, allocation) = match method {
+            ControlMethod::Proposed => (ControlMode::Splitted, AllocationMethod::TwoStage),
+            ControlMethod::PaperLiteral => (ControlMode::Splitted, AllocationMethod::Paper),
+            ControlMethod::Conventional => {
+                (ControlMode::Conventional, AllocationMethod::Conventional)
+            }
+        };
+        Ok(Self {
+            model,
+            method,
+            pose: PoseController::new(gains, mode)?,
+            allocator: Allocator::new(AllocatorConfig {
+                method: allocation,
+                ..config
+            }),
+        })
+    }
+
+    /// A controller with Table 2 gains and default allocator settings.
+    pub fn with_defaults(model: RobotModel<N>, method: ControlMethod) -> Result<Self, Error> {
+        Self::new(model, method, PoseGains::default(), AllocatorConfig::default())
+    }
+
+    /// The model.
+    pub fn model(&self) -> &RobotModel<N> {
+        &self.model
+    }
+
+    /// The method.
+    pub fn method(&self) -> ControlMethod {
+        self.method
+    }
+
+    /// Resets integrators, warm start and hysteresis.
+    pub fn reset(&mut self) {
+        self.pose.reset();
+        self.allocator.reset();
+    }
+
+    /// One control step: `estimate` and `setpoint` (CoG pose) → command. `internal_forces` are
+    /// the internal wrench's vectored forces in the CoG frame (eq. 70–74), zero for none.
+    pub fn step(
+        &mut self,
+        estimate: &RobotEstimate<N>,
+        setpoint: &PoseSetpoint,
+        internal_forces: &[Vector3<f64>; N],
+        dt: f64,
+    ) -> Result<StepOutput<N>, Error> {
+        let kin = self.model.kinematics(&estimate.q, &estimate.phi, &estimate.theta)?;
+        let state = estimate.cog_state(&kin);
+        let desired = self.pose.update(
+            kin.total_mass,
+            &kin.inertia,
+            self.model.gravity(),
+            &state,
+            setpoint,
+            dt,
+        )?;
+        let request = AllocationRequest {
+            full: desired.full,
+            truncated: desired.truncated,
+            external_force: desired.external_force_cog,
+            internal_forces: *internal_forces,
+        };
+        let mut command = Command::default();
+        let report = self
+            .allocator
+            .allocate(&self.model, &kin, &request, &mut command)?;
+        Ok(StepOutput {
+            command,
+            desired,
+            report,
+            state,
+        })
+    }
+}
