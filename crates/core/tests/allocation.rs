@@ -7,7 +7,7 @@
 //!   closed form of eq. 50 computed here with an SVD pseudo-inverse.
 //! * With the real offsets, ‖λ‖ of stage 1 equals an independent multi-start Lagrange–Newton
 //!   solve of eq. 45 (finite-difference derivatives) to 1e-6 relative, and the KKT conditions hold.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing, clippy::panic)]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing, clippy::panic, clippy::std_instead_of_core, clippy::needless_range_loop)]
 
 mod common;
 
@@ -275,4 +275,96 @@ fn stage_one_reaches_the_constrained_minimum_of_eq_45() {
         );
     }
     assert!(compared >= 8, "only {compared} poses compared");
+}
+
+#[test]
+fn literal_hover_in_the_normal_form_matches_the_data_files_independent_figures() {
+    // shared/data/dragon_quad.json, paper_era_2021.derived_by_us."square_yaw1.57":
+    // hover thrusts [15.717, 20.784, 20.345, 15.278] N at zero gimbal angles (pseudo-inverse).
+    let model = RobotModel::new(DRAGON_QUAD).unwrap();
+    let q = JointAngles::from_slice(&[0.0, 1.57, 0.0, 1.57, 0.0, 1.57]).unwrap();
+    let kin = model.kinematics(&q, &[0.0; 4], &[0.0; 4]).unwrap();
+    let w = Vector6::new(0.0, 0.0, model.total_mass() * model.gravity(), 0.0, 0.0, 0.0);
+    let mut allocator = Allocator::new(AllocatorConfig {
+        method: AllocationMethod::Paper,
+        ..AllocatorConfig::default()
+    });
+    let mut command = Command::default();
+    allocator.allocate(&model, &kin, &AllocationRequest::wrench(w), &mut command).unwrap();
+    let expected = [15.717, 20.784, 20.345, 15.278];
+    for i in 0..4 {
+        assert!((command.lambda[i] - expected[i]).abs() < 2e-3, "{:?}", command.lambda);
+    }
+}
+
+#[test]
+fn singularity_avoidance_raises_the_collapsed_tau_min_of_the_fig6c_pose() {
+    // Sec. 3.6.2, Fig. 7–8: with φ fixed at the hover allocation the torque controllability
+    // collapses (paper 0.02); moving the pivot rotor's roll and re-allocating raises it (0.26).
+    use aerolink_core::multilink::quad::{fig6c_attitude, NORMAL_FORM};
+    let model = RobotModel::new(DRAGON_QUAD).unwrap();
+    let q = JointAngles::from_slice(&NORMAL_FORM).unwrap();
+    let kin = model.kinematics(&q, &[0.0; 4], &[0.0; 4]).unwrap();
+    let f = fig6c_attitude().transpose() * Vector3::new(0.0, 0.0, model.total_mass() * model.gravity());
+    let w = Vector6::new(f.x, f.y, f.z, 0.0, 0.0, 0.0);
+    let run = |avoid: bool| {
+        let mut allocator = Allocator::new(AllocatorConfig {
+            singularity_avoidance: avoid,
+            ..AllocatorConfig::default()
+        });
+        let mut command = Command::default();
+        let report = allocator.allocate(&model, &kin, &AllocationRequest::wrench(w), &mut command).unwrap();
+        let k = model.kinematics(&q, &command.phi, &command.theta).unwrap();
+        let tau = aerolink_core::multilink::feasibility::tau_min_fixed_phi(&k);
+        assert!((tau - report.tau_min_fixed_phi).abs() < 1e-12);
+        (report, tau)
+    };
+    let (off, tau_off) = run(false);
+    let (on, tau_on) = run(true);
+    eprintln!("τ'_min without avoidance {tau_off:.4}, with {tau_on:.4} (offset {:.2} rad)", on.roll_offset);
+    assert!(!off.singularity_avoidance && on.singularity_avoidance);
+    assert!(tau_off < 0.05, "collapse expected, got {tau_off}");
+    assert!(tau_on > 3.0 * tau_off && tau_on >= AllocatorConfig::default().tau_min_threshold);
+    assert!(on.residual <= 1e-6 && off.residual <= 1e-6);
+}
+
+#[test]
+fn the_paper_iteration_stops_above_the_minimum_of_eq_45() {
+    // Measures how far the literal iteration (eq. 50–53, 60–61) ends above the constrained
+    // minimum: never below it (the minimum is a minimum), and by how much (README figure).
+    let model = RobotModel::new(DRAGON_QUAD).unwrap();
+    let mut rng = Rng(2024);
+    let mut gaps = Vec::new();
+    for _ in 0..300 {
+        let q = random_joints(&mut rng, model.params(), 0.0);
+        let kin = model.kinematics(&q, &[0.0; 4], &[0.0; 4]).unwrap();
+        let w = hover_wrench(&model, &mut rng, 0.3);
+        let norm = |method| {
+            let mut allocator = Allocator::new(AllocatorConfig {
+                method,
+                singularity_avoidance: false,
+                ..AllocatorConfig::default()
+            });
+            let mut command = Command::default();
+            let r = allocator.allocate(&model, &kin, &AllocationRequest::wrench(w), &mut command).unwrap();
+            (r.status, command.lambda.iter().map(|l| l * l).sum::<f64>().sqrt())
+        };
+        let (s_opt, optimal) = norm(AllocationMethod::TwoStage);
+        let (s_lit, literal) = norm(AllocationMethod::Paper);
+        if s_opt == AllocationStatus::Converged && s_lit == AllocationStatus::Converged {
+            assert!(literal >= optimal * (1.0 - 1e-9), "literal {literal} below optimum {optimal}");
+            gaps.push((literal - optimal) / optimal);
+        }
+    }
+    gaps.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    let mean = gaps.iter().sum::<f64>() / gaps.len() as f64;
+    eprintln!(
+        "literal vs minimum over {} poses: mean {:.3e}, median {:.3e}, 95% {:.3e}, max {:.3e} (relative ‖λ‖ excess)",
+        gaps.len(),
+        mean,
+        gaps[gaps.len() / 2],
+        gaps[gaps.len() * 95 / 100],
+        gaps[gaps.len() - 1]
+    );
+    assert!(gaps.len() > 200);
 }

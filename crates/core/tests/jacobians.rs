@@ -1,7 +1,7 @@
 //! The analytic derivatives of the kinematics and of the allocation residual (DRAGON paper,
 //! eq. 56–59; CoG and p_Fi moving with φ, θ; ∂I_Σ of eq. 127) match central differences to a
 //! relative error of 1e-6 over 200 random poses for N = 2, 4, 6.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing, clippy::panic)]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing, clippy::panic, clippy::std_instead_of_core, clippy::needless_range_loop)]
 
 mod common;
 

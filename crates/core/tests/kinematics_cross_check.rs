@@ -2,7 +2,7 @@
 //! here from the robot description's frame definitions, and the figures of
 //! `shared/data/dragon_quad.json` (`paper_era_2021.derived_by_us`, computed by an independent
 //! script from the same description).
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing, clippy::panic)]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing, clippy::panic, clippy::std_instead_of_core, clippy::needless_range_loop)]
 
 mod common;
 

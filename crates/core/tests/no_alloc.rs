@@ -1,7 +1,7 @@
 //! The control step allocates nothing: 10,000 full steps (kinematics, splitted pose control,
 //! two-stage allocation with singularity avoidance) under a counting global allocator, for the
 //! proposed and the conventional method, in the normal form and in the Fig. 6(c) pose.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing, clippy::panic)]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing, clippy::panic, clippy::std_instead_of_core, clippy::needless_range_loop)]
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};

@@ -78,7 +78,7 @@ impl RigidBodyParams {
             });
         }
         let eig = SymmetricEigen::new(m).eigenvalues;
-        let (a, b, c) = (eig[0], eig[1], eig[2]);
+        let (a, b, c) = (eig.x, eig.y, eig.z);
         let min = a.min(b).min(c);
         if min <= 0.0 {
             return Err(Error::InvalidParameter {

@@ -16,7 +16,10 @@ pub const LINK_LENGTH: f64 = 0.424;
 /// Margin added to the source's ±1.5708 rad joint limits [rad].
 pub const JOINT_LIMIT_MARGIN: f64 = 0.05;
 /// Joint limit of the built-in model [rad].
-pub const JOINT_LIMIT: f64 = 1.5708 + JOINT_LIMIT_MARGIN;
+pub const JOINT_LIMIT: f64 = SOURCE_JOINT_LIMIT + JOINT_LIMIT_MARGIN;
+/// Joint limit of the source description [rad] (3.7e-6 rad beyond π/2).
+#[allow(clippy::approx_constant)]
+pub const SOURCE_JOINT_LIMIT: f64 = 1.5708;
 /// Standard gravity [m/s²].
 pub const STANDARD_GRAVITY: f64 = 9.80665;
 /// Inertia moved from each link to its gimbal-roll module to make the latter valid [kg m²].
@@ -84,7 +87,8 @@ const INTER_JOINT: RigidBodyParams = body(
     [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0],
 );
 
-/// The gimbal of every link (source `dragon_link.urdf.xacro`).
+/// The gimbal of every link (source `dragon_link.urdf.xacro`; its ±3.14 rad limits).
+#[allow(clippy::approx_constant)]
 pub const GIMBAL: GimbalParams = GimbalParams {
     roll_origin: [LINK_LENGTH / 2.0, 0.0, 0.0],
     pitch_offset: 0.037,
@@ -167,6 +171,7 @@ pub fn fig6c_attitude() -> nalgebra::Matrix3<f64> {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing, clippy::panic)]
 mod tests {
     use super::*;
 

@@ -1,5 +1,5 @@
 //! Shared helpers of the core's integration tests: a seeded generator and random poses.
-#![allow(dead_code)]
+#![allow(dead_code, clippy::std_instead_of_core, clippy::indexing_slicing)]
 
 use aerolink_core::multilink::{JointAngles, RobotParams};
 

@@ -91,8 +91,8 @@ pub fn limit_thrust_jump<const N: usize>(
         let mut k = base;
         k.update_gimbals(params, &phi, &theta)?;
         let e = full - achieved_wrench(&k, &lambda);
-        let ef = Vector3::new(e[0], e[1], e[2]) / mass;
-        let et = inertia_inverse * Vector3::new(e[3], e[4], e[5]);
+        let ef = e.fixed_rows::<3>(0) / mass;
+        let et = inertia_inverse * e.fixed_rows::<3>(3);
         Ok(Candidate {
             forces: out,
             kin: k,

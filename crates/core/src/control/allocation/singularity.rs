@@ -39,6 +39,9 @@ impl SingularityOutcome {
     }
 }
 
+/// One tried roll offset: (offset, τ'_min, kinematics, forces, stage-1 info).
+type Attempt<const N: usize> = (f64, f64, Kinematics<N>, [Vector3<f64>; N], SolveInfo);
+
 /// `(f'_min(φ), τ'_min(φ))` for the φ in `kin` (eq. 77–78).
 pub fn fixed_phi_feasibility<const N: usize>(kin: &Kinematics<N>) -> (f64, f64) {
     (f_min_fixed_phi(kin), tau_min_fixed_phi(kin))
@@ -96,7 +99,7 @@ pub fn avoid<const N: usize>(
     let d = link_rotation.transpose() * direction;
     let nu = crate::math::atan2(-d.y, d.z);
     let sign = if wrap_angle(phi_pivot - nu) >= 0.0 { 1.0 } else { -1.0 };
-    let mut best: Option<(f64, f64, Kinematics<N>, [Vector3<f64>; N], SolveInfo)> = None;
+    let mut best: Option<Attempt<N>> = None;
     for attempt in 1..=config.roll_offset_attempts.max(1) {
         let offset = sign * config.roll_offset * attempt as f64;
         let fixed_phi = phi_pivot + offset;

@@ -1,0 +1,1086 @@
+//! Natural frequencies and mass-normalised mode shapes of a clamped–free Euler–Bernoulli bar with
+//! K rigidly attached modules (RVM paper, Sec. III-A, eq. 5).
+//!
+//! The bar is cut at the modules into segments. On each segment the deflection is an exact
+//! solution of `EI w'''' = ρA ω² w`; the modules enter the jump conditions of Sec. III-A as nodal
+//! terms `−ω² m_j` (shear jump) and `−ω² 𝓘_j` (moment jump) of the assembled dynamic stiffness
+//! matrix K(ω). The eigenvalues are bracketed with the Wittrick–Williams count
+//! J(ω) = Σ J₀(segments) + s{K(ω)} (the number of natural frequencies below ω), so no root can be
+//! skipped, then refined by Illinois regula falsi on det K(ω). The nodal shape comes from inverse
+//! iteration on K(ω_n), the segment shapes from the nodal values.
+//!
+//! Each segment uses one of two bases of the solution space, chosen by λ = β L: for λ < 2 the
+//! scaled Krylov–Duncan functions (series, tending to 1, ξ, ξ²/2, ξ³/6), for λ ≥ 2 the bounded
+//! functions cos βξ, sin βξ, e^{−βξ}, e^{−β(L−ξ)}. Both stay well conditioned where the usual
+//! cos/cosh basis loses digits.
+
+use nalgebra::{ComplexField, Matrix2, Matrix4, SVector, Vector2, Vector4};
+
+use super::params::{BarParams, RvmModule};
+use crate::math::libm_sincos;
+use crate::Error;
+
+/// Positions closer than this fraction of l_f are merged into one node (their masses add).
+pub const MERGE_TOLERANCE: f64 = 1e-9;
+/// λ = βL below which a segment uses the series (Krylov–Duncan) basis.
+const SERIES_LIMIT: f64 = 2.0;
+/// Terms of the Krylov–Duncan series (enough for λ < 2 to machine precision).
+const SERIES_TERMS: usize = 40;
+/// Relative bracket width at which a wavenumber is considered converged.
+const ROOT_TOLERANCE: f64 = 1e-15;
+/// Iteration cap of the root search (bisection plus regula falsi), per mode.
+const ROOT_ITERATIONS: usize = 400;
+
+/// 8-point Gauss–Legendre abscissae on [−1, 1] (positive half).
+const GAUSS_X: [f64; 4] = [
+    0.183_434_642_495_649_8,
+    0.525_532_409_916_329,
+    0.796_666_477_413_626_7,
+    0.960_289_856_497_536_3,
+];
+/// 8-point Gauss–Legendre weights matching [`GAUSS_X`].
+const GAUSS_W: [f64; 4] = [
+    0.362_683_783_378_362,
+    0.313_706_645_877_887_3,
+    0.222_381_034_453_374_5,
+    0.101_228_536_290_376_3,
+];
+
+/// A node of the segmented bar: a module position with the (summed) mass and inertia there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Node {
+    x: f64,
+    mass: f64,
+    inertia: f64,
+}
+
+impl Node {
+    const EMPTY: Node = Node {
+        x: 0.0,
+        mass: 0.0,
+        inertia: 0.0,
+    };
+}
+
+/// Values of the first M mode shapes and their x-derivatives at one point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModeValues<const M: usize> {
+    /// Φ(x) = [φ_1(x) … φ_M(x)] [1/√kg].
+    pub phi: SVector<f64, M>,
+    /// Φ'(x) [1/(m √kg)].
+    pub dphi: SVector<f64, M>,
+    /// Φ''(x) [1/(m² √kg)].
+    pub ddphi: SVector<f64, M>,
+}
+
+/// Modal model of the bar with K modules: the first M natural frequencies and mode shapes,
+/// mass-normalised under eq. (5) (so M_δ = I and K = diag(ω_i²)) and signed so that
+/// φ_i(l_f) > 0.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModalBeam<const M: usize, const K: usize> {
+    bar: BarParams,
+    modules: [RvmModule; K],
+    /// Distinct module positions strictly inside the bar, ascending.
+    inner: [Node; K],
+    inner_count: usize,
+    /// Mass and inertia of the modules sitting at the free end.
+    tip: Node,
+    wavenumber: [f64; M],
+    omega: [f64; M],
+    /// Segment coefficients per mode: `segments[i][s]` for segments ending at inner node s.
+    segments: [[Vector4<f64>; K]; M],
+    /// Coefficients of the last segment (ending at l_f) per mode.
+    last_segment: [Vector4<f64>; M],
+    /// ρA ∫ φ_i dx + Σ m_k φ_i(l_k): the modal force of a unit transverse acceleration.
+    load: [f64; M],
+}
+
+/// Derivatives 0..=3 (rows) of the four basis functions (columns) at ξ on a segment of length
+/// `len` and wavenumber `beta`.
+fn basis(beta: f64, len: f64, xi: f64) -> Matrix4<f64> {
+    if beta * len < SERIES_LIMIT {
+        // g_{r+1}(ξ) = Σ_k β^{4k} ξ^{4k+r} / (4k+r)!, with g1' = β⁴ g4, g2' = g1, g3' = g2,
+        // g4' = g3.
+        let b4 = beta * beta * beta * beta;
+        let mut g = [0.0_f64; 4];
+        let mut term = 1.0_f64;
+        for n in 0..SERIES_TERMS {
+            if let Some(slot) = g.get_mut(n % 4) {
+                *slot += term;
+            }
+            let next = n + 1;
+            term *= xi / next as f64;
+            if next % 4 == 0 {
+                term *= b4;
+            }
+        }
+        let [g1, g2, g3, g4] = g;
+        Matrix4::new(
+            g1,
+            g2,
+            g3,
+            g4,
+            b4 * g4,
+            g1,
+            g2,
+            g3,
+            b4 * g3,
+            b4 * g4,
+            g1,
+            g2,
+            b4 * g2,
+            b4 * g3,
+            b4 * g4,
+            g1,
+        )
+    } else {
+        let (s, c) = libm_sincos(beta * xi);
+        let e3 = ComplexField::exp(-beta * xi);
+        let e4 = ComplexField::exp(-beta * (len - xi));
+        let b2 = beta * beta;
+        let b3 = b2 * beta;
+        Matrix4::new(
+            c,
+            s,
+            e3,
+            e4,
+            -beta * s,
+            beta * c,
+            -beta * e3,
+            beta * e4,
+            -b2 * c,
+            -b2 * s,
+            b2 * e3,
+            b2 * e4,
+            b3 * s,
+            -b3 * c,
+            -b3 * e3,
+            b3 * e4,
+        )
+    }
+}
+
+/// The matrix mapping basis coefficients to the end displacements [w(0), w'(0), w(L), w'(L)].
+fn end_displacements(beta: f64, len: f64) -> Matrix4<f64> {
+    let b0 = basis(beta, len, 0.0);
+    let bl = basis(beta, len, len);
+    let mut d = Matrix4::zeros();
+    d.set_row(0, &b0.row(0));
+    d.set_row(1, &b0.row(1));
+    d.set_row(2, &bl.row(0));
+    d.set_row(3, &bl.row(1));
+    d
+}
+
+/// Exact dynamic stiffness of a uniform segment: end forces [F₁, M₁, F₂, M₂] =
+/// [EI w'''(0), −EI w''(0), −EI w'''(L), EI w''(L)] as a function of the end displacements.
+fn segment_stiffness(ei: f64, beta: f64, len: f64) -> Result<Matrix4<f64>, Error> {
+    let b0 = basis(beta, len, 0.0);
+    let bl = basis(beta, len, len);
+    let d_inv = end_displacements(beta, len)
+        .try_inverse()
+        .ok_or(Error::Singular {
+            what: "segment end-displacement matrix (clamped-clamped segment frequency)",
+        })?;
+    let mut t = Matrix4::zeros();
+    t.set_row(0, &(b0.row(3) * ei));
+    t.set_row(1, &(b0.row(2) * (-ei)));
+    t.set_row(2, &(bl.row(3) * (-ei)));
+    t.set_row(3, &(bl.row(2) * ei));
+    let k = t * d_inv;
+    let k = (k + k.transpose()) * 0.5;
+    if k.iter().all(|v| v.is_finite()) {
+        Ok(k)
+    } else {
+        Err(Error::NumericalFailure {
+            what: "segment dynamic stiffness",
+        })
+    }
+}
+
+/// Number of clamped–clamped natural frequencies of a segment with βL = `lambda` below it
+/// (Wittrick–Williams J₀; roots of 1 − cos λ cosh λ, one in each (iπ, (i+1)π), i ≥ 1).
+fn clamped_clamped_count(lambda: f64) -> usize {
+    let i = ComplexField::floor(lambda / core::f64::consts::PI);
+    let i = if i.is_finite() && i > 0.0 {
+        i as usize
+    } else {
+        0
+    };
+    let sech = 1.0 / ComplexField::cosh(lambda);
+    let (_, c) = libm_sincos(lambda);
+    let f = sech - c; // sign of (1 − cos λ cosh λ)
+    let even = i % 2 == 0;
+    if (even && f > 0.0) || (!even && f < 0.0) {
+        i
+    } else {
+        i.saturating_sub(1)
+    }
+}
+
+/// Negative eigenvalues of a symmetric 2×2 matrix, or `None` if it is singular.
+fn negative_count(a: &Matrix2<f64>) -> Option<usize> {
+    let det = a.m11 * a.m22 - a.m12 * a.m21;
+    if det < 0.0 {
+        Some(1)
+    } else if det > 0.0 {
+        Some(if a.m11 < 0.0 { 2 } else { 0 })
+    } else {
+        None
+    }
+}
+
+/// Inverse of a symmetric 2×2 matrix with its determinant floored at a tiny multiple of its
+/// scale (inverse iteration at an eigenvalue needs a finite, huge inverse).
+fn regularised_inverse(a: &Matrix2<f64>) -> Matrix2<f64> {
+    let scale = a.m11.abs() + a.m22.abs() + a.m12.abs() + a.m21.abs();
+    let floor = f64::EPSILON * 1e-3 * scale * scale + f64::MIN_POSITIVE;
+    let mut det = a.m11 * a.m22 - a.m12 * a.m21;
+    if det.abs() < floor {
+        det = if det < 0.0 { -floor } else { floor };
+    }
+    Matrix2::new(a.m22, -a.m12, -a.m21, a.m11) / det
+}
+
+/// Storage for the block LDLᵀ factors of K(β): the inverse Schur pivots and coupling blocks of
+/// the inner nodes, and the inverse pivot of the free end.
+type PivotStore<'a, const K: usize> = (
+    &'a mut [Matrix2<f64>; K],
+    &'a mut [Matrix2<f64>; K],
+    &'a mut Matrix2<f64>,
+);
+
+/// One evaluation of the frequency function at a wavenumber.
+#[derive(Debug, Clone, Copy)]
+struct Evaluation {
+    beta: f64,
+    /// J(ω): natural frequencies strictly below ω.
+    count: usize,
+    /// Σ J₀ of the segments (changes where K(ω) has a pole).
+    j0: usize,
+    /// det K(ω).
+    det: f64,
+}
+
+impl<const M: usize, const K: usize> ModalBeam<M, K> {
+    /// Builds the modal model: validates the bar and the modules, finds the first M natural
+    /// frequencies (Wittrick–Williams bracketing, cannot skip a root) and the mass-normalised mode
+    /// shapes (eq. 5), signed so that φ_i(l_f) > 0.
+    pub fn new(bar: BarParams, modules: [RvmModule; K]) -> Result<Self, Error> {
+        const { assert!(M > 0, "at least one mode") };
+        bar.validate()?;
+        for (j, module) in modules.iter().enumerate() {
+            module.validate(j, bar.length)?;
+        }
+        let mut beam = Self {
+            bar,
+            modules,
+            inner: [Node::EMPTY; K],
+            inner_count: 0,
+            tip: Node {
+                x: bar.length,
+                mass: 0.0,
+                inertia: 0.0,
+            },
+            wavenumber: [0.0; M],
+            omega: [0.0; M],
+            segments: [[Vector4::zeros(); K]; M],
+            last_segment: [Vector4::zeros(); M],
+            load: [0.0; M],
+        };
+        beam.build_nodes();
+        beam.find_wavenumbers()?;
+        let speed = ComplexField::sqrt(bar.flexural_rigidity() / bar.mass_per_length());
+        for i in 0..M {
+            let beta = beam.wavenumber.get(i).copied().unwrap_or(0.0);
+            if let Some(w) = beam.omega.get_mut(i) {
+                *w = beta * beta * speed;
+            }
+            beam.build_shape(i)?;
+        }
+        Ok(beam)
+    }
+
+    /// Sorts the module positions into nodes, merging coincident ones and those at l_f.
+    fn build_nodes(&mut self) {
+        let tolerance = MERGE_TOLERANCE * self.bar.length;
+        for module in self.modules.iter() {
+            if (self.bar.length - module.position).abs() <= tolerance {
+                self.tip.mass += module.mass;
+                self.tip.inertia += module.inertia;
+                continue;
+            }
+            let count = self.inner_count;
+            let existing = self
+                .inner
+                .iter_mut()
+                .take(count)
+                .find(|n| (n.x - module.position).abs() <= tolerance);
+            if let Some(node) = existing {
+                node.mass += module.mass;
+                node.inertia += module.inertia;
+                continue;
+            }
+            // Insert in ascending order (count < K: each module is inserted at most once).
+            let new = Node {
+                x: module.position,
+                mass: module.mass,
+                inertia: module.inertia,
+            };
+            let at = self
+                .inner
+                .iter()
+                .take(count)
+                .position(|n| n.x > new.x)
+                .unwrap_or(count);
+            if let Some(window) = self.inner.get_mut(at..=count) {
+                window.rotate_right(1);
+                if let Some(first) = window.first_mut() {
+                    *first = new;
+                }
+            }
+            self.inner_count = count + 1;
+        }
+    }
+
+    /// Number of nodes (distinct inner module positions plus the free end).
+    fn node_count(&self) -> usize {
+        self.inner_count + 1
+    }
+
+    /// Node `i` (0-based; the last one is the free end).
+    fn node(&self, i: usize) -> Node {
+        if i < self.inner_count {
+            self.inner.get(i).copied().unwrap_or(self.tip)
+        } else {
+            self.tip
+        }
+    }
+
+    /// Start and length of segment `s` (segment s ends at node s).
+    fn segment_span(&self, s: usize) -> (f64, f64) {
+        let start = if s == 0 { 0.0 } else { self.node(s - 1).x };
+        let end = self.node(s).x;
+        (start, end - start)
+    }
+
+    /// Assembles K(β) node by node, block LDLᵀ-factorises it and returns the count and det.
+    /// When `store` is given, keeps the Schur pivots' inverses and the coupling blocks.
+    fn sweep(&self, beta: f64, mut store: Option<PivotStore<'_, K>>) -> Result<Evaluation, Error> {
+        let ei = self.bar.flexural_rigidity();
+        let speed2 = ei / self.bar.mass_per_length();
+        let omega2 = beta * beta * beta * beta * speed2;
+        let nodes = self.node_count();
+        let mut j0 = 0usize;
+        let mut negatives = 0usize;
+        let mut det = 1.0_f64;
+        let (_, len0) = self.segment_span(0);
+        let mut k_before = segment_stiffness(ei, beta, len0)?;
+        j0 += clamped_clamped_count(beta * len0);
+        let mut previous: Option<(Matrix2<f64>, Matrix2<f64>)> = None; // (D⁻¹, B)
+        for i in 0..nodes {
+            let node = self.node(i);
+            let mut a: Matrix2<f64> = k_before.fixed_view::<2, 2>(2, 2).into_owned();
+            a.m11 -= omega2 * node.mass;
+            a.m22 -= omega2 * node.inertia;
+            let mut coupling = Matrix2::zeros();
+            if i + 1 < nodes {
+                let (_, len) = self.segment_span(i + 1);
+                let k_after = segment_stiffness(ei, beta, len)?;
+                j0 += clamped_clamped_count(beta * len);
+                a += k_after.fixed_view::<2, 2>(0, 0);
+                coupling = k_after.fixed_view::<2, 2>(0, 2).into_owned();
+                k_before = k_after;
+            }
+            if let Some((d_inv, b)) = previous {
+                a -= b.transpose() * d_inv * b;
+            }
+            // At an eigenvalue (shape recovery) a pivot may be exactly singular: that is fine.
+            let neg = match (negative_count(&a), store.is_some()) {
+                (Some(n), _) => n,
+                (None, true) => 0,
+                (None, false) => {
+                    return Err(Error::Singular {
+                        what: "dynamic stiffness pivot",
+                    })
+                }
+            };
+            negatives += neg;
+            det *= a.m11 * a.m22 - a.m12 * a.m21;
+            let d_inv = regularised_inverse(&a);
+            if let Some((inv_store, coupling_store, last)) = store.as_mut() {
+                if i + 1 < nodes {
+                    if let Some(slot) = inv_store.get_mut(i) {
+                        *slot = d_inv;
+                    }
+                    if let Some(slot) = coupling_store.get_mut(i) {
+                        *slot = coupling;
+                    }
+                } else {
+                    **last = d_inv;
+                }
+            }
+            previous = Some((d_inv, coupling));
+        }
+        if !det.is_finite() {
+            return Err(Error::NumericalFailure {
+                what: "dynamic stiffness determinant",
+            });
+        }
+        Ok(Evaluation {
+            beta,
+            count: j0 + negatives,
+            j0,
+            det,
+        })
+    }
+
+    /// Evaluates at `beta`, nudging it by a few ulps if it hits a pole or a singular pivot.
+    fn evaluate(&self, beta: f64) -> Result<Evaluation, Error> {
+        let mut b = beta;
+        let mut last = Error::NumericalFailure {
+            what: "frequency function",
+        };
+        for _ in 0..8 {
+            match self.sweep(b, None) {
+                Ok(e) => return Ok(e),
+                Err(e) => last = e,
+            }
+            b *= 1.0 + 64.0 * f64::EPSILON;
+        }
+        Err(last)
+    }
+
+    /// Finds the wavenumbers β_1 < … < β_M (ω = β² √(EI/ρA)).
+    fn find_wavenumbers(&mut self) -> Result<(), Error> {
+        let length = self.bar.length;
+        let zero = Evaluation {
+            beta: 0.0,
+            count: 0,
+            j0: 0,
+            det: 0.0,
+        };
+        // The bare cantilever has β_n l < nπ; added mass only lowers the frequencies.
+        let mut upper = self.evaluate((M as f64 + 1.0) * core::f64::consts::PI / length)?;
+        let mut tries = 0;
+        while upper.count < M {
+            upper = self.evaluate(upper.beta * 2.0)?;
+            tries += 1;
+            if tries > 60 {
+                return Err(Error::NotConverged {
+                    what: "upper frequency bound",
+                    iterations: tries,
+                    residual: upper.beta,
+                });
+            }
+        }
+        let mut lower = [zero; M];
+        let mut higher = [upper; M];
+        for n in 0..M {
+            let (mut lo, mut hi) = match (lower.get(n), higher.get(n)) {
+                (Some(l), Some(h)) => (*l, *h),
+                _ => break,
+            };
+            let mut iterations = 0;
+            // Bisection on the count until exactly this root is isolated, away from poles.
+            let beta = loop {
+                iterations += 1;
+                if iterations > ROOT_ITERATIONS {
+                    return Err(Error::NotConverged {
+                        what: "natural frequency bracketing",
+                        iterations,
+                        residual: hi.beta - lo.beta,
+                    });
+                }
+                if hi.beta - lo.beta <= ROOT_TOLERANCE * hi.beta {
+                    break 0.5 * (lo.beta + hi.beta);
+                }
+                if lo.count == n && hi.count == n + 1 && lo.j0 == hi.j0 && lo.beta > 0.0 {
+                    break self.regula_falsi(lo, hi)?;
+                }
+                let mid = self.evaluate(0.5 * (lo.beta + hi.beta))?;
+                // Tighten every later bracket with this evaluation too.
+                for (m, (l, h)) in lower.iter_mut().zip(higher.iter_mut()).enumerate() {
+                    if mid.count <= m && mid.beta > l.beta {
+                        *l = mid;
+                    }
+                    if mid.count > m && mid.beta < h.beta {
+                        *h = mid;
+                    }
+                }
+                if mid.count <= n {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            };
+            if let Some(slot) = self.wavenumber.get_mut(n) {
+                *slot = beta;
+            }
+        }
+        Ok(())
+    }
+
+    /// Illinois regula falsi on det K(β) in a bracket holding exactly one simple root and no pole.
+    fn regula_falsi(&self, lo: Evaluation, hi: Evaluation) -> Result<f64, Error> {
+        let (mut a, mut fa) = (lo.beta, lo.det);
+        let (mut b, mut fb) = (hi.beta, hi.det);
+        if fa == 0.0 {
+            return Ok(a);
+        }
+        if fb == 0.0 || fa.signum() == fb.signum() {
+            return Ok(b);
+        }
+        let mut side = 0i8;
+        let mut c = 0.5 * (a + b);
+        for _ in 0..ROOT_ITERATIONS {
+            let denominator = fb - fa;
+            let mut next = if denominator != 0.0 {
+                (a * fb - b * fa) / denominator
+            } else {
+                0.5 * (a + b)
+            };
+            if !(next > a && next < b) {
+                next = 0.5 * (a + b);
+            }
+            c = next;
+            let fc = match self.sweep(c, None) {
+                Ok(e) => e.det,
+                Err(_) => return Ok(c),
+            };
+            if fc == 0.0 {
+                return Ok(c);
+            }
+            if fc.signum() == fb.signum() {
+                b = c;
+                fb = fc;
+                if side == -1 {
+                    fa *= 0.5;
+                }
+                side = -1;
+            } else {
+                a = c;
+                fa = fc;
+                if side == 1 {
+                    fb *= 0.5;
+                }
+                side = 1;
+            }
+            if b - a <= ROOT_TOLERANCE * b {
+                return Ok(0.5 * (a + b));
+            }
+        }
+        Ok(c)
+    }
+
+    /// Mode shape `i`: nodal values by inverse iteration on K(β_i), segment coefficients from
+    /// them, mass normalisation under eq. (5) and the sign convention φ_i(l_f) > 0.
+    fn build_shape(&mut self, i: usize) -> Result<(), Error> {
+        let beta = self.wavenumber.get(i).copied().unwrap_or(0.0);
+        let mut inverses = [Matrix2::zeros(); K];
+        let mut couplings = [Matrix2::zeros(); K];
+        let mut last_inverse = Matrix2::zeros();
+        self.sweep(
+            beta,
+            Some((&mut inverses, &mut couplings, &mut last_inverse)),
+        )?;
+        let nodes = self.node_count();
+        let inverse_at = |n: usize| {
+            if n + 1 < nodes {
+                inverses.get(n).copied().unwrap_or(last_inverse)
+            } else {
+                last_inverse
+            }
+        };
+        let coupling_at = |n: usize| couplings.get(n).copied().unwrap_or_else(Matrix2::zeros);
+        // Inverse iteration: x ← K⁻¹ x, twice, starting from ones.
+        let mut inner_values = [Vector2::new(1.0, 1.0); K];
+        let mut tip_value = Vector2::new(1.0, 1.0);
+        for _ in 0..3 {
+            // Forward: y_{n} = r_n − B_{n−1}ᵀ D_{n−1}⁻¹ y_{n−1}; stored in place.
+            let mut y_prev = Vector2::zeros();
+            for n in 0..nodes {
+                let r = if n + 1 < nodes {
+                    inner_values.get(n).copied().unwrap_or_else(Vector2::zeros)
+                } else {
+                    tip_value
+                };
+                let y = if n == 0 {
+                    r
+                } else {
+                    r - coupling_at(n - 1).transpose() * (inverse_at(n - 1) * y_prev)
+                };
+                if n + 1 < nodes {
+                    if let Some(slot) = inner_values.get_mut(n) {
+                        *slot = y;
+                    }
+                } else {
+                    tip_value = y;
+                }
+                y_prev = y;
+            }
+            // Backward: x_last = D⁻¹ y_last; x_n = D_n⁻¹ (y_n − B_n x_{n+1}).
+            tip_value = last_inverse * tip_value;
+            let mut x_next = tip_value;
+            for n in (0..nodes.saturating_sub(1)).rev() {
+                if let Some(slot) = inner_values.get_mut(n) {
+                    let x = inverse_at(n) * (*slot - coupling_at(n) * x_next);
+                    *slot = x;
+                    x_next = x;
+                }
+            }
+            let scale = inner_values
+                .iter()
+                .take(nodes - 1)
+                .chain(core::iter::once(&tip_value))
+                .fold(0.0_f64, |m, v| m.max(v.amax()));
+            if !(scale.is_finite() && scale > 0.0) {
+                return Err(Error::NumericalFailure {
+                    what: "mode shape inverse iteration",
+                });
+            }
+            for v in inner_values.iter_mut() {
+                *v /= scale;
+            }
+            tip_value /= scale;
+        }
+        let nodal = |n: usize| -> Vector2<f64> {
+            if n + 1 < nodes {
+                inner_values.get(n).copied().unwrap_or_else(Vector2::zeros)
+            } else {
+                tip_value
+            }
+        };
+        // Segment coefficients from the end displacements.
+        for s in 0..nodes {
+            let (_, len) = self.segment_span(s);
+            let left = if s == 0 {
+                Vector2::zeros()
+            } else {
+                nodal(s - 1)
+            };
+            let right = nodal(s);
+            let ends = Vector4::new(left.x, left.y, right.x, right.y);
+            let d_inv = end_displacements(beta, len)
+                .try_inverse()
+                .ok_or(Error::Singular {
+                    what: "segment end-displacement matrix at a natural frequency",
+                })?;
+            self.set_coefficients(i, s, d_inv * ends);
+        }
+        // Mass normalisation, eq. (5): ρA ∫φ² + Σ (m φ(l_k)² + 𝓘 φ'(l_k)²) = 1.
+        let rho_a = self.bar.mass_per_length();
+        let mut modal_mass = 0.0;
+        let mut load = 0.0;
+        for s in 0..nodes {
+            let (int_sq, int_phi) = self.segment_integrals(i, s);
+            modal_mass += rho_a * int_sq;
+            load += rho_a * int_phi;
+            let node = self.node(s);
+            let v = nodal(s);
+            modal_mass += node.mass * v.x * v.x + node.inertia * v.y * v.y;
+            load += node.mass * v.x;
+        }
+        if !(modal_mass.is_finite() && modal_mass > 0.0) {
+            return Err(Error::NumericalFailure { what: "modal mass" });
+        }
+        let mut factor = 1.0 / ComplexField::sqrt(modal_mass);
+        if tip_value.x < 0.0 {
+            factor = -factor;
+        }
+        for s in 0..nodes {
+            let c = self.coefficients(i, s) * factor;
+            self.set_coefficients(i, s, c);
+        }
+        if let Some(slot) = self.load.get_mut(i) {
+            *slot = load * factor;
+        }
+        Ok(())
+    }
+
+    fn coefficients(&self, mode: usize, segment: usize) -> Vector4<f64> {
+        if segment < self.inner_count {
+            self.segments
+                .get(mode)
+                .and_then(|m| m.get(segment))
+                .copied()
+                .unwrap_or_else(Vector4::zeros)
+        } else {
+            self.last_segment
+                .get(mode)
+                .copied()
+                .unwrap_or_else(Vector4::zeros)
+        }
+    }
+
+    fn set_coefficients(&mut self, mode: usize, segment: usize, c: Vector4<f64>) {
+        let slot = if segment < self.inner_count {
+            self.segments.get_mut(mode).and_then(|m| m.get_mut(segment))
+        } else {
+            self.last_segment.get_mut(mode)
+        };
+        if let Some(slot) = slot {
+            *slot = c;
+        }
+    }
+
+    /// (∫ φ_i² dx, ∫ φ_i dx) over segment `s` by Gauss–Legendre on pieces with β h ≤ 1.
+    fn segment_integrals(&self, i: usize, s: usize) -> (f64, f64) {
+        let (_, len) = self.segment_span(s);
+        let beta = self.wavenumber.get(i).copied().unwrap_or(0.0);
+        let c = self.coefficients(i, s);
+        let pieces = ComplexField::ceil(beta * len).clamp(1.0, 4096.0) as usize;
+        let h = len / pieces as f64;
+        let mut sq = 0.0;
+        let mut lin = 0.0;
+        for p in 0..pieces {
+            let mid = (p as f64 + 0.5) * h;
+            for (x, w) in GAUSS_X.iter().zip(GAUSS_W.iter()) {
+                for sign in [-1.0, 1.0] {
+                    let xi = mid + sign * x * 0.5 * h;
+                    let v = (basis(beta, len, xi).row(0) * c).x;
+                    sq += w * 0.5 * h * v * v;
+                    lin += w * 0.5 * h * v;
+                }
+            }
+        }
+        (sq, lin)
+    }
+
+    /// The bar.
+    pub fn bar(&self) -> &BarParams {
+        &self.bar
+    }
+
+    /// The modules, in the order given (the column order of b_δm).
+    pub fn modules(&self) -> &[RvmModule; K] {
+        &self.modules
+    }
+
+    /// Natural frequencies ω_i [rad/s], ascending.
+    pub fn omega(&self) -> SVector<f64, M> {
+        SVector::from_column_slice(&self.omega)
+    }
+
+    /// Natural frequencies f_i = ω_i / 2π [Hz].
+    pub fn frequencies_hz(&self) -> SVector<f64, M> {
+        self.omega() / (2.0 * core::f64::consts::PI)
+    }
+
+    /// Dimensionless eigenvalues β_i l_f (1.8751, 4.6941, … for the bare cantilever).
+    pub fn lambda(&self) -> SVector<f64, M> {
+        SVector::from_column_slice(&self.wavenumber) * self.bar.length
+    }
+
+    /// Modal mass matrix M_δ of eq. (7): the identity, by the mass normalisation of eq. (5).
+    pub fn mass_matrix(&self) -> nalgebra::SMatrix<f64, M, M> {
+        nalgebra::SMatrix::identity()
+    }
+
+    /// Modal stiffness matrix K of eq. (7): diag(ω_i²) [1/s²].
+    pub fn stiffness_matrix(&self) -> nalgebra::SMatrix<f64, M, M> {
+        nalgebra::SMatrix::from_diagonal(&self.omega().component_mul(&self.omega()))
+    }
+
+    /// Modal load of a unit transverse acceleration: ρA ∫ φ_i dx + Σ_k m_k φ_i(l_k) [√kg·m].
+    /// The gravity force of Sec. IV-A is g_δ = g cos θ times this.
+    pub fn modal_load(&self) -> SVector<f64, M> {
+        SVector::from_column_slice(&self.load)
+    }
+
+    /// Φ(x), Φ'(x), Φ''(x) at `x` ∈ [0, l_f].
+    pub fn values_at(&self, x: f64) -> Result<ModeValues<M>, Error> {
+        if !(x.is_finite() && (0.0..=self.bar.length).contains(&x)) {
+            return Err(Error::OutOfLimits {
+                what: "evaluation point on the bar",
+                index: 0,
+                value: x,
+                lower: 0.0,
+                upper: self.bar.length,
+            });
+        }
+        let nodes = self.node_count();
+        let mut s = 0;
+        while s + 1 < nodes && x > self.node(s).x {
+            s += 1;
+        }
+        let (start, len) = self.segment_span(s);
+        let xi = (x - start).clamp(0.0, len);
+        let mut phi = SVector::<f64, M>::zeros();
+        let mut dphi = SVector::<f64, M>::zeros();
+        let mut ddphi = SVector::<f64, M>::zeros();
+        for (i, ((p, d), dd)) in phi
+            .iter_mut()
+            .zip(dphi.iter_mut())
+            .zip(ddphi.iter_mut())
+            .enumerate()
+        {
+            let beta = self.wavenumber.get(i).copied().unwrap_or(0.0);
+            let b = basis(beta, len, xi);
+            let c = self.coefficients(i, s);
+            *p = (b.row(0) * c).x;
+            *d = (b.row(1) * c).x;
+            *dd = (b.row(2) * c).x;
+        }
+        let out = ModeValues { phi, dphi, ddphi };
+        Ok(out)
+    }
+
+    /// Φ(l_j)ᵀ for every module: column j holds φ_1(l_j) … φ_M(l_j).
+    pub fn phi_at_modules(&self) -> Result<nalgebra::SMatrix<f64, M, K>, Error> {
+        let mut out = nalgebra::SMatrix::<f64, M, K>::zeros();
+        for (j, module) in self.modules.iter().enumerate() {
+            let v = self.values_at(module.position)?;
+            out.set_column(j, &v.phi);
+        }
+        Ok(out)
+    }
+
+    /// Φ'(l_j)ᵀ for every module (column j).
+    pub fn dphi_at_modules(&self) -> Result<nalgebra::SMatrix<f64, M, K>, Error> {
+        let mut out = nalgebra::SMatrix::<f64, M, K>::zeros();
+        for (j, module) in self.modules.iter().enumerate() {
+            let v = self.values_at(module.position)?;
+            out.set_column(j, &v.dphi);
+        }
+        Ok(out)
+    }
+}
+
+#[cfg(test)]
+#[allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::indexing_slicing,
+    clippy::panic
+)]
+pub(crate) mod tests {
+    //! Frequencies against closed-form and published cantilever values (REFERENCES.md), the
+    //! orthogonality of eq. (5) by an independent panel quadrature, and input validation.
+    use super::*;
+    use std::vec::Vec;
+
+    fn bar() -> BarParams {
+        BarParams::rvm_paper()
+    }
+
+    /// Bisection for a sign change of `f` in [a, b].
+    fn bisect(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
+        let fa = f(a);
+        assert!(fa * f(b) < 0.0, "no sign change in [{a}, {b}]");
+        for _ in 0..200 {
+            let m = 0.5 * (a + b);
+            if f(m) * fa > 0.0 {
+                a = m;
+            } else {
+                b = m;
+            }
+        }
+        0.5 * (a + b)
+    }
+
+    #[test]
+    fn gauss_legendre_rule_is_exact_to_degree_15() {
+        let mut total = 0.0;
+        let mut x14 = 0.0;
+        for (x, w) in GAUSS_X.iter().zip(GAUSS_W.iter()) {
+            total += 2.0 * w;
+            x14 += 2.0 * w * x.powi(14);
+        }
+        assert!((total - 2.0).abs() < 1e-15);
+        assert!((x14 - 2.0 / 15.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn bare_cantilever_matches_blevins_roots() {
+        // Blevins, Formulas for Natural Frequency and Mode Shape, Table 8-1.
+        let published = [1.87510407, 4.69409113, 7.85475744, 10.99554073, 14.13716839];
+        let beam = ModalBeam::<5, 0>::new(bar(), []).unwrap();
+        for (got, want) in beam.lambda().iter().zip(published) {
+            assert!((got / want - 1.0).abs() < 1e-6, "{got} vs {want}");
+        }
+        // ω = λ² √(EI / (ρA L⁴)).
+        let b = bar();
+        let scale = (b.flexural_rigidity() / (b.mass_per_length() * b.length.powi(4))).sqrt();
+        for (w, want) in beam.omega().iter().zip(published) {
+            assert!((w / (want * want * scale) - 1.0).abs() < 2e-6);
+        }
+    }
+
+    #[test]
+    fn tip_mass_matches_published_values() {
+        // μ = 1, no rotary inertia: Math. Probl. Eng. 2017, art. 1568019, Table 1 (λ²).
+        let b = bar();
+        let tip = RvmModule::new(b.length, b.mass_per_length() * b.length, 0.0);
+        let beam = ModalBeam::<4, 1>::new(b, [tip]).unwrap();
+        let published = [1.557298, 16.25009, 50.89584, 105.1983];
+        for (l, want) in beam.lambda().iter().zip(published) {
+            assert!((l * l / want - 1.0).abs() < 2e-6, "{} vs {want}", l * l);
+        }
+    }
+
+    #[test]
+    fn tip_mass_and_inertia_solve_the_frequency_equation() {
+        // REFERENCES.md: 1 + cos λ cosh λ + μλ(cos λ sinh λ − sin λ cosh λ)
+        // − jλ³(cosh λ sin λ + sinh λ cos λ) + μ j λ⁴ (1 − cos λ cosh λ) = 0.
+        let (mu, j) = (0.7, 0.02);
+        let b = bar();
+        let rho_a = b.mass_per_length();
+        let tip = RvmModule::new(
+            b.length,
+            mu * rho_a * b.length,
+            j * rho_a * b.length.powi(3),
+        );
+        let beam = ModalBeam::<4, 1>::new(b, [tip]).unwrap();
+        let f = |l: f64| {
+            let (c, s, ch, sh) = (l.cos(), l.sin(), l.cosh(), l.sinh());
+            (1.0 + c * ch + mu * l * (c * sh - s * ch) - j * l.powi(3) * (ch * s + sh * c)
+                + mu * j * l.powi(4) * (1.0 - c * ch))
+                / ch
+        };
+        // Independent roots: scan the equation on a fine grid and bisect each sign change.
+        let mut roots = Vec::new();
+        let mut x = 0.01;
+        while roots.len() < 4 {
+            if f(x) * f(x + 1e-3) < 0.0 {
+                roots.push(bisect(f, x, x + 1e-3));
+            }
+            x += 1e-3;
+        }
+        for (got, want) in beam.lambda().iter().zip(roots) {
+            assert!((got / want - 1.0).abs() < 1e-9, "{got} vs {want}");
+        }
+    }
+
+    #[test]
+    fn huge_tip_mass_tends_to_clamped_pinned() {
+        // REFERENCES.md: μ → ∞ gives clamped–pinned, λ = 3.92660231, 7.06858275 (modes 2, 3).
+        let b = bar();
+        let tip = RvmModule::new(b.length, 1e7 * b.mass_per_length() * b.length, 0.0);
+        let beam = ModalBeam::<3, 1>::new(b, [tip]).unwrap();
+        assert!((beam.lambda()[1] / 3.92660231 - 1.0).abs() < 1e-6);
+        assert!((beam.lambda()[2] / 7.06858275 - 1.0).abs() < 1e-6);
+    }
+
+    /// Node of the bare cantilever's second mode, from the classical mode shape.
+    pub(crate) fn bare_mode2_node(length: f64) -> f64 {
+        let lambda = bisect(|l| 1.0 + l.cos() * l.cosh(), 4.0, 5.0);
+        let sigma = (lambda.cosh() + lambda.cos()) / (lambda.sinh() + lambda.sin());
+        let shape = |u: f64| {
+            let z = lambda * u;
+            z.cosh() - z.cos() - sigma * (z.sinh() - z.sin())
+        };
+        bisect(shape, 0.7, 0.85) * length
+    }
+
+    #[test]
+    fn point_mass_at_a_node_leaves_that_frequency_unchanged() {
+        let b = bar();
+        let node = bare_mode2_node(b.length);
+        assert!((node / b.length - 0.7834).abs() < 1e-4);
+        let bare = ModalBeam::<4, 0>::new(b, []).unwrap();
+        let loaded = ModalBeam::<4, 1>::new(b, [RvmModule::new(node, 0.3, 0.0)]).unwrap();
+        assert!((loaded.omega()[1] / bare.omega()[1] - 1.0).abs() < 1e-10);
+        // The other modes move (the mass is not at their nodes).
+        assert!(loaded.omega()[0] < bare.omega()[0] * 0.99);
+        assert!(loaded.values_at(node).unwrap().phi[1].abs() < 1e-9);
+    }
+
+    #[test]
+    fn modes_are_orthonormal_under_eq5_and_satisfy_the_energy_identity() {
+        let b = bar();
+        let modules = [
+            RvmModule::new(0.8, 0.35, 4e-3),
+            RvmModule::new(1.5, 0.25, 2e-3),
+        ];
+        let beam = ModalBeam::<4, 2>::new(b, modules).unwrap();
+        // Independent quadrature: 3-point Gauss on 10 000 panels whose ends include the module
+        // positions (φ'' jumps there when 𝓘 > 0), from point values only.
+        let n = 10_000;
+        let h = b.length / n as f64;
+        let gauss = [
+            (-0.774_596_669_241_483_4, 5.0 / 9.0),
+            (0.0, 8.0 / 9.0),
+            (0.774_596_669_241_483_4, 5.0 / 9.0),
+        ];
+        let samples: Vec<(f64, ModeValues<4>)> = (0..n)
+            .flat_map(|k| gauss.iter().map(move |(g, w)| (k, *g, *w)))
+            .map(|(k, g, w)| {
+                let x = (k as f64 + 0.5 + 0.5 * g) * h;
+                (0.5 * h * w, beam.values_at(x).unwrap())
+            })
+            .collect();
+        let integral =
+            |f: &dyn Fn(&ModeValues<4>) -> f64| samples.iter().map(|(w, v)| w * f(v)).sum::<f64>();
+        for i in 0..4 {
+            for j in 0..4 {
+                let mut mass = b.mass_per_length() * integral(&|v| v.phi[i] * v.phi[j]);
+                for m in modules.iter() {
+                    let v = beam.values_at(m.position).unwrap();
+                    mass += m.mass * v.phi[i] * v.phi[j] + m.inertia * v.dphi[i] * v.dphi[j];
+                }
+                let want = if i == j { 1.0 } else { 0.0 };
+                assert!((mass - want).abs() < 1e-9, "mass({i},{j}) = {mass}");
+                let stiffness = b.flexural_rigidity() * integral(&|v| v.ddphi[i] * v.ddphi[j]);
+                let w2 = beam.omega()[i] * beam.omega()[j];
+                assert!(
+                    (stiffness - if i == j { w2 } else { 0.0 }).abs() < 1e-9 * w2,
+                    "stiffness({i},{j}) = {stiffness} vs {w2}"
+                );
+            }
+        }
+        // Sign convention φ_i(l_f) > 0 and the clamp w(0) = w'(0) = 0.
+        let tip = beam.values_at(b.length).unwrap();
+        assert!(tip.phi.iter().all(|p| *p > 0.0));
+        let root = beam.values_at(0.0).unwrap();
+        assert!(root.phi.norm() < 1e-12 && root.dphi.norm() < 1e-10);
+    }
+
+    #[test]
+    fn short_segments_and_merged_modules_are_handled() {
+        let b = bar();
+        // Two modules at the same point equal one module with the summed mass and inertia.
+        let split = ModalBeam::<3, 2>::new(
+            b,
+            [
+                RvmModule::new(1.2, 0.1, 1e-3),
+                RvmModule::new(1.2, 0.2, 2e-3),
+            ],
+        )
+        .unwrap();
+        let single = ModalBeam::<3, 1>::new(b, [RvmModule::new(1.2, 0.3, 3e-3)]).unwrap();
+        assert!((split.omega() - single.omega()).norm() < 1e-9 * single.omega().norm());
+        // A module 5 mm from the clamp (λ ≪ 1 on the first segment) barely moves anything.
+        let near = ModalBeam::<3, 1>::new(b, [RvmModule::new(0.005, 0.3, 0.0)]).unwrap();
+        let bare = ModalBeam::<3, 0>::new(b, []).unwrap();
+        for (a, c) in near.omega().iter().zip(bare.omega().iter()) {
+            assert!((a / c - 1.0).abs() < 1e-4 && a <= c);
+        }
+    }
+
+    #[test]
+    fn bad_input_is_rejected_with_a_named_error() {
+        let b = bar();
+        let nan = RvmModule::new(f64::NAN, 0.1, 0.0);
+        assert!(matches!(
+            ModalBeam::<2, 1>::new(b, [nan]),
+            Err(Error::NonFinite { .. })
+        ));
+        let negative = RvmModule::new(1.0, -0.1, 0.0);
+        assert!(matches!(
+            ModalBeam::<2, 1>::new(b, [negative]),
+            Err(Error::InvalidParameter { index: 0, .. })
+        ));
+        let outside = RvmModule::new(2.5, 0.1, 0.0);
+        assert!(matches!(
+            ModalBeam::<2, 1>::new(b, [outside]),
+            Err(Error::OutOfLimits { .. })
+        ));
+        let mut bad_bar = b;
+        bad_bar.youngs_modulus = 0.0;
+        assert!(ModalBeam::<2, 0>::new(bad_bar, []).is_err());
+        let beam = ModalBeam::<2, 0>::new(b, []).unwrap();
+        assert!(beam.values_at(-0.1).is_err());
+        assert!(beam.values_at(f64::NAN).is_err());
+    }
+}
