@@ -30,6 +30,28 @@ pub enum DragonCommand {
     Feasibility(FeasibilityArgs),
     /// Hover allocation (gravity only) with feasibility, total mass and CoG.
     Hover(HoverArgs),
+    /// Does the conventional method oscillate in this pose? β, k' and the App. C–D checks
+    /// (eq. 35–39, 137, 147, 155–168).
+    Oscillation(OscillationArgs),
+}
+
+/// `dragon oscillation`.
+#[derive(Debug, Args)]
+pub struct OscillationArgs {
+    #[command(flatten)]
+    robot: RobotArgs,
+    /// Attitude {W}R_{CoG} as roll,pitch,yaw [rad] (Z-Y-X), or `fig6c` (Rx(π/2) Rz(π/4)); default level.
+    #[arg(long, allow_hyphen_values = true, value_name = "R,P,Y")]
+    attitude: Option<String>,
+    /// Gimbal servo P gain k_φ,p [1/s²] (eq. 13); default 625 (assumed, see README).
+    #[arg(long, default_value_t = aerolink::core::control::actuators::ServoParams::default().kp)]
+    servo_kp: f64,
+    /// Gimbal servo D gain k_φ,d [1/s] (eq. 13); default 35 (assumed).
+    #[arg(long, default_value_t = aerolink::core::control::actuators::ServoParams::default().kd)]
+    servo_kd: f64,
+    /// Roll inertia I_φ [kg m²] (eq. 15); default 2 m_rotor l² of the robot model.
+    #[arg(long)]
+    roll_inertia: Option<f64>,
 }
 
 /// Options shared by the DRAGON commands.
@@ -84,9 +106,9 @@ pub struct AllocateArgs {
     /// Disable singularity avoidance (eq. 82–89).
     #[arg(long)]
     no_singularity_avoidance: bool,
-    /// Disable large-thrust avoidance (Alg. 1).
+    /// Enable large-thrust avoidance (Alg. 1, eq. 75–76; off by default, see README).
     #[arg(long)]
-    no_large_thrust_avoidance: bool,
+    large_thrust_avoidance: bool,
 }
 
 /// `dragon feasibility`.
@@ -97,7 +119,7 @@ pub struct FeasibilityArgs {
     /// Fixed roll angles φ [rad] for f'_min, τ'_min; default: the hover allocation's φ.
     #[arg(long, allow_hyphen_values = true, value_name = "PHI1,…")]
     phi: Option<String>,
-    /// Attitude {W}R_{CoG} as roll,pitch,yaw [rad] (Z-Y-X), for gravity and "up"; default level.
+    /// Attitude {W}R_{CoG} as roll,pitch,yaw [rad] (Z-Y-X) or `fig6c`, for gravity and "up"; default level.
     #[arg(long, allow_hyphen_values = true, value_name = "R,P,Y")]
     attitude: Option<String>,
 }
@@ -107,7 +129,7 @@ pub struct FeasibilityArgs {
 pub struct HoverArgs {
     #[command(flatten)]
     robot: RobotArgs,
-    /// Attitude {W}R_{CoG} as roll,pitch,yaw [rad] (Z-Y-X); default level.
+    /// Attitude {W}R_{CoG} as roll,pitch,yaw [rad] (Z-Y-X), or `fig6c` (Rx(π/2) Rz(π/4)); default level.
     #[arg(long, allow_hyphen_values = true, value_name = "R,P,Y")]
     attitude: Option<String>,
     /// Allocation method.
@@ -121,6 +143,7 @@ pub fn run(cmd: DragonCommand) -> Result<(), CliError> {
         DragonCommand::Allocate(a) => &a.robot,
         DragonCommand::Feasibility(a) => &a.robot,
         DragonCommand::Hover(a) => &a.robot,
+        DragonCommand::Oscillation(a) => &a.robot,
     };
     let robot = load(robot_args)?;
     let json_out = robot_args.json;
@@ -128,6 +151,7 @@ pub fn run(cmd: DragonCommand) -> Result<(), CliError> {
         DragonCommand::Allocate(a) => allocate(model, a)?,
         DragonCommand::Feasibility(a) => feasibility(model, a)?,
         DragonCommand::Hover(a) => hover(model, a)?,
+        DragonCommand::Oscillation(a) => oscillation(model, a)?,
     });
     if json_out {
         print_json(&out);
@@ -177,11 +201,12 @@ fn wrench_arg(name: &str, text: &str) -> Result<Vector6<f64>, CliError> {
 fn attitude_arg(text: Option<&String>) -> Result<nalgebra::Matrix3<f64>, CliError> {
     match text {
         None => Ok(nalgebra::Matrix3::identity()),
+        Some(t) if t.trim() == "fig6c" => Ok(aerolink::core::multilink::quad::fig6c_attitude()),
         Some(t) => {
             let a = parse_list("attitude", t)?;
             if a.len() != 3 {
                 return Err(CliError::input(format!(
-                    "--attitude: expected roll,pitch,yaw (3 values), got {}",
+                    "--attitude: expected roll,pitch,yaw (3 values) or fig6c, got {}",
                     a.len()
                 )));
             }
@@ -263,7 +288,7 @@ fn allocate<const N: usize>(model: &RobotModel<N>, a: &AllocateArgs) -> Result<V
     let config = AllocatorConfig {
         method: a.method.into(),
         singularity_avoidance: !a.no_singularity_avoidance,
-        large_thrust_avoidance: !a.no_large_thrust_avoidance,
+        large_thrust_avoidance: a.large_thrust_avoidance,
         ..AllocatorConfig::default()
     };
     let (command, report, _) = run_allocation(model, &q, &request, config)?;
@@ -320,4 +345,56 @@ fn hover<const N: usize>(model: &RobotModel<N>, a: &HoverArgs) -> Result<Value, 
         );
     }
     Ok(out)
+}
+
+fn oscillation<const N: usize>(
+    model: &RobotModel<N>,
+    a: &OscillationArgs,
+) -> Result<Value, CliError> {
+    use aerolink::core::control::oscillation::analyse_pose;
+    use aerolink::core::control::pose::PoseGains;
+    let q = joints(model, &a.robot.joints)?;
+    let attitude = attitude_arg(a.attitude.as_ref())?;
+    for (name, v) in [("servo-kp", a.servo_kp), ("servo-kd", a.servo_kd)] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(CliError::input(format!("--{name}: must be a positive number, got {v}")));
+        }
+    }
+    let i_phi = match a.roll_inertia {
+        Some(v) if v.is_finite() && v >= 0.0 => v,
+        Some(v) => {
+            return Err(CliError::input(format!(
+                "--roll-inertia: must be a non-negative number, got {v}"
+            )))
+        }
+        None => model.roll_inertia().first().copied().unwrap_or(0.0),
+    };
+    let report = analyse_pose(model, &q, &attitude, &PoseGains::default(), a.servo_kp, a.servo_kd, i_phi)
+        .map_err(|e| CliError::failure(format!("oscillation analysis: {e}")))?;
+    let axes: Vec<Value> = report
+        .axes
+        .iter()
+        .zip(["x", "y", "z"])
+        .map(|(ax, name)| {
+            json!({
+                "axis": name,
+                "coupling_c": ax.coupling,
+                "inertia": ax.inertia,
+                "k_prime": ax.report.k_prime,
+                "margin": ax.report.margin,
+                "conventional_actuator_stable": ax.report.conventional_actuator_stable,
+                "proposed_attitude_stable": ax.report.proposed_attitude_stable,
+                "critical_roll_inertia": ax.critical_roll_inertia,
+            })
+        })
+        .collect();
+    Ok(json!({
+        "beta": report.beta.iter().map(|r| r.to_vec()).collect::<Vec<_>>(),
+        "roll_inertia": i_phi,
+        "servo_kp": a.servo_kp,
+        "servo_kd": a.servo_kd,
+        "axes": axes,
+        "conventional_oscillates": report.conventional_oscillates,
+        "proposed_stable": report.proposed_stable,
+    }))
 }

@@ -368,3 +368,47 @@ fn the_paper_iteration_stops_above_the_minimum_of_eq_45() {
     );
     assert!(gaps.len() > 200);
 }
+
+#[test]
+fn large_thrust_avoidance_bounds_the_thrust_jump_from_stage_one() {
+    // Alg. 1: with a large D-term wrench the refined thrusts jump from the rough ones; with the
+    // avoidance on, ‖λ − λ_tr‖∞ ≤ Δλ (or ε_sr is at its cap), and the full wrench is met less
+    // exactly than without it.
+    let model = RobotModel::new(DRAGON_QUAD).unwrap();
+    let q = JointAngles::from_slice(&[0.0, 1.5708, 0.0, 1.5708, 0.0, 1.5708]).unwrap();
+    let kin = model.kinematics(&q, &[0.0; 4], &[0.0; 4]).unwrap();
+    let hover = Vector6::new(0.0, 0.0, model.total_mass() * model.gravity(), 0.0, 0.0, 0.0);
+    let mut request = AllocationRequest::wrench(hover + Vector6::new(3.0, -2.0, 4.0, 1.5, -1.0, 0.8));
+    request.truncated = hover;
+    let run = |on: bool| {
+        let config = AllocatorConfig {
+            large_thrust_avoidance: on,
+            ..AllocatorConfig::default()
+        };
+        let mut allocator = Allocator::new(config);
+        let mut command = Command::default();
+        let report = allocator.allocate(&model, &kin, &request, &mut command).unwrap();
+        let mut stage1 = Allocator::new(config);
+        let mut rough = Command::default();
+        let r = stage1
+            .allocate(&model, &kin, &AllocationRequest::wrench(hover), &mut rough)
+            .unwrap();
+        assert_eq!(r.status, AllocationStatus::Converged);
+        let gap = command
+            .lambda
+            .iter()
+            .zip(rough.lambda.iter())
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        (report, gap)
+    };
+    let (off, gap_off) = run(false);
+    let (on, gap_on) = run(true);
+    let threshold = AllocatorConfig::default().thrust_gap_threshold;
+    assert!(gap_off > threshold, "the test wrench must trigger Alg. 1 (gap {gap_off})");
+    assert_eq!(on.status, AllocationStatus::LargeThrustAvoidance);
+    assert!(on.sr_damping.is_some());
+    assert!(gap_on <= threshold + 1e-9, "gap {gap_on} > Δλ");
+    assert!(on.residual > off.residual);
+    assert!(off.residual <= 1e-6);
+}

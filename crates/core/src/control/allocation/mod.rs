@@ -47,7 +47,9 @@ pub struct AllocatorConfig {
     pub method: AllocationMethod,
     /// Tolerances and iteration cap of each stage (default ‖ε‖ ≤ 1e-6, KKT ≤ 1e-6, 30 iterations).
     pub solve: SolveSettings,
-    /// Enable the large-thrust avoidance of Alg. 1 (default true).
+    /// Enable the large-thrust avoidance of Alg. 1, default **false**: in the simulated
+    /// aerial transformation (Fig. 12) Alg. 1 with Δλ = 1.5 N removes so much of the D terms
+    /// that the proposed controller diverges, while without it the flight is stable (README).
     pub large_thrust_avoidance: bool,
     /// Δλ of Alg. 1 [N], default 1.5 (Table 2).
     pub thrust_gap_threshold: f64,
@@ -78,7 +80,7 @@ impl Default for AllocatorConfig {
         Self {
             method: AllocationMethod::TwoStage,
             solve: SolveSettings::default(),
-            large_thrust_avoidance: true,
+            large_thrust_avoidance: false,
             thrust_gap_threshold: 1.5,
             wrench_error_threshold: 0.05,
             sr_initial: 1.0,
