@@ -173,9 +173,9 @@ fn oscillation_reports_beta_and_the_stability_checks() {
 
 #[test]
 fn the_demo_runs_and_shows_both_poses() {
-    let out = aerolink(&["demo", "--json"]);
+    let out = aerolink(&["demo", "--json", "--no-sim"]);
     let v = json_of(&out);
-    let poses = v.as_array().unwrap();
+    let poses = v["hover"].as_array().unwrap();
     assert_eq!(poses.len(), 2);
     for pose in poses {
         for row in pose["allocations"].as_array().unwrap() {

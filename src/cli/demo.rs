@@ -1,9 +1,13 @@
 //! `aerolink demo`: the README's main job.
 //!
-//! Prints, for the quad DRAGON in its normal form and in the Fig. 6(c) pose (the square turned
-//! into a vertical plane, every link tilted 45°), the hover allocation of the two-stage method
-//! and of the conventional method, and the feasibility measures with φ free and fixed, with and
-//! without the singularity avoidance of Sec. 3.6.2.
+//! 1. The hover allocation of the quad DRAGON in its normal form and in the Fig. 6(c) pose (the
+//!    square turned into a vertical plane, every link tilted 45°) with the two-stage, the
+//!    paper-literal and the conventional method, and the feasibility measures with φ free and
+//!    fixed, with and without the singularity avoidance of Sec. 3.6.2.
+//! 2. The flight experiments of Sec. 5.2 in the simulator: `transform` and `vertical-rhombus`
+//!    with the proposed and the conventional controller, at the default (well-damped) gimbal
+//!    servo and at a fast, lightly damped servo inside the region where App. C–D predict that the
+//!    conventional method's actuator loop G(s) (eq. 38) is unstable; an MCAP file per run.
 
 use aerolink::analysis::model_file::dragon_quad;
 use aerolink::core::control::allocation::{AllocationRequest, AllocatorConfig, AllocationMethod};
@@ -22,7 +26,20 @@ pub struct DemoArgs {
     /// Print the results as JSON instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// Folder for the MCAP files of the simulated runs.
+    #[arg(long, default_value = "out")]
+    pub out: std::path::PathBuf,
+    /// Skip the simulated flights (allocation tables only).
+    #[arg(long)]
+    pub no_sim: bool,
+    /// Simulated duration of each flight [s] (default: each scenario's own).
+    #[arg(long)]
+    pub duration: Option<f64>,
 }
+
+/// The fast, lightly damped gimbal servo of the demo's "inside the region" runs
+/// (k_φ,p [1/s²], k_φ,d [1/s]): ω_n = 50 rad/s, ζ = 0.05.
+pub const FAST_SERVO: (f64, f64) = (2500.0, 5.0);
 
 fn fmt_list(v: &[f64]) -> String {
     let items: Vec<String> = v.iter().map(|x| format!("{x:7.3}")).collect();
@@ -71,9 +88,10 @@ pub fn run(args: DemoArgs) -> Result<(), CliError> {
         }
         results.push(json!({ "pose": name, "joints": NORMAL_FORM.to_vec(), "allocations": rows }));
     }
+    let flights = if args.no_sim { Vec::new() } else { flights(&args)? };
     let out = Value::Array(results);
     if args.json {
-        print_json(&out);
+        print_json(&json!({ "hover": out, "flights": flights }));
         return Ok(());
     }
     println!("aerolink demo: hover allocation of the quad DRAGON (7.355 kg, models/dragon_quad.toml)");
@@ -104,5 +122,79 @@ pub fn run(args: DemoArgs) -> Result<(), CliError> {
         }
         println!();
     }
+    if !flights.is_empty() {
+        println!("== simulated flights (rapier3d, 1 ms physics, 40 Hz control, sensor noise) ==");
+        println!(
+            "  {:<17} {:<12} {:<22} {:>27} {:>27} {:>9} {:>7}  {}",
+            "scenario", "controller", "gimbal servo", "RMS e_r [m]", "RMS e_R [rad]", "φ̇ RMS", "max λ", "outcome"
+        );
+        for f in &flights {
+            let fmt3 = |v: &Value| {
+                let a: Vec<String> = v.as_array().into_iter().flatten().map(|x| format!("{:.3}", x.as_f64().unwrap_or(f64::NAN))).collect();
+                format!("[{}]", a.join(","))
+            };
+            println!(
+                "  {:<17} {:<12} {:<22} {:>27} {:>27} {:>9.3} {:>7.1}  {}",
+                f["scenario"].as_str().unwrap_or(""),
+                f["controller"].as_str().unwrap_or(""),
+                f["servo"].as_str().unwrap_or(""),
+                fmt3(&f["rms_e_r"]),
+                fmt3(&f["rms_e_R"]),
+                f["gimbal_rate_rms"].as_f64().unwrap_or(f64::NAN),
+                f["max_thrust"].as_f64().unwrap_or(f64::NAN),
+                f["outcome"].as_str().unwrap_or(""),
+            );
+        }
+        println!("\n  MCAP logs (open in Foxglove): {}", args.out.display());
+    }
     Ok(())
+}
+
+/// The simulated flights of the demo.
+fn flights(args: &DemoArgs) -> Result<Vec<Value>, CliError> {
+    use aerolink::core::control::ControlMethod;
+    use aerolink::sim::scenarios::{method_name, Scenario, ScenarioOptions};
+    std::fs::create_dir_all(&args.out).map_err(|e| {
+        CliError::input(format!("--out {}: cannot create the folder: {e}", args.out.display()))
+    })?;
+    let mut rows = Vec::new();
+    let runs = [
+        (Scenario::Transform, None),
+        (Scenario::VerticalRhombus, None),
+        (Scenario::VerticalRhombus, Some(FAST_SERVO)),
+    ];
+    for (scenario, servo) in runs {
+        for method in [ControlMethod::Proposed, ControlMethod::Conventional] {
+            let mut options = ScenarioOptions {
+                method,
+                duration: args.duration,
+                ..ScenarioOptions::default()
+            };
+            let servo_name = match servo {
+                Some((kp, kd)) => {
+                    options.config.gimbal_servo.roll_kp = kp;
+                    options.config.gimbal_servo.roll_kd = kd;
+                    format!("fast kp {kp} kd {kd}")
+                }
+                None => format!(
+                    "default kp {} kd {}",
+                    options.config.gimbal_servo.roll_kp, options.config.gimbal_servo.roll_kd
+                ),
+            };
+            let file = args.out.join(format!(
+                "{}-{}{}.mcap",
+                scenario.name(),
+                method_name(method),
+                if servo.is_some() { "-fast-servo" } else { "" }
+            ));
+            let summary = super::sim::run_one(scenario, &options, Some(&file), false)?;
+            let mut j = summary.to_json();
+            if let Value::Object(map) = &mut j {
+                map.insert("servo".into(), json!(servo_name));
+                map.insert("mcap".into(), json!(file.display().to_string()));
+            }
+            rows.push(j);
+        }
+    }
+    Ok(rows)
 }

@@ -10,6 +10,7 @@ use clap::{Parser, Subcommand};
 pub mod demo;
 pub mod dragon;
 pub mod rvm;
+pub mod sim;
 
 /// aerolink: flight control and simulation for distributed-rotor robots.
 #[derive(Debug, Parser)]
@@ -29,6 +30,8 @@ pub enum Command {
     /// Flexible bar with rotor vibration-suppression modules (RVMs).
     #[command(subcommand)]
     Rvm(rvm::RvmCommand),
+    /// Flight scenarios in the simulator (rapier3d) with the core's controller.
+    Sim(sim::SimArgs),
     /// The main demonstration (see README).
     Demo(demo::DemoArgs),
 }
@@ -94,6 +97,7 @@ pub fn run() -> ExitCode {
     let result = match cli.command {
         Command::Dragon(cmd) => dragon::run(cmd),
         Command::Rvm(cmd) => rvm::run(cmd),
+        Command::Sim(args) => sim::run(args),
         Command::Demo(args) => demo::run(args),
     };
     match result {

@@ -1,20 +1,557 @@
-//! `aerolink rvm …`: modal analysis, placement, feed-forward and module design of a flexible
+//! `aerolink rvm …`: modal analysis, placement, feed-forward, LQR and module design of a flexible
 //! bar with RVMs (RVM paper).
+//!
+//! The bar comes from `--bar FILE` (TOML, see `models/rvm_paper_bar.toml`) or the built-in
+//! default (the paper's 2 m aluminium bar with two modules of assumed mass and inertia).
+//! `--modules x:m:I[:θ],…` replaces the file's modules (position [m], mass [kg], inertia
+//! [kg m²], optional thrust angle [rad]).
 
-use clap::Subcommand;
+use std::path::PathBuf;
 
-use super::CliError;
+use aerolink::analysis::rvm::bar_file::BarSpec;
+use aerolink::analysis::rvm::design::{optimise_design, DesignOptions};
+use aerolink::analysis::rvm::faer::Mat;
+use aerolink::analysis::rvm::lyapunov::{
+    gramian_exact, lyapunov_residual, Coordinates, GramianMetrics,
+};
+use aerolink::analysis::rvm::model::{feedforward, modal_summary};
+use aerolink::analysis::rvm::placement::{map_csv, place, GramianKind, Metric, PlacementOptions};
+use aerolink::analysis::rvm::riccati::lqr;
+use aerolink::analysis::rvm::RvmError;
+use aerolink::core::beam::{Damping, RvmModule};
+use clap::{Args, Subcommand, ValueEnum};
+use serde_json::{json, Value};
+
+use super::{print_json, CliError};
 
 /// RVM subcommands.
 #[derive(Debug, Subcommand)]
 pub enum RvmCommand {
-    /// Natural frequencies, mode shapes at the modules, controllability and gramians.
-    Modes,
+    /// Natural frequencies, mode shapes at the modules, controllability (Theorem 1) and gramians
+    /// (exact and Theorem 2).
+    Modes(ModesArgs),
+    /// Optimal module placement: grid search for max det W_c / max tr W_c (Fig. 4).
+    Place(PlaceArgs),
+    /// Gravity feed-forward thrusts and equilibrium deflection (Sec. IV-A).
+    Feedforward(FeedforwardArgs),
+    /// LQR gain for the modal vibration dynamics (Sec. IV-D), with the Riccati residual.
+    Lqr(LqrArgs),
+    /// Module design optimisation, eq. (1)–(4): rotor positions r_i and directions u_i.
+    Design(DesignArgs),
+}
+
+/// Options shared by the commands that read a bar.
+#[derive(Debug, Args)]
+pub struct BarArgs {
+    /// Bar description file (TOML); default: the built-in paper bar.
+    #[arg(long, value_name = "FILE")]
+    bar: Option<PathBuf>,
+    /// Modules as x:m:I[:θ] entries, comma-separated (replaces the file's modules).
+    #[arg(long, value_name = "X:M:I,…", allow_hyphen_values = true)]
+    modules: Option<String>,
+    /// Number of modes m (1..=8), replaces the file's `modes`.
+    #[arg(long)]
+    modes: Option<usize>,
+    /// Damping ratio ζ for every mode, replaces the file's damping.
+    #[arg(long, allow_hyphen_values = true)]
+    damping_ratio: Option<f64>,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+/// `rvm modes`.
+#[derive(Debug, Args)]
+pub struct ModesArgs {
+    #[command(flatten)]
+    bar: BarArgs,
+}
+
+/// `rvm place`.
+#[derive(Debug, Args)]
+pub struct PlaceArgs {
+    #[command(flatten)]
+    bar: BarArgs,
+    /// Number of modules K (1..=4).
+    #[arg(long, default_value_t = 2)]
+    count: usize,
+    /// Metric to report.
+    #[arg(long, value_enum, default_value_t = MetricArg::Det)]
+    metric: MetricArg,
+    /// Grid step [m].
+    #[arg(long, default_value_t = 0.005, allow_hyphen_values = true)]
+    step: f64,
+    /// Gramian used by the metric.
+    #[arg(long, value_enum, default_value_t = GramianArg::Exact)]
+    gramian: GramianArg,
+    /// State coordinates of the gramian.
+    #[arg(long, value_enum, default_value_t = CoordinatesArg::State)]
+    coordinates: CoordinatesArg,
+    /// Upper end of the admissible range [m] (replaces the file's max_position).
+    #[arg(long)]
+    max_position: Option<f64>,
+    /// Write the whole map (l1,…,lK,det,trace) as CSV to FILE (.json for JSON).
+    #[arg(long, value_name = "FILE")]
+    map: Option<PathBuf>,
+    /// Worker threads (default: all cores).
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+}
+
+/// `rvm feedforward`.
+#[derive(Debug, Args)]
+pub struct FeedforwardArgs {
+    #[command(flatten)]
+    bar: BarArgs,
+    /// Bar angle above the horizontal [rad].
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    angle: f64,
+    /// Gravity [m/s²].
+    #[arg(long, default_value_t = aerolink::core::beam::feedforward::STANDARD_GRAVITY)]
+    gravity: f64,
+}
+
+/// `rvm lqr`.
+#[derive(Debug, Args)]
+pub struct LqrArgs {
+    #[command(flatten)]
+    bar: BarArgs,
+    /// State weight Q = q I (state [δ̇; δ]).
+    #[arg(long, default_value_t = 1.0)]
+    q_weight: f64,
+    /// Input weight R = r I.
+    #[arg(long, default_value_t = 0.1)]
+    r_weight: f64,
+}
+
+/// `rvm design`.
+#[derive(Debug, Args)]
+pub struct DesignArgs {
+    /// Maximum rotor distance r_max [m] (paper: 0.15).
+    #[arg(long, default_value_t = DesignOptions::default().r_max)]
+    r_max: f64,
+    /// Rotor moment-to-thrust ratio γ [m] (assumed; the paper gives no value).
+    #[arg(long, default_value_t = DesignOptions::default().gamma, allow_hyphen_values = true)]
+    gamma: f64,
+    /// Minimum airflow-axis distance d_aero [m] (assumed).
+    #[arg(long, default_value_t = DesignOptions::default().d_aero)]
+    d_aero: f64,
+    /// Multi-start count.
+    #[arg(long, default_value_t = DesignOptions::default().starts)]
+    starts: usize,
+    /// Angle samples per direction angle for the dense feasibility check.
+    #[arg(long, default_value_t = DesignOptions::default().check_samples)]
+    check_samples: usize,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Metrics on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum MetricArg {
+    /// det W_c.
+    Det,
+    /// tr W_c.
+    Trace,
+}
+
+/// Gramians on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum GramianArg {
+    /// Exact (Lyapunov).
+    Exact,
+    /// Theorem 2's diagonal approximation.
+    Theorem2,
+}
+
+/// Coordinates on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum CoordinatesArg {
+    /// x = [δ̇; δ].
+    State,
+    /// z = [δ̇; Ω δ] (Theorem 2's scaling).
+    Energy,
+}
+
+fn rvm_error(e: RvmError) -> CliError {
+    if e.bad_input {
+        CliError::input(e.message)
+    } else {
+        CliError::failure(e.message)
+    }
+}
+
+/// Parses `x:m:I[:θ],…`.
+fn parse_modules(text: &str) -> Result<Vec<RvmModule>, CliError> {
+    text.split(',')
+        .enumerate()
+        .map(|(j, entry)| {
+            let fields: Vec<&str> = entry.trim().split(':').collect();
+            if !(3..=4).contains(&fields.len()) {
+                return Err(CliError::input(format!(
+                    "--modules: entry {j} ({entry:?}) must be x:m:I or x:m:I:theta"
+                )));
+            }
+            let mut v = [0.0; 4];
+            for (k, f) in fields.iter().enumerate() {
+                let x: f64 = f.trim().parse().map_err(|_| {
+                    CliError::input(format!(
+                        "--modules: entry {j} field {k} ({f:?}) is not a number"
+                    ))
+                })?;
+                if !x.is_finite() {
+                    return Err(CliError::input(format!(
+                        "--modules: entry {j} field {k} is not finite"
+                    )));
+                }
+                v[k] = x;
+            }
+            Ok(RvmModule {
+                position: v[0],
+                mass: v[1],
+                inertia: v[2],
+                thrust_angle: v[3],
+            })
+        })
+        .collect()
+}
+
+/// Loads the bar and applies the overrides; validates the modules against the bar.
+fn load_spec(args: &BarArgs) -> Result<BarSpec, CliError> {
+    let mut spec = match &args.bar {
+        Some(path) => BarSpec::from_file(path),
+        None => BarSpec::paper_default(),
+    }
+    .map_err(rvm_error)?;
+    if let Some(text) = &args.modules {
+        spec.modules = parse_modules(text)?;
+        if spec.modules.len() > 4 {
+            return Err(CliError::input("--modules: at most 4 modules"));
+        }
+        for (j, m) in spec.modules.iter().enumerate() {
+            m.validate(j, spec.bar.length)
+                .map_err(|e| CliError::input(format!("--modules: entry {j}: {e}")))?;
+        }
+    }
+    if let Some(m) = args.modes {
+        if !(1..=8).contains(&m) {
+            return Err(CliError::input(format!("--modes: must be 1..=8, got {m}")));
+        }
+        spec.modes = m;
+    }
+    if let Some(z) = args.damping_ratio {
+        if !(z.is_finite() && z >= 0.0) {
+            return Err(CliError::input(format!(
+                "--damping-ratio: must be a finite number >= 0, got {z}"
+            )));
+        }
+        spec.damping = Damping::Ratio(z);
+    }
+    Ok(spec)
+}
+
+fn require_modules(spec: &BarSpec) -> Result<(), CliError> {
+    if spec.modules.is_empty() {
+        Err(CliError::input(
+            "the bar has no modules: add [[module]] entries or --modules x:m:I",
+        ))
+    } else {
+        Ok(())
+    }
+}
+
+fn mat_rows(m: &Mat<f64>) -> Vec<Vec<f64>> {
+    (0..m.nrows())
+        .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect())
+        .collect()
 }
 
 /// Runs an RVM subcommand.
 pub fn run(cmd: RvmCommand) -> Result<(), CliError> {
     match cmd {
-        RvmCommand::Modes => Err(CliError::failure("rvm modes: not built yet")),
+        RvmCommand::Modes(args) => modes(args),
+        RvmCommand::Place(args) => place_cmd(args),
+        RvmCommand::Feedforward(args) => feedforward_cmd(args),
+        RvmCommand::Lqr(args) => lqr_cmd(args),
+        RvmCommand::Design(args) => design_cmd(args),
     }
+}
+
+fn modes(args: ModesArgs) -> Result<(), CliError> {
+    let spec = load_spec(&args.bar)?;
+    require_modules(&spec)?;
+    let model = modal_summary(&spec, &spec.modules).map_err(rvm_error)?;
+    let q = &model.b * model.b.transpose();
+    let exact = gramian_exact(&model, Coordinates::State).map_err(rvm_error)?;
+    let scaled = gramian_exact(&model, Coordinates::Energy).map_err(rvm_error)?;
+    let res = lyapunov_residual(model.a_state.as_ref(), exact.as_ref(), q.as_ref());
+    let res_scaled = lyapunov_residual(model.a_energy.as_ref(), scaled.as_ref(), q.as_ref());
+    let ge = GramianMetrics::of(exact.as_ref());
+    let gs = GramianMetrics::of(scaled.as_ref());
+    let t2 = model
+        .theorem2
+        .as_ref()
+        .ok_or_else(|| CliError::input("the gramian needs damping > 0 in every mode"))?;
+    let t2s = GramianMetrics::of_diagonal(&t2.state);
+    let t2e = GramianMetrics::of_diagonal(&t2.energy);
+    let c = model.conditions;
+    let out = json!({
+        "frequencies_hz": model.frequencies_hz(),
+        "lambda": model.lambda,
+        "damping_ratios": model.zeta,
+        "module_positions": spec.modules.iter().map(|m| m.position).collect::<Vec<_>>(),
+        "phi_at_modules": model.phi_at_modules,
+        "dphi_at_modules": model.dphi_at_modules,
+        "phi_tip": model.phi_tip,
+        "controllable": model.controllable(),
+        "rank": model.rank,
+        "states": 2 * model.modes(),
+        "conditions": {
+            "placing": c.placing,
+            "tilting": c.tilting,
+            "mode_independency": c.mode_independency,
+        },
+        "gramian": {
+            "det": ge.det,
+            "trace": ge.trace,
+            "diag": ge.diag,
+            "lyapunov_residual": res,
+            "det_scaled": gs.det,
+            "trace_scaled": gs.trace,
+            "diag_scaled": gs.diag,
+            "lyapunov_residual_scaled": res_scaled,
+        },
+        "gramian_theorem2": {
+            "det": t2s.det,
+            "trace": t2s.trace,
+            "det_scaled": t2e.det,
+            "trace_scaled": t2e.trace,
+        },
+        "notes": {
+            "gramian": "exact (Lyapunov); plain entries in the state [delta_dot; delta], _scaled entries in the energy-scaled state [delta_dot; Omega delta]",
+            "gramian_theorem2": "eq. (15) diagonal approximation, same two coordinates",
+            "phi_at_modules": "[module][mode], mass-normalised under eq. (5), phi_i(l_f) > 0",
+        },
+    });
+    if args.bar.json {
+        print_json(&out);
+    } else {
+        println!("frequencies [Hz]: {:?}", model.frequencies_hz());
+        println!(
+            "controllable: {} (rank {} of {}); placing {}, tilting {}, mode independency {}",
+            model.controllable(),
+            model.rank,
+            2 * model.modes(),
+            c.placing,
+            c.tilting,
+            c.mode_independency
+        );
+        println!(
+            "exact gramian det {:e} tr {:e} (state); det {:e} tr {:e} (energy-scaled)",
+            ge.det, ge.trace, gs.det, gs.trace
+        );
+        println!(
+            "Theorem 2 det {:e} tr {:e} (state); det {:e} tr {:e} (energy-scaled)",
+            t2s.det, t2s.trace, t2e.det, t2e.trace
+        );
+    }
+    Ok(())
+}
+
+fn place_cmd(args: PlaceArgs) -> Result<(), CliError> {
+    let mut spec = load_spec(&args.bar)?;
+    if let Some(max) = args.max_position {
+        if !(max.is_finite() && max > 0.0 && max <= spec.bar.length) {
+            return Err(CliError::input(format!(
+                "--max-position: must be in (0, {}], got {max}",
+                spec.bar.length
+            )));
+        }
+        spec.max_position = max;
+    }
+    let options = PlacementOptions {
+        count: args.count,
+        step: args.step,
+        gramian: match args.gramian {
+            GramianArg::Exact => GramianKind::Exact,
+            GramianArg::Theorem2 => GramianKind::Theorem2,
+        },
+        coordinates: match args.coordinates {
+            CoordinatesArg::State => Coordinates::State,
+            CoordinatesArg::Energy => Coordinates::Energy,
+        },
+        threads: args.threads,
+        keep_map: args.map.is_some(),
+    };
+    let result = place(&spec, &options).map_err(rvm_error)?;
+    let metric = match args.metric {
+        MetricArg::Det => Metric::Det,
+        MetricArg::Trace => Metric::Trace,
+    };
+    let best = result.optimum(metric);
+    let other = result.optimum(match metric {
+        Metric::Det => Metric::Trace,
+        Metric::Trace => Metric::Det,
+    });
+    if let Some(path) = &args.map {
+        let text = if path.extension().is_some_and(|e| e == "json") {
+            serde_json::to_string(&Value::Array(
+                result
+                    .map
+                    .iter()
+                    .map(|p| json!({"positions": p.positions, "det": p.det, "trace": p.trace}))
+                    .collect(),
+            ))
+            .map_err(|e| CliError::failure(format!("--map: {e}")))?
+        } else {
+            map_csv(&result.map)
+        };
+        std::fs::write(path, text)
+            .map_err(|e| CliError::input(format!("--map: cannot write {}: {e}", path.display())))?;
+    }
+    let out = json!({
+        "positions": best.positions,
+        "metric": best.value,
+        "metric_name": format!("{:?}", args.metric).to_lowercase(),
+        "grid_positions": best.grid_positions,
+        "grid_metric": best.grid_value,
+        "other_metric": {
+            "name": format!("{:?}", match args.metric { MetricArg::Det => MetricArg::Trace, MetricArg::Trace => MetricArg::Det }).to_lowercase(),
+            "positions": other.positions,
+            "metric": other.value,
+        },
+        "gramian": format!("{:?}", args.gramian).to_lowercase(),
+        "coordinates": format!("{:?}", args.coordinates).to_lowercase(),
+        "step": args.step,
+        "max_position": spec.max_position,
+        "modes": spec.modes,
+        "evaluated": result.evaluated,
+        "failed": result.failed,
+        "map": args.map.as_ref().map(|p| p.display().to_string()),
+    });
+    if args.bar.json {
+        print_json(&out);
+    } else {
+        println!(
+            "{:?}-optimal positions {:?} (metric {:e}); grid optimum {:?}",
+            args.metric, best.positions, best.value, best.grid_positions
+        );
+    }
+    Ok(())
+}
+
+fn feedforward_cmd(args: FeedforwardArgs) -> Result<(), CliError> {
+    let spec = load_spec(&args.bar)?;
+    require_modules(&spec)?;
+    if !args.angle.is_finite() {
+        return Err(CliError::input("--angle: must be finite"));
+    }
+    if !args.gravity.is_finite() {
+        return Err(CliError::input("--gravity: must be finite"));
+    }
+    let ff = feedforward(&spec, &spec.modules, args.angle, args.gravity).map_err(rvm_error)?;
+    let out = json!({
+        "thrusts": ff.thrusts,
+        "delta_e": ff.delta_e,
+        "tip_deflection_before": ff.tip_before,
+        "tip_deflection_after": ff.tip_after,
+        "module_positions": spec.modules.iter().map(|m| m.position).collect::<Vec<_>>(),
+        "angle": args.angle,
+        "modes": spec.modes,
+    });
+    if args.bar.json {
+        print_json(&out);
+    } else {
+        println!(
+            "thrusts [N] {:?}; tip deflection {:.4} m -> {:e} m",
+            ff.thrusts, ff.tip_before, ff.tip_after
+        );
+    }
+    Ok(())
+}
+
+fn lqr_cmd(args: LqrArgs) -> Result<(), CliError> {
+    let spec = load_spec(&args.bar)?;
+    require_modules(&spec)?;
+    if !(args.q_weight.is_finite() && args.q_weight > 0.0) {
+        return Err(CliError::input("--q-weight: must be > 0"));
+    }
+    if !(args.r_weight.is_finite() && args.r_weight > 0.0) {
+        return Err(CliError::input("--r-weight: must be > 0"));
+    }
+    let model = modal_summary(&spec, &spec.modules).map_err(rvm_error)?;
+    let n = model.a_state.nrows();
+    let k = model.b.ncols();
+    let q = Mat::<f64>::identity(n, n) * args.q_weight;
+    let r = Mat::<f64>::identity(k, k) * args.r_weight;
+    let sol = lqr(
+        model.a_state.as_ref(),
+        model.b.as_ref(),
+        q.as_ref(),
+        r.as_ref(),
+    )
+    .map_err(rvm_error)?;
+    let out = json!({
+        "gain": mat_rows(&sol.gain),
+        "riccati_residual": sol.residual,
+        "closed_loop_eigenvalues": sol.closed_loop_eigenvalues.iter().map(|(re, im)| [*re, *im]).collect::<Vec<_>>(),
+        "stable": sol.closed_loop_eigenvalues.iter().all(|(re, _)| *re < 0.0),
+        "state": "[delta_dot; delta], u = -K x",
+    });
+    if args.bar.json {
+        print_json(&out);
+    } else {
+        println!(
+            "LQR gain {:?}; Riccati residual {:e}",
+            mat_rows(&sol.gain),
+            sol.residual
+        );
+    }
+    Ok(())
+}
+
+fn design_cmd(args: DesignArgs) -> Result<(), CliError> {
+    let options = DesignOptions {
+        r_max: args.r_max,
+        gamma: args.gamma,
+        d_aero: args.d_aero,
+        starts: args.starts,
+        check_samples: args.check_samples,
+        ..DesignOptions::default()
+    };
+    let d = optimise_design(&options).map_err(rvm_error)?;
+    let out = json!({
+        "r": d.r,
+        "u": d.u,
+        "objective": d.objective,
+        "airflow_distance": d.airflow_distance,
+        "constraint_residuals": {
+            "unit_direction": d.residuals.unit_direction,
+            "torsion_balance": d.residuals.torsion_balance,
+            "weight_balance": d.residuals.weight_balance,
+            "radius_excess": d.residuals.radius_excess,
+            "airflow_shortfall": d.residuals.airflow_shortfall,
+            "max": d.residuals.max(),
+        },
+        "sampling_check": {
+            "best_sampled_objective": d.sampled_best,
+            "feasible_samples": d.sampled_feasible,
+            "optimiser_not_worse": d.objective >= d.sampled_best - 1e-9,
+        },
+        "parameters": {"r_max": options.r_max, "gamma": options.gamma, "d_aero": options.d_aero},
+        "starts_converged": d.starts_converged,
+    });
+    if args.json {
+        print_json(&out);
+    } else {
+        println!(
+            "objective {:.6}; r = {:?}; u = {:?}; max residual {:e}",
+            d.objective,
+            d.r,
+            d.u,
+            d.residuals.max()
+        );
+    }
+    Ok(())
 }

@@ -1,8 +1,31 @@
 //! # aerolink-sim
 //!
-//! The aerolink simulator: physics worlds for the multilink robot and the RVM bar, actuator and
-//! sensor models, scenarios and logs. (The rapier worlds land with the simulator issue.)
+//! The aerolink simulator: physics worlds for the multilink robot, actuator and sensor models,
+//! the control loop and MCAP logs.
+//!
+//! * [`world`]: the rapier3d multibody of an N-link DRAGON-type robot (DRAGON paper, Sec. 2.1);
+//! * [`actuators`]: rotor lag (eq. 11–12), gimbal servo (eq. 13–14), joint servo reference;
+//! * [`sensors`]: motion capture with noise and latency, gyro, encoders;
+//! * [`controller`]: the [`controller::FlightController`] trait the loop calls at the control rate;
+//! * [`simulation`]: [`Simulation`], the stepping loop with zero-order hold and metrics hooks;
+//! * [`mcap_log`]: [`McapLogger`], Foxglove-ready MCAP files.
 #![warn(missing_docs)]
 
-pub use aerolink_analysis as analysis;
 pub use aerolink_core as core;
+
+pub mod actuators;
+pub mod config;
+pub mod error;
+pub mod foxglove_schemas;
+pub mod mcap_log;
+pub mod controller;
+pub mod sensors;
+pub mod scenarios;
+pub mod simulation;
+pub mod world;
+
+pub use config::SimConfig;
+pub use controller::{ActuatorCommand, FlightController, HoldController};
+pub use error::SimError;
+pub use mcap_log::{McapLogger, McapLoggerConfig};
+pub use simulation::{InitialState, RunOutcome, RunReport, SimObserver, Simulation};

@@ -1,0 +1,254 @@
+//! Simulator settings: physics step, control rate, actuator and sensor models, seed.
+//!
+//! Every field says its unit and default. Defaults follow `shared/data/dragon_quad.json`
+//! (`simulation` block: Gazebo's 1 ms step, ground-truth noise, mocap at 100 Hz, the rotor lag
+//! `f ← 0.9 f + 0.1 f_cmd` per ms) and the paper (40 Hz control loop, Sec. 5.1 / `loop_rates`).
+
+use crate::SimError;
+
+/// Second-order PD servo of the vectoring apparatus, eq. 13–14 in acceleration form:
+/// `φ̈ = k_p (φ_des − φ) − k_d φ̇`. The torque applied between the link and the gimbal is this
+/// acceleration times the gimbal's actual inertia about the axis, so with the link held fixed the
+/// angle follows eq. 13 exactly; in flight the reaction acts on the body (eq. 22).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GimbalServoConfig {
+    /// k_φ,p of eq. 13 [1/s²], default 400 (ω_n = 20 rad/s). The paper gives no value.
+    pub roll_kp: f64,
+    /// k_φ,d of eq. 13 [1/s], default 28 (ζ = 0.7).
+    pub roll_kd: f64,
+    /// k_θ,p of eq. 14 [1/s²], default 400.
+    pub pitch_kp: f64,
+    /// k_θ,d of eq. 14 [1/s], default 28.
+    pub pitch_kd: f64,
+}
+
+impl Default for GimbalServoConfig {
+    fn default() -> Self {
+        Self {
+            roll_kp: 400.0,
+            roll_kd: 28.0,
+            pitch_kp: 400.0,
+            pitch_kd: 28.0,
+        }
+    }
+}
+
+/// Position servo of the link joints: the command is rate-limited to the model's joint speed
+/// limit (paper Table 1: 0.31 rad/s) and tracked by an implicit spring-damper (rapier's
+/// force-based joint motor) whose torque is clamped at the model's torque limit (7 N m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointServoConfig {
+    /// Position stiffness [N m/rad], default 1000.
+    pub stiffness: f64,
+    /// Velocity damping [N m s/rad], default 20.
+    pub damping: f64,
+}
+
+impl Default for JointServoConfig {
+    fn default() -> Self {
+        Self {
+            stiffness: 1000.0,
+            damping: 20.0,
+        }
+    }
+}
+
+/// First-order rotor model of eq. 11–12: `λ = c_F Ω²`, `Ω̇ = (Ω_des − Ω)/T_Ω`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RotorConfig {
+    /// T_Ω [s], default 0.0095 (the Gazebo model's `f ← 0.9 f + 0.1 f_cmd` per 1 ms step is a
+    /// lag of −1 ms / ln 0.9 = 9.5 ms). 0 makes λ follow the command at once.
+    pub time_constant: f64,
+    /// c_F of eq. 11 [N s²/rad²], default 1 (λ is what matters; Ω is then in √N).
+    pub thrust_coefficient: f64,
+}
+
+impl Default for RotorConfig {
+    fn default() -> Self {
+        Self {
+            time_constant: 0.0095,
+            thrust_coefficient: 1.0,
+        }
+    }
+}
+
+/// What the controller sees: motion capture of the root link, the gyro, the encoders.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensorConfig {
+    /// Motion-capture sample rate [Hz], default 100 (`simulation.mocap.rate_s` = 0.01).
+    pub mocap_rate: f64,
+    /// Motion-capture latency [s], default 0.01.
+    pub mocap_latency: f64,
+    /// Motion-capture position noise, standard deviation per axis [m], default 0.001.
+    pub mocap_position_noise: f64,
+    /// Motion-capture attitude noise, standard deviation per axis of a small rotation [rad],
+    /// default 0.001.
+    pub mocap_rotation_noise: f64,
+    /// Noise of the mocap-derived linear velocity, per axis [m/s], default 0.005
+    /// (`ground_truth_noise.vel`).
+    pub mocap_velocity_noise: f64,
+    /// Noise of the mocap-derived angular velocity, per axis [rad/s], default 0.005.
+    pub mocap_angular_velocity_noise: f64,
+    /// Gyro white noise, per axis [rad/s], default 0.005 (`ground_truth_noise.angular`).
+    pub gyro_noise: f64,
+    /// Joint encoder resolution [rad/bit], default 0.00076699 (`servos.joints`); 0 = exact.
+    pub joint_encoder_resolution: f64,
+    /// Gimbal encoder resolution [rad/bit], default 0.001534 (`servos.gimbals`); 0 = exact.
+    pub gimbal_encoder_resolution: f64,
+}
+
+impl Default for SensorConfig {
+    fn default() -> Self {
+        Self {
+            mocap_rate: 100.0,
+            mocap_latency: 0.01,
+            mocap_position_noise: 0.001,
+            mocap_rotation_noise: 0.001,
+            mocap_velocity_noise: 0.005,
+            mocap_angular_velocity_noise: 0.005,
+            gyro_noise: 0.005,
+            joint_encoder_resolution: 0.00076699,
+            gimbal_encoder_resolution: 0.001534,
+        }
+    }
+}
+
+impl SensorConfig {
+    /// Perfect sensors: no noise, no latency, no quantisation, mocap at every physics step.
+    pub fn ideal() -> Self {
+        Self {
+            mocap_rate: 0.0,
+            mocap_latency: 0.0,
+            mocap_position_noise: 0.0,
+            mocap_rotation_noise: 0.0,
+            mocap_velocity_noise: 0.0,
+            mocap_angular_velocity_noise: 0.0,
+            gyro_noise: 0.0,
+            joint_encoder_resolution: 0.0,
+            gimbal_encoder_resolution: 0.0,
+        }
+    }
+}
+
+/// Bounds past which a run is declared diverged (and stopped, leaving a valid log).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DivergenceConfig {
+    /// Largest distance of the root link from its start [m], default 100.
+    pub max_distance: f64,
+    /// Largest angular rate of any body [rad/s], default 100.
+    pub max_angular_rate: f64,
+}
+
+impl Default for DivergenceConfig {
+    fn default() -> Self {
+        Self {
+            max_distance: 100.0,
+            max_angular_rate: 100.0,
+        }
+    }
+}
+
+/// All simulator settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimConfig {
+    /// Physics step [s], default 0.001 (Gazebo's `max_step_size`).
+    pub physics_dt: f64,
+    /// rapier solver substeps per physics step (`num_solver_iterations`), default 1, so the
+    /// integrator step is `physics_dt`.
+    pub solver_substeps: usize,
+    /// Control loop rate [Hz], default 40 (the original robot's ROS loop). The command is held
+    /// (zero-order hold) between control updates.
+    pub control_rate: f64,
+    /// Gravity on, default true (9.80665 m/s² from the model, along world −z).
+    pub gravity_enabled: bool,
+    /// Rotor thrust on, default true.
+    pub thrust_enabled: bool,
+    /// Hold the root link fixed in the world (bench tests), default false.
+    pub fixed_root: bool,
+    /// Seed of every random draw (sensor noise), default 0. Same seed, same run.
+    pub seed: u64,
+    /// Gimbal servo model (eq. 13–14).
+    pub gimbal_servo: GimbalServoConfig,
+    /// Joint servo model.
+    pub joint_servo: JointServoConfig,
+    /// Rotor model (eq. 11–12).
+    pub rotor: RotorConfig,
+    /// Sensor model.
+    pub sensors: SensorConfig,
+    /// Divergence bounds.
+    pub divergence: DivergenceConfig,
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        Self {
+            physics_dt: 0.001,
+            solver_substeps: 1,
+            control_rate: 40.0,
+            gravity_enabled: true,
+            thrust_enabled: true,
+            fixed_root: false,
+            seed: 0,
+            gimbal_servo: GimbalServoConfig::default(),
+            joint_servo: JointServoConfig::default(),
+            rotor: RotorConfig::default(),
+            sensors: SensorConfig::default(),
+            divergence: DivergenceConfig::default(),
+        }
+    }
+}
+
+fn positive(what: &str, v: f64) -> Result<(), SimError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(SimError::InvalidConfig(format!("{what} must be > 0, got {v}")))
+    }
+}
+
+fn non_negative(what: &str, v: f64) -> Result<(), SimError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(SimError::InvalidConfig(format!("{what} must be >= 0, got {v}")))
+    }
+}
+
+impl SimConfig {
+    /// Checks every value (positive steps and rates, non-negative gains and noise levels).
+    pub fn validate(&self) -> Result<(), SimError> {
+        positive("physics_dt", self.physics_dt)?;
+        positive("control_rate", self.control_rate)?;
+        if self.solver_substeps == 0 {
+            return Err(SimError::InvalidConfig("solver_substeps must be >= 1".into()));
+        }
+        if 1.0 / self.control_rate < self.physics_dt * 0.999 {
+            return Err(SimError::InvalidConfig(format!(
+                "control period 1/{} s is shorter than the physics step {} s",
+                self.control_rate, self.physics_dt
+            )));
+        }
+        let g = &self.gimbal_servo;
+        non_negative("gimbal roll_kp", g.roll_kp)?;
+        non_negative("gimbal roll_kd", g.roll_kd)?;
+        non_negative("gimbal pitch_kp", g.pitch_kp)?;
+        non_negative("gimbal pitch_kd", g.pitch_kd)?;
+        non_negative("joint stiffness", self.joint_servo.stiffness)?;
+        non_negative("joint damping", self.joint_servo.damping)?;
+        non_negative("rotor time constant", self.rotor.time_constant)?;
+        positive("rotor thrust coefficient", self.rotor.thrust_coefficient)?;
+        let s = &self.sensors;
+        non_negative("mocap_rate", s.mocap_rate)?;
+        non_negative("mocap_latency", s.mocap_latency)?;
+        non_negative("mocap_position_noise", s.mocap_position_noise)?;
+        non_negative("mocap_rotation_noise", s.mocap_rotation_noise)?;
+        non_negative("mocap_velocity_noise", s.mocap_velocity_noise)?;
+        non_negative("mocap_angular_velocity_noise", s.mocap_angular_velocity_noise)?;
+        non_negative("gyro_noise", s.gyro_noise)?;
+        non_negative("joint_encoder_resolution", s.joint_encoder_resolution)?;
+        non_negative("gimbal_encoder_resolution", s.gimbal_encoder_resolution)?;
+        positive("divergence max_distance", self.divergence.max_distance)?;
+        positive("divergence max_angular_rate", self.divergence.max_angular_rate)?;
+        Ok(())
+    }
+}

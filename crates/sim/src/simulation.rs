@@ -1,0 +1,510 @@
+//! The simulation loop: physics at `physics_dt`, the controller at `control_rate` with a
+//! zero-order hold, actuators and sensors in between, observers (logs, metrics) on the side.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use aerolink_core::multilink::{JointAngles, RobotModel};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+
+use crate::actuators::{clamp_thrust, gimbal_servo_acceleration, JointReference, RotorLag};
+use crate::config::SimConfig;
+use crate::controller::{ActuatorCommand, ControllerOutput, FlightController};
+use crate::sensors::{RootSample, SensorModel, SensorReadings};
+use crate::world::{gimbal_axis_inertias, Actuation, JointState, Momentum, RobotWorld, WorldSettings};
+use crate::SimError;
+
+/// Initial state of a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InitialState<const N: usize> {
+    /// Position of the `{L_1}` origin, world [m], default `[0, 0, 1]`.
+    pub root_position: Vector3<f64>,
+    /// Attitude `{W}R_{L_1}`, default identity.
+    pub root_attitude: UnitQuaternion<f64>,
+    /// Joint angles q [rad], default all zero (a straight line).
+    pub q: JointAngles<N>,
+    /// Gimbal roll angles φ [rad], default 0.
+    pub phi: [f64; N],
+    /// Gimbal pitch angles θ [rad], default 0.
+    pub theta: [f64; N],
+    /// Thrust the rotors already produce, and the initial command [N], default 0.
+    pub lambda: [f64; N],
+    /// Velocity of the root body's CoG, world [m/s], default 0.
+    pub root_velocity: Vector3<f64>,
+    /// Angular velocity of the whole robot, world [rad/s], default 0.
+    pub root_angular_velocity: Vector3<f64>,
+}
+
+impl<const N: usize> Default for InitialState<N> {
+    fn default() -> Self {
+        Self {
+            root_position: Vector3::new(0.0, 0.0, 1.0),
+            root_attitude: UnitQuaternion::identity(),
+            q: JointAngles::default(),
+            phi: [0.0; N],
+            theta: [0.0; N],
+            lambda: [0.0; N],
+            root_velocity: Vector3::zeros(),
+            root_angular_velocity: Vector3::zeros(),
+        }
+    }
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RunOutcome {
+    /// The requested duration was simulated.
+    Completed,
+    /// The state left the divergence bounds.
+    Diverged {
+        /// What diverged.
+        what: String,
+    },
+    /// The stop flag was raised (e.g. Ctrl-C).
+    Interrupted,
+    /// The controller returned an error.
+    ControllerFailed {
+        /// The controller's message.
+        message: String,
+    },
+}
+
+/// Summary of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunReport {
+    /// Simulated time at the end [s].
+    pub end_time: f64,
+    /// Physics steps taken in this run.
+    pub steps: u64,
+    /// Controller updates in this run.
+    pub control_updates: u64,
+    /// How the run ended.
+    pub outcome: RunOutcome,
+}
+
+/// Something that watches a run: a logger, a metrics collector. Every hook defaults to nothing.
+/// An error from a hook stops the run and is returned by [`Simulation::run`].
+pub trait SimObserver<const N: usize> {
+    /// After each controller update (the readings it saw and what it returned).
+    fn on_control(
+        &mut self,
+        _sim: &Simulation<N>,
+        _sensors: &SensorReadings<N>,
+        _output: &ControllerOutput<N>,
+    ) -> Result<(), SimError> {
+        Ok(())
+    }
+
+    /// After each physics step.
+    fn on_step(&mut self, _sim: &Simulation<N>) -> Result<(), SimError> {
+        Ok(())
+    }
+
+    /// Once at the end of the run, however it ended (finish files here).
+    fn on_finish(&mut self, _sim: &Simulation<N>, _report: &RunReport) -> Result<(), SimError> {
+        Ok(())
+    }
+}
+
+/// Records the largest excursion of the CoG and of the root link from where the run started.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ExcursionMetrics {
+    start_cog: Option<Vector3<f64>>,
+    start_root: Option<Vector3<f64>>,
+    /// Largest distance of the CoG from its start [m].
+    pub max_cog_excursion: f64,
+    /// Largest distance of the `{L_1}` origin from its start [m].
+    pub max_root_excursion: f64,
+    /// Largest rotation of the root link from its start [rad].
+    pub max_root_rotation: f64,
+    start_attitude: Option<UnitQuaternion<f64>>,
+}
+
+impl<const N: usize> SimObserver<N> for ExcursionMetrics {
+    fn on_step(&mut self, sim: &Simulation<N>) -> Result<(), SimError> {
+        let (cog, _) = sim.world().cog();
+        let root = sim.world().root_pose();
+        let c0 = *self.start_cog.get_or_insert(cog);
+        let r0 = *self.start_root.get_or_insert(root.translation.vector);
+        let a0 = *self.start_attitude.get_or_insert(root.rotation);
+        self.max_cog_excursion = self.max_cog_excursion.max((cog - c0).norm());
+        self.max_root_excursion = self
+            .max_root_excursion
+            .max((root.translation.vector - r0).norm());
+        self.max_root_rotation = self.max_root_rotation.max(root.rotation.angle_to(&a0));
+        Ok(())
+    }
+}
+
+/// The simulated robot: world, actuators, sensors, clock.
+pub struct Simulation<const N: usize> {
+    model: RobotModel<N>,
+    config: SimConfig,
+    world: RobotWorld<N>,
+    sensors: SensorModel<N>,
+    time: f64,
+    steps: u64,
+    control_period_steps: u64,
+    command: ActuatorCommand<N>,
+    rotors: [RotorLag; N],
+    thrust: [f64; N],
+    joint_reference: [[JointReference; 2]; N],
+    actuation: Actuation<N>,
+    start_root: Vector3<f64>,
+    stop_flag: Option<Arc<AtomicBool>>,
+    last_output: Option<ControllerOutput<N>>,
+}
+
+impl<const N: usize> Simulation<N> {
+    /// A simulation of `model` from the default [`InitialState`].
+    pub fn new(model: RobotModel<N>, config: SimConfig) -> Result<Self, SimError> {
+        Self::with_initial_state(model, config, &InitialState::default())
+    }
+
+    /// A simulation of `model` from `initial`.
+    pub fn with_initial_state(
+        model: RobotModel<N>,
+        config: SimConfig,
+        initial: &InitialState<N>,
+    ) -> Result<Self, SimError> {
+        config.validate()?;
+        let root = Isometry3::from_parts(Translation3::from(initial.root_position), initial.root_attitude);
+        let gravity = if config.gravity_enabled { model.gravity() } else { 0.0 };
+        let mut world = RobotWorld::new(
+            &model,
+            &root,
+            &initial.q,
+            &initial.phi,
+            &initial.theta,
+            &WorldSettings {
+                dt: config.physics_dt,
+                substeps: config.solver_substeps,
+                gravity,
+                fixed_root: config.fixed_root,
+            },
+        )?;
+        if !config.fixed_root {
+            world.set_root_velocity(&initial.root_velocity, &initial.root_angular_velocity);
+        }
+        let limits = model.thrust_limits();
+        let mut rotors = [RotorLag::default(); N];
+        let mut thrust = [0.0; N];
+        for i in 0..N {
+            let l = if config.thrust_enabled {
+                clamp_thrust(initial.lambda[i], limits[i])
+            } else {
+                0.0
+            };
+            rotors[i] = RotorLag::at_thrust(l, &config.rotor);
+            thrust[i] = l;
+        }
+        let mut joint_reference = [[JointReference::default(); 2]; N];
+        for (i, r) in joint_reference.iter_mut().enumerate().take(N.saturating_sub(1)) {
+            r[0].position = initial.q.pitch[i];
+            r[1].position = initial.q.yaw[i];
+        }
+        let control_period_steps =
+            ((1.0 / config.control_rate) / config.physics_dt).round().max(1.0) as u64;
+        let mut sim = Self {
+            model,
+            config,
+            world,
+            sensors: SensorModel::new(config.sensors, config.seed),
+            time: 0.0,
+            steps: 0,
+            control_period_steps,
+            command: ActuatorCommand {
+                joints: initial.q,
+                lambda: initial.lambda,
+                phi: initial.phi,
+                theta: initial.theta,
+            },
+            rotors,
+            thrust,
+            joint_reference,
+            actuation: Actuation::default(),
+            start_root: initial.root_position,
+            stop_flag: None,
+            last_output: None,
+        };
+        sim.record_sample();
+        Ok(sim)
+    }
+
+    fn record_sample(&mut self) {
+        let pose = self.world.root_pose();
+        let (velocity, angular_velocity) = self.world.root_twist();
+        self.sensors.record(RootSample {
+            time: self.time,
+            pose,
+            velocity,
+            angular_velocity,
+        });
+    }
+
+    /// A flag that stops [`Self::run`] when raised (a Ctrl-C handler sets it); the run then
+    /// ends with [`RunOutcome::Interrupted`] after finishing every observer.
+    pub fn set_stop_flag(&mut self, flag: Arc<AtomicBool>) {
+        self.stop_flag = Some(flag);
+    }
+
+    /// The model.
+    pub fn model(&self) -> &RobotModel<N> {
+        &self.model
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &SimConfig {
+        &self.config
+    }
+
+    /// The physics world (true state accessors: poses, twist, CoG, momentum, joint state).
+    pub fn world(&self) -> &RobotWorld<N> {
+        &self.world
+    }
+
+    /// Simulated time [s].
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Physics steps taken since the start.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// The command currently held.
+    pub fn command(&self) -> &ActuatorCommand<N> {
+        &self.command
+    }
+
+    /// Sets the command held from now on (what a controller update does).
+    pub fn set_command(&mut self, command: ActuatorCommand<N>) {
+        self.command = command;
+    }
+
+    /// The thrust each rotor produces now (after the lag and the limits) [N].
+    pub fn thrust(&self) -> &[f64; N] {
+        &self.thrust
+    }
+
+    /// The last controller output (for loggers), if any.
+    pub fn last_output(&self) -> Option<&ControllerOutput<N>> {
+        self.last_output.as_ref()
+    }
+
+    /// The forces and torques applied during the last step.
+    pub fn actuation(&self) -> &Actuation<N> {
+        &self.actuation
+    }
+
+    /// True root pose `{W}T_{L_1}`.
+    pub fn root_pose(&self) -> Isometry3<f64> {
+        self.world.root_pose()
+    }
+
+    /// True root twist (velocity of the `{L_1}` origin, angular velocity; world) [m/s, rad/s].
+    pub fn root_twist(&self) -> (Vector3<f64>, Vector3<f64>) {
+        self.world.root_twist()
+    }
+
+    /// True system CoG position and velocity, world [m, m/s].
+    pub fn cog(&self) -> (Vector3<f64>, Vector3<f64>) {
+        self.world.cog()
+    }
+
+    /// True total momentum.
+    pub fn momentum(&self) -> Momentum {
+        self.world.momentum()
+    }
+
+    /// True joint and gimbal state.
+    pub fn joint_state(&self) -> JointState<N> {
+        self.world.joint_state()
+    }
+
+    /// Reads the sensors now (draws noise: each call advances the random stream).
+    pub fn read_sensors(&mut self) -> SensorReadings<N> {
+        let js = self.world.joint_state();
+        self.sensors.read(self.time, &js)
+    }
+
+    /// One physics step with the held command: joint references advance at the speed limit,
+    /// rotors follow eq. 12, gimbal servos apply eq. 13–14, then rapier steps.
+    pub fn step(&mut self) -> Result<(), SimError> {
+        let dt = self.config.physics_dt;
+        let params = *self.model.params();
+        let js = self.world.joint_state();
+        let limits = self.model.thrust_limits();
+        let mut act = Actuation::<N>::default();
+        for (i, link) in params.links.iter().enumerate() {
+            if i + 1 < N {
+                let speed = link.joint.max_speed;
+                let target_p = self.command.joints.pitch[i]
+                    .clamp(link.joint.pitch_limits[0], link.joint.pitch_limits[1]);
+                let target_y = self.command.joints.yaw[i]
+                    .clamp(link.joint.yaw_limits[0], link.joint.yaw_limits[1]);
+                if target_p.is_finite() {
+                    self.joint_reference[i][0].advance(target_p, speed, dt);
+                }
+                if target_y.is_finite() {
+                    self.joint_reference[i][1].advance(target_y, speed, dt);
+                }
+            }
+            let cmd = if self.config.thrust_enabled {
+                clamp_thrust(self.command.lambda[i], limits[i])
+            } else {
+                0.0
+            };
+            self.thrust[i] = self.rotors[i].advance(cmd, dt, &self.config.rotor);
+            let g = &link.gimbal;
+            let phi_target = finite_or(self.command.phi[i], js.phi[i]).clamp(g.roll_limits[0], g.roll_limits[1]);
+            let theta_target =
+                finite_or(self.command.theta[i], js.theta[i]).clamp(g.pitch_limits[0], g.pitch_limits[1]);
+            let (i_roll, i_pitch) = gimbal_axis_inertias(&params, i, js.theta[i]);
+            let s = &self.config.gimbal_servo;
+            act.roll_torque[i] = i_roll
+                * gimbal_servo_acceleration(s.roll_kp, s.roll_kd, phi_target, js.phi[i], js.phi_rate[i]);
+            act.pitch_torque[i] = i_pitch
+                * gimbal_servo_acceleration(
+                    s.pitch_kp,
+                    s.pitch_kd,
+                    theta_target,
+                    js.theta[i],
+                    js.theta_rate[i],
+                );
+        }
+        act.thrust = self.thrust;
+        act.joint_reference = self.joint_reference;
+        self.world.step(&act, &self.config.joint_servo);
+        self.actuation = act;
+        self.steps += 1;
+        self.time = self.steps as f64 * dt;
+        self.record_sample();
+        self.check_divergence()
+    }
+
+    fn check_divergence(&self) -> Result<(), SimError> {
+        let root = self.world.root_pose();
+        let p = root.translation.vector;
+        let what = if !p.iter().all(|v| v.is_finite()) || !root.rotation.coords.iter().all(|v| v.is_finite()) {
+            Some("non-finite root pose".to_string())
+        } else if (p - self.start_root).norm() > self.config.divergence.max_distance {
+            Some(format!(
+                "root link {:.1} m from its start (limit {} m)",
+                (p - self.start_root).norm(),
+                self.config.divergence.max_distance
+            ))
+        } else {
+            let w = self.world.max_angular_rate();
+            if !w.is_finite() || w > self.config.divergence.max_angular_rate {
+                Some(format!(
+                    "angular rate {w:.1} rad/s (limit {} rad/s)",
+                    self.config.divergence.max_angular_rate
+                ))
+            } else {
+                None
+            }
+        };
+        match what {
+            Some(what) => Err(SimError::Diverged {
+                time: self.time,
+                what,
+            }),
+            None => Ok(()),
+        }
+    }
+
+    /// Runs for `duration` [s] of simulated time: the controller is called every control period
+    /// (at t = 0 first) and its command held; observers see every control update and step and
+    /// are finished at the end however the run ends (divergence, controller error, stop flag).
+    /// Errors are only those of the observers (e.g. a log that cannot be written).
+    pub fn run(
+        &mut self,
+        duration: f64,
+        controller: &mut dyn FlightController<N>,
+        observers: &mut [&mut dyn SimObserver<N>],
+    ) -> Result<RunReport, SimError> {
+        let steps = (duration / self.config.physics_dt).round().max(0.0) as u64;
+        let mut report = RunReport {
+            end_time: self.time,
+            steps: 0,
+            control_updates: 0,
+            outcome: RunOutcome::Completed,
+        };
+        let result = self.run_inner(steps, controller, observers, &mut report);
+        report.end_time = self.time;
+        let mut first_error = result.err();
+        for o in observers.iter_mut() {
+            if let Err(e) = o.on_finish(self, &report) {
+                first_error.get_or_insert(e);
+            }
+        }
+        match first_error {
+            Some(e) => Err(e),
+            None => Ok(report),
+        }
+    }
+
+    fn run_inner(
+        &mut self,
+        steps: u64,
+        controller: &mut dyn FlightController<N>,
+        observers: &mut [&mut dyn SimObserver<N>],
+        report: &mut RunReport,
+    ) -> Result<(), SimError> {
+        for _ in 0..steps {
+            if self.stop_flag.as_ref().is_some_and(|f| f.load(Ordering::Relaxed)) {
+                report.outcome = RunOutcome::Interrupted;
+                return Ok(());
+            }
+            if self.steps.is_multiple_of(self.control_period_steps) {
+                let readings = self.read_sensors();
+                match controller.update(self.time, &readings) {
+                    Ok(output) if output.command.is_finite() => {
+                        self.command = output.command;
+                        report.control_updates += 1;
+                        for o in observers.iter_mut() {
+                            o.on_control(self, &readings, &output)?;
+                        }
+                        self.last_output = Some(output);
+                    }
+                    Ok(_) => {
+                        report.outcome = RunOutcome::ControllerFailed {
+                            message: "non-finite command".into(),
+                        };
+                        return Ok(());
+                    }
+                    Err(e) => {
+                        report.outcome = RunOutcome::ControllerFailed {
+                            message: e.to_string(),
+                        };
+                        return Ok(());
+                    }
+                }
+            }
+            match self.step() {
+                Ok(()) => {}
+                Err(SimError::Diverged { what, .. }) => {
+                    report.steps += 1;
+                    report.outcome = RunOutcome::Diverged { what };
+                    return Ok(());
+                }
+                Err(e) => return Err(e),
+            }
+            report.steps += 1;
+            for o in observers.iter_mut() {
+                o.on_step(self)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+fn finite_or(v: f64, fallback: f64) -> f64 {
+    if v.is_finite() {
+        v
+    } else {
+        fallback
+    }
+}

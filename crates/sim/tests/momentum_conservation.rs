@@ -1,0 +1,74 @@
+//! With gravity and thrust off, the robot is a free multibody whose joint and gimbal servos only
+//! exchange internal torques: total linear momentum P and angular momentum L about the CoG are
+//! conserved. Over 10 s of smooth sinusoidal joint motion (inside the joint limits, below the
+//! speed limit) and gimbal motion, starting from a rigid tumble so that P and L are non-zero,
+//! the largest drift relative to the initial momentum stays below 5e-3 at 1 ms steps and
+//! shrinks in proportion to the step (1 ms vs 0.25 ms): rapier's multibody integrator is first
+//! order. The ratio is asserted ≥ 3.8 rather than 4 because rapier3d computes in f32, whose
+//! round-off adds a floor of a few 1e-4 at 40 000 steps (measured ratios: see notes/sim.md).
+
+use aerolink_core::multilink::{quad::NORMAL_FORM, JointAngles, RobotModel, DRAGON_QUAD};
+use aerolink_sim::config::SensorConfig;
+use aerolink_sim::{ActuatorCommand, InitialState, SimConfig, Simulation};
+use nalgebra::Vector3;
+
+/// Returns the largest relative drift of P and of L over `duration`.
+fn drift(dt: f64, duration: f64) -> (f64, f64) {
+    let model = RobotModel::new(DRAGON_QUAD).unwrap();
+    let config = SimConfig {
+        physics_dt: dt,
+        gravity_enabled: false,
+        thrust_enabled: false,
+        control_rate: 40.0,
+        sensors: SensorConfig::ideal(),
+        ..SimConfig::default()
+    };
+    let initial = InitialState {
+        q: JointAngles::from_slice(&NORMAL_FORM).unwrap(),
+        root_velocity: Vector3::new(0.3, -0.2, 0.1),
+        root_angular_velocity: Vector3::new(0.2, -0.3, 0.4),
+        ..InitialState::default()
+    };
+    let mut sim = Simulation::with_initial_state(model, config, &initial).unwrap();
+    // Let the first step set the body velocities from the generalized ones.
+    sim.step().unwrap();
+    let m0 = sim.momentum();
+    let (mut dp, mut dl) = (0.0f64, 0.0f64);
+    let steps = (duration / dt).round() as u64;
+    for _ in 0..steps {
+        let t = sim.time();
+        {
+            let mut q = JointAngles::from_slice(&NORMAL_FORM).unwrap();
+            for j in 0..3 {
+                q.pitch[j] = 0.4 * (0.5 * t + j as f64).sin();
+                q.yaw[j] -= 0.2 * (1.0 - (0.4 * t + 2.0 * j as f64).cos());
+            }
+            let mut cmd = ActuatorCommand::at_joints(q);
+            for i in 0..4 {
+                cmd.phi[i] = 0.8 * (2.0 * t + i as f64).sin();
+                cmd.theta[i] = 0.6 * (1.5 * t + 0.5 * i as f64).cos();
+            }
+            sim.set_command(cmd);
+        }
+        sim.step().unwrap();
+        if !sim.steps().is_multiple_of(8) {
+            continue;
+        }
+        let m = sim.momentum();
+        dp = dp.max((m.linear - m0.linear).norm() / m0.linear.norm());
+        dl = dl.max((m.angular - m0.angular).norm() / m0.angular.norm());
+    }
+    (dp, dl)
+}
+
+#[test]
+fn momentum_drift_is_small_and_first_order_in_the_step() {
+    // Both runs at once (two cores); each is deterministic.
+    let fine = std::thread::spawn(|| drift(0.25e-3, 10.0));
+    let (p1, l1) = drift(1e-3, 10.0);
+    let (p4, l4) = fine.join().unwrap();
+    println!("1 ms: dP {p1:.3e} dL {l1:.3e}; 0.25 ms: dP {p4:.3e} dL {l4:.3e}");
+    assert!(p1 < 5e-3 && l1 < 5e-3, "drift at 1 ms: P {p1:e}, L {l1:e}");
+    assert!(l1 / l4 >= 3.8, "angular drift does not shrink with the step: {l1:e} -> {l4:e}");
+    assert!(p1 / p4 >= 3.8, "linear drift does not shrink with the step: {p1:e} -> {p4:e}");
+}

@@ -1,0 +1,206 @@
+//! `aerolink sim …`: the flight scenarios in the rapier simulator with the core's controller.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use aerolink::analysis::model_file::dragon_quad;
+use aerolink::core::control::ControlMethod;
+use aerolink::sim::scenarios::{run_scenario, Scenario, ScenarioOptions, ScenarioSummary};
+use aerolink::sim::simulation::{SimObserver, Simulation};
+use aerolink::sim::SimError;
+use clap::{Args, ValueEnum};
+
+use super::{print_json, CliError};
+
+/// Controllers on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ControllerArg {
+    /// Splitted control + two-stage allocation (Sec. 3.2–3.3).
+    Proposed,
+    /// Conventional full-pose control + single-stage allocation (Sec. 3.1, Zhao et al. 2021).
+    Conventional,
+    /// Splitted control + the paper's literal allocation iterations.
+    Paper,
+}
+
+impl From<ControllerArg> for ControlMethod {
+    fn from(c: ControllerArg) -> Self {
+        match c {
+            ControllerArg::Proposed => ControlMethod::Proposed,
+            ControllerArg::Conventional => ControlMethod::Conventional,
+            ControllerArg::Paper => ControlMethod::PaperLiteral,
+        }
+    }
+}
+
+/// `aerolink sim`.
+#[derive(Debug, Args)]
+pub struct SimArgs {
+    /// Scenario: hover, transform, vertical-rhombus (see --list).
+    pub scenario: Option<String>,
+    /// List the scenarios and exit.
+    #[arg(long)]
+    pub list: bool,
+    /// Controller.
+    #[arg(long, value_enum, default_value = "proposed")]
+    pub controller: ControllerArg,
+    /// Simulated duration [s] (default: the scenario's).
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Seed of the sensor noise.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Write an MCAP log (Foxglove) to FILE.
+    #[arg(long, value_name = "FILE")]
+    pub mcap: Option<PathBuf>,
+    /// Gimbal roll servo P gain k_φ,p [1/s²] (eq. 13).
+    #[arg(long)]
+    pub servo_kp: Option<f64>,
+    /// Gimbal roll servo D gain k_φ,d [1/s] (eq. 13).
+    #[arg(long)]
+    pub servo_kd: Option<f64>,
+    /// Control rate [Hz] (default 40).
+    #[arg(long)]
+    pub rate: Option<f64>,
+    /// Physics step [s] (default 0.001).
+    #[arg(long)]
+    pub dt: Option<f64>,
+    /// Enable Alg. 1 (large-thrust avoidance).
+    #[arg(long)]
+    pub large_thrust_avoidance: bool,
+    /// Print the JSON summary.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Shows a progress bar on a terminal.
+struct Progress {
+    bar: indicatif::ProgressBar,
+}
+
+impl<const N: usize> SimObserver<N> for Progress {
+    fn on_step(&mut self, sim: &Simulation<N>) -> Result<(), SimError> {
+        if sim.steps() % 100 == 0 {
+            self.bar.set_position((sim.time() * 1000.0) as u64);
+        }
+        Ok(())
+    }
+}
+
+fn positive(name: &str, v: Option<f64>) -> Result<Option<f64>, CliError> {
+    match v {
+        Some(x) if !(x.is_finite() && x > 0.0) => Err(CliError::input(format!(
+            "--{name}: must be a positive number, got {x}"
+        ))),
+        other => Ok(other),
+    }
+}
+
+/// Builds the options of a run from the arguments.
+pub fn options(args: &SimArgs, scenario: Scenario) -> Result<ScenarioOptions, CliError> {
+    let mut options = ScenarioOptions {
+        method: args.controller.into(),
+        duration: positive("duration", args.duration)?,
+        ..ScenarioOptions::default()
+    };
+    options.config.seed = args.seed;
+    if let Some(kp) = positive("servo-kp", args.servo_kp)? {
+        options.config.gimbal_servo.roll_kp = kp;
+    }
+    if let Some(kd) = positive("servo-kd", args.servo_kd)? {
+        options.config.gimbal_servo.roll_kd = kd;
+    }
+    if let Some(rate) = positive("rate", args.rate)? {
+        options.config.control_rate = rate;
+    }
+    if let Some(dt) = positive("dt", args.dt)? {
+        options.config.physics_dt = dt;
+    }
+    options.allocator.large_thrust_avoidance = args.large_thrust_avoidance;
+    options.allocator.singularity_avoidance = true;
+    let _ = scenario;
+    options
+        .config
+        .validate()
+        .map_err(|e| CliError::input(format!("simulator settings: {e}")))?;
+    Ok(options)
+}
+
+/// Runs one scenario with an optional MCAP log and a progress bar on a terminal.
+pub fn run_one(
+    scenario: Scenario,
+    options: &ScenarioOptions,
+    mcap: Option<&PathBuf>,
+    show_progress: bool,
+) -> Result<ScenarioSummary, CliError> {
+    let model = dragon_quad().map_err(CliError::failure)?;
+    let duration = options.duration.unwrap_or(scenario.default_duration());
+    let mut progress = Progress {
+        bar: if show_progress {
+            indicatif::ProgressBar::new((duration * 1000.0) as u64)
+        } else {
+            indicatif::ProgressBar::hidden()
+        },
+    };
+    let mut extra: Vec<&mut dyn SimObserver<4>> = vec![&mut progress];
+    let mut logger = match mcap {
+        Some(path) => Some(
+            aerolink::sim::McapLogger::create(path, aerolink::sim::McapLoggerConfig::default())
+                .map_err(|e| CliError::input(format!("--mcap {}: {e}", path.display())))?,
+        ),
+        None => None,
+    };
+    if let Some(l) = logger.as_mut() {
+        extra.push(l);
+    }
+    let summary = run_scenario(model, scenario, options, &mut extra)
+        .map_err(|e| CliError::failure(format!("simulation failed: {e}")))?;
+    progress.bar.finish_and_clear();
+    Ok(summary)
+}
+
+/// Runs `aerolink sim`.
+pub fn run(args: SimArgs) -> Result<(), CliError> {
+    if args.list {
+        for (_, name, what) in Scenario::ALL {
+            println!("{name:<18} {what}");
+        }
+        return Ok(());
+    }
+    let Some(name) = args.scenario.as_deref() else {
+        return Err(CliError::input(
+            "sim: give a scenario (hover, transform, vertical-rhombus) or --list",
+        ));
+    };
+    let scenario = Scenario::from_name(name).ok_or_else(|| {
+        CliError::input(format!(
+            "sim: unknown scenario {name:?}; one of hover, transform, vertical-rhombus"
+        ))
+    })?;
+    let mut options = options(&args, scenario)?;
+    let stop = Arc::new(AtomicBool::new(false));
+    let handler_flag = stop.clone();
+    // A second Ctrl-C is left to the default handler; failure to install one is not fatal.
+    let _ = ctrlc::set_handler(move || handler_flag.store(true, Ordering::Relaxed));
+    options.stop_flag = Some(stop);
+    let summary = run_one(scenario, &options, args.mcap.as_ref(), std::io::stderr().is_terminal())?;
+    if args.json {
+        print_json(&summary.to_json());
+    } else {
+        let j = summary.to_json();
+        println!(
+            "{} / {}: RMS e_r {} m, RMS e_R {} rad, gimbal-φ rate RMS {:.4} rad/s, max λ {:.1} N, {}, real-time ×{:.1}",
+            summary.scenario,
+            summary.controller,
+            j["rms_e_r"],
+            j["rms_e_R"],
+            summary.gimbal_rate_rms,
+            summary.max_thrust,
+            summary.outcome,
+            summary.real_time_factor()
+        );
+    }
+    Ok(())
+}
