@@ -75,8 +75,22 @@ fn control_step(c: &mut Criterion) {
         ("paper_literal", ControlMethod::PaperLiteral),
         ("conventional", ControlMethod::Conventional),
     ] {
-        step_bench(&mut group, BenchmarkId::new(name, "normal_form"), model, method, q, Matrix3::identity());
-        step_bench(&mut group, BenchmarkId::new(name, "fig6c"), model, method, q, fig6c_attitude());
+        step_bench(
+            &mut group,
+            BenchmarkId::new(name, "normal_form"),
+            model,
+            method,
+            q,
+            Matrix3::identity(),
+        );
+        step_bench(
+            &mut group,
+            BenchmarkId::new(name, "fig6c"),
+            model,
+            method,
+            q,
+            fig6c_attitude(),
+        );
     }
     group.finish();
 }
@@ -85,8 +99,16 @@ fn allocation(c: &mut Criterion) {
     let model = RobotModel::new(DRAGON_QUAD).expect("quad");
     let q = JointAngles::from_slice(&NORMAL_FORM).expect("q");
     let kin = model.kinematics(&q, &[0.0; 4], &[0.0; 4]).expect("kin");
-    let hover = Vector6::new(0.0, 0.0, model.total_mass() * model.gravity(), 0.0, 0.0, 0.0);
-    let mut request = AllocationRequest::wrench(hover + Vector6::new(0.3, -0.2, 0.5, 0.05, -0.04, 0.02));
+    let hover = Vector6::new(
+        0.0,
+        0.0,
+        model.total_mass() * model.gravity(),
+        0.0,
+        0.0,
+        0.0,
+    );
+    let mut request =
+        AllocationRequest::wrench(hover + Vector6::new(0.3, -0.2, 0.5, 0.05, -0.04, 0.02));
     request.truncated = hover;
     let mut group = c.benchmark_group("allocation_quad");
     for (name, method) in [

@@ -42,7 +42,9 @@ fn allocate_parses_negative_numbers_and_its_residual_is_the_printed_commands() {
     let wrench = "1.0,-0.5,72.0,0.1,-0.2,0.05";
     for joints_arg in [
         vec!["--joints", TRANSFORMED],
-        vec![&*Box::leak(format!("--joints={TRANSFORMED}").into_boxed_str())],
+        vec![&*Box::leak(
+            format!("--joints={TRANSFORMED}").into_boxed_str(),
+        )],
     ] {
         let mut args = vec!["dragon", "allocate"];
         args.extend(joints_arg.iter().copied());
@@ -55,7 +57,9 @@ fn allocate_parses_negative_numbers_and_its_residual_is_the_printed_commands() {
         let model = RobotModel::new(DRAGON_QUAD).unwrap();
         let q = JointAngles::<4>::from_slice(&[-0.6, -1.57, -0.6, 0.0, 0.0, 1.57]).unwrap();
         let to4 = |v: &Value| -> [f64; 4] { floats(v).try_into().unwrap() };
-        let kin = model.kinematics(&q, &to4(&v["phi"]), &to4(&v["theta"])).unwrap();
+        let kin = model
+            .kinematics(&q, &to4(&v["phi"]), &to4(&v["theta"]))
+            .unwrap();
         let w = Vector6::new(1.0, -0.5, 72.0, 0.1, -0.2, 0.05);
         let residual = (w - achieved_wrench(&kin, &to4(&v["lambda"]))).norm();
         let printed = v["residual"].as_f64().unwrap();
@@ -69,8 +73,15 @@ fn allocate_parses_negative_numbers_and_its_residual_is_the_printed_commands() {
 fn the_three_methods_are_selectable() {
     for method in ["two-stage", "paper", "conventional"] {
         let v = json_of(&aerolink(&[
-            "dragon", "allocate", "--joints", "0,1.5708,0,1.5708,0,1.5708", "--wrench",
-            "0,0,72.1,0,0,0", "--method", method, "--json",
+            "dragon",
+            "allocate",
+            "--joints",
+            "0,1.5708,0,1.5708,0,1.5708",
+            "--wrench",
+            "0,0,72.1,0,0,0",
+            "--method",
+            method,
+            "--json",
         ]));
         assert!(v["residual"].as_f64().unwrap() <= 1e-6, "{method}: {v}");
     }
@@ -79,7 +90,11 @@ fn the_three_methods_are_selectable() {
 #[test]
 fn feasibility_and_hover_report_the_paper_quantities() {
     let v = json_of(&aerolink(&[
-        "dragon", "feasibility", "--joints", "0,1.5708,0,1.5708,0,1.5708", "--json",
+        "dragon",
+        "feasibility",
+        "--joints",
+        "0,1.5708,0,1.5708,0,1.5708",
+        "--json",
     ]));
     // Sec. 2.2.1: f_min = N_r with free gimbals.
     assert!((v["f_min"].as_f64().unwrap() - 4.0).abs() < 1e-9, "{v}");
@@ -88,12 +103,21 @@ fn feasibility_and_hover_report_the_paper_quantities() {
     }
     let upright = v["tau_min_fixed_phi"].as_f64().unwrap();
     let v = json_of(&aerolink(&[
-        "dragon", "feasibility", "--joints", "0,1.5708,0,1.5708,0,1.5708", "--attitude", "fig6c",
+        "dragon",
+        "feasibility",
+        "--joints",
+        "0,1.5708,0,1.5708,0,1.5708",
+        "--attitude",
+        "fig6c",
         "--json",
     ]));
     assert!(v["tau_min_fixed_phi"].as_f64().unwrap() < upright, "{v}");
     let v = json_of(&aerolink(&[
-        "dragon", "hover", "--joints", "0,1.5708,0,1.5708,0,1.5708", "--json",
+        "dragon",
+        "hover",
+        "--joints",
+        "0,1.5708,0,1.5708,0,1.5708",
+        "--json",
     ]));
     assert!((v["total_mass"].as_f64().unwrap() - DRAGON_QUAD.total_mass()).abs() < 1e-12);
     let lambda = floats(&v["lambda"]);
@@ -113,40 +137,148 @@ fn a_robot_file_gives_the_same_result_as_the_built_in_quad() {
 
 fn assert_bad_input(args: &[&str], needle: &str) {
     let out = aerolink(args);
-    assert_eq!(out.status.code(), Some(2), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains(needle), "{args:?}: stderr {err:?} lacks {needle:?}");
+    assert!(
+        err.contains(needle),
+        "{args:?}: stderr {err:?} lacks {needle:?}"
+    );
     assert!(out.stdout.is_empty() || !String::from_utf8_lossy(&out.stdout).contains("NaN"));
 }
 
 #[test]
 fn bad_input_exits_with_code_2_and_names_the_argument() {
     let w = "0,0,72,0,0,0";
-    assert_bad_input(&["dragon", "allocate", "--joints", "0,1,2", "--wrench", w], "--joints");
-    assert_bad_input(&["dragon", "allocate", "--joints", "0,NaN,0,0,0,0", "--wrench", w], "--joints");
-    assert_bad_input(&["dragon", "allocate", "--joints", "0,2.5,0,0,0,0", "--wrench", w], "--joints");
-    assert_bad_input(&["dragon", "allocate", "--joints", "0,x,0,0,0,0", "--wrench", w], "--joints");
-    assert_bad_input(&["dragon", "allocate", "--joints", "0,0,0,0,0,0", "--wrench", "1,2"], "--wrench");
     assert_bad_input(
-        &["dragon", "allocate", "--joints", "0,0,0,0,0,0", "--wrench", w, "--method", "magic"],
+        &["dragon", "allocate", "--joints", "0,1,2", "--wrench", w],
+        "--joints",
+    );
+    assert_bad_input(
+        &[
+            "dragon",
+            "allocate",
+            "--joints",
+            "0,NaN,0,0,0,0",
+            "--wrench",
+            w,
+        ],
+        "--joints",
+    );
+    assert_bad_input(
+        &[
+            "dragon",
+            "allocate",
+            "--joints",
+            "0,2.5,0,0,0,0",
+            "--wrench",
+            w,
+        ],
+        "--joints",
+    );
+    assert_bad_input(
+        &[
+            "dragon",
+            "allocate",
+            "--joints",
+            "0,x,0,0,0,0",
+            "--wrench",
+            w,
+        ],
+        "--joints",
+    );
+    assert_bad_input(
+        &[
+            "dragon",
+            "allocate",
+            "--joints",
+            "0,0,0,0,0,0",
+            "--wrench",
+            "1,2",
+        ],
+        "--wrench",
+    );
+    assert_bad_input(
+        &[
+            "dragon",
+            "allocate",
+            "--joints",
+            "0,0,0,0,0,0",
+            "--wrench",
+            w,
+            "--method",
+            "magic",
+        ],
         "--method",
     );
-    assert_bad_input(&["dragon", "hover", "--joints", "0,0,0,0,0,0", "--robot", "no/such.toml"], "--robot");
-    assert_bad_input(&["dragon", "feasibility", "--joints", "0,0,0,0,0,0", "--phi", "0,0"], "--phi");
-    assert_bad_input(&["dragon", "hover", "--joints", "0,0,0,0,0,0", "--attitude", "1,2"], "--attitude");
+    assert_bad_input(
+        &[
+            "dragon",
+            "hover",
+            "--joints",
+            "0,0,0,0,0,0",
+            "--robot",
+            "no/such.toml",
+        ],
+        "--robot",
+    );
+    assert_bad_input(
+        &[
+            "dragon",
+            "feasibility",
+            "--joints",
+            "0,0,0,0,0,0",
+            "--phi",
+            "0,0",
+        ],
+        "--phi",
+    );
+    assert_bad_input(
+        &[
+            "dragon",
+            "hover",
+            "--joints",
+            "0,0,0,0,0,0",
+            "--attitude",
+            "1,2",
+        ],
+        "--attitude",
+    );
     let dir = std::env::temp_dir().join(format!("aerolink-cli-test-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let bad = dir.join("bad.toml");
     std::fs::write(&bad, "this is = not [a robot").unwrap();
     assert_bad_input(
-        &["dragon", "hover", "--joints", "0,0,0,0,0,0", "--robot", bad.to_str().unwrap()],
+        &[
+            "dragon",
+            "hover",
+            "--joints",
+            "0,0,0,0,0,0",
+            "--robot",
+            bad.to_str().unwrap(),
+        ],
         "--robot",
     );
     let negative = dir.join("negative.toml");
     let text = std::fs::read_to_string("models/dragon_quad.toml").unwrap();
-    std::fs::write(&negative, text.replacen("mass = 0.7408", "mass = -0.7408", 1)).unwrap();
+    std::fs::write(
+        &negative,
+        text.replacen("mass = 0.7408", "mass = -0.7408", 1),
+    )
+    .unwrap();
     assert_bad_input(
-        &["dragon", "hover", "--joints", "0,0,0,0,0,0", "--robot", negative.to_str().unwrap()],
+        &[
+            "dragon",
+            "hover",
+            "--joints",
+            "0,0,0,0,0,0",
+            "--robot",
+            negative.to_str().unwrap(),
+        ],
         "mass",
     );
 }
@@ -154,7 +286,12 @@ fn bad_input_exits_with_code_2_and_names_the_argument() {
 #[test]
 fn oscillation_reports_beta_and_the_stability_checks() {
     let v = json_of(&aerolink(&[
-        "dragon", "oscillation", "--joints", "0,1.5708,0,1.5708,0,1.5708", "--attitude", "fig6c",
+        "dragon",
+        "oscillation",
+        "--joints",
+        "0,1.5708,0,1.5708,0,1.5708",
+        "--attitude",
+        "fig6c",
         "--json",
     ]));
     assert_eq!(v["axes"].as_array().unwrap().len(), 3);
@@ -164,8 +301,15 @@ fn oscillation_reports_beta_and_the_stability_checks() {
     let critical = v["axes"][0]["critical_roll_inertia"].as_f64().unwrap();
     let heavy = format!("{}", critical * 1.5);
     let v = json_of(&aerolink(&[
-        "dragon", "oscillation", "--joints", "0,1.5708,0,1.5708,0,1.5708", "--attitude", "fig6c",
-        "--roll-inertia", &heavy, "--json",
+        "dragon",
+        "oscillation",
+        "--joints",
+        "0,1.5708,0,1.5708,0,1.5708",
+        "--attitude",
+        "fig6c",
+        "--roll-inertia",
+        &heavy,
+        "--json",
     ]));
     assert_eq!(v["conventional_oscillates"], true, "{v}");
     assert_eq!(v["proposed_stable"], true, "{v}");

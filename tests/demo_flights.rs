@@ -17,7 +17,11 @@ fn the_demo_writes_valid_mcap_files_for_every_flight() {
         .arg(&out)
         .output()
         .expect("run the demo");
-    assert!(result.status.success(), "{}", String::from_utf8_lossy(&result.stderr));
+    assert!(
+        result.status.success(),
+        "{}",
+        String::from_utf8_lossy(&result.stderr)
+    );
     let v: Value = serde_json::from_slice(&result.stdout).expect("JSON");
     let flights = v["flights"].as_array().expect("flights");
     assert_eq!(flights.len(), 6);
@@ -36,15 +40,31 @@ fn the_demo_writes_valid_mcap_files_for_every_flight() {
                 schemas.insert(message.channel.topic.clone(), schema.name.clone());
             }
         }
-        for topic in ["/tf", "/scene", "/setpoint", "/state_estimate", "/errors", "/wrench", "/command", "/allocation"] {
-            assert!(counts.get(topic).copied().unwrap_or(0) > 0, "{path}: no messages on {topic}: {counts:?}");
+        for topic in [
+            "/tf",
+            "/scene",
+            "/setpoint",
+            "/state_estimate",
+            "/errors",
+            "/wrench",
+            "/command",
+            "/allocation",
+        ] {
+            assert!(
+                counts.get(topic).copied().unwrap_or(0) > 0,
+                "{path}: no messages on {topic}: {counts:?}"
+            );
         }
         assert_eq!(schemas["/tf"], "foxglove.FrameTransforms");
         assert_eq!(schemas["/scene"], "foxglove.SceneUpdate");
         // 40 Hz control for the simulated time (a diverged run stops early but stays valid).
         let sim_time = f["sim_time"].as_f64().unwrap();
         let expected = (sim_time * 40.0).floor() as usize;
-        assert!(counts["/command"] + 1 >= expected, "{path}: {} commands for {sim_time} s", counts["/command"]);
+        assert!(
+            counts["/command"] + 1 >= expected,
+            "{path}: {} commands for {sim_time} s",
+            counts["/command"]
+        );
     }
     let _ = std::fs::remove_dir_all(&out);
 }

@@ -10,7 +10,7 @@
 //!    conventional method's actuator loop G(s) (eq. 38) is unstable; an MCAP file per run.
 
 use aerolink::analysis::model_file::dragon_quad;
-use aerolink::core::control::allocation::{AllocationRequest, AllocatorConfig, AllocationMethod};
+use aerolink::core::control::allocation::{AllocationMethod, AllocationRequest, AllocatorConfig};
 use aerolink::core::multilink::feasibility::{f_min, tau_min, tau_min_fixed_phi};
 use aerolink::core::multilink::quad::{fig6c_attitude, NORMAL_FORM};
 use aerolink::core::multilink::JointAngles;
@@ -60,7 +60,11 @@ pub fn run(args: DemoArgs) -> Result<(), CliError> {
         let mut rows = Vec::new();
         for (label, method, avoid) in [
             ("two-stage", AllocationMethod::TwoStage, true),
-            ("two-stage, no singularity avoidance", AllocationMethod::TwoStage, false),
+            (
+                "two-stage, no singularity avoidance",
+                AllocationMethod::TwoStage,
+                false,
+            ),
             ("paper-literal", AllocationMethod::Paper, true),
             ("conventional", AllocationMethod::Conventional, false),
         ] {
@@ -88,13 +92,19 @@ pub fn run(args: DemoArgs) -> Result<(), CliError> {
         }
         results.push(json!({ "pose": name, "joints": NORMAL_FORM.to_vec(), "allocations": rows }));
     }
-    let flights = if args.no_sim { Vec::new() } else { flights(&args)? };
+    let flights = if args.no_sim {
+        Vec::new()
+    } else {
+        flights(&args)?
+    };
     let out = Value::Array(results);
     if args.json {
         print_json(&json!({ "hover": out, "flights": flights }));
         return Ok(());
     }
-    println!("aerolink demo: hover allocation of the quad DRAGON (7.355 kg, models/dragon_quad.toml)");
+    println!(
+        "aerolink demo: hover allocation of the quad DRAGON (7.355 kg, models/dragon_quad.toml)"
+    );
     println!("joints q = [0, π/2, 0, π/2, 0, π/2]; τ_min in N m per N of thrust (eq. 8–10, 78)\n");
     for pose in out.as_array().into_iter().flatten() {
         println!("== {} ==", pose["pose"].as_str().unwrap_or(""));
@@ -112,7 +122,12 @@ pub fn run(args: DemoArgs) -> Result<(), CliError> {
                 row["lambda_norm"].as_f64().unwrap_or(f64::NAN),
                 row["residual"].as_f64().unwrap_or(f64::NAN),
             );
-            println!("      λ {}  φ {}  θ {}", fmt_list(&list("lambda")), fmt_list(&list("phi")), fmt_list(&list("theta")));
+            println!(
+                "      λ {}  φ {}  θ {}",
+                fmt_list(&list("lambda")),
+                fmt_list(&list("phi")),
+                fmt_list(&list("theta"))
+            );
             println!(
                 "      f_min {:.3}  τ_min {:.3}  τ'_min (φ fixed) {:.3}",
                 row["f_min"].as_f64().unwrap_or(f64::NAN),
@@ -125,12 +140,23 @@ pub fn run(args: DemoArgs) -> Result<(), CliError> {
     if !flights.is_empty() {
         println!("== simulated flights (rapier3d, 1 ms physics, 40 Hz control, sensor noise) ==");
         println!(
-            "  {:<17} {:<12} {:<22} {:>27} {:>27} {:>9} {:>7}  {}",
-            "scenario", "controller", "gimbal servo", "RMS e_r [m]", "RMS e_R [rad]", "φ̇ RMS", "max λ", "outcome"
+            "  {:<17} {:<12} {:<22} {:>27} {:>27} {:>9} {:>7}  outcome",
+            "scenario",
+            "controller",
+            "gimbal servo",
+            "RMS e_r [m]",
+            "RMS e_R [rad]",
+            "φ̇ RMS",
+            "max λ"
         );
         for f in &flights {
             let fmt3 = |v: &Value| {
-                let a: Vec<String> = v.as_array().into_iter().flatten().map(|x| format!("{:.3}", x.as_f64().unwrap_or(f64::NAN))).collect();
+                let a: Vec<String> = v
+                    .as_array()
+                    .into_iter()
+                    .flatten()
+                    .map(|x| format!("{:.3}", x.as_f64().unwrap_or(f64::NAN)))
+                    .collect();
                 format!("[{}]", a.join(","))
             };
             println!(
@@ -155,7 +181,10 @@ fn flights(args: &DemoArgs) -> Result<Vec<Value>, CliError> {
     use aerolink::core::control::ControlMethod;
     use aerolink::sim::scenarios::{method_name, Scenario, ScenarioOptions};
     std::fs::create_dir_all(&args.out).map_err(|e| {
-        CliError::input(format!("--out {}: cannot create the folder: {e}", args.out.display()))
+        CliError::input(format!(
+            "--out {}: cannot create the folder: {e}",
+            args.out.display()
+        ))
     })?;
     let mut rows = Vec::new();
     let runs = [

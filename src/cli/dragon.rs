@@ -173,15 +173,14 @@ fn print_human(v: &Value) {
 pub fn load(args: &RobotArgs) -> Result<AnyRobot, CliError> {
     match &args.robot {
         Some(path) => load_robot(path).map_err(|e| CliError::input(format!("--robot: {e}"))),
-        None => dragon_quad()
-            .map(AnyRobot::L4)
-            .map_err(CliError::failure),
+        None => dragon_quad().map(AnyRobot::L4).map_err(CliError::failure),
     }
 }
 
 fn joints<const N: usize>(model: &RobotModel<N>, text: &str) -> Result<JointAngles<N>, CliError> {
     let q = parse_list("joints", text)?;
-    let q = JointAngles::<N>::from_slice(&q).map_err(|e| CliError::input(format!("--joints: {e}")))?;
+    let q =
+        JointAngles::<N>::from_slice(&q).map_err(|e| CliError::input(format!("--joints: {e}")))?;
     q.check_limits(model.params())
         .map_err(|e| CliError::input(format!("--joints: {e}")))?;
     Ok(q)
@@ -357,7 +356,9 @@ fn oscillation<const N: usize>(
     let attitude = attitude_arg(a.attitude.as_ref())?;
     for (name, v) in [("servo-kp", a.servo_kp), ("servo-kd", a.servo_kd)] {
         if !(v.is_finite() && v > 0.0) {
-            return Err(CliError::input(format!("--{name}: must be a positive number, got {v}")));
+            return Err(CliError::input(format!(
+                "--{name}: must be a positive number, got {v}"
+            )));
         }
     }
     let i_phi = match a.roll_inertia {
@@ -369,8 +370,16 @@ fn oscillation<const N: usize>(
         }
         None => model.roll_inertia().first().copied().unwrap_or(0.0),
     };
-    let report = analyse_pose(model, &q, &attitude, &PoseGains::default(), a.servo_kp, a.servo_kd, i_phi)
-        .map_err(|e| CliError::failure(format!("oscillation analysis: {e}")))?;
+    let report = analyse_pose(
+        model,
+        &q,
+        &attitude,
+        &PoseGains::default(),
+        a.servo_kp,
+        a.servo_kd,
+        i_phi,
+    )
+    .map_err(|e| CliError::failure(format!("oscillation analysis: {e}")))?;
     let axes: Vec<Value> = report
         .axes
         .iter()

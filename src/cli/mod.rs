@@ -77,7 +77,9 @@ pub fn parse_list(arg: &str, text: &str) -> Result<Vec<f64>, CliError> {
             if v.is_finite() {
                 Ok(v)
             } else {
-                Err(CliError::input(format!("--{arg}: element {i} is not finite")))
+                Err(CliError::input(format!(
+                    "--{arg}: element {i} is not finite"
+                )))
             }
         })
         .collect()

@@ -185,7 +185,12 @@ pub fn run(args: SimArgs) -> Result<(), CliError> {
     // A second Ctrl-C is left to the default handler; failure to install one is not fatal.
     let _ = ctrlc::set_handler(move || handler_flag.store(true, Ordering::Relaxed));
     options.stop_flag = Some(stop);
-    let summary = run_one(scenario, &options, args.mcap.as_ref(), std::io::stderr().is_terminal())?;
+    let summary = run_one(
+        scenario,
+        &options,
+        args.mcap.as_ref(),
+        std::io::stderr().is_terminal(),
+    )?;
     if args.json {
         print_json(&summary.to_json());
     } else {

@@ -131,8 +131,10 @@ pub struct RobotFile {
     pub link: Vec<LinkFile>,
 }
 
-/// A validated robot of any supported link count.
+/// A validated robot of any supported link count. (Variants differ in size by design: each
+/// holds its model inline, on the stack, as the core does; the enum is made once per command.)
 #[derive(Debug, Clone)]
+#[allow(clippy::large_enum_variant)]
 pub enum AnyRobot {
     /// 2 links.
     L2(RobotModel<2>),
@@ -274,7 +276,8 @@ mod tests {
     #[test]
     fn the_toml_quad_matches_the_source_data_file() {
         // Independent source: shared/data/dragon_quad.json (paper_era_2021).
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/dragon_quad.json");
+        let path =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/dragon_quad.json");
         let Ok(text) = std::fs::read_to_string(&path) else {
             panic!("shared data file missing at {}", path.display());
         };
@@ -294,14 +297,20 @@ mod tests {
             assert!((p.links[i].body.inertia[1][1] - (iyy - 2e-4)).abs() < 1e-15);
         }
         let roll = &era["gimbal_modules_per_link"]["gimbal_roll_module"];
-        assert_eq!(p.links[0].gimbal.roll_module.mass, roll["mass"].as_f64().unwrap());
+        assert_eq!(
+            p.links[0].gimbal.roll_module.mass,
+            roll["mass"].as_f64().unwrap()
+        );
         let ixx = roll["inertia"]["ixx"].as_f64().unwrap();
         assert_eq!(p.links[0].gimbal.roll_module.inertia[0][0], ixx);
         let offset = era["kinematics"]["offset_G_to_F_gimbal_pitch_origin_in_roll_frame"]["xyz"][2]
             .as_f64()
             .unwrap();
         assert_eq!(p.links[0].gimbal.pitch_offset, offset);
-        assert_eq!(p.links[0].joint.pitch_origin[0], era["kinematics"]["link_length_L"].as_f64().unwrap());
+        assert_eq!(
+            p.links[0].joint.pitch_origin[0],
+            era["kinematics"]["link_length_L"].as_f64().unwrap()
+        );
         assert!((model.total_mass() - 7.355).abs() < 1e-3);
     }
 

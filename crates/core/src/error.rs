@@ -98,7 +98,10 @@ impl fmt::Display for Error {
                 "{what} did not converge in {iterations} iterations (residual {residual:e})"
             ),
             Error::NumericalFailure { what } => {
-                write!(f, "numerical failure in {what}: a non-finite value was produced")
+                write!(
+                    f,
+                    "numerical failure in {what}: a non-finite value was produced"
+                )
             }
         }
     }

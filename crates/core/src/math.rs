@@ -131,7 +131,12 @@ pub fn solve_symmetric(a: &Matrix6<f64>, b: &Vector6<f64>) -> Result<(Vector6<f6
 }
 
 #[cfg(test)]
-#[allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing, clippy::panic)]
+#[allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::indexing_slicing,
+    clippy::panic
+)]
 mod tests {
     use super::*;
 

@@ -7,7 +7,15 @@
 //!   closed form of eq. 50 computed here with an SVD pseudo-inverse.
 //! * With the real offsets, ‖λ‖ of stage 1 equals an independent multi-start Lagrange–Newton
 //!   solve of eq. 45 (finite-difference derivatives) to 1e-6 relative, and the KKT conditions hold.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing, clippy::panic, clippy::std_instead_of_core, clippy::needless_range_loop)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::indexing_slicing,
+    clippy::panic,
+    clippy::std_instead_of_core,
+    clippy::needless_range_loop,
+    clippy::approx_constant
+)]
 
 mod common;
 
@@ -22,7 +30,11 @@ use common::{random_joints, Rng};
 use nalgebra::{DMatrix, DVector, Vector3, Vector6};
 
 fn hover_wrench(model: &RobotModel<4>, rng: &mut Rng, tilt: f64) -> Vector6<f64> {
-    let r = rpy_rotation(rng.uniform(-tilt, tilt), rng.uniform(-tilt, tilt), rng.uniform(-3.0, 3.0));
+    let r = rpy_rotation(
+        rng.uniform(-tilt, tilt),
+        rng.uniform(-tilt, tilt),
+        rng.uniform(-3.0, 3.0),
+    );
     let f = r.transpose() * Vector3::new(0.0, 0.0, model.total_mass() * model.gravity());
     Vector6::new(f.x, f.y, f.z, 0.0, 0.0, 0.0)
 }
@@ -47,7 +59,9 @@ fn random_poses_meet_the_wrench_or_are_flagged() {
         request.truncated = hover;
         let mut allocator = Allocator::new(AllocatorConfig::default());
         let mut command = Command::default();
-        let report = allocator.allocate(&model, &kin, &request, &mut command).unwrap();
+        let report = allocator
+            .allocate(&model, &kin, &request, &mut command)
+            .unwrap();
         for (i, l) in command.lambda.iter().enumerate() {
             let g = &model.params().links[i].gimbal;
             assert!(*l >= g.thrust_min && *l <= g.thrust_max, "thrust {i} = {l}");
@@ -63,7 +77,17 @@ fn random_poses_meet_the_wrench_or_are_flagged() {
             assert!(recomputed <= 1e-6, "{report:?}");
         } else {
             flagged += 1;
-            *statuses.entry(format!("{:?} lt={:?} sing={} s1={} s2={} clamp={}", report.status, report.sr_damping.is_some(), report.singularity_avoidance, report.stage1.converged, report.stage2.converged, report.thrust_clamped)).or_insert(0) += 1;
+            *statuses
+                .entry(format!(
+                    "{:?} lt={:?} sing={} s1={} s2={} clamp={}",
+                    report.status,
+                    report.sr_damping.is_some(),
+                    report.singularity_avoidance,
+                    report.stage1.converged,
+                    report.stage2.converged,
+                    report.thrust_clamped
+                ))
+                .or_insert(0) += 1;
         }
     }
     eprintln!("{statuses:#?}");
@@ -151,7 +175,10 @@ fn independent_minimum<const N: usize>(
                 y[k] += d;
                 c(&y)
             };
-            j.set_column(k, &((at(-2.0 * h) - at(2.0 * h) + (at(h) - at(-h)) * 8.0) / (12.0 * h)));
+            j.set_column(
+                k,
+                &((at(-2.0 * h) - at(2.0 * h) + (at(h) - at(-h)) * 8.0) / (12.0 * h)),
+            );
         }
         j
     };
@@ -166,7 +193,10 @@ fn independent_minimum<const N: usize>(
             for i in 0..N {
                 grad_f[i] = x[i];
             }
-            (&j * j.transpose()).lu().solve(&(&j * grad_f)).unwrap_or(DVector::zeros(6))
+            (&j * j.transpose())
+                .lu()
+                .solve(&(&j * grad_f))
+                .unwrap_or(DVector::zeros(6))
         };
         let mut ok = false;
         for _ in 0..60 {
@@ -213,7 +243,9 @@ fn independent_minimum<const N: usize>(
             let mut rhs = DVector::zeros(n + 6);
             rhs.rows_mut(0, n).copy_from(&(-&grad_l));
             rhs.rows_mut(n, 6).copy_from(&(-&cx));
-            let Ok(step) = kkt.svd(true, true).solve(&rhs, 1e-12) else { break };
+            let Ok(step) = kkt.svd(true, true).solve(&rhs, 1e-12) else {
+                break;
+            };
             x += step.rows(0, n);
             mu += step.rows(n, 6);
         }
@@ -254,7 +286,12 @@ fn stage_one_reaches_the_constrained_minimum_of_eq_45() {
         let mut starts = Vec::new();
         for s in 0..4 {
             let mut x = Vec::new();
-            x.extend(command.lambda.iter().map(|l| l * (1.0 + 0.05 * rng.normal())));
+            x.extend(
+                command
+                    .lambda
+                    .iter()
+                    .map(|l| l * (1.0 + 0.05 * rng.normal())),
+            );
             x.extend(command.phi.iter().map(|p| p + 0.05 * rng.normal()));
             x.extend(command.theta.iter().map(|t| t + 0.05 * rng.normal()));
             if s == 0 {
@@ -284,16 +321,29 @@ fn literal_hover_in_the_normal_form_matches_the_data_files_independent_figures()
     let model = RobotModel::new(DRAGON_QUAD).unwrap();
     let q = JointAngles::from_slice(&[0.0, 1.57, 0.0, 1.57, 0.0, 1.57]).unwrap();
     let kin = model.kinematics(&q, &[0.0; 4], &[0.0; 4]).unwrap();
-    let w = Vector6::new(0.0, 0.0, model.total_mass() * model.gravity(), 0.0, 0.0, 0.0);
+    let w = Vector6::new(
+        0.0,
+        0.0,
+        model.total_mass() * model.gravity(),
+        0.0,
+        0.0,
+        0.0,
+    );
     let mut allocator = Allocator::new(AllocatorConfig {
         method: AllocationMethod::Paper,
         ..AllocatorConfig::default()
     });
     let mut command = Command::default();
-    allocator.allocate(&model, &kin, &AllocationRequest::wrench(w), &mut command).unwrap();
+    allocator
+        .allocate(&model, &kin, &AllocationRequest::wrench(w), &mut command)
+        .unwrap();
     let expected = [15.717, 20.784, 20.345, 15.278];
     for i in 0..4 {
-        assert!((command.lambda[i] - expected[i]).abs() < 2e-3, "{:?}", command.lambda);
+        assert!(
+            (command.lambda[i] - expected[i]).abs() < 2e-3,
+            "{:?}",
+            command.lambda
+        );
     }
 }
 
@@ -305,7 +355,8 @@ fn singularity_avoidance_raises_the_collapsed_tau_min_of_the_fig6c_pose() {
     let model = RobotModel::new(DRAGON_QUAD).unwrap();
     let q = JointAngles::from_slice(&NORMAL_FORM).unwrap();
     let kin = model.kinematics(&q, &[0.0; 4], &[0.0; 4]).unwrap();
-    let f = fig6c_attitude().transpose() * Vector3::new(0.0, 0.0, model.total_mass() * model.gravity());
+    let f =
+        fig6c_attitude().transpose() * Vector3::new(0.0, 0.0, model.total_mass() * model.gravity());
     let w = Vector6::new(f.x, f.y, f.z, 0.0, 0.0, 0.0);
     let run = |avoid: bool| {
         let mut allocator = Allocator::new(AllocatorConfig {
@@ -313,7 +364,9 @@ fn singularity_avoidance_raises_the_collapsed_tau_min_of_the_fig6c_pose() {
             ..AllocatorConfig::default()
         });
         let mut command = Command::default();
-        let report = allocator.allocate(&model, &kin, &AllocationRequest::wrench(w), &mut command).unwrap();
+        let report = allocator
+            .allocate(&model, &kin, &AllocationRequest::wrench(w), &mut command)
+            .unwrap();
         let k = model.kinematics(&q, &command.phi, &command.theta).unwrap();
         let tau = aerolink_core::multilink::feasibility::tau_min_fixed_phi(&k);
         assert!((tau - report.tau_min_fixed_phi).abs() < 1e-12);
@@ -321,7 +374,10 @@ fn singularity_avoidance_raises_the_collapsed_tau_min_of_the_fig6c_pose() {
     };
     let (off, tau_off) = run(false);
     let (on, tau_on) = run(true);
-    eprintln!("τ'_min without avoidance {tau_off:.4}, with {tau_on:.4} (offset {:.2} rad)", on.roll_offset);
+    eprintln!(
+        "τ'_min without avoidance {tau_off:.4}, with {tau_on:.4} (offset {:.2} rad)",
+        on.roll_offset
+    );
     assert!(!off.singularity_avoidance && on.singularity_avoidance);
     assert!(tau_off < 0.05, "collapse expected, got {tau_off}");
     assert!(tau_on > 3.0 * tau_off && tau_on >= AllocatorConfig::default().tau_min_threshold);
@@ -346,13 +402,21 @@ fn the_paper_iteration_stops_above_the_minimum_of_eq_45() {
                 ..AllocatorConfig::default()
             });
             let mut command = Command::default();
-            let r = allocator.allocate(&model, &kin, &AllocationRequest::wrench(w), &mut command).unwrap();
-            (r.status, command.lambda.iter().map(|l| l * l).sum::<f64>().sqrt())
+            let r = allocator
+                .allocate(&model, &kin, &AllocationRequest::wrench(w), &mut command)
+                .unwrap();
+            (
+                r.status,
+                command.lambda.iter().map(|l| l * l).sum::<f64>().sqrt(),
+            )
         };
         let (s_opt, optimal) = norm(AllocationMethod::TwoStage);
         let (s_lit, literal) = norm(AllocationMethod::Paper);
         if s_opt == AllocationStatus::Converged && s_lit == AllocationStatus::Converged {
-            assert!(literal >= optimal * (1.0 - 1e-9), "literal {literal} below optimum {optimal}");
+            assert!(
+                literal >= optimal * (1.0 - 1e-9),
+                "literal {literal} below optimum {optimal}"
+            );
             gaps.push((literal - optimal) / optimal);
         }
     }
@@ -377,8 +441,16 @@ fn large_thrust_avoidance_bounds_the_thrust_jump_from_stage_one() {
     let model = RobotModel::new(DRAGON_QUAD).unwrap();
     let q = JointAngles::from_slice(&[0.0, 1.5708, 0.0, 1.5708, 0.0, 1.5708]).unwrap();
     let kin = model.kinematics(&q, &[0.0; 4], &[0.0; 4]).unwrap();
-    let hover = Vector6::new(0.0, 0.0, model.total_mass() * model.gravity(), 0.0, 0.0, 0.0);
-    let mut request = AllocationRequest::wrench(hover + Vector6::new(3.0, -2.0, 4.0, 1.5, -1.0, 0.8));
+    let hover = Vector6::new(
+        0.0,
+        0.0,
+        model.total_mass() * model.gravity(),
+        0.0,
+        0.0,
+        0.0,
+    );
+    let mut request =
+        AllocationRequest::wrench(hover + Vector6::new(3.0, -2.0, 4.0, 1.5, -1.0, 0.8));
     request.truncated = hover;
     let run = |on: bool| {
         let config = AllocatorConfig {
@@ -387,7 +459,9 @@ fn large_thrust_avoidance_bounds_the_thrust_jump_from_stage_one() {
         };
         let mut allocator = Allocator::new(config);
         let mut command = Command::default();
-        let report = allocator.allocate(&model, &kin, &request, &mut command).unwrap();
+        let report = allocator
+            .allocate(&model, &kin, &request, &mut command)
+            .unwrap();
         let mut stage1 = Allocator::new(config);
         let mut rough = Command::default();
         let r = stage1
@@ -405,7 +479,10 @@ fn large_thrust_avoidance_bounds_the_thrust_jump_from_stage_one() {
     let (off, gap_off) = run(false);
     let (on, gap_on) = run(true);
     let threshold = AllocatorConfig::default().thrust_gap_threshold;
-    assert!(gap_off > threshold, "the test wrench must trigger Alg. 1 (gap {gap_off})");
+    assert!(
+        gap_off > threshold,
+        "the test wrench must trigger Alg. 1 (gap {gap_off})"
+    );
     assert_eq!(on.status, AllocationStatus::LargeThrustAvoidance);
     assert!(on.sr_damping.is_some());
     assert!(gap_on <= threshold + 1e-9, "gap {gap_on} > Δλ");

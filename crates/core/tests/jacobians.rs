@@ -1,7 +1,15 @@
 //! The analytic derivatives of the kinematics and of the allocation residual (DRAGON paper,
 //! eq. 56–59; CoG and p_Fi moving with φ, θ; ∂I_Σ of eq. 127) match central differences to a
 //! relative error of 1e-6 over 200 random poses for N = 2, 4, 6.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing, clippy::panic, clippy::std_instead_of_core, clippy::needless_range_loop)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::indexing_slicing,
+    clippy::panic,
+    clippy::std_instead_of_core,
+    clippy::needless_range_loop,
+    clippy::approx_constant
+)]
 
 mod common;
 
@@ -79,7 +87,11 @@ fn check_pose<const N: usize>(rng: &mut Rng, params: &RobotParams<N>) -> f64 {
             } else {
                 kin.d_cog_d_theta[i]
             };
-            let cog_scale = kin.d_cog_d_phi.iter().map(|v| v.norm()).fold(1e-3, f64::max);
+            let cog_scale = kin
+                .d_cog_d_phi
+                .iter()
+                .map(|v| v.norm())
+                .fold(1e-3, f64::max);
             worst = worst.max((fd_cog - analytic_cog).norm() / cog_scale);
             for j in 0..N {
                 let fd_p = (kp.rotor_positions[j] - km.rotor_positions[j]) / (2.0 * STEP);
@@ -120,7 +132,10 @@ fn check_many<const N: usize>(seed: u64) {
     for _ in 0..200 {
         worst = worst.max(check_pose(&mut rng, &params));
     }
-    assert!(worst <= TOLERANCE, "N = {N}: worst relative error {worst:e}");
+    assert!(
+        worst <= TOLERANCE,
+        "N = {N}: worst relative error {worst:e}"
+    );
 }
 
 #[test]

@@ -2,7 +2,15 @@
 //! here from the robot description's frame definitions, and the figures of
 //! `shared/data/dragon_quad.json` (`paper_era_2021.derived_by_us`, computed by an independent
 //! script from the same description).
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing, clippy::panic, clippy::std_instead_of_core, clippy::needless_range_loop)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::indexing_slicing,
+    clippy::panic,
+    clippy::std_instead_of_core,
+    clippy::needless_range_loop,
+    clippy::approx_constant
+)]
 
 mod common;
 
@@ -24,7 +32,10 @@ fn trans(x: f64, y: f64, z: f64) -> Matrix4<f64> {
 
 fn rot(axis: [f64; 3], angle: f64) -> Matrix4<f64> {
     let a = nalgebra::Unit::new_normalize(Vector3::new(axis[0], axis[1], axis[2]));
-    hom(*nalgebra::Rotation3::from_axis_angle(&a, angle).matrix(), Vector3::zeros())
+    hom(
+        *nalgebra::Rotation3::from_axis_angle(&a, angle).matrix(),
+        Vector3::zeros(),
+    )
 }
 
 /// (mass, CoG, inertia about CoG) of every segment, in the root frame, by 4×4 transforms.
@@ -36,24 +47,31 @@ fn segments<const N: usize>(
 ) -> Vec<(f64, Vector3<f64>, Matrix3<f64>)> {
     let mut out = Vec::new();
     let mut t = Matrix4::identity();
-    let push = |out: &mut Vec<_>, t: &Matrix4<f64>, b: &aerolink_core::multilink::RigidBodyParams| {
-        let c = t * Vector4::new(b.cog[0], b.cog[1], b.cog[2], 1.0);
-        let r = t.fixed_view::<3, 3>(0, 0).into_owned();
-        out.push((b.mass, c.xyz(), r * b.inertia_matrix() * r.transpose()));
-    };
+    let push =
+        |out: &mut Vec<_>, t: &Matrix4<f64>, b: &aerolink_core::multilink::RigidBodyParams| {
+            let c = t * Vector4::new(b.cog[0], b.cog[1], b.cog[2], 1.0);
+            let r = t.fixed_view::<3, 3>(0, 0).into_owned();
+            out.push((b.mass, c.xyz(), r * b.inertia_matrix() * r.transpose()));
+        };
     for i in 0..N {
         let l = &p.links[i];
         push(&mut out, &t, &l.body);
         let g = &l.gimbal;
-        let tg = t * trans(g.roll_origin[0], g.roll_origin[1], g.roll_origin[2]) * rot([1.0, 0.0, 0.0], phi[i]);
+        let tg = t
+            * trans(g.roll_origin[0], g.roll_origin[1], g.roll_origin[2])
+            * rot([1.0, 0.0, 0.0], phi[i]);
         push(&mut out, &tg, &g.roll_module);
         let tf = tg * trans(0.0, 0.0, g.pitch_offset) * rot([0.0, 1.0, 0.0], theta[i]);
         push(&mut out, &tf, &g.pitch_module);
         if i + 1 < N {
             let j = &l.joint;
-            let ti = t * trans(j.pitch_origin[0], j.pitch_origin[1], j.pitch_origin[2]) * rot(j.pitch_axis, q.pitch[i]);
+            let ti = t
+                * trans(j.pitch_origin[0], j.pitch_origin[1], j.pitch_origin[2])
+                * rot(j.pitch_axis, q.pitch[i]);
             push(&mut out, &ti, &j.inter_joint);
-            t = ti * trans(j.yaw_origin[0], j.yaw_origin[1], j.yaw_origin[2]) * rot(j.yaw_axis, q.yaw[i]);
+            t = ti
+                * trans(j.yaw_origin[0], j.yaw_origin[1], j.yaw_origin[2])
+                * rot(j.yaw_axis, q.yaw[i]);
         }
     }
     out
@@ -93,7 +111,11 @@ fn quad_normal_form_matches_the_data_files_independent_figures() {
     let kin = model.kinematics(&q, &[0.0; 4], &[0.0; 4]).unwrap();
     assert!((kin.total_mass - 7.3547).abs() < 1e-4);
     let expected_cog = Vector3::new(0.2577, 0.2513, 0.0022);
-    assert!((kin.cog_in_root - expected_cog).norm() < 1e-4, "{:?}", kin.cog_in_root);
+    assert!(
+        (kin.cog_in_root - expected_cog).norm() < 1e-4,
+        "{:?}",
+        kin.cog_in_root
+    );
     let expected = Matrix3::new(
         0.27787, -0.01501, -0.00133, -0.01501, 0.27676, -0.00152, -0.00133, -0.00152, 0.53649,
     );
@@ -130,7 +152,9 @@ fn bad_input_is_refused_with_a_named_error() {
     let err = model.kinematics(&beyond, &[0.0; 4], &[0.0; 4]).unwrap_err();
     assert!(format!("{err}").contains("joint yaw angle"), "{err}");
     let q = JointAngles::<4>::default();
-    assert!(model.kinematics(&q, &[f64::NAN, 0.0, 0.0, 0.0], &[0.0; 4]).is_err());
+    assert!(model
+        .kinematics(&q, &[f64::NAN, 0.0, 0.0, 0.0], &[0.0; 4])
+        .is_err());
     let mut zero_mass = DRAGON_QUAD;
     zero_mass.links[2].body.mass = 0.0;
     let err = RobotModel::new(zero_mass).unwrap_err();

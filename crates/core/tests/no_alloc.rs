@@ -1,7 +1,15 @@
 //! The control step allocates nothing: 10,000 full steps (kinematics, splitted pose control,
 //! two-stage allocation with singularity avoidance) under a counting global allocator, for the
 //! proposed and the conventional method, in the normal form and in the Fig. 6(c) pose.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing, clippy::panic, clippy::std_instead_of_core, clippy::needless_range_loop)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::indexing_slicing,
+    clippy::panic,
+    clippy::std_instead_of_core,
+    clippy::needless_range_loop,
+    clippy::approx_constant
+)]
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -55,10 +63,14 @@ fn run(method: ControlMethod, attitude: Matrix3<f64>, steps: usize) -> usize {
     for k in 0..steps {
         // A slowly varying error so the integrators, warm start and avoidance all work.
         let t = k as f64 * 0.025;
-        estimate.root_position = Vector3::new(0.02 * t.sin(), -0.01 * t.cos(), 0.005 * (2.0 * t).sin());
-        estimate.root_angular_velocity = Vector3::new(0.05 * (3.0 * t).sin(), 0.02, -0.03 * t.cos());
+        estimate.root_position =
+            Vector3::new(0.02 * t.sin(), -0.01 * t.cos(), 0.005 * (2.0 * t).sin());
+        estimate.root_angular_velocity =
+            Vector3::new(0.05 * (3.0 * t).sin(), 0.02, -0.03 * t.cos());
         estimate.root_attitude = attitude * rot_x(0.02 * (0.5 * t).sin());
-        let out = controller.step(&estimate, &setpoint, &[Vector3::zeros(); 4], 0.025).unwrap();
+        let out = controller
+            .step(&estimate, &setpoint, &[Vector3::zeros(); 4], 0.025)
+            .unwrap();
         assert!(out.command.lambda.iter().all(|l| l.is_finite()));
         estimate.phi = out.command.phi;
         estimate.theta = out.command.theta;
@@ -76,7 +88,11 @@ fn ten_thousand_control_steps_allocate_nothing() {
         (ControlMethod::Conventional, Matrix3::identity()),
         (ControlMethod::PaperLiteral, fig6c_attitude()),
     ] {
-        let steps = if method == ControlMethod::Proposed { 10_000 } else { 1_000 };
+        let steps = if method == ControlMethod::Proposed {
+            10_000
+        } else {
+            1_000
+        };
         let count = run(method, attitude, steps);
         assert_eq!(count, 0, "{method:?}: {count} allocations in {steps} steps");
     }

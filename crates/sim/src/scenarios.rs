@@ -12,8 +12,8 @@
 
 use std::time::Instant;
 
-use aerolink_core::control::pose::{attitude_error, PoseGains, PoseSetpoint};
 use aerolink_core::control::allocation::AllocatorConfig;
+use aerolink_core::control::pose::{attitude_error, PoseGains, PoseSetpoint};
 use aerolink_core::control::{ControlMethod, FlightController as CoreController, RobotEstimate};
 use aerolink_core::multilink::quad::{fig6c_attitude, NORMAL_FORM};
 use aerolink_core::multilink::{JointAngles, RobotModel};
@@ -57,7 +57,10 @@ impl Scenario {
 
     /// Parses a CLI name.
     pub fn from_name(name: &str) -> Option<Self> {
-        Self::ALL.iter().find(|(_, n, _)| *n == name).map(|(s, _, _)| *s)
+        Self::ALL
+            .iter()
+            .find(|(_, n, _)| *n == name)
+            .map(|(s, _, _)| *s)
     }
 
     /// The CLI name.
@@ -265,7 +268,13 @@ impl<const N: usize> FlightController<N> for CoreFlightController<N> {
 }
 
 /// Frequency bands of the gyro spectrum [Hz] (Fig. 14).
-pub const GYRO_BANDS: [(f64, f64); 5] = [(0.0, 1.0), (1.0, 5.0), (5.0, 10.0), (10.0, 20.0), (20.0, 50.0)];
+pub const GYRO_BANDS: [(f64, f64); 5] = [
+    (0.0, 1.0),
+    (1.0, 5.0),
+    (5.0, 10.0),
+    (10.0, 20.0),
+    (20.0, 50.0),
+];
 
 /// Collects the scenario metrics from the true state.
 #[derive(Debug, Clone, Default)]
@@ -299,13 +308,21 @@ impl FlightMetrics {
     /// RMS of e_r per axis [m].
     pub fn rms_e_r(&self) -> [f64; 3] {
         let n = self.samples.max(1) as f64;
-        [(self.sum_e_r.x / n).sqrt(), (self.sum_e_r.y / n).sqrt(), (self.sum_e_r.z / n).sqrt()]
+        [
+            (self.sum_e_r.x / n).sqrt(),
+            (self.sum_e_r.y / n).sqrt(),
+            (self.sum_e_r.z / n).sqrt(),
+        ]
     }
 
     /// RMS of e_R per axis [rad].
     pub fn rms_e_rot(&self) -> [f64; 3] {
         let n = self.samples.max(1) as f64;
-        [(self.sum_e_rot.x / n).sqrt(), (self.sum_e_rot.y / n).sqrt(), (self.sum_e_rot.z / n).sqrt()]
+        [
+            (self.sum_e_rot.x / n).sqrt(),
+            (self.sum_e_rot.y / n).sqrt(),
+            (self.sum_e_rot.z / n).sqrt(),
+        ]
     }
 
     /// RMS of the gimbal roll rates φ̇ over all rotors [rad/s].
@@ -352,7 +369,7 @@ impl<const N: usize> SimObserver<N> for FlightMetrics {
             return Ok(());
         }
         let every = ((0.005 / sim.config().physics_dt).round() as u64).max(1);
-        if sim.steps() % every != 0 {
+        if !sim.steps().is_multiple_of(every) {
             return Ok(());
         }
         self.gyro_dt = every as f64 * sim.config().physics_dt;
@@ -457,15 +474,19 @@ pub fn run_scenario(
     extra: &mut [&mut dyn SimObserver<4>],
 ) -> Result<ScenarioSummary, SimError> {
     let (start, end) = scenario.joints();
-    let q0 = JointAngles::<4>::from_slice(&start).map_err(|e| SimError::InvalidConfig(e.to_string()))?;
-    let q1 = JointAngles::<4>::from_slice(&end).map_err(|e| SimError::InvalidConfig(e.to_string()))?;
+    let q0 =
+        JointAngles::<4>::from_slice(&start).map_err(|e| SimError::InvalidConfig(e.to_string()))?;
+    let q1 =
+        JointAngles::<4>::from_slice(&end).map_err(|e| SimError::InvalidConfig(e.to_string()))?;
     let attitude = scenario.attitude();
     // Start in hover: the allocation of gravity at the start pose.
     let kin = model
         .kinematics(&q0, &[0.0; 4], &[0.0; 4])
         .map_err(|e| SimError::InvalidConfig(e.to_string()))?;
-    let weight = attitude.transpose() * Vector3::new(0.0, 0.0, model.total_mass() * model.gravity());
-    let mut allocator = aerolink_core::control::allocation::Allocator::new(AllocatorConfig::default());
+    let weight =
+        attitude.transpose() * Vector3::new(0.0, 0.0, model.total_mass() * model.gravity());
+    let mut allocator =
+        aerolink_core::control::allocation::Allocator::new(AllocatorConfig::default());
     let mut hover = aerolink_core::control::allocation::Command::default();
     allocator
         .allocate(
@@ -520,9 +541,10 @@ pub fn run_scenario(
         RunOutcome::Completed => (None, "completed".to_string()),
         RunOutcome::Diverged { what } => (Some(report.end_time), format!("diverged: {what}")),
         RunOutcome::Interrupted => (None, "interrupted".to_string()),
-        RunOutcome::ControllerFailed { message } => {
-            (Some(report.end_time), format!("controller failed: {message}"))
-        }
+        RunOutcome::ControllerFailed { message } => (
+            Some(report.end_time),
+            format!("controller failed: {message}"),
+        ),
     };
     Ok(ScenarioSummary {
         scenario: scenario.name(),

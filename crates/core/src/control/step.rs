@@ -13,7 +13,9 @@ use nalgebra::{Matrix3, Vector3};
 use super::allocation::{
     AllocationMethod, AllocationReport, AllocationRequest, Allocator, AllocatorConfig, Command,
 };
-use super::pose::{ControlMode, DesiredWrench, PoseController, PoseGains, PoseSetpoint, RigidState};
+use super::pose::{
+    ControlMode, DesiredWrench, PoseController, PoseGains, PoseSetpoint, RigidState,
+};
 use crate::multilink::{JointAngles, Kinematics, RobotModel};
 use crate::Error;
 
@@ -113,7 +115,12 @@ impl<const N: usize> FlightController<N> {
 
     /// A controller with Table 2 gains and default allocator settings.
     pub fn with_defaults(model: RobotModel<N>, method: ControlMethod) -> Result<Self, Error> {
-        Self::new(model, method, PoseGains::default(), AllocatorConfig::default())
+        Self::new(
+            model,
+            method,
+            PoseGains::default(),
+            AllocatorConfig::default(),
+        )
     }
 
     /// The model.
@@ -141,7 +148,9 @@ impl<const N: usize> FlightController<N> {
         internal_forces: &[Vector3<f64>; N],
         dt: f64,
     ) -> Result<StepOutput<N>, Error> {
-        let kin = self.model.kinematics(&estimate.q, &estimate.phi, &estimate.theta)?;
+        let kin = self
+            .model
+            .kinematics(&estimate.q, &estimate.phi, &estimate.theta)?;
         let state = estimate.cog_state(&kin);
         let desired = self.pose.update(
             kin.total_mass,

@@ -109,7 +109,9 @@ impl<const N: usize> Kinematics<N> {
         let mut rotation = Matrix3::identity();
         let mut origin = Vector3::zeros();
         for (i, link) in params.links.iter().enumerate() {
-            if let (Some(r), Some(o)) = (root_link_rotations.get_mut(i), root_link_origins.get_mut(i)) {
+            if let (Some(r), Some(o)) =
+                (root_link_rotations.get_mut(i), root_link_origins.get_mut(i))
+            {
                 *r = rotation;
                 *o = origin;
             }
@@ -127,8 +129,9 @@ impl<const N: usize> Kinematics<N> {
                 let ij = &j.inter_joint;
                 let r_ij = inter_origin + inter_rotation * ij.cog_vector();
                 fixed_mass_moment += r_ij * ij.mass;
-                fixed_second_moment += inter_rotation * ij.inertia_matrix() * inter_rotation.transpose()
-                    + point_inertia(ij.mass, &r_ij);
+                fixed_second_moment +=
+                    inter_rotation * ij.inertia_matrix() * inter_rotation.transpose()
+                        + point_inertia(ij.mass, &r_ij);
                 origin = inter_origin + inter_rotation * v3(&j.yaw_origin);
                 rotation = inter_rotation * axis_rotation(&v3(&j.yaw_axis), yaw);
             }
@@ -166,7 +169,13 @@ impl<const N: usize> Kinematics<N> {
         Ok(kin)
     }
 
-    fn gimbal_pose(&self, params: &RobotParams<N>, i: usize, phi: f64, theta: f64) -> Option<GimbalPose> {
+    fn gimbal_pose(
+        &self,
+        params: &RobotParams<N>,
+        i: usize,
+        phi: f64,
+        theta: f64,
+    ) -> Option<GimbalPose> {
         let link = params.links.get(i)?;
         let rl = self.root_link_rotations.get(i)?;
         let ol = self.root_link_origins.get(i)?;
@@ -209,17 +218,23 @@ impl<const N: usize> Kinematics<N> {
         let mut second_moment = self.fixed_second_moment;
         let mut poses: [Option<GimbalPose>; N] = [const { None }; N];
         for (i, slot) in poses.iter_mut().enumerate() {
-            let (Some(&p), Some(&t), Some(link)) = (phi.get(i), theta.get(i), params.links.get(i)) else {
+            let (Some(&p), Some(&t), Some(link)) = (phi.get(i), theta.get(i), params.links.get(i))
+            else {
                 continue;
             };
             let Some(pose) = self.gimbal_pose(params, i, p, t) else {
                 continue;
             };
             let g = &link.gimbal;
-            mass_moment += pose.roll_cog * g.roll_module.mass + pose.pitch_cog * g.pitch_module.mass;
-            second_moment += pose.roll_rotation * g.roll_module.inertia_matrix() * pose.roll_rotation.transpose()
+            mass_moment +=
+                pose.roll_cog * g.roll_module.mass + pose.pitch_cog * g.pitch_module.mass;
+            second_moment += pose.roll_rotation
+                * g.roll_module.inertia_matrix()
+                * pose.roll_rotation.transpose()
                 + point_inertia(g.roll_module.mass, &pose.roll_cog)
-                + pose.rotor_rotation * g.pitch_module.inertia_matrix() * pose.rotor_rotation.transpose()
+                + pose.rotor_rotation
+                    * g.pitch_module.inertia_matrix()
+                    * pose.rotor_rotation.transpose()
                 + point_inertia(g.pitch_module.mass, &pose.pitch_cog);
             *slot = Some(pose);
         }
@@ -232,7 +247,10 @@ impl<const N: usize> Kinematics<N> {
         self.phi = *phi;
         self.theta = *theta;
         for i in 0..N {
-            let (Some(rl), Some(ol)) = (self.root_link_rotations.get(i), self.root_link_origins.get(i)) else {
+            let (Some(rl), Some(ol)) = (
+                self.root_link_rotations.get(i),
+                self.root_link_origins.get(i),
+            ) else {
                 continue;
             };
             if let Some(r) = self.link_rotations.get_mut(i) {
@@ -254,7 +272,9 @@ impl<const N: usize> Kinematics<N> {
             let d_roll_cog = a.cross(&(pose.roll_cog - pose.roll_origin));
             let d_pitch_cog_phi = a.cross(&(pose.pitch_cog - pose.roll_origin));
             let d_pitch_cog_theta = b.cross(&(pose.pitch_cog - pose.rotor_origin));
-            let d_cog_phi = (d_roll_cog * g.roll_module.mass + d_pitch_cog_phi * g.pitch_module.mass) / total_mass;
+            let d_cog_phi = (d_roll_cog * g.roll_module.mass
+                + d_pitch_cog_phi * g.pitch_module.mass)
+                / total_mass;
             let d_cog_theta = d_pitch_cog_theta * (g.pitch_module.mass / total_mass);
             let d_rotor_phi = a.cross(&(pose.rotor_origin - pose.roll_origin));
             set(&mut self.gimbal_rotations, i, rbt * pose.roll_rotation);
@@ -269,21 +289,28 @@ impl<const N: usize> Kinematics<N> {
             set(&mut self.d_rotor_d_phi, i, rbt * d_rotor_phi);
         }
         if !self.inertia.iter().all(|v| v.is_finite()) || !cog.iter().all(|v| v.is_finite()) {
-            return Err(Error::NumericalFailure { what: "forward kinematics" });
+            return Err(Error::NumericalFailure {
+                what: "forward kinematics",
+            });
         }
         Ok(())
     }
 
     /// ∂I_Σ/∂φ_i and ∂I_Σ/∂θ_i in CoG axes (eq. 127 differentiated; the parallel-axis terms of
     /// the CoG shift cancel because Σ m_s p_s = 0). Not used on the hot path.
-    pub fn inertia_derivatives(&self, params: &RobotParams<N>) -> ([Matrix3<f64>; N], [Matrix3<f64>; N]) {
+    pub fn inertia_derivatives(
+        &self,
+        params: &RobotParams<N>,
+    ) -> ([Matrix3<f64>; N], [Matrix3<f64>; N]) {
         let mut d_phi = [Matrix3::zeros(); N];
         let mut d_theta = [Matrix3::zeros(); N];
         let rb = self.cog_rotation_in_root;
         let rbt = rb.transpose();
         let cog = self.cog_in_root;
         for i in 0..N {
-            let (Some(&p), Some(&t), Some(link)) = (self.phi.get(i), self.theta.get(i), params.links.get(i)) else {
+            let (Some(&p), Some(&t), Some(link)) =
+                (self.phi.get(i), self.theta.get(i), params.links.get(i))
+            else {
                 continue;
             };
             let Some(pose) = self.gimbal_pose(params, i, p, t) else {
@@ -292,8 +319,12 @@ impl<const N: usize> Kinematics<N> {
             let g = &link.gimbal;
             let a = crate::math::skew(&pose.roll_axis);
             let b = crate::math::skew(&pose.pitch_axis);
-            let roll_i = pose.roll_rotation * g.roll_module.inertia_matrix() * pose.roll_rotation.transpose();
-            let pitch_i = pose.rotor_rotation * g.pitch_module.inertia_matrix() * pose.rotor_rotation.transpose();
+            let roll_i = pose.roll_rotation
+                * g.roll_module.inertia_matrix()
+                * pose.roll_rotation.transpose();
+            let pitch_i = pose.rotor_rotation
+                * g.pitch_module.inertia_matrix()
+                * pose.rotor_rotation.transpose();
             let rc = pose.roll_cog - cog;
             let pc = pose.pitch_cog - cog;
             let d_rc_phi = pose.roll_axis.cross(&(pose.roll_cog - pose.roll_origin));
@@ -302,7 +333,8 @@ impl<const N: usize> Kinematics<N> {
             let dphi = a * roll_i - roll_i * a + a * pitch_i - pitch_i * a
                 + point_inertia_derivative(g.roll_module.mass, &rc, &d_rc_phi)
                 + point_inertia_derivative(g.pitch_module.mass, &pc, &d_pc_phi);
-            let dtheta = b * pitch_i - pitch_i * b + point_inertia_derivative(g.pitch_module.mass, &pc, &d_pc_theta);
+            let dtheta = b * pitch_i - pitch_i * b
+                + point_inertia_derivative(g.pitch_module.mass, &pc, &d_pc_theta);
             set(&mut d_phi, i, rbt * dphi * rb);
             set(&mut d_theta, i, rbt * dtheta * rb);
         }

@@ -167,11 +167,17 @@ pub const NORMAL_FORM: [f64; 6] = [
 /// into a vertical plane (roll π/2) after a 45° rotation inside its plane, so that every link is
 /// tilted 45° from the horizontal: `R = Rx(π/2) Rz(π/4)`.
 pub fn fig6c_attitude() -> nalgebra::Matrix3<f64> {
-    crate::math::rot_x(core::f64::consts::FRAC_PI_2) * crate::math::rot_z(core::f64::consts::FRAC_PI_4)
+    crate::math::rot_x(core::f64::consts::FRAC_PI_2)
+        * crate::math::rot_z(core::f64::consts::FRAC_PI_4)
 }
 
 #[cfg(test)]
-#[allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing, clippy::panic)]
+#[allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::indexing_slicing,
+    clippy::panic
+)]
 mod tests {
     use super::*;
 

@@ -43,13 +43,17 @@ pub fn achieved_wrench<const N: usize>(kin: &Kinematics<N>, lambda: &[f64; N]) -
 /// `[E₃; [p×]]`: maps a force at p (CoG frame) to its wrench about the CoG.
 pub fn force_to_wrench(p: &Vector3<f64>) -> Matrix6x3<f64> {
     let mut m = Matrix6x3::zeros();
-    m.fixed_view_mut::<3, 3>(0, 0).copy_from(&Matrix3::identity());
+    m.fixed_view_mut::<3, 3>(0, 0)
+        .copy_from(&Matrix3::identity());
     m.fixed_view_mut::<3, 3>(3, 0).copy_from(&skew(p));
     m
 }
 
 /// Q̃_col_i (eq. 49): wrench of the vectored force `{L_i}f_i` of rotor i.
-pub fn vectored_force_block<const N: usize>(kin: &Kinematics<N>, i: usize) -> Option<Matrix6x3<f64>> {
+pub fn vectored_force_block<const N: usize>(
+    kin: &Kinematics<N>,
+    i: usize,
+) -> Option<Matrix6x3<f64>> {
     let p = kin.rotor_positions.get(i)?;
     let r = kin.link_rotations.get(i)?;
     Some(force_to_wrench(p) * r)

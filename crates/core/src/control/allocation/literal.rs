@@ -95,4 +95,3 @@ pub fn forces_of<const N: usize>(kin: &Kinematics<N>, lambda: &[f64; N]) -> [Vec
     }
     out
 }
-

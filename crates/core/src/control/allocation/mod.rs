@@ -449,19 +449,16 @@ impl<const N: usize> Allocator<N> {
                 what: "allocation output",
             });
         }
-        let status = if thrust_clamped
-            || gimbal_clamped
-            || stage1.rank_deficient
-            || stage2.rank_deficient
-        {
-            AllocationStatus::Saturated
-        } else if sr_damping.is_some() {
-            AllocationStatus::LargeThrustAvoidance
-        } else if !stage1.converged || !stage2.converged {
-            AllocationStatus::NotConverged
-        } else {
-            AllocationStatus::Converged
-        };
+        let status =
+            if thrust_clamped || gimbal_clamped || stage1.rank_deficient || stage2.rank_deficient {
+                AllocationStatus::Saturated
+            } else if sr_damping.is_some() {
+                AllocationStatus::LargeThrustAvoidance
+            } else if !stage1.converged || !stage2.converged {
+                AllocationStatus::NotConverged
+            } else {
+                AllocationStatus::Converged
+            };
         command.lambda = lambda;
         command.phi = phi;
         command.theta = theta;

@@ -74,7 +74,11 @@ pub fn avoid<const N: usize>(
     engaged: &mut bool,
 ) -> Result<SingularityOutcome, Error> {
     let (f0, t0) = fixed_phi_feasibility(kin);
-    let margin = if *engaged { 1.0 + config.hysteresis } else { 1.0 };
+    let margin = if *engaged {
+        1.0 + config.hysteresis
+    } else {
+        1.0
+    };
     let needed = t0 < config.tau_min_threshold * margin || f0 < config.f_min_threshold * margin;
     if !needed {
         *engaged = false;
@@ -86,7 +90,9 @@ pub fn avoid<const N: usize>(
     }
     *engaged = true;
     let pivot = (N / 2).saturating_sub(1);
-    let (Some(&phi_pivot), Some(link_rotation)) = (kin.phi.get(pivot), kin.link_rotations.get(pivot)) else {
+    let (Some(&phi_pivot), Some(link_rotation)) =
+        (kin.phi.get(pivot), kin.link_rotations.get(pivot))
+    else {
         return Ok(SingularityOutcome::inactive(kin));
     };
     // ν: the roll that makes the pivot rotor parallel to the desired (truncated) force.
@@ -94,11 +100,18 @@ pub fn avoid<const N: usize>(
     let direction = if force.norm() > 1e-9 {
         force
     } else {
-        kin.thrust_directions.get(pivot).copied().unwrap_or_else(Vector3::z)
+        kin.thrust_directions
+            .get(pivot)
+            .copied()
+            .unwrap_or_else(Vector3::z)
     };
     let d = link_rotation.transpose() * direction;
     let nu = crate::math::atan2(-d.y, d.z);
-    let sign = if wrap_angle(phi_pivot - nu) >= 0.0 { 1.0 } else { -1.0 };
+    let sign = if wrap_angle(phi_pivot - nu) >= 0.0 {
+        1.0
+    } else {
+        -1.0
+    };
     let mut best: Option<Attempt<N>> = None;
     for attempt in 1..=config.roll_offset_attempts.max(1) {
         let offset = sign * config.roll_offset * attempt as f64;

@@ -82,11 +82,7 @@ pub fn force_to_angles(f: &Vector3<f64>, freedom: RotorFreedom) -> (f64, f64, f6
         RotorFreedom::Free => vectored_force_to_thrust(f),
         RotorFreedom::FixedRoll(phi) => {
             let in_roll = rot_x(phi).transpose() * f;
-            (
-                f.norm(),
-                phi,
-                crate::math::atan2(in_roll.x, in_roll.z),
-            )
+            (f.norm(), phi, crate::math::atan2(in_roll.x, in_roll.z))
         }
     }
 }
@@ -106,7 +102,9 @@ fn apply<const N: usize>(
             continue;
         };
         let (l, p, t) = force_to_angles(f, *fr);
-        if let (Some(ls), Some(ps), Some(ts)) = (lambda.get_mut(i), phi.get_mut(i), theta.get_mut(i)) {
+        if let (Some(ls), Some(ps), Some(ts)) =
+            (lambda.get_mut(i), phi.get_mut(i), theta.get_mut(i))
+        {
             *ls = l;
             // A (near) zero force keeps the previous angles: eq. 52–53 are undefined there.
             if l > 1e-9 {
@@ -284,7 +282,9 @@ pub fn solve_min_norm<const N: usize>(
             break;
         };
         info.kkt_residual = kkt_residual(&blocks, forces, reference)?;
-        if info.residual <= settings.residual_tolerance && info.kkt_residual <= settings.kkt_tolerance {
+        if info.residual <= settings.residual_tolerance
+            && info.kkt_residual <= settings.kkt_tolerance
+        {
             info.converged = true;
             break;
         }
@@ -308,7 +308,11 @@ pub fn solve_min_norm<const N: usize>(
             }
             alpha *= 0.5;
             *kin = previous_kin;
-            for ((f, p), s) in forces.iter_mut().zip(previous_forces.iter()).zip(full_step.iter()) {
+            for ((f, p), s) in forces
+                .iter_mut()
+                .zip(previous_forces.iter())
+                .zip(full_step.iter())
+            {
                 *f = p + (s - p) * alpha;
             }
             lambda = apply(params, kin, forces, freedom)?;
