@@ -52,6 +52,11 @@ pub struct OscillationArgs {
     /// Roll inertia I_φ [kg m²] (eq. 15); default 2 m_rotor l² of the robot model.
     #[arg(long)]
     roll_inertia: Option<f64>,
+    /// Instead of one servo, map the region: servo natural frequency ω_n ∈ {10, 20, 30, 50, 80}
+    /// rad/s × damping ratio ζ ∈ {0.05, 0.1, 0.2, 0.4, 0.7, 1.0} × I_φ ∈ {1, 3, 10, 30} × the
+    /// model's, with k_φ,p = ω_n², k_φ,d = 2ζω_n.
+    #[arg(long)]
+    map: bool,
 }
 
 /// Options shared by the DRAGON commands.
@@ -370,6 +375,38 @@ fn oscillation<const N: usize>(
         }
         None => model.roll_inertia().first().copied().unwrap_or(0.0),
     };
+    if a.map {
+        let mut cells = Vec::new();
+        for scale in [1.0, 3.0, 10.0, 30.0] {
+            for omega in [10.0, 20.0, 30.0, 50.0, 80.0] {
+                for zeta in [0.05, 0.1, 0.2, 0.4, 0.7, 1.0] {
+                    let (kp, kd) = (omega * omega, 2.0 * zeta * omega);
+                    let r = analyse_pose(
+                        model,
+                        &q,
+                        &attitude,
+                        &PoseGains::default(),
+                        kp,
+                        kd,
+                        i_phi * scale,
+                    )
+                    .map_err(|e| CliError::failure(format!("oscillation analysis: {e}")))?;
+                    let margin = r
+                        .axes
+                        .iter()
+                        .map(|ax| ax.report.margin)
+                        .fold(f64::INFINITY, f64::min);
+                    cells.push(json!({
+                        "omega_n": omega, "zeta": zeta, "servo_kp": kp, "servo_kd": kd,
+                        "roll_inertia": i_phi * scale, "min_margin": margin,
+                        "conventional_oscillates": r.conventional_oscillates,
+                        "proposed_stable": r.proposed_stable,
+                    }));
+                }
+            }
+        }
+        return Ok(json!({ "map": cells }));
+    }
     let report = analyse_pose(
         model,
         &q,
