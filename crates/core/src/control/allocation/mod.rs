@@ -463,7 +463,8 @@ impl<const N: usize> Allocator<N> {
         command.phi = phi;
         command.theta = theta;
         self.warm_start = Some((phi, theta));
-        let feasibility_now = singularity::fixed_phi_feasibility(&work);
+        let feasibility_now =
+            singularity::fixed_phi_feasibility(&work, &singularity::up_of(&request.truncated));
         Ok(AllocationReport {
             status,
             stage1,

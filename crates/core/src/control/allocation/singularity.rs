@@ -12,7 +12,7 @@ use nalgebra::{Vector3, Vector6};
 
 use super::solver::{solve_min_norm, RotorFreedom, SolveInfo};
 use super::AllocatorConfig;
-use crate::multilink::feasibility::{f_min_fixed_phi, tau_min_fixed_phi};
+use crate::multilink::feasibility::{f_min_fixed_phi_with_up, tau_min_fixed_phi};
 use crate::multilink::kinematics::Kinematics;
 use crate::multilink::params::RobotParams;
 use crate::Error;
@@ -42,9 +42,24 @@ impl SingularityOutcome {
 /// One tried roll offset: (offset, τ'_min, kinematics, forces, stage-1 info).
 type Attempt<const N: usize> = (f64, f64, Kinematics<N>, [Vector3<f64>; N], SolveInfo);
 
-/// `(f'_min(φ), τ'_min(φ))` for the φ in `kin` (eq. 77–78).
-pub fn fixed_phi_feasibility<const N: usize>(kin: &Kinematics<N>) -> (f64, f64) {
-    (f_min_fixed_phi(kin), tau_min_fixed_phi(kin))
+/// `(f'_min(φ), τ'_min(φ))` for the φ in `kin` (eq. 77–78). The force polygon lies in the plane
+/// normal to `up`, the direction of the desired force (gravity compensation in hover); a zero
+/// `up` falls back to the CoG frame's z.
+pub fn fixed_phi_feasibility<const N: usize>(kin: &Kinematics<N>, up: &Vector3<f64>) -> (f64, f64) {
+    let f = f_min_fixed_phi_with_up(kin, up)
+        .or_else(|_| f_min_fixed_phi_with_up(kin, &Vector3::z()))
+        .unwrap_or(0.0);
+    (f, tau_min_fixed_phi(kin))
+}
+
+/// The "up" direction of a wrench: its force part, or z when it is zero.
+pub fn up_of(target: &Vector6<f64>) -> Vector3<f64> {
+    let f = target.fixed_rows::<3>(0).into_owned();
+    if f.norm() > 1e-9 {
+        f
+    } else {
+        Vector3::z()
+    }
 }
 
 fn wrap_angle(a: f64) -> f64 {
@@ -73,7 +88,8 @@ pub fn avoid<const N: usize>(
     stage1: &mut SolveInfo,
     engaged: &mut bool,
 ) -> Result<SingularityOutcome, Error> {
-    let (f0, t0) = fixed_phi_feasibility(kin);
+    let up = up_of(target);
+    let (f0, t0) = fixed_phi_feasibility(kin, &up);
     let margin = if *engaged {
         1.0 + config.hysteresis
     } else {
@@ -144,7 +160,7 @@ pub fn avoid<const N: usize>(
             &config.solve,
             &mut trial_forces,
         )?;
-        let (f1, t1) = fixed_phi_feasibility(&trial_kin);
+        let (f1, t1) = fixed_phi_feasibility(&trial_kin, &up);
         let better = best.as_ref().is_none_or(|b| t1 > b.1);
         if better {
             best = Some((offset, t1, trial_kin, trial_forces, info));
