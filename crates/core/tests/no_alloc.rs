@@ -12,6 +12,7 @@
 )]
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use aerolink_core::control::pose::PoseSetpoint;
@@ -25,16 +26,28 @@ struct Counting;
 
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    /// Only the thread running the control loop counts: the test harness's own threads may
+    /// allocate at any time (printing, bookkeeping).
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+}
+
+fn count() {
+    if COUNTING.try_with(|c| c.get()).unwrap_or(false) {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+    }
+}
+
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -60,6 +73,7 @@ fn run(method: ControlMethod, attitude: Matrix3<f64>, steps: usize) -> usize {
         theta: [0.0; 4],
     };
     let before = ALLOCATIONS.load(Ordering::SeqCst);
+    COUNTING.with(|c| c.set(true));
     for k in 0..steps {
         // A slowly varying error so the integrators, warm start and avoidance all work.
         let t = k as f64 * 0.025;
@@ -75,13 +89,18 @@ fn run(method: ControlMethod, attitude: Matrix3<f64>, steps: usize) -> usize {
         estimate.phi = out.command.phi;
         estimate.theta = out.command.theta;
     }
+    COUNTING.with(|c| c.set(false));
     ALLOCATIONS.load(Ordering::SeqCst) - before
 }
 
 #[test]
 fn ten_thousand_control_steps_allocate_nothing() {
-    // Warm up anything lazily initialised by the test harness itself.
-    let _ = run(ControlMethod::Proposed, Matrix3::identity(), 1);
+    // The counter must see an allocation made on this thread (else the test could not fail).
+    COUNTING.with(|c| c.set(true));
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let probe = std::hint::black_box(vec![1u8; 16]);
+    assert_eq!(ALLOCATIONS.load(Ordering::SeqCst) - before, 1, "{probe:?}");
+    COUNTING.with(|c| c.set(false));
     for (method, attitude) in [
         (ControlMethod::Proposed, Matrix3::identity()),
         (ControlMethod::Proposed, fig6c_attitude()),

@@ -272,6 +272,7 @@ pub fn solve_min_norm<const N: usize>(
         converged: false,
         rank_deficient,
     };
+    let mut previous = (f64::INFINITY, f64::INFINITY);
     loop {
         let w = target_at(kin, target, external_force, cog_reference);
         let epsilon = w - achieved_wrench(kin, &lambda);
@@ -291,6 +292,14 @@ pub fn solve_min_norm<const N: usize>(
         if info.iterations >= settings.max_iterations {
             break;
         }
+        // A wrench that cannot be met (rank-deficient blocks, e.g. two links with φ fixed)
+        // stalls at its least-squares point: stop when neither measure moves any more.
+        let stalled = (previous.0 - info.residual).abs() <= 1e-12 * (1.0 + info.residual)
+            && (previous.1 - info.kkt_residual).abs() <= 1e-12 * (1.0 + info.kkt_residual);
+        if stalled {
+            break;
+        }
+        previous = (info.residual, info.kkt_residual);
         let previous_forces = *forces;
         let previous_kin = *kin;
         rank_deficient |= !min_norm_step(&blocks, forces, reference, &epsilon)?;
