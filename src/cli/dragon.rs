@@ -252,7 +252,11 @@ pub fn run_allocation<const N: usize>(
     let kin = model
         .kinematics(q, &[0.0; N], &[0.0; N])
         .map_err(|e| CliError::input(format!("--joints: {e}")))?;
-    let mut allocator = Allocator::new(config);
+    // A single allocation: the singularity-avoidance offset is applied at once, not ramped.
+    let mut allocator = Allocator::new(AllocatorConfig {
+        roll_offset_rate: f64::INFINITY,
+        ..config
+    });
     let mut command = Command::default();
     let report = allocator
         .allocate(model, &kin, request, &mut command)

@@ -361,6 +361,7 @@ fn singularity_avoidance_raises_the_collapsed_tau_min_of_the_fig6c_pose() {
     let run = |avoid: bool| {
         let mut allocator = Allocator::new(AllocatorConfig {
             singularity_avoidance: avoid,
+            roll_offset_rate: f64::INFINITY,
             ..AllocatorConfig::default()
         });
         let mut command = Command::default();
@@ -488,4 +489,34 @@ fn large_thrust_avoidance_bounds_the_thrust_jump_from_stage_one() {
     assert!(gap_on <= threshold + 1e-9, "gap {gap_on} > Δλ");
     assert!(on.residual > off.residual);
     assert!(off.residual <= 1e-6);
+}
+
+#[test]
+fn the_avoidance_offset_ramps_in_at_its_rate_and_holds() {
+    // With the default rate (0.02 rad per cycle) repeated allocations of the Fig. 6(c) hover
+    // move the pivot roll offset by at most the rate each cycle until it reaches Δφ.
+    use aerolink_core::multilink::quad::{fig6c_attitude, NORMAL_FORM};
+    let model = RobotModel::new(DRAGON_QUAD).unwrap();
+    let q = JointAngles::from_slice(&NORMAL_FORM).unwrap();
+    let f =
+        fig6c_attitude().transpose() * Vector3::new(0.0, 0.0, model.total_mass() * model.gravity());
+    let w = Vector6::new(f.x, f.y, f.z, 0.0, 0.0, 0.0);
+    let config = AllocatorConfig::default();
+    let mut allocator = Allocator::new(config);
+    let mut command = Command::default();
+    let mut kin = model.kinematics(&q, &[0.0; 4], &[0.0; 4]).unwrap();
+    let mut previous = 0.0_f64;
+    for cycle in 0..40 {
+        let report = allocator
+            .allocate(&model, &kin, &AllocationRequest::wrench(w), &mut command)
+            .unwrap();
+        assert!((report.roll_offset.abs() - previous.abs()) <= config.roll_offset_rate + 1e-12);
+        assert!(report.residual <= 1e-6, "cycle {cycle}: {report:?}");
+        previous = report.roll_offset;
+        kin = model.kinematics(&q, &command.phi, &command.theta).unwrap();
+    }
+    assert!(
+        (previous.abs() - config.roll_offset).abs() < 1e-9,
+        "offset {previous}"
+    );
 }

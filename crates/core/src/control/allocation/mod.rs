@@ -70,6 +70,10 @@ pub struct AllocatorConfig {
     pub roll_offset: f64,
     /// Number of Δφ enlargements tried (Δφ, 2Δφ, …) when the bounds still fail, default 3.
     pub roll_offset_attempts: usize,
+    /// Largest change of the applied roll offset per allocation [rad], default 0.02 (the
+    /// original robot's `gimbal_roll_change_thresh_rad_per_cycle`); `f64::INFINITY` applies
+    /// the offset at once (single allocations, e.g. the CLI).
+    pub roll_offset_rate: f64,
     /// Hysteresis: once engaged, avoidance stays on until τ'_min without it exceeds
     /// `tau_min_threshold · (1 + hysteresis)`, default 0.2.
     pub hysteresis: f64,
@@ -90,6 +94,7 @@ impl Default for AllocatorConfig {
             f_min_threshold: 0.0,
             roll_offset: 0.5,
             roll_offset_attempts: 3,
+            roll_offset_rate: 0.02,
             hysteresis: 0.2,
         }
     }
@@ -219,7 +224,7 @@ pub struct Allocator<const N: usize> {
     /// Settings.
     pub config: AllocatorConfig,
     warm_start: Option<([f64; N], [f64; N])>,
-    singularity_engaged: bool,
+    avoidance: singularity::AvoidanceState,
 }
 
 impl<const N: usize> Allocator<N> {
@@ -228,14 +233,14 @@ impl<const N: usize> Allocator<N> {
         Self {
             config,
             warm_start: None,
-            singularity_engaged: false,
+            avoidance: singularity::AvoidanceState::default(),
         }
     }
 
     /// Forgets the warm start and the hysteresis state.
     pub fn reset(&mut self) {
         self.warm_start = None;
-        self.singularity_engaged = false;
+        self.avoidance = singularity::AvoidanceState::default();
     }
 
     /// Allocates `request` for the pose `kin` (the measured q, φ, θ; its φ, θ are the starting
@@ -328,7 +333,7 @@ impl<const N: usize> Allocator<N> {
                 &reference,
                 &mut forces,
                 &mut stage1,
-                &mut self.singularity_engaged,
+                &mut self.avoidance,
             )?;
         }
         let stage1_lambda = thrusts_of(&forces);

@@ -73,8 +73,18 @@ fn wrap_angle(a: f64) -> f64 {
     x
 }
 
+/// What the avoidance keeps between cycles: the hysteresis state and the roll offset applied.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct AvoidanceState {
+    /// Whether the bounds of eq. 82–83 were violated last cycle (hysteresis).
+    pub engaged: bool,
+    /// Offset currently applied to the pivot rotor's roll [rad]; it moves toward the wanted
+    /// offset by at most `AllocatorConfig::roll_offset_rate` per cycle.
+    pub applied_offset: f64,
+}
+
 /// Runs the avoidance after stage 1 (`kin`, `forces`, `stage1` hold the stage-1 result and are
-/// replaced when φ is moved). `engaged` is the hysteresis state kept by the allocator.
+/// replaced when φ is moved). `state` is kept by the allocator between cycles.
 #[allow(clippy::too_many_arguments)]
 pub fn avoid<const N: usize>(
     config: &AllocatorConfig,
@@ -86,51 +96,24 @@ pub fn avoid<const N: usize>(
     reference: &[Vector3<f64>; N],
     forces: &mut [Vector3<f64>; N],
     stage1: &mut SolveInfo,
-    engaged: &mut bool,
+    state: &mut AvoidanceState,
 ) -> Result<SingularityOutcome, Error> {
     let up = up_of(target);
     let (f0, t0) = fixed_phi_feasibility(kin, &up);
-    let margin = if *engaged {
+    let margin = if state.engaged {
         1.0 + config.hysteresis
     } else {
         1.0
     };
     let needed = t0 < config.tau_min_threshold * margin || f0 < config.f_min_threshold * margin;
-    if !needed {
-        *engaged = false;
-        return Ok(SingularityOutcome {
-            engaged: false,
-            roll_offset: 0.0,
-            tau_min_fixed_phi: t0,
-        });
-    }
-    *engaged = true;
+    state.engaged = needed;
     let pivot = (N / 2).saturating_sub(1);
     let (Some(&phi_pivot), Some(link_rotation)) =
         (kin.phi.get(pivot), kin.link_rotations.get(pivot))
     else {
         return Ok(SingularityOutcome::inactive(kin));
     };
-    // ν: the roll that makes the pivot rotor parallel to the desired (truncated) force.
-    let force = Vector3::new(target[0], target[1], target[2]);
-    let direction = if force.norm() > 1e-9 {
-        force
-    } else {
-        kin.thrust_directions
-            .get(pivot)
-            .copied()
-            .unwrap_or_else(Vector3::z)
-    };
-    let d = link_rotation.transpose() * direction;
-    let nu = crate::math::atan2(-d.y, d.z);
-    let sign = if wrap_angle(phi_pivot - nu) >= 0.0 {
-        1.0
-    } else {
-        -1.0
-    };
-    let mut best: Option<Attempt<N>> = None;
-    for attempt in 1..=config.roll_offset_attempts.max(1) {
-        let offset = sign * config.roll_offset * attempt as f64;
+    let solve_with = |offset: f64| -> Result<Attempt<N>, Error> {
         let fixed_phi = phi_pivot + offset;
         let mut trial_kin = *kin;
         let mut phi = trial_kin.phi;
@@ -160,26 +143,59 @@ pub fn avoid<const N: usize>(
             &config.solve,
             &mut trial_forces,
         )?;
-        let (f1, t1) = fixed_phi_feasibility(&trial_kin, &up);
-        let better = best.as_ref().is_none_or(|b| t1 > b.1);
-        if better {
-            best = Some((offset, t1, trial_kin, trial_forces, info));
-        }
-        if t1 >= config.tau_min_threshold && f1 >= config.f_min_threshold {
-            break;
+        let (_, t1) = fixed_phi_feasibility(&trial_kin, &up);
+        Ok((offset, t1, trial_kin, trial_forces, info))
+    };
+    // The offset wanted this cycle: none, or the first of Δφ, 2Δφ, … that meets the bounds
+    // (the best one when none does), away from the vertical roll ν (eq. 84–86).
+    let mut wanted: Option<Attempt<N>> = None;
+    if needed {
+        let d = link_rotation.transpose() * up;
+        let nu = crate::math::atan2(-d.y, d.z);
+        let sign = if state.applied_offset != 0.0 {
+            // Keep the side already taken: no flip through the singular pose.
+            state.applied_offset.signum()
+        } else if wrap_angle(phi_pivot - nu) >= 0.0 {
+            1.0
+        } else {
+            -1.0
+        };
+        for attempt in 1..=config.roll_offset_attempts.max(1) {
+            let trial = solve_with(sign * config.roll_offset * attempt as f64)?;
+            let (f1, t1) = fixed_phi_feasibility(&trial.2, &up);
+            let better = wanted.as_ref().is_none_or(|b| trial.1 > b.1);
+            let done = t1 >= config.tau_min_threshold && f1 >= config.f_min_threshold;
+            if better {
+                wanted = Some(trial);
+            }
+            if done {
+                break;
+            }
         }
     }
-    match best {
-        Some((offset, t1, k, f, info)) => {
-            *kin = k;
-            *forces = f;
-            *stage1 = info;
-            Ok(SingularityOutcome {
-                engaged: true,
-                roll_offset: offset,
-                tau_min_fixed_phi: t1,
-            })
-        }
-        None => Ok(SingularityOutcome::inactive(kin)),
+    let wanted_offset = wanted.as_ref().map_or(0.0, |w| w.0);
+    let rate = config.roll_offset_rate.max(0.0);
+    let step = (wanted_offset - state.applied_offset).clamp(-rate, rate);
+    state.applied_offset += step;
+    if state.applied_offset.abs() < 1e-12 {
+        state.applied_offset = 0.0;
+        return Ok(SingularityOutcome {
+            engaged: false,
+            roll_offset: 0.0,
+            tau_min_fixed_phi: t0,
+        });
     }
+    let chosen = match wanted {
+        Some(w) if (w.0 - state.applied_offset).abs() < 1e-12 => w,
+        _ => solve_with(state.applied_offset)?,
+    };
+    let (offset, t1, k, f, info) = chosen;
+    *kin = k;
+    *forces = f;
+    *stage1 = info;
+    Ok(SingularityOutcome {
+        engaged: true,
+        roll_offset: offset,
+        tau_min_fixed_phi: t1,
+    })
 }
