@@ -420,6 +420,8 @@ fn place_cmd(args: PlaceArgs) -> Result<(), CliError> {
             "name": format!("{:?}", match args.metric { MetricArg::Det => MetricArg::Trace, MetricArg::Trace => MetricArg::Det }).to_lowercase(),
             "positions": other.positions,
             "metric": other.value,
+            "grid_positions": other.grid_positions,
+            "grid_metric": other.grid_value,
         },
         "gramian": format!("{:?}", args.gramian).to_lowercase(),
         "coordinates": format!("{:?}", args.coordinates).to_lowercase(),

@@ -71,3 +71,39 @@ impl<const M: usize, const K: usize, const S: usize> VibrationController<M, K, S
         }
     }
 }
+
+#[cfg(test)]
+#[allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::indexing_slicing,
+    clippy::panic
+)]
+mod tests {
+    //! The control law is the feed-forward at equilibrium and linear in the deviation.
+    use super::*;
+
+    #[test]
+    fn thrusts_are_feedforward_minus_gain_times_deviation() {
+        let mut gain = SMatrix::<f64, 2, 4>::zeros();
+        gain[(0, 0)] = 2.0;
+        gain[(1, 3)] = -3.0;
+        let ff = SVector::<f64, 2>::new(1.0, 4.0);
+        let de = SVector::<f64, 2>::new(0.1, -0.2);
+        let c = VibrationController::<2, 2, 4>::new(gain, ff, de).unwrap();
+        let at_rest = c.thrusts(&SVector::zeros(), &de).unwrap();
+        assert!((at_rest - ff).norm() < 1e-15);
+        let u = c
+            .thrusts(
+                &nalgebra::Vector2::new(0.5, 0.0),
+                &(de + nalgebra::Vector2::new(0.0, 0.25)),
+            )
+            .unwrap();
+        assert!((u - nalgebra::Vector2::new(1.0 - 1.0, 4.0 + 0.75)).norm() < 1e-15);
+        assert!(c
+            .thrusts(&nalgebra::Vector2::new(f64::NAN, 0.0), &de)
+            .is_err());
+        gain[(0, 1)] = f64::INFINITY;
+        assert!(VibrationController::<2, 2, 4>::new(gain, ff, de).is_err());
+    }
+}

@@ -805,7 +805,7 @@ impl<const M: usize, const K: usize> ModalBeam<M, K> {
             s += 1;
         }
         let (start, len) = self.segment_span(s);
-        let xi = (x - start).clamp(0.0, len);
+        let xi = (x - start).max(0.0).min(len); // (no `clamp`: it panics on NaN bounds)
         let mut phi = SVector::<f64, M>::zeros();
         let mut dphi = SVector::<f64, M>::zeros();
         let mut ddphi = SVector::<f64, M>::zeros();
@@ -1012,6 +1012,7 @@ pub(crate) mod tests {
             .collect();
         let integral =
             |f: &dyn Fn(&ModeValues<4>) -> f64| samples.iter().map(|(w, v)| w * f(v)).sum::<f64>();
+        let mut worst = 0.0_f64;
         for i in 0..4 {
             for j in 0..4 {
                 let mut mass = b.mass_per_length() * integral(&|v| v.phi[i] * v.phi[j]);
@@ -1020,6 +1021,7 @@ pub(crate) mod tests {
                     mass += m.mass * v.phi[i] * v.phi[j] + m.inertia * v.dphi[i] * v.dphi[j];
                 }
                 let want = if i == j { 1.0 } else { 0.0 };
+                worst = worst.max((mass - want).abs());
                 assert!((mass - want).abs() < 1e-9, "mass({i},{j}) = {mass}");
                 let stiffness = b.flexural_rigidity() * integral(&|v| v.ddphi[i] * v.ddphi[j]);
                 let w2 = beam.omega()[i] * beam.omega()[j];
@@ -1029,6 +1031,7 @@ pub(crate) mod tests {
                 );
             }
         }
+        std::println!("largest |eq. (5) inner product − δ_ij| = {worst:e}");
         // Sign convention φ_i(l_f) > 0 and the clamp w(0) = w'(0) = 0.
         let tip = beam.values_at(b.length).unwrap();
         assert!(tip.phi.iter().all(|p| *p > 0.0));

@@ -205,7 +205,7 @@ impl<const M: usize, const K: usize, const S: usize> ModalStateSpace<M, K, S> {
         let mut rank = 0usize;
         // A B column counts only if it is not negligible against a mass-normalised mode's scale
         // (cos θ = cos(π/2) ≈ 6e-17 is zero); Krylov images of unit vectors compare to 1.
-        let column_scale = self.phi_scale.sqrt();
+        let column_scale = crate::math::sqrt(self.phi_scale);
         let accept = |v: SVector<f64, S>,
                       reference: f64,
                       basis: &mut SMatrix<f64, S, S>,
@@ -419,5 +419,37 @@ mod tests {
             Err(Error::InvalidParameter { index: 0, .. })
         ));
         assert!(ModalStateSpace::<3, 2, 6>::new(&beam, Damping::Ratio(f64::NAN)).is_err());
+    }
+
+    #[test]
+    fn scaled_rank_is_full_where_the_raw_krylov_rank_fails() {
+        // Eq. (11)'s raw Krylov matrix [B AB … A¹¹B] at m = 6 spans more decades than f64
+        // holds: a rank with the usual SVD tolerance (max dim · ε · σ_max) misses directions
+        // that the scaled staircase finds (Theorem 1's conditions all hold, so rank 12 is right).
+        let bar = BarParams::rvm_paper();
+        let beam = ModalBeam::<6, 1>::new(bar, [RvmModule::new(1.9, 0.1, 1e-3)]).unwrap();
+        let ss = ModalStateSpace::<6, 1, 12>::new(&beam, Damping::Ratio(0.01)).unwrap();
+        let a = ss.a_state();
+        let mut krylov = SMatrix::<f64, 12, 12>::zeros();
+        let mut column = ss.b();
+        for k in 0..12 {
+            krylov.set_column(k, &column);
+            column = a * column;
+        }
+        let sv = krylov.svd(false, false).singular_values;
+        let (max, min) = sv
+            .iter()
+            .fold((0.0_f64, f64::INFINITY), |(m, n), v| (m.max(*v), n.min(*v)));
+        let naive = sv
+            .iter()
+            .filter(|v| **v > 12.0 * f64::EPSILON * max)
+            .count();
+        std::println!(
+            "raw Krylov σ_max/σ_min = {:e}, naive rank {naive}",
+            max / min
+        );
+        assert!(naive < 12, "naive rank {naive}");
+        assert!(ss.theorem1().all());
+        assert_eq!(ss.controllability_rank(), 12);
     }
 }
