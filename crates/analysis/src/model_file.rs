@@ -269,8 +269,30 @@ mod tests {
 
     #[test]
     fn the_toml_quad_equals_the_cores_built_in_quad() {
+        // Same numbers up to the rounding of the roll-inertia fix (0.0139 − 2e-4 in the core,
+        // 0.0137 in the file): every field within 1e-15, limits and counts exactly.
         let model = dragon_quad().unwrap();
-        assert_eq!(*model.params(), DRAGON_QUAD);
+        let (a, b) = (model.params(), &DRAGON_QUAD);
+        let close = |x: f64, y: f64| (x - y).abs() <= 1e-15;
+        let body = |x: &RigidBodyParams, y: &RigidBodyParams| {
+            close(x.mass, y.mass)
+                && (0..3).all(|i| close(x.cog[i], y.cog[i]))
+                && (0..3).all(|i| (0..3).all(|j| close(x.inertia[i][j], y.inertia[i][j])))
+        };
+        assert_eq!(a.base_link, b.base_link);
+        assert!(close(a.gravity, b.gravity));
+        for (x, y) in a.links.iter().zip(b.links.iter()) {
+            assert!(body(&x.body, &y.body), "{:?} vs {:?}", x.body, y.body);
+            assert!(body(&x.gimbal.roll_module, &y.gimbal.roll_module));
+            assert!(body(&x.gimbal.pitch_module, &y.gimbal.pitch_module));
+            assert!(body(&x.joint.inter_joint, &y.joint.inter_joint));
+            let (mut gx, gy) = (x.gimbal, y.gimbal);
+            (gx.roll_module, gx.pitch_module) = (gy.roll_module, gy.pitch_module);
+            assert_eq!(gx, gy);
+            let (mut jx, jy) = (x.joint, y.joint);
+            jx.inter_joint = jy.inter_joint;
+            assert_eq!(jx, jy);
+        }
     }
 
     #[test]
@@ -309,7 +331,9 @@ mod tests {
         assert_eq!(p.links[0].gimbal.pitch_offset, offset);
         assert_eq!(
             p.links[0].joint.pitch_origin[0],
-            era["kinematics"]["link_length_L"].as_f64().unwrap()
+            era["kinematics"]["link_length_L"]["value"]
+                .as_f64()
+                .unwrap()
         );
         assert!((model.total_mass() - 7.355).abs() < 1e-3);
     }
