@@ -277,50 +277,20 @@ impl<const N: usize> Allocator<N> {
         // Stage 1 (or the single stage).
         let mut forces = [Vector3::zeros(); N];
         let free = [RotorFreedom::Free; N];
-        let mut stage1 = match method {
-            AllocationMethod::Paper => {
-                let closed_form = SolveSettings {
-                    max_iterations: 1,
-                    ..settings
-                };
-                solve_min_norm(
-                    params,
-                    &mut work,
-                    &stage1_target,
-                    &request.external_force,
-                    &cog_reference,
-                    &reference,
-                    &free,
-                    &closed_form,
-                    &mut forces,
-                )?;
-                let mut lambda = thrusts_of(&forces);
-                let mut info = literal::literal_newton(
-                    params,
-                    &mut work,
-                    &stage1_target,
-                    &request.external_force,
-                    &cog_reference,
-                    &mut lambda,
-                    true,
-                    &settings,
-                )?;
-                info.iterations += 1;
-                forces = literal::forces_of(&work, &lambda);
-                info
-            }
-            _ => solve_min_norm(
-                params,
-                &mut work,
-                &stage1_target,
-                &request.external_force,
-                &cog_reference,
-                &reference,
-                &free,
-                &settings,
-                &mut forces,
-            )?,
-        };
+        let mut stage1 = run_stage(
+            method,
+            params,
+            &mut work,
+            &StageTarget {
+                wrench: &stage1_target,
+                external_force: &request.external_force,
+                cog_reference: &cog_reference,
+                reference: &reference,
+            },
+            &free,
+            &settings,
+            &mut forces,
+        )?;
         let mut singularity = singularity::SingularityOutcome::inactive(&work);
         if method != AllocationMethod::Conventional && self.config.singularity_avoidance {
             singularity = singularity::avoid(
@@ -353,50 +323,20 @@ impl<const N: usize> Allocator<N> {
                 let normal = crate::math::rot_x(*p).column(1).into_owned();
                 *r -= normal * normal.dot(r);
             }
-            stage2 = match method {
-                AllocationMethod::Paper => {
-                    let closed_form = SolveSettings {
-                        max_iterations: 1,
-                        ..settings
-                    };
-                    solve_min_norm(
-                        params,
-                        &mut work,
-                        &request.full,
-                        &request.external_force,
-                        &cog_reference,
-                        &reference2,
-                        &fixed,
-                        &closed_form,
-                        &mut forces,
-                    )?;
-                    let mut lambda = thrusts_of(&forces);
-                    let mut info = literal::literal_newton(
-                        params,
-                        &mut work,
-                        &request.full,
-                        &request.external_force,
-                        &cog_reference,
-                        &mut lambda,
-                        false,
-                        &settings,
-                    )?;
-                    info.iterations += 1;
-                    forces = literal::forces_of(&work, &lambda);
-                    info
-                }
-                _ => solve_min_norm(
-                    params,
-                    &mut work,
-                    &request.full,
-                    &request.external_force,
-                    &cog_reference,
-                    &reference2,
-                    &fixed,
-                    &settings,
-                    &mut forces,
-                )?,
-            };
+            stage2 = run_stage(
+                method,
+                params,
+                &mut work,
+                &StageTarget {
+                    wrench: &request.full,
+                    external_force: &request.external_force,
+                    cog_reference: &cog_reference,
+                    reference: &reference2,
+                },
+                &fixed,
+                &settings,
+                &mut forces,
+            )?;
             if self.config.large_thrust_avoidance {
                 let gap = max_gap(&thrusts_of(&forces), &stage1_lambda);
                 if gap > self.config.thrust_gap_threshold {
@@ -491,6 +431,63 @@ impl<const N: usize> Allocator<N> {
             gimbal_clamped,
         })
     }
+}
+
+/// What one stage allocates: the wrench, the external force whose moment it contains, the CoG
+/// at which it was computed, and the reference forces (internal wrench).
+struct StageTarget<'a, const N: usize> {
+    wrench: &'a Vector6<f64>,
+    external_force: &'a Vector3<f64>,
+    cog_reference: &'a Vector3<f64>,
+    reference: &'a [Vector3<f64>; N],
+}
+
+/// One stage: the constrained minimum ([`solve_min_norm`]), or for [`AllocationMethod::Paper`]
+/// the closed form (eq. 50 / 65) followed by the literal Newton iteration (eq. 60–61 / 62–63;
+/// φ varies only where `freedom` leaves it free).
+fn run_stage<const N: usize>(
+    method: AllocationMethod,
+    params: &crate::multilink::params::RobotParams<N>,
+    work: &mut Kinematics<N>,
+    target: &StageTarget<'_, N>,
+    freedom: &[RotorFreedom; N],
+    settings: &SolveSettings,
+    forces: &mut [Vector3<f64>; N],
+) -> Result<SolveInfo, Error> {
+    let literal = method == AllocationMethod::Paper;
+    let first = SolveSettings {
+        max_iterations: if literal { 1 } else { settings.max_iterations },
+        ..*settings
+    };
+    let info = solve_min_norm(
+        params,
+        work,
+        target.wrench,
+        target.external_force,
+        target.cog_reference,
+        target.reference,
+        freedom,
+        &first,
+        forces,
+    )?;
+    if !literal {
+        return Ok(info);
+    }
+    let mut lambda = thrusts_of(forces);
+    let vary_roll = freedom.contains(&RotorFreedom::Free);
+    let mut info = literal::literal_newton(
+        params,
+        work,
+        target.wrench,
+        target.external_force,
+        target.cog_reference,
+        &mut lambda,
+        vary_roll,
+        settings,
+    )?;
+    info.iterations += 1;
+    *forces = literal::forces_of(work, &lambda);
+    Ok(info)
 }
 
 /// λ_i = ‖f_i‖ (eq. 51).
