@@ -5,7 +5,9 @@
 //! factor.
 
 use aerolink_core::multilink::{JointAngles, RobotModel, RobotParams};
-use aerolink_sim::{ActuatorCommand, HoldController, InitialState, SimConfig, SimObserver, Simulation};
+use aerolink_sim::{
+    ActuatorCommand, HoldController, InitialState, SimConfig, SimObserver, Simulation,
+};
 use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, Throughput};
 
 const STEPS: u64 = 100;
@@ -25,7 +27,9 @@ fn simulation<const N: usize>() -> (Simulation<N>, HoldController<N>) {
     (sim, HoldController { command })
 }
 
-fn bench_n<const N: usize>(c: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>) {
+fn bench_n<const N: usize>(
+    c: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+) {
     c.bench_with_input(BenchmarkId::from_parameter(N), &N, |b, _| {
         b.iter_batched(
             simulation::<N>,

@@ -12,23 +12,25 @@ use crate::SimError;
 /// angle follows eq. 13 exactly; in flight the reaction acts on the body (eq. 22).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GimbalServoConfig {
-    /// k_φ,p of eq. 13 [1/s²], default 400 (ω_n = 20 rad/s). The paper gives no value.
+    /// k_φ,p of eq. 13 [1/s²], default 625 (the core's assumed ω_n = 25 rad/s; the paper gives
+    /// no value).
     pub roll_kp: f64,
-    /// k_φ,d of eq. 13 [1/s], default 28 (ζ = 0.7).
+    /// k_φ,d of eq. 13 [1/s], default 35 (ζ = 0.7).
     pub roll_kd: f64,
-    /// k_θ,p of eq. 14 [1/s²], default 400.
+    /// k_θ,p of eq. 14 [1/s²], default 625.
     pub pitch_kp: f64,
-    /// k_θ,d of eq. 14 [1/s], default 28.
+    /// k_θ,d of eq. 14 [1/s], default 35.
     pub pitch_kd: f64,
 }
 
 impl Default for GimbalServoConfig {
     fn default() -> Self {
+        let defaults = aerolink_core::control::actuators::ServoParams::default();
         Self {
-            roll_kp: 400.0,
-            roll_kd: 28.0,
-            pitch_kp: 400.0,
-            pitch_kd: 28.0,
+            roll_kp: defaults.kp,
+            roll_kd: defaults.kd,
+            pitch_kp: defaults.kp,
+            pitch_kd: defaults.kd,
         }
     }
 }
@@ -56,8 +58,8 @@ impl Default for JointServoConfig {
 /// First-order rotor model of eq. 11–12: `λ = c_F Ω²`, `Ω̇ = (Ω_des − Ω)/T_Ω`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RotorConfig {
-    /// T_Ω [s], default 0.0095 (the Gazebo model's `f ← 0.9 f + 0.1 f_cmd` per 1 ms step is a
-    /// lag of −1 ms / ln 0.9 = 9.5 ms). 0 makes λ follow the command at once.
+    /// T_Ω \[s\], default 0.009491 (the Gazebo model's `f ← 0.9 f + 0.1 f_cmd` per 1 ms step is a
+    /// lag of −1 ms / ln 0.9). 0 makes λ follow the command at once.
     pub time_constant: f64,
     /// c_F of eq. 11 [N s²/rad²], default 1 (λ is what matters; Ω is then in √N).
     pub thrust_coefficient: f64,
@@ -66,7 +68,7 @@ pub struct RotorConfig {
 impl Default for RotorConfig {
     fn default() -> Self {
         Self {
-            time_constant: 0.0095,
+            time_constant: aerolink_core::control::actuators::SOURCE_SIM_ROTOR_TIME_CONSTANT,
             thrust_coefficient: 1.0,
         }
     }
@@ -75,13 +77,13 @@ impl Default for RotorConfig {
 /// What the controller sees: motion capture of the root link, the gyro, the encoders.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SensorConfig {
-    /// Motion-capture sample rate [Hz], default 100 (`simulation.mocap.rate_s` = 0.01).
+    /// Motion-capture sample rate \[Hz\], default 100 (`simulation.mocap.rate_s` = 0.01).
     pub mocap_rate: f64,
-    /// Motion-capture latency [s], default 0.01.
+    /// Motion-capture latency \[s\], default 0.01.
     pub mocap_latency: f64,
-    /// Motion-capture position noise, standard deviation per axis [m], default 0.001.
+    /// Motion-capture position noise, standard deviation per axis \[m\], default 0.001.
     pub mocap_position_noise: f64,
-    /// Motion-capture attitude noise, standard deviation per axis of a small rotation [rad],
+    /// Motion-capture attitude noise, standard deviation per axis of a small rotation \[rad\],
     /// default 0.001.
     pub mocap_rotation_noise: f64,
     /// Noise of the mocap-derived linear velocity, per axis [m/s], default 0.005
@@ -133,9 +135,10 @@ impl SensorConfig {
 /// Bounds past which a run is declared diverged (and stopped, leaving a valid log).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DivergenceConfig {
-    /// Largest distance of the root link from its start [m], default 100.
+    /// Largest distance of the root link from its start \[m\], default 100.
     pub max_distance: f64,
-    /// Largest angular rate of any body [rad/s], default 100.
+    /// Largest angular rate [rad/s] (bounded by `|ω_root| + Σ|q̇|`, see
+    /// `RobotWorld::max_angular_rate`), default 100.
     pub max_angular_rate: f64,
 }
 
@@ -151,12 +154,12 @@ impl Default for DivergenceConfig {
 /// All simulator settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimConfig {
-    /// Physics step [s], default 0.001 (Gazebo's `max_step_size`).
+    /// Physics step \[s\], default 0.001 (Gazebo's `max_step_size`).
     pub physics_dt: f64,
     /// rapier solver substeps per physics step (`num_solver_iterations`), default 1, so the
     /// integrator step is `physics_dt`.
     pub solver_substeps: usize,
-    /// Control loop rate [Hz], default 40 (the original robot's ROS loop). The command is held
+    /// Control loop rate \[Hz\], default 40 (the original robot's ROS loop). The command is held
     /// (zero-order hold) between control updates.
     pub control_rate: f64,
     /// Gravity on, default true (9.80665 m/s² from the model, along world −z).
@@ -202,7 +205,9 @@ fn positive(what: &str, v: f64) -> Result<(), SimError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
-        Err(SimError::InvalidConfig(format!("{what} must be > 0, got {v}")))
+        Err(SimError::InvalidConfig(format!(
+            "{what} must be > 0, got {v}"
+        )))
     }
 }
 
@@ -210,7 +215,9 @@ fn non_negative(what: &str, v: f64) -> Result<(), SimError> {
     if v.is_finite() && v >= 0.0 {
         Ok(())
     } else {
-        Err(SimError::InvalidConfig(format!("{what} must be >= 0, got {v}")))
+        Err(SimError::InvalidConfig(format!(
+            "{what} must be >= 0, got {v}"
+        )))
     }
 }
 
@@ -220,7 +227,9 @@ impl SimConfig {
         positive("physics_dt", self.physics_dt)?;
         positive("control_rate", self.control_rate)?;
         if self.solver_substeps == 0 {
-            return Err(SimError::InvalidConfig("solver_substeps must be >= 1".into()));
+            return Err(SimError::InvalidConfig(
+                "solver_substeps must be >= 1".into(),
+            ));
         }
         if 1.0 / self.control_rate < self.physics_dt * 0.999 {
             return Err(SimError::InvalidConfig(format!(
@@ -243,12 +252,18 @@ impl SimConfig {
         non_negative("mocap_position_noise", s.mocap_position_noise)?;
         non_negative("mocap_rotation_noise", s.mocap_rotation_noise)?;
         non_negative("mocap_velocity_noise", s.mocap_velocity_noise)?;
-        non_negative("mocap_angular_velocity_noise", s.mocap_angular_velocity_noise)?;
+        non_negative(
+            "mocap_angular_velocity_noise",
+            s.mocap_angular_velocity_noise,
+        )?;
         non_negative("gyro_noise", s.gyro_noise)?;
         non_negative("joint_encoder_resolution", s.joint_encoder_resolution)?;
         non_negative("gimbal_encoder_resolution", s.gimbal_encoder_resolution)?;
         positive("divergence max_distance", self.divergence.max_distance)?;
-        positive("divergence max_angular_rate", self.divergence.max_angular_rate)?;
+        positive(
+            "divergence max_angular_rate",
+            self.divergence.max_angular_rate,
+        )?;
         Ok(())
     }
 }

@@ -11,13 +11,13 @@ use crate::sensors::SensorReadings;
 /// What the actuators are told to do.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ActuatorCommand<const N: usize> {
-    /// Joint angle targets q [rad] (tracked at no more than the joint speed limit).
+    /// Joint angle targets q \[rad\] (tracked at no more than the joint speed limit).
     pub joints: JointAngles<N>,
-    /// Thrust commands λ [N] (clamped to the thrust limits by the rotor model).
+    /// Thrust commands λ \[N\] (clamped to the thrust limits by the rotor model).
     pub lambda: [f64; N],
-    /// Gimbal roll targets φ [rad].
+    /// Gimbal roll targets φ \[rad\].
     pub phi: [f64; N],
-    /// Gimbal pitch targets θ [rad].
+    /// Gimbal pitch targets θ \[rad\].
     pub theta: [f64; N],
 }
 
@@ -34,7 +34,11 @@ impl<const N: usize> ActuatorCommand<N> {
 
     /// True when every value is finite.
     pub fn is_finite(&self) -> bool {
-        self.joints.pitch.iter().chain(self.joints.yaw.iter()).all(|v| v.is_finite())
+        self.joints
+            .pitch
+            .iter()
+            .chain(self.joints.yaw.iter())
+            .all(|v| v.is_finite())
             && self.lambda.iter().all(|v| v.is_finite())
             && self.phi.iter().all(|v| v.is_finite())
             && self.theta.iter().all(|v| v.is_finite())
@@ -73,7 +77,7 @@ pub type ControllerError = Box<dyn std::error::Error + Send + Sync>;
 
 /// A flight controller driven by the simulator at the control rate.
 pub trait FlightController<const N: usize> {
-    /// Computes the command from the sensor readings at simulated time `time` [s].
+    /// Computes the command from the sensor readings at simulated time `time` \[s\].
     fn update(
         &mut self,
         time: f64,

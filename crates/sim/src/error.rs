@@ -9,23 +9,23 @@ pub enum SimError {
     InvalidConfig(String),
     /// The core refused a computation (kinematics of an invalid pose, ...).
     Core(aerolink_core::Error),
-    /// The physics state became non-finite or left the configured bounds at time `time` [s].
+    /// The physics state became non-finite or left the configured bounds at time `time` \[s\].
     Diverged {
-        /// Simulated time of the divergence [s].
+        /// Simulated time of the divergence \[s\].
         time: f64,
         /// What diverged.
         what: String,
     },
-    /// The flight controller returned an error at time `time` [s].
+    /// The flight controller returned an error at time `time` \[s\].
     Controller {
-        /// Simulated time [s].
+        /// Simulated time \[s\].
         time: f64,
         /// The controller's message.
         message: String,
     },
-    /// The run was stopped through the stop flag (e.g. Ctrl-C) at time `time` [s].
+    /// The run was stopped through the stop flag (e.g. Ctrl-C) at time `time` \[s\].
     Interrupted {
-        /// Simulated time [s].
+        /// Simulated time \[s\].
         time: f64,
     },
     /// Writing or reading a log file failed.

@@ -20,7 +20,7 @@ fn pose() -> String {
     )
 }
 
-/// `foxglove.FrameTransforms`: `{ transforms: [FrameTransform] }`.
+/// `foxglove.FrameTransforms`: `{ transforms: \[FrameTransform\] }`.
 pub fn frame_transforms_schema() -> String {
     format!(
         r#"{{"title":"foxglove.FrameTransforms","description":"An array of FrameTransform messages","type":"object","properties":{{"transforms":{{"type":"array","items":{{"title":"foxglove.FrameTransform","type":"object","properties":{{"timestamp":{TIME},"parent_frame_id":{{"type":"string"}},"child_frame_id":{{"type":"string"}},"translation":{VECTOR3},"rotation":{QUATERNION}}}}}}}}}}}"#
@@ -69,7 +69,10 @@ mod tests {
         for (s, title) in [
             (frame_transforms_schema(), FRAME_TRANSFORMS),
             (scene_update_schema(), SCENE_UPDATE),
-            (object_schema("aerolink.Command", "c", &["lambda", "phi"]), "aerolink.Command"),
+            (
+                object_schema("aerolink.Command", "c", &["lambda", "phi"]),
+                "aerolink.Command",
+            ),
         ] {
             let v: serde_json::Value = serde_json::from_str(&s).unwrap();
             assert_eq!(v["title"], title);

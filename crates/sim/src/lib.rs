@@ -7,7 +7,8 @@
 //! * [`actuators`]: rotor lag (eq. 11–12), gimbal servo (eq. 13–14), joint servo reference;
 //! * [`sensors`]: motion capture with noise and latency, gyro, encoders;
 //! * [`controller`]: the [`controller::FlightController`] trait the loop calls at the control rate;
-//! * [`simulation`]: [`Simulation`], the stepping loop with zero-order hold and metrics hooks;
+//! * [`simulation`]: [`Simulation`], the stepping loop with zero-order hold, observers
+//!   ([`SimObserver`], e.g. [`simulation::ExcursionMetrics`]) and a stop flag;
 //! * [`mcap_log`]: [`McapLogger`], Foxglove-ready MCAP files.
 #![warn(missing_docs)]
 
@@ -15,12 +16,12 @@ pub use aerolink_core as core;
 
 pub mod actuators;
 pub mod config;
+pub mod controller;
 pub mod error;
 pub mod foxglove_schemas;
 pub mod mcap_log;
-pub mod controller;
-pub mod sensors;
 pub mod scenarios;
+pub mod sensors;
 pub mod simulation;
 pub mod world;
 

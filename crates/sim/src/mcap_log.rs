@@ -64,7 +64,7 @@ pub mod topics {
 /// Logger settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct McapLoggerConfig {
-    /// Rate of `/tf`, `/scene` and `/true_state` [Hz], default 50 (at most one per physics step).
+    /// Rate of `/tf`, `/scene` and `/true_state` \[Hz\], default 50 (at most one per physics step).
     pub visual_rate: f64,
     /// Thrust arrow length per newton [m/N], default 0.02 (30 N → 0.6 m).
     pub arrow_length_per_newton: f64,
@@ -134,7 +134,10 @@ impl McapLogger {
             "jsonschema",
             schemas::frame_transforms_schema().as_bytes(),
         )?;
-        channels.insert(topics::TF, writer.add_channel(tf_schema, topics::TF, "json", &meta)?);
+        channels.insert(
+            topics::TF,
+            writer.add_channel(tf_schema, topics::TF, "json", &meta)?,
+        );
         let scene_schema = writer.add_schema(
             schemas::SCENE_UPDATE,
             "jsonschema",
@@ -145,9 +148,24 @@ impl McapLogger {
             writer.add_channel(scene_schema, topics::SCENE, "json", &meta)?,
         );
         let json_channels: [(&'static str, &str, &str, &[&str]); 8] = [
-            (topics::SETPOINT, "aerolink.Setpoint", "controller setpoint", &["setpoint"]),
-            (topics::STATE_ESTIMATE, "aerolink.StateEstimate", "controller state estimate", &["estimate"]),
-            (topics::ERRORS, "aerolink.Errors", "tracking errors", &["errors"]),
+            (
+                topics::SETPOINT,
+                "aerolink.Setpoint",
+                "controller setpoint",
+                &["setpoint"],
+            ),
+            (
+                topics::STATE_ESTIMATE,
+                "aerolink.StateEstimate",
+                "controller state estimate",
+                &["estimate"],
+            ),
+            (
+                topics::ERRORS,
+                "aerolink.Errors",
+                "tracking errors",
+                &["errors"],
+            ),
             (
                 topics::WRENCH,
                 "aerolink.Wrench",
@@ -160,7 +178,12 @@ impl McapLogger {
                 "commands: lambda [N], phi, theta, q [rad]; thrust produced [N]",
                 &["lambda", "phi", "theta", "q_pitch", "q_yaw", "thrust"],
             ),
-            (topics::ALLOCATION, "aerolink.AllocationStatus", "allocation status", &["status"]),
+            (
+                topics::ALLOCATION,
+                "aerolink.AllocationStatus",
+                "allocation status",
+                &["status"],
+            ),
             (
                 topics::SENSORS,
                 "aerolink.SensorReadings",
@@ -171,7 +194,20 @@ impl McapLogger {
                 topics::TRUE_STATE,
                 "aerolink.TrueState",
                 "ground truth: root pose/twist, CoG, joints, gimbals, momentum (world, SI)",
-                &["root_position", "root_attitude_wxyz", "root_velocity", "root_angular_velocity", "cog", "cog_velocity", "q_pitch", "q_yaw", "phi", "theta", "linear_momentum", "angular_momentum"],
+                &[
+                    "root_position",
+                    "root_attitude_wxyz",
+                    "root_velocity",
+                    "root_angular_velocity",
+                    "cog",
+                    "cog_velocity",
+                    "q_pitch",
+                    "q_yaw",
+                    "phi",
+                    "theta",
+                    "linear_momentum",
+                    "angular_momentum",
+                ],
             ),
         ];
         for (topic, title, description, fields) in json_channels {
@@ -192,14 +228,18 @@ impl McapLogger {
         })
     }
 
-    /// Writes one JSON message on `topic` at simulated time `time` [s]. Log times never go
+    /// Writes one JSON message on `topic` at simulated time `time` \[s\]. Log times never go
     /// backwards (a time before the last message's is logged at the last message's time).
     pub fn write_json(&mut self, topic: &str, time: f64, value: &Value) -> Result<(), SimError> {
         let Some(&channel_id) = self.channels.get(topic) else {
-            return Err(SimError::InvalidConfig(format!("unknown log topic {topic}")));
+            return Err(SimError::InvalidConfig(format!(
+                "unknown log topic {topic}"
+            )));
         };
         let Some(writer) = self.writer.as_mut() else {
-            return Err(SimError::InvalidConfig("the MCAP log is already finished".into()));
+            return Err(SimError::InvalidConfig(
+                "the MCAP log is already finished".into(),
+            ));
         };
         let ns = ((time.max(0.0) * 1e9).round() as u64).max(self.last_time_ns);
         self.last_time_ns = ns;
@@ -240,8 +280,18 @@ impl McapLogger {
             let roll_name = format!("gimbal{}_roll", i + 1);
             let rotor_name = format!("rotor{}", i + 1);
             transforms.push(transform_json(t, "world", &link_name, &link));
-            transforms.push(transform_json(t, &link_name, &roll_name, &(link.inverse() * roll)));
-            transforms.push(transform_json(t, &roll_name, &rotor_name, &(roll.inverse() * rotor)));
+            transforms.push(transform_json(
+                t,
+                &link_name,
+                &roll_name,
+                &(link.inverse() * roll),
+            ));
+            transforms.push(transform_json(
+                t,
+                &roll_name,
+                &rotor_name,
+                &(roll.inverse() * rotor),
+            ));
             let length = params.links[i].joint.pitch_origin[0].abs().max(0.05);
             entities.push(json!({
                 "timestamp": time_json(t),
@@ -257,7 +307,8 @@ impl McapLogger {
             }));
             let lambda = sim.thrust()[i];
             let arm = params.links[i].gimbal.rotor_arm;
-            let to_z = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), -std::f64::consts::FRAC_PI_2);
+            let to_z =
+                UnitQuaternion::from_axis_angle(&Vector3::y_axis(), -std::f64::consts::FRAC_PI_2);
             entities.push(json!({
                 "timestamp": time_json(t),
                 "frame_id": rotor_name,
@@ -302,7 +353,11 @@ impl McapLogger {
                          "size": {"x": 0.05, "y": 0.05, "z": 0.05}, "color": color(0.1, 0.8, 0.2, 1.0)}],
         }));
         self.write_json(topics::TF, t, &json!({ "transforms": transforms }))?;
-        self.write_json(topics::SCENE, t, &json!({ "deletions": [], "entities": entities }))?;
+        self.write_json(
+            topics::SCENE,
+            t,
+            &json!({ "deletions": [], "entities": entities }),
+        )?;
         let (v, w) = world.root_twist();
         let js = world.joint_state();
         let m = world.momentum();
@@ -351,7 +406,11 @@ impl<const N: usize> SimObserver<N> for McapLogger {
             self.write_json(topics::SETPOINT, t, &json!({"time": t, "setpoint": v}))?;
         }
         if let Some(v) = &d.estimate {
-            self.write_json(topics::STATE_ESTIMATE, t, &json!({"time": t, "estimate": v}))?;
+            self.write_json(
+                topics::STATE_ESTIMATE,
+                t,
+                &json!({"time": t, "estimate": v}),
+            )?;
         }
         if let Some(v) = &d.errors {
             self.write_json(topics::ERRORS, t, &json!({"time": t, "errors": v}))?;

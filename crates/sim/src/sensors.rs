@@ -17,9 +17,9 @@ use crate::world::JointState;
 /// One motion-capture sample of the root link `{L_1}`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MocapReading {
-    /// Time at which the measured pose was true [s] (reading time minus latency).
+    /// Time at which the measured pose was true \[s\] (reading time minus latency).
     pub sample_time: f64,
-    /// Position of the `{L_1}` origin, world frame [m].
+    /// Position of the `{L_1}` origin, world frame \[m\].
     pub position: Vector3<f64>,
     /// Attitude `{W}R_{L_1}`.
     pub attitude: UnitQuaternion<f64>,
@@ -32,17 +32,17 @@ pub struct MocapReading {
 /// Everything the controller receives at one update.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SensorReadings<const N: usize> {
-    /// Time of the reading [s].
+    /// Time of the reading \[s\].
     pub time: f64,
     /// Latest motion-capture sample (held between samples).
     pub mocap: MocapReading,
     /// Gyro: angular velocity of `{L_1}` in its own axes, with white noise [rad/s].
     pub gyro: Vector3<f64>,
-    /// Joint encoders q [rad] (quantised).
+    /// Joint encoders q \[rad\] (quantised).
     pub joints: JointAngles<N>,
-    /// Gimbal roll encoders φ [rad] (quantised).
+    /// Gimbal roll encoders φ \[rad\] (quantised).
     pub phi: [f64; N],
-    /// Gimbal pitch encoders θ [rad] (quantised).
+    /// Gimbal pitch encoders θ \[rad\] (quantised).
     pub theta: [f64; N],
 }
 
@@ -71,7 +71,7 @@ impl<const N: usize> SensorReadings<N> {
 /// True root state at one instant (kept for the latency buffer).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RootSample {
-    /// Time [s].
+    /// Time \[s\].
     pub time: f64,
     /// `{W}T_{L_1}`.
     pub pose: Isometry3<f64>,
@@ -199,7 +199,9 @@ impl<const N: usize> SensorModel<N> {
             *v = quantise(*v, c.joint_encoder_resolution);
         }
         let phi = joints.phi.map(|v| quantise(v, c.gimbal_encoder_resolution));
-        let theta = joints.theta.map(|v| quantise(v, c.gimbal_encoder_resolution));
+        let theta = joints
+            .theta
+            .map(|v| quantise(v, c.gimbal_encoder_resolution));
         SensorReadings {
             time,
             mocap,

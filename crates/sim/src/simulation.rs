@@ -7,27 +7,29 @@ use std::sync::Arc;
 use aerolink_core::multilink::{JointAngles, RobotModel};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
-use crate::actuators::{clamp_thrust, gimbal_servo_acceleration, JointReference, RotorLag};
+use crate::actuators::{rotor_params, servo_params, JointReference, RotorModel};
 use crate::config::SimConfig;
 use crate::controller::{ActuatorCommand, ControllerOutput, FlightController};
 use crate::sensors::{RootSample, SensorModel, SensorReadings};
-use crate::world::{gimbal_axis_inertias, Actuation, JointState, Momentum, RobotWorld, WorldSettings};
+use crate::world::{
+    gimbal_axis_inertias, Actuation, JointState, Momentum, RobotWorld, WorldSettings,
+};
 use crate::SimError;
 
 /// Initial state of a run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct InitialState<const N: usize> {
-    /// Position of the `{L_1}` origin, world [m], default `[0, 0, 1]`.
+    /// Position of the `{L_1}` origin, world \[m\], default `[0, 0, 1]`.
     pub root_position: Vector3<f64>,
     /// Attitude `{W}R_{L_1}`, default identity.
     pub root_attitude: UnitQuaternion<f64>,
-    /// Joint angles q [rad], default all zero (a straight line).
+    /// Joint angles q \[rad\], default all zero (a straight line).
     pub q: JointAngles<N>,
-    /// Gimbal roll angles φ [rad], default 0.
+    /// Gimbal roll angles φ \[rad\], default 0.
     pub phi: [f64; N],
-    /// Gimbal pitch angles θ [rad], default 0.
+    /// Gimbal pitch angles θ \[rad\], default 0.
     pub theta: [f64; N],
-    /// Thrust the rotors already produce, and the initial command [N], default 0.
+    /// Thrust the rotors already produce, and the initial command \[N\], default 0.
     pub lambda: [f64; N],
     /// Velocity of the root body's CoG, world [m/s], default 0.
     pub root_velocity: Vector3<f64>,
@@ -72,7 +74,7 @@ pub enum RunOutcome {
 /// Summary of a run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunReport {
-    /// Simulated time at the end [s].
+    /// Simulated time at the end \[s\].
     pub end_time: f64,
     /// Physics steps taken in this run.
     pub steps: u64,
@@ -111,11 +113,11 @@ pub trait SimObserver<const N: usize> {
 pub struct ExcursionMetrics {
     start_cog: Option<Vector3<f64>>,
     start_root: Option<Vector3<f64>>,
-    /// Largest distance of the CoG from its start [m].
+    /// Largest distance of the CoG from its start \[m\].
     pub max_cog_excursion: f64,
-    /// Largest distance of the `{L_1}` origin from its start [m].
+    /// Largest distance of the `{L_1}` origin from its start \[m\].
     pub max_root_excursion: f64,
-    /// Largest rotation of the root link from its start [rad].
+    /// Largest rotation of the root link from its start \[rad\].
     pub max_root_rotation: f64,
     start_attitude: Option<UnitQuaternion<f64>>,
 }
@@ -146,13 +148,15 @@ pub struct Simulation<const N: usize> {
     steps: u64,
     control_period_steps: u64,
     command: ActuatorCommand<N>,
-    rotors: [RotorLag; N],
+    rotors: [RotorModel; N],
     thrust: [f64; N],
     joint_reference: [[JointReference; 2]; N],
     actuation: Actuation<N>,
     start_root: Vector3<f64>,
     stop_flag: Option<Arc<AtomicBool>>,
     last_output: Option<ControllerOutput<N>>,
+    /// Gimbal rates (φ̇, θ̇) after the previous step, for the mid-step rate of the servo's D term.
+    previous_gimbal_rates: Option<([f64; N], [f64; N])>,
 }
 
 impl<const N: usize> Simulation<N> {
@@ -168,8 +172,15 @@ impl<const N: usize> Simulation<N> {
         initial: &InitialState<N>,
     ) -> Result<Self, SimError> {
         config.validate()?;
-        let root = Isometry3::from_parts(Translation3::from(initial.root_position), initial.root_attitude);
-        let gravity = if config.gravity_enabled { model.gravity() } else { 0.0 };
+        let root = Isometry3::from_parts(
+            Translation3::from(initial.root_position),
+            initial.root_attitude,
+        );
+        let gravity = if config.gravity_enabled {
+            model.gravity()
+        } else {
+            0.0
+        };
         let mut world = RobotWorld::new(
             &model,
             &root,
@@ -187,24 +198,28 @@ impl<const N: usize> Simulation<N> {
             world.set_root_velocity(&initial.root_velocity, &initial.root_angular_velocity);
         }
         let limits = model.thrust_limits();
-        let mut rotors = [RotorLag::default(); N];
+        let mut rotors = [RotorModel::new(rotor_params(&config.rotor, [0.0, 1.0]), 0.0)?; N];
         let mut thrust = [0.0; N];
-        for i in 0..N {
-            let l = if config.thrust_enabled {
-                clamp_thrust(initial.lambda[i], limits[i])
+        for (i, (rotor, limit)) in rotors.iter_mut().zip(limits.iter()).enumerate() {
+            *rotor = RotorModel::new(rotor_params(&config.rotor, *limit), initial.lambda[i])?;
+            thrust[i] = if config.thrust_enabled {
+                rotor.thrust()
             } else {
                 0.0
             };
-            rotors[i] = RotorLag::at_thrust(l, &config.rotor);
-            thrust[i] = l;
         }
         let mut joint_reference = [[JointReference::default(); 2]; N];
-        for (i, r) in joint_reference.iter_mut().enumerate().take(N.saturating_sub(1)) {
+        for (i, r) in joint_reference
+            .iter_mut()
+            .enumerate()
+            .take(N.saturating_sub(1))
+        {
             r[0].position = initial.q.pitch[i];
             r[1].position = initial.q.yaw[i];
         }
-        let control_period_steps =
-            ((1.0 / config.control_rate) / config.physics_dt).round().max(1.0) as u64;
+        let control_period_steps = ((1.0 / config.control_rate) / config.physics_dt)
+            .round()
+            .max(1.0) as u64;
         let mut sim = Self {
             model,
             config,
@@ -226,6 +241,7 @@ impl<const N: usize> Simulation<N> {
             start_root: initial.root_position,
             stop_flag: None,
             last_output: None,
+            previous_gimbal_rates: None,
         };
         sim.record_sample();
         Ok(sim)
@@ -263,7 +279,7 @@ impl<const N: usize> Simulation<N> {
         &self.world
     }
 
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub fn time(&self) -> f64 {
         self.time
     }
@@ -283,7 +299,7 @@ impl<const N: usize> Simulation<N> {
         self.command = command;
     }
 
-    /// The thrust each rotor produces now (after the lag and the limits) [N].
+    /// The thrust each rotor produces now (after the lag and the limits) \[N\].
     pub fn thrust(&self) -> &[f64; N] {
         &self.thrust
     }
@@ -335,7 +351,6 @@ impl<const N: usize> Simulation<N> {
         let dt = self.config.physics_dt;
         let params = *self.model.params();
         let js = self.world.joint_state();
-        let limits = self.model.thrust_limits();
         let mut act = Actuation::<N>::default();
         for (i, link) in params.links.iter().enumerate() {
             if i + 1 < N {
@@ -351,29 +366,38 @@ impl<const N: usize> Simulation<N> {
                     self.joint_reference[i][1].advance(target_y, speed, dt);
                 }
             }
-            let cmd = if self.config.thrust_enabled {
-                clamp_thrust(self.command.lambda[i], limits[i])
+            if self.config.thrust_enabled {
+                let cmd = finite_or(self.command.lambda[i], 0.0);
+                self.thrust[i] = self.rotors[i].step(cmd, dt)?.thrust;
             } else {
-                0.0
-            };
-            self.thrust[i] = self.rotors[i].advance(cmd, dt, &self.config.rotor);
+                self.thrust[i] = 0.0;
+            }
             let g = &link.gimbal;
-            let phi_target = finite_or(self.command.phi[i], js.phi[i]).clamp(g.roll_limits[0], g.roll_limits[1]);
-            let theta_target =
-                finite_or(self.command.theta[i], js.theta[i]).clamp(g.pitch_limits[0], g.pitch_limits[1]);
+            let phi_target =
+                finite_or(self.command.phi[i], js.phi[i]).clamp(g.roll_limits[0], g.roll_limits[1]);
+            let theta_target = finite_or(self.command.theta[i], js.theta[i])
+                .clamp(g.pitch_limits[0], g.pitch_limits[1]);
             let (i_roll, i_pitch) = gimbal_axis_inertias(&params, i, js.theta[i]);
+            // rapier integrates semi-implicitly: the rate after a step belongs to the middle of
+            // that step. The D term uses the rate extrapolated to now, which keeps eq. 13's
+            // damping second-order accurate instead of lagging by dt/2.
+            let (phi_rate, theta_rate) = match self.previous_gimbal_rates {
+                Some((p, t)) => (
+                    1.5 * js.phi_rate[i] - 0.5 * p[i],
+                    1.5 * js.theta_rate[i] - 0.5 * t[i],
+                ),
+                None => (js.phi_rate[i], js.theta_rate[i]),
+            };
             let s = &self.config.gimbal_servo;
-            act.roll_torque[i] = i_roll
-                * gimbal_servo_acceleration(s.roll_kp, s.roll_kd, phi_target, js.phi[i], js.phi_rate[i]);
-            act.pitch_torque[i] = i_pitch
-                * gimbal_servo_acceleration(
-                    s.pitch_kp,
-                    s.pitch_kd,
-                    theta_target,
-                    js.theta[i],
-                    js.theta_rate[i],
-                );
+            act.roll_torque[i] =
+                servo_params(s.roll_kp, s.roll_kd, i_roll).torque(js.phi[i], phi_rate, phi_target);
+            act.pitch_torque[i] = servo_params(s.pitch_kp, s.pitch_kd, i_pitch).torque(
+                js.theta[i],
+                theta_rate,
+                theta_target,
+            );
         }
+        self.previous_gimbal_rates = Some((js.phi_rate, js.theta_rate));
         act.thrust = self.thrust;
         act.joint_reference = self.joint_reference;
         self.world.step(&act, &self.config.joint_servo);
@@ -387,7 +411,9 @@ impl<const N: usize> Simulation<N> {
     fn check_divergence(&self) -> Result<(), SimError> {
         let root = self.world.root_pose();
         let p = root.translation.vector;
-        let what = if !p.iter().all(|v| v.is_finite()) || !root.rotation.coords.iter().all(|v| v.is_finite()) {
+        let what = if !p.iter().all(|v| v.is_finite())
+            || !root.rotation.coords.iter().all(|v| v.is_finite())
+        {
             Some("non-finite root pose".to_string())
         } else if (p - self.start_root).norm() > self.config.divergence.max_distance {
             Some(format!(
@@ -415,7 +441,7 @@ impl<const N: usize> Simulation<N> {
         }
     }
 
-    /// Runs for `duration` [s] of simulated time: the controller is called every control period
+    /// Runs for `duration` \[s\] of simulated time: the controller is called every control period
     /// (at t = 0 first) and its command held; observers see every control update and step and
     /// are finished at the end however the run ends (divergence, controller error, stop flag).
     /// Errors are only those of the observers (e.g. a log that cannot be written).
@@ -454,7 +480,11 @@ impl<const N: usize> Simulation<N> {
         report: &mut RunReport,
     ) -> Result<(), SimError> {
         for _ in 0..steps {
-            if self.stop_flag.as_ref().is_some_and(|f| f.load(Ordering::Relaxed)) {
+            if self
+                .stop_flag
+                .as_ref()
+                .is_some_and(|f| f.load(Ordering::Relaxed))
+            {
                 report.outcome = RunOutcome::Interrupted;
                 return Ok(());
             }

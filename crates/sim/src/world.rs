@@ -118,7 +118,8 @@ pub fn frame_poses<const N: usize>(
             let inter = link
                 * offset(v3(&j.pitch_origin))
                 * rotation(axis_rotation(&j.pitch_axis, q.pitch[i]));
-            link = inter * offset(v3(&j.yaw_origin)) * rotation(axis_rotation(&j.yaw_axis, q.yaw[i]));
+            link =
+                inter * offset(v3(&j.yaw_origin)) * rotation(axis_rotation(&j.yaw_axis, q.yaw[i]));
             out.inter_joints.push(inter);
         }
     }
@@ -129,20 +130,33 @@ pub fn frame_poses<const N: usize>(
 /// `(about the roll axis: roll + pitch modules, about the pitch axis: pitch module)`.
 /// This is the I_φ that actually acts on the body (eq. 13, 15, 22); eq. 15's `2 m l²` only
 /// approximates it.
-pub fn gimbal_axis_inertias<const N: usize>(params: &RobotParams<N>, i: usize, theta: f64) -> (f64, f64) {
+pub fn gimbal_axis_inertias<const N: usize>(
+    params: &RobotParams<N>,
+    i: usize,
+    theta: f64,
+) -> (f64, f64) {
     let Some(link) = params.links.get(i) else {
         return (0.0, 0.0);
     };
     let g = &link.gimbal;
     let x = Vector3::x();
-    let about_axis = |b: &RigidBodyParams, r: &Matrix3<f64>, c: &Vector3<f64>, axis: &Vector3<f64>| {
-        let i_rot = r * b.inertia_matrix() * r.transpose();
-        let perp = c - axis * axis.dot(c);
-        axis.dot(&(i_rot * axis)) + b.mass * perp.norm_squared()
-    };
-    let roll_part = about_axis(&g.roll_module, &Matrix3::identity(), &g.roll_module.cog_vector(), &x);
-    let ry = *axis_rotation(&[0.0, 1.0, 0.0], theta).to_rotation_matrix().matrix();
-    let pitch_cog_in_roll = Vector3::new(0.0, 0.0, g.pitch_offset) + ry * g.pitch_module.cog_vector();
+    let about_axis =
+        |b: &RigidBodyParams, r: &Matrix3<f64>, c: &Vector3<f64>, axis: &Vector3<f64>| {
+            let i_rot = r * b.inertia_matrix() * r.transpose();
+            let perp = c - axis * axis.dot(c);
+            axis.dot(&(i_rot * axis)) + b.mass * perp.norm_squared()
+        };
+    let roll_part = about_axis(
+        &g.roll_module,
+        &Matrix3::identity(),
+        &g.roll_module.cog_vector(),
+        &x,
+    );
+    let ry = *axis_rotation(&[0.0, 1.0, 0.0], theta)
+        .to_rotation_matrix()
+        .matrix();
+    let pitch_cog_in_roll =
+        Vector3::new(0.0, 0.0, g.pitch_offset) + ry * g.pitch_module.cog_vector();
     let pitch_about_roll = about_axis(&g.pitch_module, &ry, &pitch_cog_in_roll, &x);
     let y = Vector3::y();
     let pitch_about_pitch = about_axis(
@@ -167,7 +181,7 @@ pub struct Momentum {
 /// Integration and environment settings of a [`RobotWorld`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WorldSettings {
-    /// Physics step [s], default 0.001.
+    /// Physics step \[s\], default 0.001.
     pub dt: f64,
     /// rapier solver substeps per step, default 1.
     pub substeps: usize,
@@ -263,15 +277,27 @@ impl<const N: usize> RobotWorld<N> {
         let mut rolls = Vec::with_capacity(N);
         let mut rotors = Vec::with_capacity(N);
         for (i, lp) in params.links.iter().enumerate() {
-            links.push(physics.bodies.insert(body(&poses.links[i], &lp.body, fixed_root && i == 0)));
-            rolls.push(physics.bodies.insert(body(&poses.rolls[i], &lp.gimbal.roll_module, false)));
-            rotors.push(physics.bodies.insert(body(&poses.rotors[i], &lp.gimbal.pitch_module, false)));
+            links.push(physics.bodies.insert(body(
+                &poses.links[i],
+                &lp.body,
+                fixed_root && i == 0,
+            )));
+            rolls.push(
+                physics
+                    .bodies
+                    .insert(body(&poses.rolls[i], &lp.gimbal.roll_module, false)),
+            );
+            rotors.push(physics.bodies.insert(body(
+                &poses.rotors[i],
+                &lp.gimbal.pitch_module,
+                false,
+            )));
             if i + 1 < N {
-                inter_joints.push(
-                    physics
-                        .bodies
-                        .insert(body(&poses.inter_joints[i], &lp.joint.inter_joint, false)),
-                );
+                inter_joints.push(physics.bodies.insert(body(
+                    &poses.inter_joints[i],
+                    &lp.joint.inter_joint,
+                    false,
+                )));
             }
         }
         let mut insert = |parent: RigidBodyHandle,
@@ -296,7 +322,9 @@ impl<const N: usize> RobotWorld<N> {
             let handle = physics
                 .multibody_joints
                 .insert(parent, child, builder, true)
-                .ok_or_else(|| SimError::InvalidConfig("rapier refused a multibody joint".into()))?;
+                .ok_or_else(|| {
+                    SimError::InvalidConfig("rapier refused a multibody joint".into())
+                })?;
             Ok(Revolute { handle })
         };
         let mut joint_pitch = Vec::new();
@@ -433,15 +461,15 @@ impl<const N: usize> RobotWorld<N> {
 /// Joint and gimbal angles and rates read from the multibody.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointState<const N: usize> {
-    /// Joint angles q [rad].
+    /// Joint angles q \[rad\].
     pub q: JointAngles<N>,
     /// Joint rates q̇ [rad/s] (same layout as `q`).
     pub q_rate: JointAngles<N>,
-    /// Gimbal roll angles φ [rad].
+    /// Gimbal roll angles φ \[rad\].
     pub phi: [f64; N],
     /// Gimbal roll rates φ̇ [rad/s].
     pub phi_rate: [f64; N],
-    /// Gimbal pitch angles θ [rad].
+    /// Gimbal pitch angles θ \[rad\].
     pub theta: [f64; N],
     /// Gimbal pitch rates θ̇ [rad/s].
     pub theta_rate: [f64; N],
@@ -450,14 +478,14 @@ pub struct JointState<const N: usize> {
 /// Forces and torques to apply during the next physics step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Actuation<const N: usize> {
-    /// Thrust λ_i at `{F_i}` along its z axis [N].
+    /// Thrust λ_i at `{F_i}` along its z axis \[N\].
     pub thrust: [f64; N],
     /// Servo torque about each gimbal roll axis, on the roll body (reaction on the link) [N m].
     pub roll_torque: [f64; N],
     /// Servo torque about each gimbal pitch axis, on the pitch body (reaction on the roll body)
     /// [N m].
     pub pitch_torque: [f64; N],
-    /// Joint servo references (position [rad], rate [rad/s]) for `[pitch_i]`, `[yaw_i]`.
+    /// Joint servo references (position \[rad\], rate [rad/s]) for `[pitch_i]`, `[yaw_i]`.
     pub joint_reference: [[crate::actuators::JointReference; 2]; N],
 }
 
@@ -478,7 +506,7 @@ impl<const N: usize> RobotWorld<N> {
         &self.params
     }
 
-    /// Physics step [s].
+    /// Physics step \[s\].
     pub fn dt(&self) -> f64 {
         self.physics.integration_parameters.dt as f64
     }
@@ -526,22 +554,30 @@ impl<const N: usize> RobotWorld<N> {
 
     /// `{W}T_{L_i}` of link i (0-based).
     pub fn link_pose(&self, i: usize) -> Isometry3<f64> {
-        self.links.get(i).map_or_else(Isometry3::identity, |h| self.pose_of(*h))
+        self.links
+            .get(i)
+            .map_or_else(Isometry3::identity, |h| self.pose_of(*h))
     }
 
     /// `{W}T_{G_i}` of gimbal i's roll frame.
     pub fn roll_pose(&self, i: usize) -> Isometry3<f64> {
-        self.rolls.get(i).map_or_else(Isometry3::identity, |h| self.pose_of(*h))
+        self.rolls
+            .get(i)
+            .map_or_else(Isometry3::identity, |h| self.pose_of(*h))
     }
 
     /// `{W}T_{F_i}` of rotor i's thrust frame.
     pub fn rotor_pose(&self, i: usize) -> Isometry3<f64> {
-        self.rotors.get(i).map_or_else(Isometry3::identity, |h| self.pose_of(*h))
+        self.rotors
+            .get(i)
+            .map_or_else(Isometry3::identity, |h| self.pose_of(*h))
     }
 
     /// `{W}T` of inter-joint body i (0-based, N − 1 of them).
     pub fn inter_joint_pose(&self, i: usize) -> Isometry3<f64> {
-        self.inter_joints.get(i).map_or_else(Isometry3::identity, |h| self.pose_of(*h))
+        self.inter_joints
+            .get(i)
+            .map_or_else(Isometry3::identity, |h| self.pose_of(*h))
     }
 
     /// Root link pose `{W}T_{L_1}`.
@@ -604,7 +640,7 @@ impl<const N: usize> RobotWorld<N> {
         out
     }
 
-    /// Total mass of the rapier bodies [kg].
+    /// Total mass of the rapier bodies \[kg\].
     pub fn total_mass(&self) -> f64 {
         self.bodies_with_params()
             .iter()
@@ -613,7 +649,7 @@ impl<const N: usize> RobotWorld<N> {
             .sum()
     }
 
-    /// System CoG [m] and its velocity [m/s], world frame, from the bodies' poses and velocities
+    /// System CoG \[m\] and its velocity [m/s], world frame, from the bodies' poses and velocities
     /// and the model's mass properties.
     pub fn cog(&self) -> (Vector3<f64>, Vector3<f64>) {
         let mut m = 0.0;
@@ -665,12 +701,33 @@ impl<const N: usize> RobotWorld<N> {
         Momentum { linear, angular }
     }
 
-    /// Largest angular speed of any body [rad/s] (for the divergence check).
+    /// Upper bound of the angular speed of every body, `|ω_root| + Σ |q̇_k|` over the joint and
+    /// gimbal rates [rad/s] (for the divergence check; NaN when a rate is not finite).
     pub fn max_angular_rate(&self) -> f64 {
-        self.bodies_with_params()
-            .iter()
-            .map(|(h, _)| self.body_velocity(*h).1.norm())
-            .fold(0.0, f64::max)
+        // The generalized rates bound every body's angular rate: |ω_b| ≤ |ω_root| + Σ|q̇|, so
+        // this is cheap (no Jacobian products) and never under-reports.
+        let Some((mb, _)) = self
+            .gimbal_roll
+            .first()
+            .and_then(|r| self.physics.multibody_joints.get(r.handle))
+        else {
+            return 0.0;
+        };
+        let gv = mb.generalized_velocity();
+        let revolutes = self.all_revolutes().count();
+        let root_dofs = gv.len().saturating_sub(revolutes);
+        let mut bound = 0.0;
+        if root_dofs == 6 {
+            bound += Vector3::new(gv[3] as f64, gv[4] as f64, gv[5] as f64).norm();
+        }
+        for v in gv.iter().skip(root_dofs) {
+            bound += (*v as f64).abs();
+        }
+        if gv.iter().all(|v| v.is_finite()) {
+            bound
+        } else {
+            f64::NAN
+        }
     }
 
     /// Sets the root's generalized velocity: linear velocity of the root body's CoG `v` [m/s]
@@ -696,9 +753,8 @@ impl<const N: usize> RobotWorld<N> {
     /// Applies `act` (replacing whatever was applied before: rapier keeps forces until they are
     /// reset) and advances the physics by one step.
     pub fn step(&mut self, act: &Actuation<N>, joint_servo: &crate::config::JointServoConfig) {
-        let handles: Vec<RigidBodyHandle> = self.bodies_with_params().iter().map(|(h, _)| *h).collect();
-        for h in &handles {
-            if let Some(b) = self.physics.bodies.get_mut(*h) {
+        for (_, b) in self.physics.bodies.iter_mut() {
+            {
                 b.reset_forces(false);
                 b.reset_torques(false);
             }

@@ -44,8 +44,16 @@ fn a_lightly_damped_fast_servo_makes_only_the_conventional_method_diverge() {
     let fast = Some((2500.0, 5.0));
     let conventional_fast = run(ControlMethod::Conventional, fast);
     let proposed_fast = run(ControlMethod::Proposed, fast);
-    assert!(conventional_fast.diverged.is_some(), "{}", conventional_fast.outcome);
-    assert!(proposed_fast.diverged.is_none(), "{}", proposed_fast.outcome);
+    assert!(
+        conventional_fast.diverged.is_some(),
+        "{}",
+        conventional_fast.outcome
+    );
+    assert!(
+        proposed_fast.diverged.is_none(),
+        "{}",
+        proposed_fast.outcome
+    );
     let conventional = run(ControlMethod::Conventional, None);
     assert!(conventional.diverged.is_none(), "{}", conventional.outcome);
 }

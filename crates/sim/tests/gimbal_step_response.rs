@@ -3,9 +3,10 @@
 //! `φ̈ = k_φ,p (φ_des − φ) − k_φ,d φ̇`, within 1 % of the step over 0.6 s; likewise its pitch
 //! angle for eq. 14. The servo applies its acceleration times the gimbal's real inertia about the
 //! axis (roll + pitch modules with their CoG offsets), so the real masses act on the link.
+//! The closed form is the core's `ServoParams::step_response` (checked there against the ODE).
 
+use aerolink_core::control::actuators::ServoParams;
 use aerolink_core::multilink::{quad::NORMAL_FORM, JointAngles, RobotModel, DRAGON_QUAD};
-use aerolink_sim::actuators::servo_step_response;
 use aerolink_sim::config::SensorConfig;
 use aerolink_sim::{ActuatorCommand, InitialState, SimConfig, Simulation};
 
@@ -34,13 +35,22 @@ fn worst_error(roll: bool, dt: f64) -> f64 {
     }
     sim.set_command(cmd);
     let g = config.gimbal_servo;
-    let (kp, kd) = if roll { (g.roll_kp, g.roll_kd) } else { (g.pitch_kp, g.pitch_kd) };
+    let (kp, kd) = if roll {
+        (g.roll_kp, g.roll_kd)
+    } else {
+        (g.pitch_kp, g.pitch_kd)
+    };
     let mut worst = 0.0f64;
     for _ in 0..(0.6 / dt).round() as usize {
         sim.step().unwrap();
         let s = sim.joint_state();
         let angle = if roll { s.phi[0] } else { s.theta[0] };
-        let expected = servo_step_response(kp, kd, 0.0, step, sim.time());
+        let expected = ServoParams {
+            kp,
+            kd,
+            inertia: 0.0,
+        }
+        .step_response(sim.time(), 0.0, step);
         worst = worst.max((angle - expected).abs() / step);
     }
     worst

@@ -7,7 +7,9 @@ use aerolink_core::multilink::wrench::{achieved_wrench, wrench_matrix};
 use aerolink_core::multilink::{quad::NORMAL_FORM, JointAngles, RobotModel, DRAGON_QUAD};
 use aerolink_sim::config::SensorConfig;
 use aerolink_sim::simulation::ExcursionMetrics;
-use aerolink_sim::{ActuatorCommand, HoldController, InitialState, SimConfig, SimObserver, Simulation};
+use aerolink_sim::{
+    ActuatorCommand, HoldController, InitialState, SimConfig, SimObserver, Simulation,
+};
 use nalgebra::{Matrix3, Vector3, Vector6};
 
 fn hover_thrusts(model: &RobotModel<4>, q: &JointAngles<4>) -> [f64; 4] {
@@ -15,7 +17,10 @@ fn hover_thrusts(model: &RobotModel<4>, q: &JointAngles<4>) -> [f64; 4] {
     let big_q = wrench_matrix(&kin);
     for row in [0, 1, 5] {
         for col in 0..4 {
-            assert!(big_q[(row, col)].abs() < 1e-12, "row {row} of Q must vanish");
+            assert!(
+                big_q[(row, col)].abs() < 1e-12,
+                "row {row} of Q must vanish"
+            );
         }
     }
     // Rows f_z, τ_x, τ_y: A λ = b, minimum norm λ = Aᵀ (A Aᵀ)⁻¹ b.
@@ -26,7 +31,11 @@ fn hover_thrusts(model: &RobotModel<4>, q: &JointAngles<4>) -> [f64; 4] {
     let lambda = [lambda[0], lambda[1], lambda[2], lambda[3]];
     let w = achieved_wrench(&kin, &lambda);
     let target = Vector6::new(0.0, 0.0, b.x, 0.0, 0.0, 0.0);
-    assert!((w - target).norm() < 1e-9, "allocation residual {}", (w - target).norm());
+    assert!(
+        (w - target).norm() < 1e-9,
+        "allocation residual {}",
+        (w - target).norm()
+    );
     lambda
 }
 
@@ -38,7 +47,10 @@ fn quad_hovers_open_loop_within_a_centimetre_for_half_a_second() {
     // dragon_quad.json derived_by_us.square_yaw1.57: [15.717, 20.784, 20.345, 15.278] N.
     let reference = [15.717, 20.784, 20.345, 15.278];
     for (l, r) in lambda.iter().zip(reference) {
-        assert!((l - r).abs() < 0.05, "hover thrust {l} vs the data file's {r}");
+        assert!(
+            (l - r).abs() < 0.05,
+            "hover thrust {l} vs the data file's {r}"
+        );
     }
     let config = SimConfig {
         sensors: SensorConfig::ideal(),
@@ -66,6 +78,14 @@ fn quad_hovers_open_loop_within_a_centimetre_for_half_a_second() {
         "hover: CoG excursion {:.3e} m, root excursion {:.3e} m, root rotation {:.3e} rad",
         metrics.max_cog_excursion, metrics.max_root_excursion, metrics.max_root_rotation
     );
-    assert!(metrics.max_cog_excursion < 0.01, "CoG moved {} m", metrics.max_cog_excursion);
-    assert!(metrics.max_root_excursion < 0.01, "root moved {} m", metrics.max_root_excursion);
+    assert!(
+        metrics.max_cog_excursion < 0.01,
+        "CoG moved {} m",
+        metrics.max_cog_excursion
+    );
+    assert!(
+        metrics.max_root_excursion < 0.01,
+        "root moved {} m",
+        metrics.max_root_excursion
+    );
 }

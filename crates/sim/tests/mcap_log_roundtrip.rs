@@ -11,8 +11,8 @@ use aerolink_sim::controller::{ControlDiagnostics, ControllerError, ControllerOu
 use aerolink_sim::mcap_log::topics;
 use aerolink_sim::sensors::SensorReadings;
 use aerolink_sim::{
-    ActuatorCommand, InitialState, McapLogger, McapLoggerConfig, RunOutcome, SimConfig, SimObserver,
-    Simulation,
+    ActuatorCommand, InitialState, McapLogger, McapLoggerConfig, RunOutcome, SimConfig,
+    SimObserver, Simulation,
 };
 
 const HOVER: [f64; 4] = [15.717, 20.784, 20.345, 15.278];
@@ -30,13 +30,18 @@ type Messages = Vec<(String, u64, serde_json::Value)>;
 
 fn read_back(path: &std::path::Path) -> (Channels, Messages) {
     let bytes = std::fs::read(path).unwrap();
-    let summary = mcap::Summary::read(&bytes).unwrap().expect("the file has a summary section");
+    let summary = mcap::Summary::read(&bytes)
+        .unwrap()
+        .expect("the file has a summary section");
     let mut channels = BTreeMap::new();
     for c in summary.channels.values() {
         let schema = c.schema.as_ref().expect("every channel has a schema");
         assert_eq!(schema.encoding, "jsonschema");
         assert_eq!(c.message_encoding, "json");
-        channels.insert(c.topic.clone(), (0usize, schema.name.clone(), c.message_encoding.clone()));
+        channels.insert(
+            c.topic.clone(),
+            (0usize, schema.name.clone(), c.message_encoding.clone()),
+        );
     }
     let mut messages = Vec::new();
     for m in mcap::MessageStream::new(&bytes).unwrap() {
@@ -65,7 +70,9 @@ fn one_second_run_reads_back_with_all_channels_and_rates() {
     let path = temp_path("run.mcap");
     let mut sim = hover_sim(SimConfig::default());
     let q = JointAngles::from_slice(&NORMAL_FORM).unwrap();
-    let mut controller = |t: f64, s: &SensorReadings<4>| -> Result<ControllerOutput<4>, ControllerError> {
+    let mut controller = |t: f64,
+                          s: &SensorReadings<4>|
+     -> Result<ControllerOutput<4>, ControllerError> {
         Ok(ControllerOutput {
             command: ActuatorCommand {
                 joints: q,
@@ -97,7 +104,15 @@ fn one_second_run_reads_back_with_all_channels_and_rates() {
     assert_eq!(channels[topics::TF].1, "foxglove.FrameTransforms");
     assert_eq!(channels[topics::SCENE].1, "foxglove.SceneUpdate");
     // 40 Hz control updates over 1 s (t = 0, 0.025, …, 0.975).
-    for topic in [topics::SETPOINT, topics::STATE_ESTIMATE, topics::ERRORS, topics::WRENCH, topics::COMMAND, topics::ALLOCATION, topics::SENSORS] {
+    for topic in [
+        topics::SETPOINT,
+        topics::STATE_ESTIMATE,
+        topics::ERRORS,
+        topics::WRENCH,
+        topics::COMMAND,
+        topics::ALLOCATION,
+        topics::SENSORS,
+    ] {
         assert_eq!(channels[topic].0, 40, "{topic}");
     }
     // 50 Hz visuals: t = 0, 0.02, …, 1.0 → 51 messages.
@@ -117,8 +132,18 @@ fn one_second_run_reads_back_with_all_channels_and_rates() {
         .iter()
         .map(|t| t["child_frame_id"].as_str().unwrap().to_string())
         .collect();
-    for f in ["link1", "link4", "gimbal1_roll", "rotor4", "inter_joint3", "cog"] {
-        assert!(frames.contains(&f.to_string()), "frame {f} missing from /tf");
+    for f in [
+        "link1",
+        "link4",
+        "gimbal1_roll",
+        "rotor4",
+        "inter_joint3",
+        "cog",
+    ] {
+        assert!(
+            frames.contains(&f.to_string()),
+            "frame {f} missing from /tf"
+        );
     }
     let scene = messages.iter().find(|m| m.0 == topics::SCENE).unwrap();
     let arrows = scene.2["entities"]
@@ -151,7 +176,11 @@ fn diverged_run_and_dropped_logger_leave_valid_files() {
     let mut logger = McapLogger::create(&path, McapLoggerConfig::default()).unwrap();
     let mut observers: [&mut dyn SimObserver<4>; 1] = [&mut logger];
     let report = sim.run(10.0, &mut controller, &mut observers).unwrap();
-    assert!(matches!(report.outcome, RunOutcome::Diverged { .. }), "{:?}", report.outcome);
+    assert!(
+        matches!(report.outcome, RunOutcome::Diverged { .. }),
+        "{:?}",
+        report.outcome
+    );
     assert!(report.end_time < 10.0);
     drop(logger);
     let (channels, messages) = read_back(&path);
@@ -168,4 +197,47 @@ fn diverged_run_and_dropped_logger_leave_valid_files() {
     let (channels, messages) = read_back(&path);
     assert_eq!(channels[topics::TF].0, 1);
     assert_eq!(messages.len(), 3);
+}
+
+/// Raises the stop flag (what the CLI's Ctrl-C handler does) once the run passes `at` seconds.
+struct StopAt {
+    at: f64,
+    flag: std::sync::Arc<std::sync::atomic::AtomicBool>,
+}
+
+impl SimObserver<4> for StopAt {
+    fn on_step(&mut self, sim: &Simulation<4>) -> Result<(), aerolink_sim::SimError> {
+        if sim.time() >= self.at {
+            self.flag.store(true, std::sync::atomic::Ordering::Relaxed);
+        }
+        Ok(())
+    }
+}
+
+#[test]
+fn interrupted_run_leaves_a_valid_file() {
+    let path = temp_path("interrupted.mcap");
+    let mut sim = hover_sim(SimConfig::default());
+    let flag = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    sim.set_stop_flag(flag.clone());
+    let q = JointAngles::from_slice(&NORMAL_FORM).unwrap();
+    let mut controller = aerolink_sim::HoldController {
+        command: ActuatorCommand {
+            joints: q,
+            lambda: HOVER,
+            phi: [0.0; 4],
+            theta: [0.0; 4],
+        },
+    };
+    let mut logger = McapLogger::create(&path, McapLoggerConfig::default()).unwrap();
+    let mut stop = StopAt { at: 0.3, flag };
+    let mut observers: [&mut dyn SimObserver<4>; 2] = [&mut logger, &mut stop];
+    let report = sim.run(10.0, &mut controller, &mut observers).unwrap();
+    assert_eq!(report.outcome, RunOutcome::Interrupted);
+    assert!((report.end_time - 0.3).abs() < 2e-3, "{}", report.end_time);
+    let (channels, _) = read_back(&path);
+    // The flag is seen before the update due at 0.3 s: control updates at 0, 0.025, …, 0.275
+    // (12), visuals every 20 ms up to 0.3 s (16).
+    assert_eq!(channels[topics::COMMAND].0, 12);
+    assert_eq!(channels[topics::TF].0, 16);
 }

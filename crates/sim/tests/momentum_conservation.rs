@@ -69,6 +69,58 @@ fn momentum_drift_is_small_and_first_order_in_the_step() {
     let (p4, l4) = fine.join().unwrap();
     println!("1 ms: dP {p1:.3e} dL {l1:.3e}; 0.25 ms: dP {p4:.3e} dL {l4:.3e}");
     assert!(p1 < 5e-3 && l1 < 5e-3, "drift at 1 ms: P {p1:e}, L {l1:e}");
-    assert!(l1 / l4 >= 3.8, "angular drift does not shrink with the step: {l1:e} -> {l4:e}");
-    assert!(p1 / p4 >= 3.8, "linear drift does not shrink with the step: {p1:e} -> {p4:e}");
+    assert!(
+        l1 / l4 >= 3.8,
+        "angular drift does not shrink with the step: {l1:e} -> {l4:e}"
+    );
+    assert!(
+        p1 / p4 >= 3.8,
+        "linear drift does not shrink with the step: {p1:e} -> {p4:e}"
+    );
+}
+
+/// The same holds for the longest supported chain: an 8-link robot (36 DoFs) tumbling for 1 s
+/// while its joints and gimbals move keeps its momentum to 5e-3 and does not diverge.
+#[test]
+fn eight_link_chain_conserves_momentum() {
+    const N: usize = 8;
+    let model = RobotModel::new(aerolink_core::multilink::RobotParams::<N>::dragon_like()).unwrap();
+    let mut q = JointAngles::<N>::default();
+    for j in 0..N - 1 {
+        q.yaw[j] = 0.4;
+    }
+    let config = SimConfig {
+        gravity_enabled: false,
+        thrust_enabled: false,
+        sensors: SensorConfig::ideal(),
+        ..SimConfig::default()
+    };
+    let initial = InitialState {
+        q,
+        root_velocity: Vector3::new(0.1, 0.2, -0.1),
+        root_angular_velocity: Vector3::new(0.3, 0.1, -0.2),
+        ..InitialState::default()
+    };
+    let mut sim = Simulation::with_initial_state(model, config, &initial).unwrap();
+    sim.step().unwrap();
+    let m0 = sim.momentum();
+    let (mut dp, mut dl) = (0.0f64, 0.0f64);
+    for _ in 0..1000 {
+        let t = sim.time();
+        let mut target = q;
+        for j in 0..N - 1 {
+            target.pitch[j] = 0.3 * (0.8 * t + j as f64).sin();
+        }
+        let mut cmd = ActuatorCommand::at_joints(target);
+        for i in 0..N {
+            cmd.phi[i] = 0.5 * (3.0 * t + i as f64).sin();
+        }
+        sim.set_command(cmd);
+        sim.step().unwrap();
+        let m = sim.momentum();
+        dp = dp.max((m.linear - m0.linear).norm() / m0.linear.norm());
+        dl = dl.max((m.angular - m0.angular).norm() / m0.angular.norm());
+    }
+    println!("N = 8, 1 s: dP {dp:.3e} dL {dl:.3e}");
+    assert!(dp < 5e-3 && dl < 5e-3, "P {dp:e}, L {dl:e}");
 }

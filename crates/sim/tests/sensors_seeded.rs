@@ -55,11 +55,20 @@ fn mocap_is_delayed_held_and_noisy_as_configured() {
     }
     let r = s.read_sensors();
     // t = 0.1 s: the sample taken at 0.1 s shows the state at 0.09 s.
-    let (t_true, p_true) = history.iter().find(|(t, _)| (t - 0.09).abs() < 1e-9).unwrap();
+    let (t_true, p_true) = history
+        .iter()
+        .find(|(t, _)| (t - 0.09).abs() < 1e-9)
+        .unwrap();
     assert!((r.mocap.sample_time - t_true).abs() < 1e-9);
     assert!((r.mocap.position - p_true).norm() < 1e-9);
     // Noise: standard deviation of the position noise ≈ 1 mm.
-    let mut s = sim(3, SensorConfig { mocap_latency: 0.0, ..SensorConfig::default() });
+    let mut s = sim(
+        3,
+        SensorConfig {
+            mocap_latency: 0.0,
+            ..SensorConfig::default()
+        },
+    );
     let mut sum2 = 0.0;
     let n = 400;
     for _ in 0..n {
@@ -71,7 +80,10 @@ fn mocap_is_delayed_held_and_noisy_as_configured() {
         sum2 += (r.mocap.position - truth).norm_squared();
     }
     let sigma = (sum2 / (3.0 * n as f64)).sqrt();
-    assert!((sigma - 1e-3).abs() < 0.15e-3, "position noise sigma {sigma}");
+    assert!(
+        (sigma - 1e-3).abs() < 0.15e-3,
+        "position noise sigma {sigma}"
+    );
     let r = s.read_sensors();
     let res = SensorConfig::default().gimbal_encoder_resolution;
     for v in r.phi {
