@@ -38,7 +38,7 @@ impl From<ControllerArg> for ControlMethod {
 /// `aerolink sim`.
 #[derive(Debug, Args)]
 pub struct SimArgs {
-    /// Scenario: hover, transform, vertical-rhombus (see --list).
+    /// Scenario: hover, transform, vertical-rhombus, disturbance (see --list).
     pub scenario: Option<String>,
     /// List the scenarios and exit.
     #[arg(long)]
@@ -171,12 +171,12 @@ pub fn run(args: SimArgs) -> Result<(), CliError> {
     }
     let Some(name) = args.scenario.as_deref() else {
         return Err(CliError::input(
-            "sim: give a scenario (hover, transform, vertical-rhombus) or --list",
+            "sim: give a scenario (hover, transform, vertical-rhombus, disturbance) or --list",
         ));
     };
     let scenario = Scenario::from_name(name).ok_or_else(|| {
         CliError::input(format!(
-            "sim: unknown scenario {name:?}; one of hover, transform, vertical-rhombus"
+            "sim: unknown scenario {name:?}; one of hover, transform, vertical-rhombus, disturbance"
         ))
     })?;
     let mut options = options(&args, scenario)?;

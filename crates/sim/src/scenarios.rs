@@ -37,11 +37,22 @@ pub enum Scenario {
     Transform,
     /// Hover in the Fig. 6(c)/Fig. 15 pose.
     VerticalRhombus,
+    /// Hover in the normal form, pushed at the end of the last link.
+    Disturbance,
 }
+
+/// The push of the `disturbance` scenario: 20 N sideways (world y) for 0.1 s (2 N s) at the
+/// end of link 4, 5 s into the run.
+pub const DISTURBANCE_PUSH: crate::simulation::ExternalPush = crate::simulation::ExternalPush {
+    link: 3,
+    force: Vector3::new(0.0, 20.0, 0.0),
+    start: 5.0,
+    duration: 0.1,
+};
 
 impl Scenario {
     /// All scenarios with their CLI names.
-    pub const ALL: [(Scenario, &'static str, &'static str); 3] = [
+    pub const ALL: [(Scenario, &'static str, &'static str); 4] = [
         (Scenario::Hover, "hover", "normal form q = [0, π/2, 0, π/2, 0, π/2], 20 s"),
         (
             Scenario::Transform,
@@ -52,6 +63,11 @@ impl Scenario {
             Scenario::VerticalRhombus,
             "vertical-rhombus",
             "Fig. 6(c)/15: the square in a vertical plane, links at 45°, singularity avoidance on (20 s)",
+        ),
+        (
+            Scenario::Disturbance,
+            "disturbance",
+            "normal-form hover, 20 N for 0.1 s sideways on the end of link 4 at t = 5 s (15 s)",
         ),
     ];
 
@@ -76,6 +92,7 @@ impl Scenario {
     pub fn default_duration(&self) -> f64 {
         match self {
             Scenario::Transform => 30.0,
+            Scenario::Disturbance => 15.0,
             _ => 20.0,
         }
     }
@@ -293,6 +310,10 @@ pub struct FlightMetrics {
     pub max_thrust: f64,
     /// Time spent with a thrust at a limit [s].
     pub saturation_time: f64,
+    /// Largest ‖e_r‖ after the settle time [m].
+    pub max_position_error: f64,
+    /// ‖e_r‖ and ‖e_R‖ at the last sample [m, rad].
+    pub final_error: (f64, f64),
 }
 
 impl FlightMetrics {
@@ -381,6 +402,8 @@ impl<const N: usize> SimObserver<N> for FlightMetrics {
         self.sum_e_r += e.component_mul(&e);
         let e_rot = attitude_error(&r, &self.attitude);
         self.sum_e_rot += e_rot.component_mul(&e_rot);
+        self.max_position_error = self.max_position_error.max(e.norm());
+        self.final_error = (e.norm(), e_rot.norm());
         self.samples += 1;
         let js = sim.joint_state();
         for p in js.phi_rate.iter() {
@@ -419,6 +442,10 @@ pub struct ScenarioSummary {
     pub max_thrust: f64,
     /// Time with a thrust at a limit [s].
     pub saturation_time: f64,
+    /// Largest ‖e_r‖ after the settle time [m].
+    pub max_position_error: f64,
+    /// ‖e_r‖ [m] and ‖e_R‖ [rad] at the end of the run.
+    pub final_error: (f64, f64),
     /// Whether the run diverged, and when [s].
     pub diverged: Option<f64>,
     /// How the run ended.
@@ -447,6 +474,9 @@ impl ScenarioSummary {
             "gyro_bands_hz": GYRO_BANDS.iter().map(|(a, b)| [*a, *b]).collect::<Vec<_>>(),
             "max_thrust": self.max_thrust,
             "saturation_time": self.saturation_time,
+            "max_position_error": self.max_position_error,
+            "final_position_error": self.final_error.0,
+            "final_attitude_error": self.final_error.1,
             "diverged": self.diverged.is_some(),
             "diverged_at": self.diverged,
             "outcome": self.outcome,
@@ -513,6 +543,9 @@ pub fn run_scenario(
     if let Some(flag) = &options.stop_flag {
         sim.set_stop_flag(flag.clone());
     }
+    if scenario == Scenario::Disturbance {
+        sim.set_push(Some(DISTURBANCE_PUSH));
+    }
     let (cog, _) = sim.cog();
     let max_speed = model.params().links[0].joint.max_speed;
     let mut controller = CoreFlightController::new(
@@ -555,6 +588,8 @@ pub fn run_scenario(
         gyro_band_power: metrics.gyro_band_power(),
         max_thrust: metrics.max_thrust,
         saturation_time: metrics.saturation_time,
+        max_position_error: metrics.max_position_error,
+        final_error: metrics.final_error,
         diverged,
         outcome,
         sim_time: report.end_time,

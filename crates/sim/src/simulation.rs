@@ -52,6 +52,19 @@ impl<const N: usize> Default for InitialState<N> {
     }
 }
 
+/// An external force pulse on the end of a link (the `disturbance` scenario).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExternalPush {
+    /// Link index (0 = root link).
+    pub link: usize,
+    /// Force in the world frame \[N\].
+    pub force: Vector3<f64>,
+    /// Start time \[s\].
+    pub start: f64,
+    /// Duration \[s\].
+    pub duration: f64,
+}
+
 /// How a run ended.
 #[derive(Debug, Clone, PartialEq)]
 pub enum RunOutcome {
@@ -152,6 +165,7 @@ pub struct Simulation<const N: usize> {
     thrust: [f64; N],
     joint_reference: [[JointReference; 2]; N],
     actuation: Actuation<N>,
+    push: Option<ExternalPush>,
     start_root: Vector3<f64>,
     stop_flag: Option<Arc<AtomicBool>>,
     last_output: Option<ControllerOutput<N>>,
@@ -238,6 +252,7 @@ impl<const N: usize> Simulation<N> {
             thrust,
             joint_reference,
             actuation: Actuation::default(),
+            push: None,
             start_root: initial.root_position,
             stop_flag: None,
             last_output: None,
@@ -309,7 +324,12 @@ impl<const N: usize> Simulation<N> {
         self.last_output.as_ref()
     }
 
-    /// The forces and torques applied during the last step.
+    /// Schedules an external force pulse (or none).
+    pub fn set_push(&mut self, push: Option<ExternalPush>) {
+        self.push = push;
+    }
+
+    /// The forces and torques applied in the last step.
     pub fn actuation(&self) -> &Actuation<N> {
         &self.actuation
     }
@@ -400,6 +420,13 @@ impl<const N: usize> Simulation<N> {
         self.previous_gimbal_rates = Some((js.phi_rate, js.theta_rate));
         act.thrust = self.thrust;
         act.joint_reference = self.joint_reference;
+        if let Some(push) = &self.push {
+            if self.time >= push.start && self.time < push.start + push.duration {
+                if let Some(f) = act.external_force.get_mut(push.link) {
+                    *f = push.force;
+                }
+            }
+        }
         self.world.step(&act, &self.config.joint_servo);
         self.actuation = act;
         self.steps += 1;

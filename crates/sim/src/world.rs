@@ -487,6 +487,9 @@ pub struct Actuation<const N: usize> {
     pub pitch_torque: [f64; N],
     /// Joint servo references (position \[rad\], rate [rad/s]) for `[pitch_i]`, `[yaw_i]`.
     pub joint_reference: [[crate::actuators::JointReference; 2]; N],
+    /// External force on the end of each link (world frame) \[N\], applied at the link's
+    /// `joint.pitch_origin` (one link length along its x axis).
+    pub external_force: [Vector3<f64>; N],
 }
 
 impl<const N: usize> Default for Actuation<N> {
@@ -496,6 +499,7 @@ impl<const N: usize> Default for Actuation<N> {
             roll_torque: [0.0; N],
             pitch_torque: [0.0; N],
             joint_reference: [[crate::actuators::JointReference::default(); 2]; N],
+            external_force: [Vector3::zeros(); N],
         }
     }
 }
@@ -781,6 +785,18 @@ impl<const N: usize> RobotWorld<N> {
             }
             if let Some(b) = bodies.get_mut(self.links[i]) {
                 b.add_torque(to_rapier_vector(&(-roll_axis * act.roll_torque[i])), false);
+            }
+            let push = act.external_force[i];
+            if push != Vector3::zeros() {
+                let end = self.params.links[i].joint.pitch_origin;
+                let point = self.link_pose(i) * nalgebra::Point3::new(end[0], end[1], end[2]);
+                if let Some(b) = self.physics.bodies.get_mut(self.links[i]) {
+                    b.add_force_at_point(
+                        to_rapier_vector(&push),
+                        to_rapier_vector(&point.coords),
+                        false,
+                    );
+                }
             }
         }
         for i in 0..N.saturating_sub(1) {

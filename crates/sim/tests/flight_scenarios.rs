@@ -57,3 +57,27 @@ fn a_lightly_damped_fast_servo_makes_only_the_conventional_method_diverge() {
     let conventional = run(ControlMethod::Conventional, None);
     assert!(conventional.diverged.is_none(), "{}", conventional.outcome);
 }
+
+#[test]
+fn a_push_on_the_last_link_is_rejected_by_both_controllers() {
+    // 20 N sideways for 0.1 s on the end of link 4 at t = 5 s: the CoG is knocked off by more
+    // than 2 cm and both controllers bring it back within 1 cm and 0.02 rad by t = 15 s.
+    for method in [ControlMethod::Proposed, ControlMethod::Conventional] {
+        let options = ScenarioOptions {
+            method,
+            ..ScenarioOptions::default()
+        };
+        let s = run_scenario(model(), Scenario::Disturbance, &options, &mut []).expect("run");
+        assert!(s.diverged.is_none(), "{method:?}: {}", s.outcome);
+        assert!(
+            s.max_position_error > 0.02,
+            "{method:?}: push not felt ({})",
+            s.max_position_error
+        );
+        assert!(
+            s.final_error.0 < 0.01 && s.final_error.1 < 0.02,
+            "{method:?}: {:?}",
+            s.final_error
+        );
+    }
+}
