@@ -21,6 +21,11 @@ impl Rng {
         lo + (hi - lo) * u
     }
 
+    /// Uniform index in 0..n.
+    pub fn index(&mut self, n: usize) -> usize {
+        (self.next_u64() % n as u64) as usize
+    }
+
     /// Standard normal (Box–Muller).
     pub fn normal(&mut self) -> f64 {
         let u1 = self.uniform(1e-12, 1.0);
