@@ -3,6 +3,8 @@
 
 pub mod actuators;
 pub mod allocation;
+pub mod grasp;
+pub mod observer;
 pub mod oscillation;
 pub mod pose;
 pub mod step;
