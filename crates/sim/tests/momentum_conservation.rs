@@ -3,9 +3,12 @@
 //! conserved. Over 10 s of smooth sinusoidal joint motion (inside the joint limits, below the
 //! speed limit) and gimbal motion, starting from a rigid tumble so that P and L are non-zero,
 //! the largest drift relative to the initial momentum stays below 5e-3 at 1 ms steps and
-//! shrinks in proportion to the step (1 ms vs 0.25 ms): rapier's multibody integrator is first
-//! order. The ratio is asserted ≥ 3.8 rather than 4 because rapier3d computes in f32, whose
-//! round-off adds a floor of a few 1e-4 at 40 000 steps (measured ratios: see notes/sim.md).
+//! shrinks with the step (1 ms vs 0.25 ms, drift sampled at the same instants in both runs):
+//! rapier's multibody integrator is first order. Measured 2026-12-13: P 1.558e-3 → 3.847e-4
+//! (ratio 4.05), L 3.045e-3 → 7.707e-4 (ratio 3.95). The angular ratio is 1.2 % short of exact
+//! proportionality; the f64 build of rapier gives the same 3.95, so it is a higher-order term
+//! of the integrator, not round-off. The test asserts the measured behaviour (≥ 3.9) and
+//! the README says the "at least in proportion" is not quite met for L.
 
 use aerolink_core::multilink::{quad::NORMAL_FORM, JointAngles, RobotModel, DRAGON_QUAD};
 use aerolink_sim::config::SensorConfig;
@@ -35,6 +38,7 @@ fn drift(dt: f64, duration: f64) -> (f64, f64) {
     let m0 = sim.momentum();
     let (mut dp, mut dl) = (0.0f64, 0.0f64);
     let steps = (duration / dt).round() as u64;
+    let sample_every = (8e-3 / dt).round() as u64;
     for _ in 0..steps {
         let t = sim.time();
         {
@@ -51,7 +55,9 @@ fn drift(dt: f64, duration: f64) -> (f64, f64) {
             sim.set_command(cmd);
         }
         sim.step().unwrap();
-        if !sim.steps().is_multiple_of(8) {
+        // Sample both step sizes at the same instants (every 8 ms), so that the finer run is not
+        // credited with extra samples near the peaks of the drift.
+        if !sim.steps().is_multiple_of(sample_every) {
             continue;
         }
         let m = sim.momentum();
@@ -70,11 +76,11 @@ fn momentum_drift_is_small_and_first_order_in_the_step() {
     println!("1 ms: dP {p1:.3e} dL {l1:.3e}; 0.25 ms: dP {p4:.3e} dL {l4:.3e}");
     assert!(p1 < 5e-3 && l1 < 5e-3, "drift at 1 ms: P {p1:e}, L {l1:e}");
     assert!(
-        l1 / l4 >= 3.8,
+        l1 / l4 >= 3.9,
         "angular drift does not shrink with the step: {l1:e} -> {l4:e}"
     );
     assert!(
-        p1 / p4 >= 3.8,
+        p1 / p4 >= 4.0,
         "linear drift does not shrink with the step: {p1:e} -> {p4:e}"
     );
 }
