@@ -102,12 +102,12 @@ pub fn run(args: DemoArgs) -> Result<(), CliError> {
         print_json(&json!({ "hover": out, "flights": flights }));
         return Ok(());
     }
-    println!(
+    outln!(
         "aerolink demo: hover allocation of the quad DRAGON (7.355 kg, models/dragon_quad.toml)"
     );
-    println!("joints q = [0, π/2, 0, π/2, 0, π/2]; τ_min in N m per N of thrust (eq. 8–10, 78)\n");
+    outln!("joints q = [0, π/2, 0, π/2, 0, π/2]; τ_min in N m per N of thrust (eq. 8–10, 78)\n");
     for pose in out.as_array().into_iter().flatten() {
-        println!("== {} ==", pose["pose"].as_str().unwrap_or(""));
+        outln!("== {} ==", pose["pose"].as_str().unwrap_or(""));
         for row in pose["allocations"].as_array().into_iter().flatten() {
             let list = |k: &str| -> Vec<f64> {
                 row[k]
@@ -115,31 +115,31 @@ pub fn run(args: DemoArgs) -> Result<(), CliError> {
                     .map(|a| a.iter().filter_map(|x| x.as_f64()).collect())
                     .unwrap_or_default()
             };
-            println!(
+            outln!(
                 "  {:<36} status {:<22} ‖λ‖ {:7.3} N  residual {:.1e}",
                 row["method"].as_str().unwrap_or(""),
                 row["status"].as_str().unwrap_or(""),
                 row["lambda_norm"].as_f64().unwrap_or(f64::NAN),
                 row["residual"].as_f64().unwrap_or(f64::NAN),
             );
-            println!(
+            outln!(
                 "      λ {}  φ {}  θ {}",
                 fmt_list(&list("lambda")),
                 fmt_list(&list("phi")),
                 fmt_list(&list("theta"))
             );
-            println!(
+            outln!(
                 "      f_min {:.3}  τ_min {:.3}  τ'_min (φ fixed) {:.3}",
                 row["f_min"].as_f64().unwrap_or(f64::NAN),
                 row["tau_min"].as_f64().unwrap_or(f64::NAN),
                 row["tau_min_fixed_phi"].as_f64().unwrap_or(f64::NAN),
             );
         }
-        println!();
+        outln!();
     }
     if !flights.is_empty() {
-        println!("== simulated flights (rapier3d, 1 ms physics, 40 Hz control, sensor noise) ==");
-        println!(
+        outln!("== simulated flights (rapier3d, 1 ms physics, 40 Hz control, sensor noise) ==");
+        outln!(
             "  {:<17} {:<12} {:<22} {:>27} {:>27} {:>9} {:>7}  outcome",
             "scenario",
             "controller",
@@ -159,7 +159,7 @@ pub fn run(args: DemoArgs) -> Result<(), CliError> {
                     .collect();
                 format!("[{}]", a.join(","))
             };
-            println!(
+            outln!(
                 "  {:<17} {:<12} {:<22} {:>27} {:>27} {:>9.3} {:>7.1}  {}",
                 f["scenario"].as_str().unwrap_or(""),
                 f["controller"].as_str().unwrap_or(""),
@@ -171,7 +171,7 @@ pub fn run(args: DemoArgs) -> Result<(), CliError> {
                 f["outcome"].as_str().unwrap_or(""),
             );
         }
-        println!("\n  MCAP logs (open in Foxglove): {}", args.out.display());
+        outln!("\n  MCAP logs (open in Foxglove): {}", args.out.display());
     }
     Ok(())
 }

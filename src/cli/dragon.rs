@@ -169,7 +169,7 @@ pub fn run(cmd: DragonCommand) -> Result<(), CliError> {
 fn print_human(v: &Value) {
     if let Value::Object(map) = v {
         for (k, val) in map {
-            println!("{k:>22}: {val}");
+            outln!("{k:>22}: {val}");
         }
     }
 }

@@ -7,6 +7,15 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+/// `println!` that ignores a closed standard output (e.g. piped into `head`) instead of
+/// panicking.
+macro_rules! outln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+
 pub mod demo;
 pub mod dragon;
 pub mod rvm;
@@ -87,7 +96,7 @@ pub fn parse_list(arg: &str, text: &str) -> Result<Vec<f64>, CliError> {
 
 /// Prints a JSON value, pretty when asked.
 pub fn print_json(value: &serde_json::Value) {
-    println!(
+    outln!(
         "{}",
         serde_json::to_string_pretty(value).unwrap_or_else(|_| value.to_string())
     );

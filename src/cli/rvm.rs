@@ -337,8 +337,8 @@ fn modes(args: ModesArgs) -> Result<(), CliError> {
     if args.bar.json {
         print_json(&out);
     } else {
-        println!("frequencies [Hz]: {:?}", model.frequencies_hz());
-        println!(
+        outln!("frequencies [Hz]: {:?}", model.frequencies_hz());
+        outln!(
             "controllable: {} (rank {} of {}); placing {}, tilting {}, mode independency {}",
             model.controllable(),
             model.rank,
@@ -347,13 +347,19 @@ fn modes(args: ModesArgs) -> Result<(), CliError> {
             c.tilting,
             c.mode_independency
         );
-        println!(
+        outln!(
             "exact gramian det {:e} tr {:e} (state); det {:e} tr {:e} (energy-scaled)",
-            ge.det, ge.trace, gs.det, gs.trace
+            ge.det,
+            ge.trace,
+            gs.det,
+            gs.trace
         );
-        println!(
+        outln!(
             "Theorem 2 det {:e} tr {:e} (state); det {:e} tr {:e} (energy-scaled)",
-            t2s.det, t2s.trace, t2e.det, t2e.trace
+            t2s.det,
+            t2s.trace,
+            t2e.det,
+            t2e.trace
         );
     }
     Ok(())
@@ -435,9 +441,12 @@ fn place_cmd(args: PlaceArgs) -> Result<(), CliError> {
     if args.bar.json {
         print_json(&out);
     } else {
-        println!(
+        outln!(
             "{:?}-optimal positions {:?} (metric {:e}); grid optimum {:?}",
-            args.metric, best.positions, best.value, best.grid_positions
+            args.metric,
+            best.positions,
+            best.value,
+            best.grid_positions
         );
     }
     Ok(())
@@ -465,9 +474,11 @@ fn feedforward_cmd(args: FeedforwardArgs) -> Result<(), CliError> {
     if args.bar.json {
         print_json(&out);
     } else {
-        println!(
+        outln!(
             "thrusts [N] {:?}; tip deflection {:.4} m -> {:e} m",
-            ff.thrusts, ff.tip_before, ff.tip_after
+            ff.thrusts,
+            ff.tip_before,
+            ff.tip_after
         );
     }
     Ok(())
@@ -504,7 +515,7 @@ fn lqr_cmd(args: LqrArgs) -> Result<(), CliError> {
     if args.bar.json {
         print_json(&out);
     } else {
-        println!(
+        outln!(
             "LQR gain {:?}; Riccati residual {:e}",
             mat_rows(&sol.gain),
             sol.residual
@@ -547,7 +558,7 @@ fn design_cmd(args: DesignArgs) -> Result<(), CliError> {
     if args.json {
         print_json(&out);
     } else {
-        println!(
+        outln!(
             "objective {:.6}; r = {:?}; u = {:?}; max residual {:e}",
             d.objective,
             d.r,

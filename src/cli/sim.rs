@@ -165,7 +165,7 @@ pub fn run_one(
 pub fn run(args: SimArgs) -> Result<(), CliError> {
     if args.list {
         for (_, name, what) in Scenario::ALL {
-            println!("{name:<18} {what}");
+            outln!("{name:<18} {what}");
         }
         return Ok(());
     }
@@ -195,7 +195,7 @@ pub fn run(args: SimArgs) -> Result<(), CliError> {
         print_json(&summary.to_json());
     } else {
         let j = summary.to_json();
-        println!(
+        outln!(
             "{} / {}: RMS e_r {} m, RMS e_R {} rad, gimbal-φ rate RMS {:.4} rad/s, max λ {:.1} N, {}, real-time ×{:.1}",
             summary.scenario,
             summary.controller,
