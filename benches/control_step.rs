@@ -99,14 +99,7 @@ fn allocation(c: &mut Criterion) {
     let model = RobotModel::new(DRAGON_QUAD).expect("quad");
     let q = JointAngles::from_slice(&NORMAL_FORM).expect("q");
     let kin = model.kinematics(&q, &[0.0; 4], &[0.0; 4]).expect("kin");
-    let hover = Vector6::new(
-        0.0,
-        0.0,
-        model.total_mass() * model.gravity(),
-        0.0,
-        0.0,
-        0.0,
-    );
+    let hover = model.gravity_wrench(&Matrix3::identity());
     let mut request =
         AllocationRequest::wrench(hover + Vector6::new(0.3, -0.2, 0.5, 0.05, -0.04, 0.02));
     request.truncated = hover;

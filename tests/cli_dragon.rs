@@ -154,100 +154,51 @@ fn assert_bad_input(args: &[&str], needle: &str) {
 #[test]
 fn bad_input_exits_with_code_2_and_names_the_argument() {
     let w = "0,0,72,0,0,0";
-    assert_bad_input(
-        &["dragon", "allocate", "--joints", "0,1,2", "--wrench", w],
-        "--joints",
-    );
-    assert_bad_input(
-        &[
-            "dragon",
-            "allocate",
+    let q0 = "0,0,0,0,0,0";
+    // (arguments after `dragon`, the argument the message must name)
+    let cases: [(&[&str], &str); 10] = [
+        (
+            &["allocate", "--joints", "0,1,2", "--wrench", w],
             "--joints",
-            "0,NaN,0,0,0,0",
-            "--wrench",
-            w,
-        ],
-        "--joints",
-    );
-    assert_bad_input(
-        &[
-            "dragon",
-            "allocate",
+        ),
+        (
+            &["allocate", "--joints", "0,NaN,0,0,0,0", "--wrench", w],
             "--joints",
-            "0,2.5,0,0,0,0",
-            "--wrench",
-            w,
-        ],
-        "--joints",
-    );
-    assert_bad_input(
-        &[
-            "dragon",
-            "allocate",
+        ),
+        (
+            &["allocate", "--joints", "0,2.5,0,0,0,0", "--wrench", w],
             "--joints",
-            "0,x,0,0,0,0",
-            "--wrench",
-            w,
-        ],
-        "--joints",
-    );
-    assert_bad_input(
-        &[
-            "dragon",
-            "allocate",
+        ),
+        (
+            &["allocate", "--joints", "0,x,0,0,0,0", "--wrench", w],
             "--joints",
-            "0,0,0,0,0,0",
-            "--wrench",
-            "1,2",
-        ],
-        "--wrench",
-    );
-    assert_bad_input(
-        &[
-            "dragon",
-            "allocate",
-            "--joints",
-            "0,0,0,0,0,0",
-            "--wrench",
-            w,
+        ),
+        (&["allocate", "--joints", q0, "--wrench", "1,2"], "--wrench"),
+        (
+            &[
+                "allocate", "--joints", q0, "--wrench", w, "--method", "magic",
+            ],
             "--method",
-            "magic",
-        ],
-        "--method",
-    );
-    assert_bad_input(
-        &[
-            "dragon",
-            "hover",
-            "--joints",
-            "0,0,0,0,0,0",
+        ),
+        (
+            &["hover", "--joints", q0, "--robot", "no/such.toml"],
             "--robot",
-            "no/such.toml",
-        ],
-        "--robot",
-    );
-    assert_bad_input(
-        &[
-            "dragon",
-            "feasibility",
-            "--joints",
-            "0,0,0,0,0,0",
-            "--phi",
-            "0,0",
-        ],
-        "--phi",
-    );
-    assert_bad_input(
-        &[
-            "dragon",
-            "hover",
-            "--joints",
-            "0,0,0,0,0,0",
+        ),
+        (&["feasibility", "--joints", q0, "--phi", "0,0"], "--phi"),
+        (
+            &["hover", "--joints", q0, "--attitude", "1,2"],
             "--attitude",
-            "1,2",
-        ],
-        "--attitude",
-    );
+        ),
+        (
+            &["oscillation", "--joints", q0, "--servo-kd", "-1"],
+            "--servo-kd",
+        ),
+    ];
+    for (args, needle) in cases {
+        let mut full = vec!["dragon"];
+        full.extend_from_slice(args);
+        assert_bad_input(&full, needle);
+    }
     let dir = std::env::temp_dir().join(format!("aerolink-cli-test-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let bad = dir.join("bad.toml");

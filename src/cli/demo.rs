@@ -17,7 +17,7 @@ use aerolink::core::multilink::JointAngles;
 use clap::Args;
 use serde_json::{json, Value};
 
-use super::dragon::{gravity_wrench, run_allocation};
+use super::dragon::run_allocation;
 use super::{print_json, CliError};
 
 /// Arguments of the demo.
@@ -56,7 +56,7 @@ pub fn run(args: DemoArgs) -> Result<(), CliError> {
     ];
     let mut results = Vec::new();
     for (name, attitude) in poses {
-        let request = AllocationRequest::wrench(gravity_wrench(&model, &attitude));
+        let request = AllocationRequest::wrench(model.gravity_wrench(&attitude));
         let mut rows = Vec::new();
         for (label, method, avoid) in [
             ("two-stage", AllocationMethod::TwoStage, true),

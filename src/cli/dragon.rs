@@ -44,13 +44,13 @@ pub struct OscillationArgs {
     #[arg(long, allow_hyphen_values = true, value_name = "R,P,Y")]
     attitude: Option<String>,
     /// Gimbal servo P gain k_φ,p [1/s²] (eq. 13); default 625 (assumed, see README).
-    #[arg(long, default_value_t = aerolink::core::control::actuators::ServoParams::default().kp)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = aerolink::core::control::actuators::ServoParams::default().kp)]
     servo_kp: f64,
     /// Gimbal servo D gain k_φ,d [1/s] (eq. 13); default 35 (assumed).
-    #[arg(long, default_value_t = aerolink::core::control::actuators::ServoParams::default().kd)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = aerolink::core::control::actuators::ServoParams::default().kd)]
     servo_kd: f64,
     /// Roll inertia I_φ [kg m²] (eq. 15); default 2 m_rotor l² of the robot model.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     roll_inertia: Option<f64>,
     /// Instead of one servo, map the region: servo natural frequency ω_n ∈ {10, 20, 30, 50, 80}
     /// rad/s × damping ratio ζ ∈ {0.05, 0.1, 0.2, 0.4, 0.7, 1.0} × I_φ ∈ {1, 3, 10, 30} × the
@@ -232,15 +232,6 @@ fn gimbal_arg<const N: usize>(name: &str, text: &str) -> Result<[f64; N], CliErr
     Ok(out)
 }
 
-/// Gravity compensation `[m g Rᵀ e_z; 0]` in the CoG frame for attitude `R = {W}R_{CoG}`.
-pub fn gravity_wrench<const N: usize>(
-    model: &RobotModel<N>,
-    attitude: &nalgebra::Matrix3<f64>,
-) -> Vector6<f64> {
-    let f = attitude.transpose() * Vector3::new(0.0, 0.0, model.total_mass() * model.gravity());
-    Vector6::new(f.x, f.y, f.z, 0.0, 0.0, 0.0)
-}
-
 /// Allocates `request` at q from zero gimbal angles; returns the command, report and the
 /// kinematics at the command.
 pub fn run_allocation<const N: usize>(
@@ -309,7 +300,7 @@ fn feasibility<const N: usize>(
 ) -> Result<Value, CliError> {
     let q = joints(model, &a.robot.joints)?;
     let attitude = attitude_arg(a.attitude.as_ref())?;
-    let request = AllocationRequest::wrench(gravity_wrench(model, &attitude));
+    let request = AllocationRequest::wrench(model.gravity_wrench(&attitude));
     let (command, _, hover_kin) = run_allocation(model, &q, &request, AllocatorConfig::default())?;
     let (phi, theta) = match &a.phi {
         Some(t) => (gimbal_arg::<N>("phi", t)?, command.theta),
@@ -331,7 +322,7 @@ fn feasibility<const N: usize>(
 fn hover<const N: usize>(model: &RobotModel<N>, a: &HoverArgs) -> Result<Value, CliError> {
     let q = joints(model, &a.robot.joints)?;
     let attitude = attitude_arg(a.attitude.as_ref())?;
-    let request = AllocationRequest::wrench(gravity_wrench(model, &attitude));
+    let request = AllocationRequest::wrench(model.gravity_wrench(&attitude));
     let config = AllocatorConfig {
         method: a.method.into(),
         ..AllocatorConfig::default()

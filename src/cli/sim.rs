@@ -47,7 +47,7 @@ pub struct SimArgs {
     #[arg(long, value_enum, default_value = "proposed")]
     pub controller: ControllerArg,
     /// Simulated duration [s] (default: the scenario's).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub duration: Option<f64>,
     /// Seed of the sensor noise.
     #[arg(long, default_value_t = 0)]
@@ -56,16 +56,16 @@ pub struct SimArgs {
     #[arg(long, value_name = "FILE")]
     pub mcap: Option<PathBuf>,
     /// Gimbal roll servo P gain k_φ,p [1/s²] (eq. 13).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub servo_kp: Option<f64>,
     /// Gimbal roll servo D gain k_φ,d [1/s] (eq. 13).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub servo_kd: Option<f64>,
     /// Control rate [Hz] (default 40).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub rate: Option<f64>,
     /// Physics step [s] (default 0.001).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub dt: Option<f64>,
     /// Enable Alg. 1 (large-thrust avoidance).
     #[arg(long)]

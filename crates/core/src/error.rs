@@ -118,3 +118,13 @@ pub fn check_finite(what: &'static str, values: &[f64]) -> Result<(), Error> {
     }
     Ok(())
 }
+
+/// Checks that `value` is finite and > 0; otherwise [`Error::InvalidParameter`] naming `what`
+/// and `index`.
+pub fn check_positive(what: &'static str, index: usize, value: f64) -> Result<(), Error> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::InvalidParameter { what, index, value })
+    }
+}

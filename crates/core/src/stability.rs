@@ -419,25 +419,13 @@ pub fn conventional_actuator_polynomial(
     Polynomial::from_descending(&[1.0, gains.k_phi_d - k_prime, gains.k_phi_p])
 }
 
-fn positive(what: &'static str, value: f64) -> Result<(), Error> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(Error::InvalidParameter {
-            what,
-            index: 0,
-            value,
-        })
-    }
-}
-
 /// β of eq. 167, `β ≈ 1 / (m_Σ g L)` [rad/(N m)]: the torque-to-roll-angle gain near hover,
 /// with L the link length approximating the rotor distance from the CoG. Errors unless all
 /// three inputs are positive and finite.
 pub fn beta_estimate(total_mass: f64, gravity: f64, link_length: f64) -> Result<f64, Error> {
-    positive("total mass must be positive", total_mass)?;
-    positive("gravity must be positive", gravity)?;
-    positive("link length must be positive", link_length)?;
+    crate::error::check_positive("total mass must be positive", 0, total_mass)?;
+    crate::error::check_positive("gravity must be positive", 0, gravity)?;
+    crate::error::check_positive("link length must be positive", 0, link_length)?;
     Ok(1.0 / (total_mass * gravity * link_length))
 }
 
@@ -475,7 +463,7 @@ pub fn c_i_phi_bound(
 pub fn critical_roll_inertia(gains: &GainSet, beta: f64, i_sigma: f64) -> Result<f64, Error> {
     gains.check()?;
     crate::error::check_finite("beta", &[beta])?;
-    positive("I_sigma must be positive", i_sigma)?;
+    crate::error::check_positive("I_sigma must be positive", 0, i_sigma)?;
     if gains.k_phi_d <= 0.0 {
         return Ok(0.0);
     }

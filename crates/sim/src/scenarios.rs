@@ -513,8 +513,6 @@ pub fn run_scenario(
     let kin = model
         .kinematics(&q0, &[0.0; 4], &[0.0; 4])
         .map_err(|e| SimError::InvalidConfig(e.to_string()))?;
-    let weight =
-        attitude.transpose() * Vector3::new(0.0, 0.0, model.total_mass() * model.gravity());
     let mut allocator =
         aerolink_core::control::allocation::Allocator::new(AllocatorConfig::default());
     let mut hover = aerolink_core::control::allocation::Command::default();
@@ -522,9 +520,9 @@ pub fn run_scenario(
         .allocate(
             &model,
             &kin,
-            &aerolink_core::control::allocation::AllocationRequest::wrench(nalgebra::Vector6::new(
-                weight.x, weight.y, weight.z, 0.0, 0.0, 0.0,
-            )),
+            &aerolink_core::control::allocation::AllocationRequest::wrench(
+                model.gravity_wrench(&attitude),
+            ),
             &mut hover,
         )
         .map_err(|e| SimError::InvalidConfig(format!("hover allocation: {e}")))?;

@@ -157,8 +157,8 @@ impl ExternalWrenchObserver {
         gravity: f64,
         dt: f64,
     ) -> Result<Vector6<f64>, Error> {
-        check_positive("observer mass m_Σ", mass)?;
-        check_positive("observer time step dt", dt)?;
+        crate::error::check_positive("observer mass m_Σ", 0, mass)?;
+        crate::error::check_positive("observer time step dt", 0, dt)?;
         if !gravity.is_finite() || gravity < 0.0 {
             return Err(Error::InvalidParameter {
                 what: "observer gravity g (must be finite and >= 0)",
@@ -248,18 +248,6 @@ fn rotation_integral(phi: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::identity() + k * a + k * k * b
 }
 
-fn check_positive(what: &'static str, value: f64) -> Result<(), Error> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(Error::InvalidParameter {
-            what,
-            index: 0,
-            value,
-        })
-    }
-}
-
 /// Settings of the object-mass estimation of Alg. 2.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MassEstimatorConfig {
@@ -301,8 +289,8 @@ pub struct MassEstimator {
 impl MassEstimator {
     /// New idle estimator; errors if t_max or g is not finite and > 0.
     pub fn new(config: MassEstimatorConfig) -> Result<Self, Error> {
-        check_positive("mass estimation window t_max", config.window)?;
-        check_positive("mass estimation gravity g", config.gravity)?;
+        crate::error::check_positive("mass estimation window t_max", 0, config.window)?;
+        crate::error::check_positive("mass estimation gravity g", 0, config.gravity)?;
         Ok(Self {
             config,
             start: None,
@@ -386,8 +374,8 @@ fn check_mass_inputs(
     object_mass: f64,
     object_position: &Vector3<f64>,
 ) -> Result<(), Error> {
-    check_positive("robot mass m_Σ", mass)?;
-    check_positive("object mass", object_mass)?;
+    crate::error::check_positive("robot mass m_Σ", 0, mass)?;
+    crate::error::check_positive("object mass", 0, object_mass)?;
     check_finite("robot inertia I_Σ", inertia.as_slice())?;
     check_finite("object position", object_position.as_slice())
 }

@@ -62,9 +62,7 @@ pub fn analyse_pose<const N: usize>(
 ) -> Result<OscillationReport<N>, Error> {
     crate::error::check_finite("[k_phi_p, k_phi_d, I_phi]", &[k_phi_p, k_phi_d, i_phi])?;
     let kin = model.kinematics(q, &[0.0; N], &[0.0; N])?;
-    let up = attitude.transpose()
-        * nalgebra::Vector3::new(0.0, 0.0, model.total_mass() * model.gravity());
-    let hover = Vector6::new(up.x, up.y, up.z, 0.0, 0.0, 0.0);
+    let hover = model.gravity_wrench(attitude);
     let config = AllocatorConfig {
         method: AllocationMethod::Conventional,
         ..AllocatorConfig::default()

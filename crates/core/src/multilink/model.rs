@@ -1,5 +1,7 @@
 //! `RobotModel<N>`: validated parameters of an N-link robot plus the constants derived from them.
 
+use nalgebra::{Matrix3, Vector3, Vector6};
+
 use super::joints::JointAngles;
 use super::kinematics::Kinematics;
 use super::params::RobotParams;
@@ -63,6 +65,14 @@ impl<const N: usize> RobotModel<N> {
         Kinematics::compute(&self.params, q, phi, theta)
     }
 
+    /// The wrench that holds the robot in hover at attitude `{W}R_{CoG}` (eq. 25 without external
+    /// forces): `[m_Σ g Rᵀ e_z; 0]` in the CoG frame.
+    pub fn gravity_wrench(&self, attitude: &Matrix3<f64>) -> Vector6<f64> {
+        let f =
+            attitude.transpose() * Vector3::new(0.0, 0.0, self.total_mass * self.params.gravity);
+        Vector6::new(f.x, f.y, f.z, 0.0, 0.0, 0.0)
+    }
+
     /// Thrust limits `[λ_min, λ_max]` of each rotor [N].
     pub fn thrust_limits(&self) -> [[f64; 2]; N] {
         let mut out = [[0.0; 2]; N];
@@ -70,5 +80,28 @@ impl<const N: usize> RobotModel<N> {
             *slot = [link.gimbal.thrust_min, link.gimbal.thrust_max];
         }
         out
+    }
+}
+
+#[cfg(test)]
+#[allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::indexing_slicing,
+    clippy::panic
+)]
+mod tests {
+    use super::*;
+    use crate::multilink::quad::{fig6c_attitude, DRAGON_QUAD};
+
+    #[test]
+    fn gravity_wrench_points_up_in_the_world_and_has_the_weight() {
+        let model = RobotModel::new(DRAGON_QUAD).unwrap();
+        let r = fig6c_attitude();
+        let w = model.gravity_wrench(&r);
+        let in_world = r * Vector3::new(w[0], w[1], w[2]);
+        let weight = DRAGON_QUAD.total_mass() * DRAGON_QUAD.gravity;
+        assert!((in_world - Vector3::new(0.0, 0.0, weight)).norm() < 1e-12);
+        assert_eq!(Vector3::new(w[3], w[4], w[5]), Vector3::zeros());
     }
 }

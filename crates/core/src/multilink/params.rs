@@ -7,6 +7,7 @@
 
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 
+use crate::error::check_positive;
 use crate::Error;
 
 /// Mass properties of one rigid segment, in the frame it is attached to.
@@ -207,17 +208,6 @@ fn check_limits(what: &'static str, index: usize, l: &[f64; 2]) -> Result<(), Er
             what,
             index,
             value: l[0],
-        });
-    }
-    Ok(())
-}
-
-fn check_positive(what: &'static str, index: usize, v: f64) -> Result<(), Error> {
-    if !(v.is_finite() && v > 0.0) {
-        return Err(Error::InvalidParameter {
-            what,
-            index,
-            value: v,
         });
     }
     Ok(())
