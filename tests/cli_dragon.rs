@@ -156,7 +156,7 @@ fn bad_input_exits_with_code_2_and_names_the_argument() {
     let w = "0,0,72,0,0,0";
     let q0 = "0,0,0,0,0,0";
     // (arguments after `dragon`, the argument the message must name)
-    let cases: [(&[&str], &str); 10] = [
+    let cases: [(&[&str], &str); 15] = [
         (
             &["allocate", "--joints", "0,1,2", "--wrench", w],
             "--joints",
@@ -193,6 +193,14 @@ fn bad_input_exits_with_code_2_and_names_the_argument() {
             &["oscillation", "--joints", q0, "--servo-kd", "-1"],
             "--servo-kd",
         ),
+        (&["max-contact-force", "--width", "-1"], "--width"),
+        (&["max-contact-force", "--width", "0.005"], "--width"),
+        (&["max-contact-force", "--thrust-max", "-1"], "--thrust-max"),
+        (
+            &["max-contact-force", "--torque-max", "NaN"],
+            "--torque-max",
+        ),
+        (&["max-contact-force", "--joints", "0,1"], "--joints"),
     ];
     for (args, needle) in cases {
         let mut full = vec!["dragon"];
@@ -277,4 +285,59 @@ fn the_demo_runs_and_shows_both_poses() {
             assert!(row["residual"].as_f64().unwrap() <= 1e-6, "{row}");
         }
     }
+}
+
+/// `dragon max-contact-force`: the printed optimum satisfies eq. 70 and the bounds of eq. 101–102,
+/// and the joint-only value is the closed form `τ_max / max_j(−g_j)` of the printed
+/// `g = J_cᵀ n_c` (every g_j ≤ 0 in this grasp); with f̄ = 0 both cases agree.
+#[test]
+fn max_contact_force_reports_the_paper_case_and_its_checks() {
+    let v = json_of(&aerolink(&["dragon", "max-contact-force", "--json"]));
+    for key in [
+        "f_c",
+        "f_c_joint_only",
+        "tau_q",
+        "f_in",
+        "primal_residual",
+        "dual_residual",
+        "status",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}: {v}");
+    }
+    assert_eq!(v["status"], "Solved");
+    let f_c = v["f_c"].as_f64().unwrap();
+    let joint_only = v["f_c_joint_only"].as_f64().unwrap();
+    let g = floats(&v["contact_joint_torque_per_newton"]);
+    assert!(g.iter().all(|x| *x <= 1e-12));
+    let closed = 7.0 / g.iter().map(|x| -x).fold(0.0, f64::max);
+    assert!(
+        (joint_only - closed).abs() < 1e-6 * closed,
+        "{joint_only} vs {closed}"
+    );
+    assert!(f_c > 1.8 * joint_only, "{f_c} vs {joint_only}");
+    let f_in: Vec<Vec<f64>> = v["f_in"].as_array().unwrap().iter().map(floats).collect();
+    assert_eq!(f_in.len(), 4);
+    for k in 0..3 {
+        let s: f64 = f_in.iter().map(|f| f[k]).sum();
+        assert!(s.abs() < 1e-6, "Σ f_in[{k}] = {s}");
+    }
+    for f in &f_in {
+        assert!(f[0].hypot(f[1]) <= 10.0 + 1e-6);
+    }
+    for t in floats(&v["tau_q"]) {
+        assert!((-1e-6..=7.0 + 1e-6).contains(&t), "{t}");
+    }
+    assert!((v["width"].as_f64().unwrap() - 0.1).abs() < 1e-9);
+    let v0 = json_of(&aerolink(&[
+        "dragon",
+        "max-contact-force",
+        "--thrust-max",
+        "0",
+        "--json",
+    ]));
+    let (a, b) = (
+        v0["f_c"].as_f64().unwrap(),
+        v0["f_c_joint_only"].as_f64().unwrap(),
+    );
+    assert!((a - b).abs() < 1e-5 * b, "{a} vs {b}");
 }

@@ -1,4 +1,5 @@
-//! `aerolink dragon …`: allocation, feasibility and hover of a DRAGON-type robot.
+//! `aerolink dragon …`: allocation, feasibility, hover, oscillation and the maximum grasp
+//! contact force of a DRAGON-type robot.
 //!
 //! Wrenches are `[fx, fy, fz, tx, ty, tz]` in the CoG frame (origin at the composite CoG, axes of
 //! the base link, by default the root link 1), torques about the CoG. Angles in radians.
@@ -33,6 +34,37 @@ pub enum DragonCommand {
     /// Does the conventional method oscillate in this pose? β, k' and the App. C–D checks
     /// (eq. 35–39, 137, 147, 155–168).
     Oscillation(OscillationArgs),
+    /// Maximum contact force of a two-ended grasp with thrust and with joint torque alone, an
+    /// SOCP (eq. 98–102 with eq. 70–71); default: the paper's case of Sec. 5.4.1.
+    MaxContactForce(MaxContactArgs),
+}
+
+/// `dragon max-contact-force`.
+#[derive(Debug, Args)]
+pub struct MaxContactArgs {
+    /// Joint angles q = [pitch_1, yaw_1, …] [rad]; default the paper's grasp
+    /// `0,1.53,0,π/2,0,1.36` (quad only).
+    #[arg(long, allow_hyphen_values = true, value_name = "Q1,Q2,…")]
+    joints: Option<String>,
+    /// Object width [m]: the contacts are placed on the axes of the end links, beyond their tips
+    /// by the same length, this far apart.
+    #[arg(long, allow_hyphen_values = true, default_value_t = 0.1)]
+    width: f64,
+    /// f̄: bound of each rotor's lateral internal force [N] (eq. 101); paper Sec. 5.4.1: 10.
+    #[arg(long, allow_hyphen_values = true, default_value_t = 10.0)]
+    thrust_max: f64,
+    /// τ_max: joint torque bound [N m] (eq. 102).
+    #[arg(long, allow_hyphen_values = true, default_value_t = 7.0)]
+    torque_max: f64,
+    /// Lower joint torque bound [N m] (eq. 102: 0; e.g. −7 for a symmetric bound).
+    #[arg(long, allow_hyphen_values = true, default_value_t = 0.0)]
+    torque_min: f64,
+    /// Robot description file (TOML); default: the built-in quad.
+    #[arg(long, value_name = "FILE")]
+    robot: Option<PathBuf>,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
 }
 
 /// `dragon oscillation`.
@@ -144,19 +176,20 @@ pub struct HoverArgs {
 
 /// Runs a DRAGON subcommand.
 pub fn run(cmd: DragonCommand) -> Result<(), CliError> {
-    let robot_args = match &cmd {
-        DragonCommand::Allocate(a) => &a.robot,
-        DragonCommand::Feasibility(a) => &a.robot,
-        DragonCommand::Hover(a) => &a.robot,
-        DragonCommand::Oscillation(a) => &a.robot,
+    let (robot_file, json_out) = match &cmd {
+        DragonCommand::Allocate(a) => (&a.robot.robot, a.robot.json),
+        DragonCommand::Feasibility(a) => (&a.robot.robot, a.robot.json),
+        DragonCommand::Hover(a) => (&a.robot.robot, a.robot.json),
+        DragonCommand::Oscillation(a) => (&a.robot.robot, a.robot.json),
+        DragonCommand::MaxContactForce(a) => (&a.robot, a.json),
     };
-    let robot = load(robot_args)?;
-    let json_out = robot_args.json;
+    let robot = load_file(robot_file.as_ref())?;
     let out = with_robot!(&robot, model => match &cmd {
         DragonCommand::Allocate(a) => allocate(model, a)?,
         DragonCommand::Feasibility(a) => feasibility(model, a)?,
         DragonCommand::Hover(a) => hover(model, a)?,
         DragonCommand::Oscillation(a) => oscillation(model, a)?,
+        DragonCommand::MaxContactForce(a) => max_contact(model, a)?,
     });
     if json_out {
         print_json(&out);
@@ -174,9 +207,9 @@ fn print_human(v: &Value) {
     }
 }
 
-/// Loads `--robot` or the built-in quad.
-pub fn load(args: &RobotArgs) -> Result<AnyRobot, CliError> {
-    match &args.robot {
+/// Loads `--robot FILE` or, with `None`, the built-in quad.
+pub fn load_file(path: Option<&PathBuf>) -> Result<AnyRobot, CliError> {
+    match path {
         Some(path) => load_robot(path).map_err(|e| CliError::input(format!("--robot: {e}"))),
         None => dragon_quad().map(AnyRobot::L4).map_err(CliError::failure),
     }
@@ -437,5 +470,90 @@ fn oscillation<const N: usize>(
         "axes": axes,
         "conventional_oscillates": report.conventional_oscillates,
         "proposed_stable": report.proposed_stable,
+    }))
+}
+
+/// The paper's grasp of Sec. 5.4.1: pitch joints 0, yaw joints [1.53, π/2, 1.36] rad.
+const PAPER_GRASP_JOINTS: [f64; 6] = [0.0, 1.53, 0.0, std::f64::consts::FRAC_PI_2, 0.0, 1.36];
+
+fn solve_report_json(r: &aerolink::analysis::contact::SolveReport) -> Value {
+    json!({
+        "status": r.status,
+        "primal_residual": r.primal_residual,
+        "dual_residual": r.dual_residual,
+        "gap": r.gap,
+        "iterations": r.iterations,
+    })
+}
+
+fn max_contact<const N: usize>(
+    model: &RobotModel<N>,
+    a: &MaxContactArgs,
+) -> Result<Value, CliError> {
+    use aerolink::analysis::contact::{max_contact_force, ContactLimits};
+    let q = match &a.joints {
+        Some(text) => joints(model, text)?,
+        None if N == 4 => JointAngles::<N>::from_slice(&PAPER_GRASP_JOINTS)
+            .map_err(|e| CliError::failure(e.to_string()))?,
+        None => {
+            return Err(CliError::input(format!(
+                "--joints: required for a robot with {N} links (the default is the quad's grasp)"
+            )))
+        }
+    };
+    if !(a.width.is_finite() && a.width > 0.0) {
+        return Err(CliError::input(format!(
+            "--width: must be a positive number [m], got {}",
+            a.width
+        )));
+    }
+    if !(a.thrust_max.is_finite() && a.thrust_max >= 0.0) {
+        return Err(CliError::input(format!(
+            "--thrust-max: must be a non-negative number [N], got {}",
+            a.thrust_max
+        )));
+    }
+    if !(a.torque_max.is_finite() && a.torque_max > 0.0) {
+        return Err(CliError::input(format!(
+            "--torque-max: must be a positive number [N m], got {}",
+            a.torque_max
+        )));
+    }
+    if !(a.torque_min.is_finite() && a.torque_min <= 0.0) {
+        return Err(CliError::input(format!(
+            "--torque-min: must be a number <= 0 [N m], got {}",
+            a.torque_min
+        )));
+    }
+    let limits = ContactLimits {
+        thrust_lateral_max: a.thrust_max,
+        torque_min: a.torque_min,
+        torque_max: a.torque_max,
+    };
+    let r = max_contact_force(model, &q, a.width, &limits).map_err(|e| {
+        if e.bad_input {
+            CliError::input(format!("--width: {e}"))
+        } else {
+            CliError::failure(e.to_string())
+        }
+    })?;
+    let v3 = |v: &Vector3<f64>| vec![v.x, v.y, v.z];
+    Ok(json!({
+        "f_c": r.f_c,
+        "f_c_joint_only": r.f_c_joint_only,
+        "tau_q": r.tau_q,
+        "tau_q_joint_only": r.tau_q_joint_only,
+        "f_in": r.f_in.iter().map(v3).collect::<Vec<_>>(),
+        "status": r.report.status,
+        "primal_residual": r.report.primal_residual,
+        "dual_residual": r.report.dual_residual,
+        "gap": r.report.gap,
+        "solver": solve_report_json(&r.report),
+        "solver_joint_only": solve_report_json(&r.report_joint_only),
+        "contact_points": r.statics.contacts.points.iter().map(v3).collect::<Vec<_>>(),
+        "contact_normal": v3(&r.statics.contacts.normal),
+        "contact_tip_offset": r.statics.contacts.tip_offset,
+        "width": r.statics.contacts.width,
+        "contact_joint_torque_per_newton": r.statics.contact_torque.as_slice(),
     }))
 }

@@ -1,8 +1,11 @@
 //! # aerolink-analysis
 //!
 //! Offline and planning maths of aerolink that needs the heap or a solver: robot and bar
-//! description files, Lyapunov and Riccati equations, placement search, optimisation.
+//! description files, Lyapunov and Riccati equations, placement search, optimisation, the grasp
+//! contact-force SOCP ([`contact`]) and the whole-body planner QP ([`planner`]).
 #![warn(missing_docs)]
 
+pub mod contact;
 pub mod model_file;
+pub mod planner;
 pub mod rvm;

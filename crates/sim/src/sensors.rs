@@ -47,6 +47,20 @@ pub struct SensorReadings<const N: usize> {
 }
 
 impl<const N: usize> SensorReadings<N> {
+    /// What the controller knows of the robot: root pose and velocity from motion capture, the
+    /// gyro's angular velocity, the encoders' q, φ, θ.
+    pub fn robot_estimate(&self) -> aerolink_core::control::RobotEstimate<N> {
+        aerolink_core::control::RobotEstimate {
+            root_position: self.mocap.position,
+            root_velocity: self.mocap.velocity,
+            root_attitude: *self.mocap.attitude.to_rotation_matrix().matrix(),
+            root_angular_velocity: self.gyro,
+            q: self.joints,
+            phi: self.phi,
+            theta: self.theta,
+        }
+    }
+
     /// The readings as JSON (for logs).
     pub fn to_json(&self) -> serde_json::Value {
         let q = self.mocap.attitude;

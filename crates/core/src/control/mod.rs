@@ -4,6 +4,7 @@
 pub mod actuators;
 pub mod allocation;
 pub mod grasp;
+pub mod manipulation;
 pub mod observer;
 pub mod oscillation;
 pub mod pose;
