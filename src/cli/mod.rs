@@ -18,7 +18,9 @@ macro_rules! outln {
 
 pub mod demo;
 pub mod dragon;
+pub mod ipc;
 pub mod rvm;
+pub mod rvm_sim;
 pub mod sim;
 
 /// aerolink: flight control and simulation for distributed-rotor robots.
@@ -43,6 +45,12 @@ pub enum Command {
     Sim(sim::SimArgs),
     /// The main demonstration (see README).
     Demo(demo::DemoArgs),
+    /// Simulated robot + controller behind iceoryx2 setpoint/state services.
+    Serve(ipc::ServeArgs),
+    /// Publish a setpoint to a served robot (iceoryx2).
+    Send(ipc::SendArgs),
+    /// Print a served robot's state as JSON lines (iceoryx2).
+    Watch(ipc::WatchArgs),
 }
 
 /// An error of a CLI command with its exit code.
@@ -110,6 +118,9 @@ pub fn run() -> ExitCode {
         Command::Rvm(cmd) => rvm::run(cmd),
         Command::Sim(args) => sim::run(args),
         Command::Demo(args) => demo::run(args),
+        Command::Serve(args) => ipc::run_serve(args),
+        Command::Send(args) => ipc::run_send(args),
+        Command::Watch(args) => ipc::run_watch(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

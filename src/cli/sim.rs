@@ -38,7 +38,8 @@ impl From<ControllerArg> for ControlMethod {
 /// `aerolink sim`.
 #[derive(Debug, Args)]
 pub struct SimArgs {
-    /// Scenario: hover, transform, vertical-rhombus, disturbance (see --list).
+    /// Scenario: hover, transform, vertical-rhombus, disturbance, rvm-disturbance,
+    /// rvm-arm-motion, rvm-sag (see --list).
     pub scenario: Option<String>,
     /// List the scenarios and exit.
     #[arg(long)]
@@ -73,6 +74,15 @@ pub struct SimArgs {
     /// Print the JSON summary.
     #[arg(long)]
     pub json: bool,
+    /// rvm-* scenarios: RVM control on (feed-forward + LQR) or off (default on).
+    #[arg(long, value_enum)]
+    pub rvm: Option<super::rvm_sim::RvmSwitch>,
+    /// rvm-* scenarios: module positions along the bar [m], comma-separated (default 1.15,1.95).
+    #[arg(long, value_name = "X1,X2,...")]
+    pub modules: Option<String>,
+    /// rvm-* scenarios: number of rigid bar segments (default 20).
+    #[arg(long)]
+    pub segments: Option<usize>,
 }
 
 /// Shows a progress bar on a terminal.
@@ -167,16 +177,22 @@ pub fn run(args: SimArgs) -> Result<(), CliError> {
         for (_, name, what) in Scenario::ALL {
             outln!("{name:<18} {what}");
         }
+        for (name, what) in super::rvm_sim::list() {
+            outln!("{name:<18} {what} (--rvm on|off, --modules X1,X2)");
+        }
         return Ok(());
     }
     let Some(name) = args.scenario.as_deref() else {
         return Err(CliError::input(
-            "sim: give a scenario (hover, transform, vertical-rhombus, disturbance) or --list",
+            "sim: give a scenario (hover, transform, vertical-rhombus, disturbance, rvm-disturbance, rvm-arm-motion, rvm-sag) or --list",
         ));
     };
+    if let Some(rvm) = aerolink::sim::rvm::RvmScenario::from_name(name) {
+        return super::rvm_sim::run(rvm, &args);
+    }
     let scenario = Scenario::from_name(name).ok_or_else(|| {
         CliError::input(format!(
-            "sim: unknown scenario {name:?}; one of hover, transform, vertical-rhombus, disturbance"
+            "sim: unknown scenario {name:?}; one of hover, transform, vertical-rhombus, disturbance, rvm-disturbance, rvm-arm-motion, rvm-sag"
         ))
     })?;
     let mut options = options(&args, scenario)?;

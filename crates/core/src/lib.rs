@@ -10,6 +10,8 @@
 //! * [`control`]: the conventional and the splitted pose control (eq. 23–30, 40–44), the
 //!   single-stage and the two-stage allocation (eq. 31–32, 45–89), actuator models (eq. 11–15).
 //! * [`stability`]: the characteristic polynomials of App. C–D and a Routh–Hurwitz test.
+//! * [`messages`]: fixed-size `#[repr(C)]` setpoint and state messages for zero-copy IPC, with
+//!   `validate()`.
 //! * [`beam`]: the Euler–Bernoulli modal model of a flexible bar carrying rotor modules (RVM paper).
 //!
 //! Frames and units follow `DESIGN.md`: SI units, `f64`, right-handed frames; wrenches are
@@ -25,6 +27,7 @@ pub mod beam;
 pub mod control;
 pub mod error;
 pub mod math;
+pub mod messages;
 pub mod multilink;
 pub mod stability;
 

@@ -27,7 +27,7 @@ pub fn frame_transforms_schema() -> String {
     )
 }
 
-/// `foxglove.SceneUpdate` with arrow, cube and sphere primitives.
+/// `foxglove.SceneUpdate` with arrow, cube, sphere and line primitives.
 pub fn scene_update_schema() -> String {
     let pose = pose();
     let arrow = format!(
@@ -40,11 +40,15 @@ pub fn scene_update_schema() -> String {
     };
     let cube = sized("foxglove.CubePrimitive");
     let sphere = sized("foxglove.SpherePrimitive");
+    let point = VECTOR3.replace("foxglove.Vector3", "foxglove.Point3");
+    let line = format!(
+        r#"{{"title":"foxglove.LinePrimitive","type":"object","properties":{{"type":{{"oneOf":[{{"title":"LINE_STRIP","const":0}},{{"title":"LINE_LOOP","const":1}},{{"title":"LINE_LIST","const":2}}]}},"pose":{pose},"thickness":{{"type":"number"}},"scale_invariant":{{"type":"boolean"}},"points":{{"type":"array","items":{point}}},"color":{COLOR},"colors":{{"type":"array","items":{COLOR}}},"indices":{{"type":"array","items":{{"type":"integer"}}}}}}}}"#
+    );
     let deletion = format!(
         r#"{{"title":"foxglove.SceneEntityDeletion","type":"object","properties":{{"timestamp":{TIME},"type":{{"oneOf":[{{"title":"MATCHING_ID","const":0}},{{"title":"ALL","const":1}}]}},"id":{{"type":"string"}}}}}}"#
     );
     let entity = format!(
-        r#"{{"title":"foxglove.SceneEntity","type":"object","properties":{{"timestamp":{TIME},"frame_id":{{"type":"string"}},"id":{{"type":"string"}},"lifetime":{DURATION},"frame_locked":{{"type":"boolean"}},"arrows":{{"type":"array","items":{arrow}}},"cubes":{{"type":"array","items":{cube}}},"spheres":{{"type":"array","items":{sphere}}}}}}}"#
+        r#"{{"title":"foxglove.SceneEntity","type":"object","properties":{{"timestamp":{TIME},"frame_id":{{"type":"string"}},"id":{{"type":"string"}},"lifetime":{DURATION},"frame_locked":{{"type":"boolean"}},"arrows":{{"type":"array","items":{arrow}}},"cubes":{{"type":"array","items":{cube}}},"spheres":{{"type":"array","items":{sphere}}},"lines":{{"type":"array","items":{line}}}}}}}"#
     );
     format!(
         r#"{{"title":"foxglove.SceneUpdate","description":"An update to the entities displayed in a 3D scene","type":"object","properties":{{"deletions":{{"type":"array","items":{deletion}}},"entities":{{"type":"array","items":{entity}}}}}}}"#

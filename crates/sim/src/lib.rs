@@ -9,7 +9,8 @@
 //! * [`controller`]: the [`controller::FlightController`] trait the loop calls at the control rate;
 //! * [`simulation`]: [`Simulation`], the stepping loop with zero-order hold, observers
 //!   ([`SimObserver`], e.g. [`simulation::ExcursionMetrics`]) and a stop flag;
-//! * [`mcap_log`]: [`McapLogger`], Foxglove-ready MCAP files.
+//! * [`mcap_log`]: [`McapLogger`], Foxglove-ready MCAP files;
+//! * [`ipc`]: setpoints and state between processes over iceoryx2, the setpoint gate, `serve`.
 #![warn(missing_docs)]
 
 pub use aerolink_core as core;
@@ -19,11 +20,14 @@ pub mod config;
 pub mod controller;
 pub mod error;
 pub mod foxglove_schemas;
+pub mod ipc;
 pub mod mcap_log;
+pub mod rvm;
 pub mod scenarios;
 pub mod sensors;
 pub mod simulation;
 pub mod world;
+pub mod wrench_observer;
 
 pub use config::SimConfig;
 pub use controller::{ActuatorCommand, FlightController, HoldController};

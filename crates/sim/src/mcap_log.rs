@@ -257,6 +257,30 @@ impl McapLogger {
         Ok(())
     }
 
+    /// Registers one more JSON channel (schema encoding `jsonschema`) on `topic`, with the
+    /// given schema title, description and field names.
+    pub fn add_json_channel(
+        &mut self,
+        topic: &'static str,
+        title: &str,
+        description: &str,
+        fields: &[&str],
+    ) -> Result<(), SimError> {
+        let Some(writer) = self.writer.as_mut() else {
+            return Err(SimError::InvalidConfig(
+                "the MCAP log is already finished".into(),
+            ));
+        };
+        let schema = writer.add_schema(
+            title,
+            "jsonschema",
+            schemas::object_schema(title, description, fields).as_bytes(),
+        )?;
+        let channel = writer.add_channel(schema, topic, "json", &BTreeMap::new())?;
+        self.channels.insert(topic, channel);
+        Ok(())
+    }
+
     /// Writes the summary and footer; later writes fail. Idempotent.
     pub fn finish(&mut self) -> Result<(), SimError> {
         if let Some(mut w) = self.writer.take() {

@@ -166,6 +166,7 @@ pub struct CoreFlightController<const N: usize> {
     motion_start: f64,
     max_speed: f64,
     last_time: Option<f64>,
+    internal_forces: [Vector3<f64>; N],
     /// The last step's diagnostics, for metrics.
     pub last: Option<aerolink_core::control::StepOutput<N>>,
 }
@@ -199,8 +200,28 @@ impl<const N: usize> CoreFlightController<N> {
             motion_start,
             max_speed,
             last_time: None,
+            internal_forces: [Vector3::zeros(); N],
             last: None,
         })
+    }
+
+    /// Replaces the CoG setpoint (e.g. with one received from another process).
+    pub fn set_setpoint(&mut self, setpoint: PoseSetpoint) {
+        self.setpoint = setpoint;
+    }
+
+    /// Replaces the internal forces handed to the allocator (default zero).
+    pub fn set_internal_forces(&mut self, forces: [Vector3<f64>; N]) {
+        self.internal_forces = forces;
+    }
+
+    /// From `time` on, the joints move from their current targets to `goal` at the speed limit.
+    pub fn set_joint_goal(&mut self, time: f64, goal: JointAngles<N>) {
+        if goal != self.joints_end {
+            self.joints_start = self.joint_targets(time);
+            self.joints_end = goal;
+            self.motion_start = time;
+        }
     }
 
     /// The CoG setpoint.
@@ -243,7 +264,7 @@ impl<const N: usize> FlightController<N> for CoreFlightController<N> {
         };
         let out = self
             .controller
-            .step(&estimate, &self.setpoint, &[Vector3::zeros(); N], dt)?;
+            .step(&estimate, &self.setpoint, &self.internal_forces, dt)?;
         let command = ActuatorCommand {
             joints: self.joint_targets(time),
             lambda: out.command.lambda,
@@ -496,12 +517,54 @@ pub fn method_name(method: ControlMethod) -> &'static str {
     }
 }
 
+/// Where a scenario's setpoints come from when they are not the scenario's own (e.g. another
+/// process, see `ipc`): called before every control update with the controller to update.
+pub trait SetpointSource<const N: usize> {
+    /// Updates `controller`'s setpoint and joint goal at simulated time `time` \[s\]; an error
+    /// stops the run (outcome "controller failed").
+    fn before_control(
+        &mut self,
+        time: f64,
+        controller: &mut CoreFlightController<N>,
+    ) -> Result<(), ControllerError>;
+}
+
+/// The scenario's controller with its setpoints taken from a [`SetpointSource`].
+struct SourcedController<'c, 's, const N: usize> {
+    controller: &'c mut CoreFlightController<N>,
+    source: Option<&'s mut dyn SetpointSource<N>>,
+}
+
+impl<const N: usize> FlightController<N> for SourcedController<'_, '_, N> {
+    fn update(
+        &mut self,
+        time: f64,
+        sensors: &SensorReadings<N>,
+    ) -> Result<ControllerOutput<N>, ControllerError> {
+        if let Some(source) = self.source.as_mut() {
+            source.before_control(time, self.controller)?;
+        }
+        self.controller.update(time, sensors)
+    }
+}
+
 /// Runs `scenario` for the quad `model` with extra observers (e.g. an MCAP logger).
 pub fn run_scenario(
     model: RobotModel<4>,
     scenario: Scenario,
     options: &ScenarioOptions,
     extra: &mut [&mut dyn SimObserver<4>],
+) -> Result<ScenarioSummary, SimError> {
+    run_scenario_with_source(model, scenario, options, extra, None)
+}
+
+/// [`run_scenario`] with the setpoints of a [`SetpointSource`] (the scenario's own when `None`).
+pub fn run_scenario_with_source(
+    model: RobotModel<4>,
+    scenario: Scenario,
+    options: &ScenarioOptions,
+    extra: &mut [&mut dyn SimObserver<4>],
+    source: Option<&mut dyn SetpointSource<4>>,
 ) -> Result<ScenarioSummary, SimError> {
     let (start, end) = scenario.joints();
     let q0 =
@@ -565,7 +628,11 @@ pub fn run_scenario(
         for o in extra.iter_mut() {
             observers.push(&mut **o);
         }
-        sim.run(duration, &mut controller, &mut observers)?
+        let mut sourced = SourcedController {
+            controller: &mut controller,
+            source,
+        };
+        sim.run(duration, &mut sourced, &mut observers)?
     };
     let wall_time = started.elapsed().as_secs_f64();
     let (diverged, outcome) = match &report.outcome {

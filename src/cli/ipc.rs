@@ -1,0 +1,400 @@
+//! `aerolink serve | send | watch`: a simulated robot and its controller behind iceoryx2
+//! services, a setpoint publisher and a state monitor, each its own process.
+//!
+//! Services of robot `R`: `aerolink/R/setpoint` (setpoints in) and `aerolink/R/state` (state
+//! out, one sample per control period), see `aerolink_sim::ipc`.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use aerolink::analysis::model_file::dragon_quad;
+use aerolink::core::messages::{MessageHeader, MessageKind, PoseSetpointMsg, StateSample};
+use aerolink::core::multilink::JointAngles;
+use aerolink::sim::ipc::{
+    self, monotonic_ns, state_to_json, Delivery, GateConfig, IpcNode, Pacing, ServeConfig,
+    SetpointPublisher, StateSubscriber,
+};
+use aerolink::sim::scenarios::{Scenario, ScenarioOptions};
+use clap::Args;
+use serde_json::json;
+
+use super::sim::ControllerArg;
+use super::{parse_list, CliError};
+
+/// Default robot name of the services.
+const DEFAULT_ROBOT: &str = "dragon";
+
+fn quiet_iceoryx() {
+    ipc::quiet_logs();
+}
+
+fn robot_name(name: &str) -> Result<(), CliError> {
+    ipc::check_robot_name(name).map_err(|e| CliError::input(format!("--name: {e}")))
+}
+
+fn positive(arg: &str, v: f64) -> Result<f64, CliError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(CliError::input(format!(
+            "--{arg}: must be a positive number, got {v}"
+        )))
+    }
+}
+
+/// `aerolink serve`.
+#[derive(Debug, Args)]
+#[command(
+    after_help = "Run a simulated robot (rapier3d) with the core's controller. Every control period \
+the setpoints that arrived on the iceoryx2 service aerolink/<name>/setpoint go through the gate \
+(rejected and counted if they fail validation, are older than --max-age or do not advance the \
+sequence number); the last accepted one is tracked. If no setpoint is accepted for --timeout \
+seconds, the robot holds the last valid pose (hover) and the state says `hover_timeout`. A \
+StateSample is published on aerolink/<name>/state after every control update. Before the first \
+setpoint the scenario's own hover pose is held.\n\nExample:\n  aerolink serve hover --name r1 \
+--realtime &\n  aerolink send --name r1 --position 0,0,1.2\n  aerolink watch --name r1 --count 5"
+)]
+pub struct ServeArgs {
+    /// Scenario: hover, transform, vertical-rhombus, disturbance.
+    pub scenario: String,
+    /// Robot name of the services (letters, digits, '-', '_').
+    #[arg(long, default_value = DEFAULT_ROBOT)]
+    pub name: String,
+    /// Pace the simulation at real time (1 simulated second per wall second).
+    #[arg(long, conflicts_with = "rate")]
+    pub realtime: bool,
+    /// Pace the simulation at X simulated seconds per wall second (default: as fast as it runs).
+    #[arg(long, value_name = "X", allow_hyphen_values = true)]
+    pub rate: Option<f64>,
+    /// Simulated duration [s] (default: the scenario's).
+    #[arg(long, allow_hyphen_values = true)]
+    pub duration: Option<f64>,
+    /// Hold the last valid pose when no setpoint was accepted for this long [s, wall clock].
+    #[arg(long, default_value_t = 0.5, allow_hyphen_values = true)]
+    pub timeout: f64,
+    /// Reject setpoints older than this at receipt [s, monotonic clock].
+    #[arg(long, default_value_t = 0.5, allow_hyphen_values = true)]
+    pub max_age: f64,
+    /// Before starting the simulation, wait up to this long [s] for a first valid setpoint
+    /// (publishing `waiting` states meanwhile).
+    #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
+    pub wait_for_setpoint: Option<f64>,
+    /// Write one JSON line per received setpoint (sequence, decision, reason) to FILE.
+    #[arg(long, value_name = "FILE")]
+    pub journal: Option<std::path::PathBuf>,
+    /// Controller.
+    #[arg(long, value_enum, default_value = "proposed")]
+    pub controller: ControllerArg,
+    /// Seed of the sensor noise.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Control rate [Hz] (default 40).
+    #[arg(long, allow_hyphen_values = true)]
+    pub control_rate: Option<f64>,
+}
+
+/// Runs `aerolink serve`.
+pub fn run_serve(args: ServeArgs) -> Result<(), CliError> {
+    quiet_iceoryx();
+    robot_name(&args.name)?;
+    let scenario = Scenario::from_name(&args.scenario).ok_or_else(|| {
+        CliError::input(format!(
+            "serve: unknown scenario {:?}; one of hover, transform, vertical-rhombus, disturbance",
+            args.scenario
+        ))
+    })?;
+    let pacing = match (args.realtime, args.rate) {
+        (true, _) => Pacing::RealTimeFactor(1.0),
+        (false, Some(x)) => Pacing::RealTimeFactor(positive("rate", x)?),
+        (false, None) => Pacing::Unpaced,
+    };
+    // The options of `aerolink sim` (singularity avoidance on), so both fly alike.
+    let mut options = ScenarioOptions {
+        method: args.controller.into(),
+        duration: match args.duration {
+            Some(d) => Some(positive("duration", d)?),
+            None => None,
+        },
+        ..ScenarioOptions::default()
+    };
+    options.config.seed = args.seed;
+    if let Some(rate) = args.control_rate {
+        options.config.control_rate = positive("control-rate", rate)?;
+    }
+    options.allocator.singularity_avoidance = true;
+    options
+        .config
+        .validate()
+        .map_err(|e| CliError::input(format!("simulator settings: {e}")))?;
+    let gate = GateConfig {
+        max_age: positive("max-age", args.max_age)?,
+        timeout: positive("timeout", args.timeout)?,
+        ..GateConfig::default()
+    };
+    let wait_for_setpoint = match args.wait_for_setpoint {
+        Some(w) => Some(positive("wait-for-setpoint", w)?),
+        None => None,
+    };
+    let config = ServeConfig {
+        robot: args.name.clone(),
+        pacing,
+        gate,
+        wait_for_setpoint,
+        journal: args.journal.clone(),
+    };
+    let model = dragon_quad().map_err(CliError::failure)?;
+    let stop = Arc::new(AtomicBool::new(false));
+    let handler_flag = stop.clone();
+    let _ = ctrlc::set_handler(move || handler_flag.store(true, Ordering::Relaxed));
+    let report = ipc::serve(model, scenario, &options, config, Some(stop))
+        .map_err(|e| CliError::failure(format!("serve: {e}")))?;
+    let c = report.counters;
+    let mut summary = report.summary.to_json();
+    summary["robot"] = json!(args.name);
+    summary["status"] = json!(report.status.as_str());
+    summary["setpoints"] = json!({
+        "received": c.received,
+        "accepted": c.accepted,
+        "rejected_invalid": c.rejected_invalid,
+        "rejected_stale": c.rejected_stale,
+        "rejected_sequence": c.rejected_sequence,
+        "timeouts": c.timeouts,
+        "last_accepted_sequence": c.last_accepted_sequence,
+    });
+    outln!("{summary}");
+    Ok(())
+}
+
+/// `aerolink send`.
+#[derive(Debug, Args)]
+#[command(
+    after_help = "Publish a setpoint (CoG position, yaw, optional velocity and joint targets) on \
+the iceoryx2 service aerolink/<name>/setpoint. Waits (up to --wait seconds) for a subscriber, \
+publishes, then reads aerolink/<name>/state until the robot reports the setpoint accepted or \
+rejected, and prints one JSON line. Exit code 0 = accepted, 1 = rejected or no answer, 2 = bad \
+input. With --repeat it streams setpoints every --interval seconds (--repeat 0: until killed).\n\n\
+Example:\n  aerolink send --name r1 --position 0.2,0,1.1 --yaw 0.3 \
+--joints 0,1.5708,0,1.5708,0,1.5708"
+)]
+pub struct SendArgs {
+    /// Robot name of the services.
+    #[arg(long, default_value = DEFAULT_ROBOT)]
+    pub name: String,
+    /// Desired CoG position x,y,z in the world frame [m].
+    #[arg(long, allow_hyphen_values = true)]
+    pub position: String,
+    /// Desired yaw of the CoG frame about world z [rad] (roll = pitch = 0).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub yaw: f64,
+    /// Desired CoG velocity x,y,z [m/s].
+    #[arg(long, allow_hyphen_values = true)]
+    pub velocity: Option<String>,
+    /// Joint targets pitch_1,yaw_1,…,pitch_3,yaw_3 [rad] (6 values for the quad).
+    #[arg(long, allow_hyphen_values = true)]
+    pub joints: Option<String>,
+    /// Sequence number (default: the monotonic clock in ns, which always increases).
+    #[arg(long)]
+    pub seq: Option<u64>,
+    /// Stamp the setpoint this many seconds in the past (to try the max-age rule) [s].
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub age: f64,
+    /// Number of setpoints to send (0 = until killed).
+    #[arg(long, default_value_t = 1)]
+    pub repeat: u64,
+    /// Interval between repeated setpoints [s].
+    #[arg(long, default_value_t = 0.02, allow_hyphen_values = true)]
+    pub interval: f64,
+    /// Seconds to wait for the robot (subscriber, then verdict); 0 = send without waiting.
+    #[arg(long, default_value_t = 5.0, allow_hyphen_values = true)]
+    pub wait: f64,
+}
+
+/// Builds the setpoint message of `aerolink send` (without header).
+fn setpoint_message(args: &SendArgs) -> Result<PoseSetpointMsg, CliError> {
+    let p = parse_list("position", &args.position)?;
+    let [x, y, z] = p[..] else {
+        return Err(CliError::input(format!(
+            "--position: expected 3 values x,y,z, got {}",
+            p.len()
+        )));
+    };
+    if !args.yaw.is_finite() {
+        return Err(CliError::input("--yaw: not a finite number"));
+    }
+    let mut msg = PoseSetpointMsg {
+        link_count: 4,
+        position: [x, y, z],
+        attitude: [(args.yaw / 2.0).cos(), 0.0, 0.0, (args.yaw / 2.0).sin()],
+        ..PoseSetpointMsg::default()
+    };
+    if let Some(v) = &args.velocity {
+        let v = parse_list("velocity", v)?;
+        let [a, b, c] = v[..] else {
+            return Err(CliError::input(format!(
+                "--velocity: expected 3 values, got {}",
+                v.len()
+            )));
+        };
+        msg.velocity = [a, b, c];
+    }
+    if let Some(j) = &args.joints {
+        let q = JointAngles::<4>::from_slice(&parse_list("joints", j)?)
+            .map_err(|e| CliError::input(format!("--joints: {e}")))?;
+        msg.set_joint_targets(&q)
+            .map_err(|e| CliError::input(format!("--joints: {e}")))?;
+    }
+    msg.validate()
+        .map_err(|e| CliError::input(format!("setpoint rejected before sending: {e}")))?;
+    Ok(msg)
+}
+
+/// Runs `aerolink send`.
+pub fn run_send(args: SendArgs) -> Result<(), CliError> {
+    quiet_iceoryx();
+    robot_name(&args.name)?;
+    let template = setpoint_message(&args)?;
+    if !(args.wait.is_finite() && args.wait >= 0.0) {
+        return Err(CliError::input("--wait: must be ≥ 0"));
+    }
+    if !(args.interval.is_finite() && args.interval >= 0.0) {
+        return Err(CliError::input("--interval: must be ≥ 0"));
+    }
+    if !(args.age.is_finite() && args.age >= 0.0) {
+        return Err(CliError::input("--age: must be ≥ 0"));
+    }
+    let fail = |e: ipc::IpcError| CliError::failure(format!("iceoryx2: {e}"));
+    let node = IpcNode::new("send").map_err(fail)?;
+    let state = StateSubscriber::new(&node, &args.name).map_err(fail)?;
+    let publisher = SetpointPublisher::new(&node, &args.name, Delivery::Latest).map_err(fail)?;
+    let wait = Duration::from_secs_f64(args.wait);
+    if args.wait > 0.0 {
+        let start = Instant::now();
+        while publisher.subscribers() == 0 {
+            if start.elapsed() > wait {
+                return Err(CliError::failure(format!(
+                    "send: no robot subscribed to aerolink/{}/setpoint within {} s (is `aerolink serve --name {}` running?)",
+                    args.name, args.wait, args.name
+                )));
+            }
+            std::thread::sleep(Duration::from_millis(10));
+        }
+    }
+    let mut sent = 0u64;
+    let mut last_seq = 0u64;
+    while args.repeat == 0 || sent < args.repeat {
+        if sent > 0 {
+            std::thread::sleep(Duration::from_secs_f64(args.interval));
+        }
+        let now = monotonic_ns();
+        let seq = match args.seq {
+            Some(s) => s.saturating_add(sent),
+            None => now,
+        };
+        let mut msg = template;
+        msg.header = MessageHeader::new(
+            MessageKind::PoseSetpoint,
+            seq,
+            now.saturating_sub((args.age * 1e9) as u64),
+        );
+        publisher.publish(&msg).map_err(fail)?;
+        last_seq = seq;
+        sent += 1;
+    }
+    if args.wait == 0.0 {
+        outln!("{}", json!({"sequence": last_seq, "sent": sent}));
+        return Ok(());
+    }
+    let start = Instant::now();
+    while start.elapsed() < wait {
+        let Some(s) = state
+            .receive_timeout(wait.saturating_sub(start.elapsed()))
+            .map_err(fail)?
+        else {
+            break;
+        };
+        let c = s.counters;
+        let verdict = if c.last_accepted_sequence == last_seq {
+            Some(true)
+        } else if c.last_rejected_sequence == last_seq {
+            Some(false)
+        } else {
+            None
+        };
+        if let Some(accepted) = verdict {
+            let status = s.controller_status().map(|x| x.as_str()).unwrap_or("?");
+            outln!(
+                "{}",
+                json!({"sequence": last_seq, "sent": sent, "accepted": accepted, "status": status,
+                       "setpoints": state_to_json(&s)["setpoints"]})
+            );
+            return if accepted {
+                Ok(())
+            } else {
+                Err(CliError::failure(format!(
+                    "send: setpoint {last_seq} rejected by the robot (see the counters above)"
+                )))
+            };
+        }
+    }
+    Err(CliError::failure(format!(
+        "send: no verdict on setpoint {last_seq} from aerolink/{}/state within {} s",
+        args.name, args.wait
+    )))
+}
+
+/// `aerolink watch`.
+#[derive(Debug, Args)]
+#[command(
+    after_help = "Subscribe to aerolink/<name>/state and print each StateSample as one JSON line \
+(time, status, root pose and twist, CoG, q, φ, θ, λ, setpoint in use, setpoint counters). Sleeps \
+on the iceoryx2 event between samples (no busy polling).\n\nExample:\n  aerolink watch --name r1 \
+--count 10"
+)]
+pub struct WatchArgs {
+    /// Robot name of the services.
+    #[arg(long, default_value = DEFAULT_ROBOT)]
+    pub name: String,
+    /// Stop after K samples (0 = until Ctrl-C or --timeout).
+    #[arg(long, default_value_t = 0)]
+    pub count: u64,
+    /// Give up when no sample arrives for this long [s] (exit code 1).
+    #[arg(long, default_value_t = 10.0, allow_hyphen_values = true)]
+    pub timeout: f64,
+}
+
+/// Runs `aerolink watch`.
+pub fn run_watch(args: WatchArgs) -> Result<(), CliError> {
+    quiet_iceoryx();
+    robot_name(&args.name)?;
+    let timeout = Duration::from_secs_f64(positive("timeout", args.timeout)?);
+    let fail = |e: ipc::IpcError| CliError::failure(format!("iceoryx2: {e}"));
+    let stop = Arc::new(AtomicBool::new(false));
+    let handler_flag = stop.clone();
+    let _ = ctrlc::set_handler(move || handler_flag.store(true, Ordering::Relaxed));
+    let node = IpcNode::new("watch").map_err(fail)?;
+    let state = StateSubscriber::new(&node, &args.name).map_err(fail)?;
+    let mut printed = 0u64;
+    let mut last = Instant::now();
+    while !stop.load(Ordering::Relaxed) && (args.count == 0 || printed < args.count) {
+        match state
+            .receive_timeout(Duration::from_millis(200))
+            .map_err(fail)?
+        {
+            Some(s) => {
+                let s: StateSample = s;
+                outln!("{}", state_to_json(&s));
+                printed += 1;
+                last = Instant::now();
+            }
+            None if last.elapsed() > timeout => {
+                return Err(CliError::failure(format!(
+                    "watch: no state on aerolink/{}/state for {} s",
+                    args.name, args.timeout
+                )));
+            }
+            None => {}
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,116 @@
+//! `aerolink sim rvm-…`: the RVM paper's vibration experiments (Sec. V) in the rapier
+//! simulator — the flexible bar on the ground arm with the RVMs on or off.
+
+use aerolink::sim::rvm::{run_rvm_scenario, RvmOptions, RvmScenario};
+
+use super::sim::SimArgs;
+use super::{parse_list, print_json, CliError};
+
+/// `--rvm` on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum RvmSwitch {
+    /// Gravity feed-forward + LQR on the estimated modal state.
+    On,
+    /// The modules ride along as masses.
+    Off,
+}
+
+/// The RVM scenarios for `--list`: (name, description).
+pub fn list() -> Vec<(&'static str, &'static str)> {
+    RvmScenario::ALL
+        .iter()
+        .map(|s| (s.name(), s.description()))
+        .collect()
+}
+
+/// Builds the run options from the shared `aerolink sim` arguments.
+pub fn options(args: &SimArgs) -> Result<RvmOptions, CliError> {
+    let mut options = RvmOptions {
+        rvm: args.rvm != Some(RvmSwitch::Off),
+        seed: args.seed,
+        mcap: args.mcap.clone(),
+        ..RvmOptions::default()
+    };
+    if let Some(d) = args.duration {
+        if !(d.is_finite() && d > 0.0) {
+            return Err(CliError::input(format!(
+                "--duration: must be a positive number, got {d}"
+            )));
+        }
+        options.duration = Some(d);
+    }
+    if let Some(text) = args.modules.as_deref() {
+        let positions = parse_list("modules", text)?;
+        if !(1..=4).contains(&positions.len()) {
+            return Err(CliError::input(format!(
+                "--modules: give 1 to 4 positions, got {}",
+                positions.len()
+            )));
+        }
+        let length = options.spec.bar.length;
+        for (i, x) in positions.iter().enumerate() {
+            if !(*x > 0.0 && *x <= length) {
+                return Err(CliError::input(format!(
+                    "--modules: element {i} ({x} m) must be in (0, {length}] m"
+                )));
+            }
+        }
+        options.modules = positions;
+    }
+    if let Some(dt) = args.dt {
+        if !(dt.is_finite() && dt > 0.0 && dt <= 0.01) {
+            return Err(CliError::input(format!(
+                "--dt: must be in (0, 0.01] s, got {dt}"
+            )));
+        }
+        options.dt = dt;
+    }
+    if let Some(rate) = args.rate {
+        if !(rate.is_finite() && rate > 0.0) {
+            return Err(CliError::input(format!(
+                "--rate: must be > 0 Hz, got {rate}"
+            )));
+        }
+        options.control_rate = rate;
+    }
+    if let Some(n) = args.segments {
+        if !(2..=400).contains(&n) {
+            return Err(CliError::input(format!(
+                "--segments: must be 2..=400, got {n}"
+            )));
+        }
+        options.segments = n;
+    }
+    Ok(options)
+}
+
+/// Runs one RVM scenario and prints its summary.
+pub fn run(scenario: RvmScenario, args: &SimArgs) -> Result<(), CliError> {
+    let options = options(args)?;
+    let summary = run_rvm_scenario(scenario, &options)
+        .map_err(|e| CliError::failure(format!("simulation failed: {e}")))?;
+    if args.json {
+        print_json(&summary.to_json());
+    } else {
+        let fmt = |v: f64| {
+            if v.is_finite() {
+                format!("{v:.2} s")
+            } else {
+                "n/a".to_string()
+            }
+        };
+        outln!(
+            "{} (RVM {}, modules {:?} m): settling {}, tip RMS {:.4} m, tip before/after {:.4}/{:.4} m, thrust RMS {:.2} N, real-time ×{:.2}",
+            summary.scenario,
+            if summary.rvm { "on" } else { "off" },
+            summary.modules,
+            fmt(summary.settling_time),
+            summary.tip_rms,
+            summary.tip_deflection_before,
+            summary.tip_deflection_after,
+            summary.thrust_rms,
+            summary.sim_time / summary.wall_time.max(1e-9)
+        );
+    }
+    Ok(())
+}
