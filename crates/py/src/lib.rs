@@ -1,4 +1,37 @@
-//! Python bindings of aerolink (pyo3 + maturin); this crate links the Rust crates the Python
-//! package will expose. The bindings themselves land with the Python issue.
+//! Python bindings of aerolink (pyo3 + numpy), built by maturin into the Python package
+//! `aerolink` (`pip install ./crates/py`).
+//!
+//! The native module `aerolink._aerolink` holds the classes; the Python modules
+//! `aerolink.dragon`, `aerolink.rvm` and `aerolink.sim` re-export them. Every binding calls the
+//! same Rust structs the flight code, the simulator and the CLI use (`RobotModel`,
+//! `FlightController`, `PoseController`, `Allocator`, `BarSpec`, `run_scenario`), so what Python
+//! computes is what flies.
+//!
+//! Conventions: SI units, `f64`; inputs are float arrays (anything `numpy.asarray` turns into a
+//! real array), checked for shape and finiteness; bad input raises `ValueError` (or `TypeError`
+//! for a wrong dtype) naming the argument, a numerical failure `RuntimeError` with the core's
+//! message. Nothing panics across the boundary: the core never panics, and shapes are checked
+//! before any indexing.
 
-pub use aerolink_sim as sim;
+pub mod arrays;
+pub mod dragon;
+#[cfg(feature = "sim")]
+pub mod ipc;
+pub mod rvm;
+#[cfg(feature = "sim")]
+pub mod sim;
+
+use pyo3::prelude::*;
+
+/// The native extension module `aerolink._aerolink`.
+#[pymodule]
+fn _aerolink(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    dragon::register(m)?;
+    rvm::register(m)?;
+    #[cfg(feature = "sim")]
+    sim::register(m)?;
+    #[cfg(feature = "sim")]
+    ipc::register(m)?;
+    Ok(())
+}

@@ -1,0 +1,40 @@
+"""The flight simulator (rapier3d) with the core controller.
+
+:func:`run` flies one scenario (``"hover"``, ``"transform"`` (Fig. 12), ``"vertical-rhombus"``
+(Fig. 6(c)/15), ``"disturbance"``) with the ``"proposed"`` or ``"conventional"`` controller and
+returns a :class:`SimResult` with the metrics and numpy time series at the control rate;
+``mcap=PATH`` also writes a Foxglove-ready MCAP log. :func:`scenarios` lists the scenarios.
+
+Over iceoryx2 (service ``aerolink/<robot>/setpoint``, the one ``aerolink serve`` listens on):
+:func:`publish_setpoint` sends one pose setpoint, :class:`SetpointSender` a stream (sequence
+numbers and monotonic timestamps filled in), :class:`SetpointReceiver` receives them.
+"""
+
+import time as _time
+
+from ._aerolink import SetpointReceiver, SetpointSender, SimResult, run, scenarios
+
+_senders = {}
+
+
+def publish_setpoint(position, attitude=None, *, robot="quad", velocity=None, angular_velocity=None, joints=None, wait=0.0):
+    """Send one pose setpoint to ``robot`` over iceoryx2 (``aerolink/<robot>/setpoint``).
+
+    ``position`` [m] world, ``attitude`` {W}R_{CoG}^des (3, 3; default level), ``velocity``
+    [m/s], ``angular_velocity`` [rad/s], joint targets ``joints`` (6,) [rad] (the setpoint of
+    eq. 23-29). Waits up to ``wait`` [s] for a subscriber. Returns the number of receivers
+    reached. One :class:`SetpointSender` per robot name is kept for the life of the process, so
+    sequence numbers keep increasing across calls and sent samples stay valid.
+    """
+    sender = _senders.get(robot)
+    if sender is None:
+        sender = _senders[robot] = SetpointSender(robot)
+    if not (wait >= 0.0 and wait < float("inf")):
+        raise ValueError(f"wait: must be a number >= 0 [s], got {wait}")
+    deadline = _time.monotonic() + wait
+    while sender.subscribers == 0 and _time.monotonic() < deadline:
+        _time.sleep(0.005)
+    return sender.publish(position, attitude, velocity=velocity, angular_velocity=angular_velocity, joints=joints)
+
+
+__all__ = ["SetpointReceiver", "SetpointSender", "SimResult", "publish_setpoint", "run", "scenarios"]

@@ -1,0 +1,254 @@
+//! `aerolink.sim`: the flight scenarios of the rapier3d simulator with the core's controller
+//! (`aerolink_sim::scenarios::run_scenario`, the same run as `aerolink sim …`), with time series
+//! recorded at every controller update.
+
+use aerolink_analysis::model_file::dragon_quad;
+use aerolink_core::control::ControlMethod;
+use aerolink_sim::controller::ControllerOutput;
+use aerolink_sim::scenarios::{run_scenario, Scenario, ScenarioOptions};
+use aerolink_sim::sensors::SensorReadings;
+use aerolink_sim::{McapLogger, McapLoggerConfig, SimError, SimObserver, Simulation};
+use numpy::{PyArray1, PyArray2};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::arrays::{array1, array2_data, choice};
+
+/// Time series sampled at every controller update.
+#[derive(Debug, Default)]
+struct Recorder {
+    time: Vec<f64>,
+    gyro: Vec<f64>,
+    phi: Vec<f64>,
+    theta: Vec<f64>,
+    phi_command: Vec<f64>,
+    theta_command: Vec<f64>,
+    thrust: Vec<f64>,
+    joints: Vec<f64>,
+    cog_position: Vec<f64>,
+    root_angular_velocity: Vec<f64>,
+}
+
+impl SimObserver<4> for Recorder {
+    fn on_control(
+        &mut self,
+        sim: &Simulation<4>,
+        sensors: &SensorReadings<4>,
+        output: &ControllerOutput<4>,
+    ) -> Result<(), SimError> {
+        let state = sim.joint_state();
+        let (cog, _) = sim.cog();
+        let (_, omega) = sim.root_twist();
+        self.time.push(sim.time());
+        self.gyro.extend_from_slice(sensors.gyro.as_slice());
+        self.phi.extend_from_slice(&state.phi);
+        self.theta.extend_from_slice(&state.theta);
+        self.phi_command.extend_from_slice(&output.command.phi);
+        self.theta_command.extend_from_slice(&output.command.theta);
+        self.thrust.extend_from_slice(&output.command.lambda);
+        let mut q = [0.0; 6];
+        state.q.write_slice(&mut q);
+        self.joints.extend_from_slice(&q);
+        self.cog_position.extend_from_slice(cog.as_slice());
+        self.root_angular_velocity
+            .extend_from_slice(omega.as_slice());
+        Ok(())
+    }
+}
+
+/// Result of a simulated flight: metrics (on the true state after the settle time) and time
+/// series at the control rate.
+#[pyclass(module = "aerolink.sim", frozen, get_all)]
+pub struct SimResult {
+    /// Scenario name.
+    pub scenario: String,
+    /// Controller name.
+    pub controller: String,
+    /// `completed`, `diverged: …`, `controller failed: …` or `interrupted`.
+    pub outcome: String,
+    /// Time of the divergence or controller failure [s], None when it completed.
+    pub diverged: Option<f64>,
+    /// RMS position error e_r per axis [m], shape (3,).
+    pub rms_e_r: Py<PyArray1<f64>>,
+    /// RMS attitude error e_R per axis [rad], shape (3,).
+    pub rms_e_rot: Py<PyArray1<f64>>,
+    /// RMS gimbal roll rate φ̇ [rad/s].
+    pub gimbal_rate_rms: f64,
+    /// Gyro power in the bands 0–1, 1–5, 5–10, 10–20, 20–50 Hz [(rad/s)²].
+    pub gyro_band_power: Py<PyArray1<f64>>,
+    /// Largest thrust [N].
+    pub max_thrust: f64,
+    /// Time with a thrust at a limit [s].
+    pub saturation_time: f64,
+    /// Largest ‖e_r‖ after the settle time [m].
+    pub max_position_error: f64,
+    /// Simulated time [s].
+    pub sim_time: f64,
+    /// Wall-clock time [s].
+    pub wall_time: f64,
+    /// Time of each controller update [s], shape (T,).
+    pub time: Py<PyArray1<f64>>,
+    /// Gyro reading (root link, own axes, with noise) [rad/s], shape (T, 3).
+    pub gyro: Py<PyArray2<f64>>,
+    /// True root-link angular velocity [rad/s], shape (T, 3).
+    pub angular_velocity: Py<PyArray2<f64>>,
+    /// True gimbal roll angles φ [rad], shape (T, 4).
+    pub phi: Py<PyArray2<f64>>,
+    /// True gimbal pitch angles θ [rad], shape (T, 4).
+    pub theta: Py<PyArray2<f64>>,
+    /// Commanded φ [rad], shape (T, 4).
+    pub phi_command: Py<PyArray2<f64>>,
+    /// Commanded θ [rad], shape (T, 4).
+    pub theta_command: Py<PyArray2<f64>>,
+    /// Commanded thrusts λ [N], shape (T, 4).
+    pub thrust: Py<PyArray2<f64>>,
+    /// True joint angles q [rad], shape (T, 6).
+    pub joints: Py<PyArray2<f64>>,
+    /// True CoG position (world) [m], shape (T, 3).
+    pub cog_position: Py<PyArray2<f64>>,
+    /// The metrics as a dict (the same keys as `aerolink sim --json`).
+    pub metrics: Py<PyDict>,
+}
+
+fn series(py: Python<'_>, data: Vec<f64>, cols: usize) -> Py<PyArray2<f64>> {
+    let rows = data.len() / cols;
+    let mut data = data;
+    data.truncate(rows * cols);
+    array2_data(py, rows, cols, data)
+}
+
+/// Runs `scenario` (`"hover"`, `"transform"` (Fig. 12), `"vertical-rhombus"` (Fig. 6(c)/15)
+/// or `"disturbance"`) with `controller` (`"proposed"`, `"conventional"`, `"paper"`) for
+/// `duration` [s] (default the scenario's) with noise `seed`; optional MCAP log `mcap`
+/// (Foxglove), gimbal roll servo gains `servo_kp` [1/s²], `servo_kd` [1/s] (eq. 13), control
+/// `rate` [Hz]. The GIL is released during the run.
+#[pyfunction]
+#[pyo3(signature = (scenario, controller="proposed", duration=None, seed=0, *, mcap=None, servo_kp=None, servo_kd=None, rate=None, large_thrust_avoidance=false))]
+#[allow(clippy::too_many_arguments)] // reason: Python keyword arguments
+fn run(
+    py: Python<'_>,
+    scenario: &str,
+    controller: &str,
+    duration: Option<f64>,
+    seed: u64,
+    mcap: Option<std::path::PathBuf>,
+    servo_kp: Option<f64>,
+    servo_kd: Option<f64>,
+    rate: Option<f64>,
+    large_thrust_avoidance: bool,
+) -> PyResult<SimResult> {
+    let scenario_value = Scenario::from_name(scenario).ok_or_else(|| {
+        PyValueError::new_err(format!(
+            "scenario: expected one of \"hover\", \"transform\", \"vertical-rhombus\", \"disturbance\", got {scenario:?}"
+        ))
+    })?;
+    let method = match choice(
+        controller,
+        "controller",
+        &["proposed", "conventional", "paper"],
+    )? {
+        "conventional" => ControlMethod::Conventional,
+        "paper" => ControlMethod::PaperLiteral,
+        _ => ControlMethod::Proposed,
+    };
+    let positive = |name: &str, v: Option<f64>| -> PyResult<Option<f64>> {
+        match v {
+            Some(x) if !(x.is_finite() && x > 0.0) => Err(PyValueError::new_err(format!(
+                "{name}: must be a positive number, got {x}"
+            ))),
+            other => Ok(other),
+        }
+    };
+    let mut options = ScenarioOptions {
+        method,
+        duration: positive("duration", duration)?,
+        ..ScenarioOptions::default()
+    };
+    options.config.seed = seed;
+    if let Some(kp) = positive("servo_kp", servo_kp)? {
+        options.config.gimbal_servo.roll_kp = kp;
+    }
+    if let Some(kd) = positive("servo_kd", servo_kd)? {
+        options.config.gimbal_servo.roll_kd = kd;
+    }
+    if let Some(r) = positive("rate", rate)? {
+        options.config.control_rate = r;
+    }
+    options.allocator.large_thrust_avoidance = large_thrust_avoidance;
+    options.allocator.singularity_avoidance = true;
+    options
+        .config
+        .validate()
+        .map_err(|e| PyValueError::new_err(format!("simulator settings: {e}")))?;
+    let model = dragon_quad().map_err(PyRuntimeError::new_err)?;
+    let mut logger = match &mcap {
+        Some(path) => Some(
+            McapLogger::create(path, McapLoggerConfig::default()).map_err(|e| {
+                PyValueError::new_err(format!("mcap: cannot create {}: {e}", path.display()))
+            })?,
+        ),
+        None => None,
+    };
+    let mut recorder = Recorder::default();
+    let summary = py
+        .detach(|| {
+            let mut extra: Vec<&mut dyn SimObserver<4>> = vec![&mut recorder];
+            if let Some(l) = logger.as_mut() {
+                extra.push(l);
+            }
+            run_scenario(model, scenario_value, &options, &mut extra)
+        })
+        .map_err(|e| PyRuntimeError::new_err(format!("simulation failed: {e}")))?;
+    let json = summary.to_json();
+    let json_module = py.import("json")?;
+    let metrics = json_module
+        .call_method1("loads", (json.to_string(),))?
+        .cast_into::<PyDict>()
+        .map_err(|_| PyRuntimeError::new_err("metrics: not a JSON object"))?
+        .unbind();
+    let r = recorder;
+    Ok(SimResult {
+        scenario: summary.scenario.to_string(),
+        controller: summary.controller.to_string(),
+        outcome: summary.outcome.clone(),
+        diverged: summary.diverged,
+        rms_e_r: array1(py, &summary.rms_e_r),
+        rms_e_rot: array1(py, &summary.rms_e_rot),
+        gimbal_rate_rms: summary.gimbal_rate_rms,
+        gyro_band_power: array1(py, &summary.gyro_band_power),
+        max_thrust: summary.max_thrust,
+        saturation_time: summary.saturation_time,
+        max_position_error: summary.max_position_error,
+        sim_time: summary.sim_time,
+        wall_time: summary.wall_time,
+        time: array1(py, &r.time),
+        gyro: series(py, r.gyro, 3),
+        angular_velocity: series(py, r.root_angular_velocity, 3),
+        phi: series(py, r.phi, 4),
+        theta: series(py, r.theta, 4),
+        phi_command: series(py, r.phi_command, 4),
+        theta_command: series(py, r.theta_command, 4),
+        thrust: series(py, r.thrust, 4),
+        joints: series(py, r.joints, 6),
+        cog_position: series(py, r.cog_position, 3),
+        metrics,
+    })
+}
+
+/// The scenario names with a one-line description each.
+#[pyfunction]
+fn scenarios() -> Vec<(String, String)> {
+    Scenario::ALL
+        .iter()
+        .map(|(_, name, what)| (name.to_string(), what.to_string()))
+        .collect()
+}
+
+/// Adds the sim classes and functions to the native module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<SimResult>()?;
+    m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(scenarios, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,72 @@
+"""aerolink.sim: a short simulated hover with the core controller: the series have the
+documented shapes, time advances at the control rate, the robot stays near its setpoint, the
+gyro series equals the true rate up to the sensor noise, and the MCAP log reads back with the
+`mcap` package. Bad arguments raise."""
+
+import json
+
+import numpy as np
+import pytest
+
+from aerolink import sim
+
+
+@pytest.fixture(scope="module")
+def hover(tmp_path_factory):
+    path = tmp_path_factory.mktemp("logs") / "hover.mcap"
+    return sim.run("hover", controller="proposed", duration=3.0, seed=1, mcap=path), path
+
+
+def test_series_shapes_and_control_rate(hover):
+    r, _ = hover
+    t = r.time
+    assert r.outcome == "completed" and r.diverged is None
+    assert r.sim_time == pytest.approx(3.0, abs=2e-3)
+    n = len(t)
+    assert 110 <= n <= 125  # 40 Hz for 3 s
+    np.testing.assert_allclose(np.diff(t), 1 / 40, atol=2e-3)
+    for name, cols in [("gyro", 3), ("angular_velocity", 3), ("phi", 4), ("theta", 4), ("phi_command", 4), ("thrust", 4), ("joints", 6), ("cog_position", 3)]:
+        assert getattr(r, name).shape == (n, cols), name
+    assert set(["rms_e_r", "rms_e_R", "diverged"]).issubset(r.metrics)
+
+
+def test_hover_stays_near_its_setpoint(hover):
+    r, _ = hover
+    drift = np.linalg.norm(r.cog_position - r.cog_position[0], axis=1)
+    assert drift.max() < 0.05
+    # Thrusts carry the weight: Σλ ≈ m g (5.8 … 7.5 kg quad).
+    assert 55 < r.thrust[-1].sum() < 80
+    np.testing.assert_allclose(r.joints[-1], [0, np.pi / 2, 0, np.pi / 2, 0, np.pi / 2], atol=0.06)
+
+
+def test_gyro_is_the_true_rate_plus_noise(hover):
+    r, _ = hover
+    noise = r.gyro - r.angular_velocity
+    assert np.abs(noise.mean(axis=0)).max() < 0.01
+    assert 0 < noise.std() < 0.1
+
+
+def test_mcap_log_reads_back(hover):
+    from mcap.reader import make_reader
+
+    r, path = hover
+    with open(path, "rb") as f:
+        reader = make_reader(f)
+        topics = {c.topic for c in reader.get_summary().channels.values()}
+        assert {"/tf", "/command", "/sensors"} <= topics
+        lambdas = [json.loads(m.data)["lambda"] for _, _, m in reader.iter_messages(topics=["/command"])]
+    assert len(lambdas) == pytest.approx(len(r.time), abs=2)
+    np.testing.assert_allclose(lambdas[-1], r.thrust[-1], rtol=1e-9)
+
+
+def test_bad_arguments_raise():
+    with pytest.raises(ValueError, match="scenario"):
+        sim.run("loop-the-loop")
+    with pytest.raises(ValueError, match="controller"):
+        sim.run("hover", controller="pid")
+    with pytest.raises(ValueError, match="duration"):
+        sim.run("hover", duration=-1.0)
+    with pytest.raises(ValueError, match="duration"):
+        sim.run("hover", duration=float("nan"))
+    names = [n for n, _ in sim.scenarios()]
+    assert names == ["hover", "transform", "vertical-rhombus", "disturbance"]
