@@ -18,6 +18,7 @@ macro_rules! outln {
 
 pub mod demo;
 pub mod dragon;
+pub mod grasp_sim;
 pub mod ipc;
 pub mod rvm;
 pub mod rvm_sim;

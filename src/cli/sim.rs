@@ -39,7 +39,7 @@ impl From<ControllerArg> for ControlMethod {
 #[derive(Debug, Args)]
 pub struct SimArgs {
     /// Scenario: hover, transform, vertical-rhombus, disturbance, rvm-disturbance,
-    /// rvm-arm-motion, rvm-sag (see --list).
+    /// rvm-arm-motion, rvm-sag, grasp-box, grasp-cylinder (see --list).
     pub scenario: Option<String>,
     /// List the scenarios and exit.
     #[arg(long)]
@@ -180,19 +180,25 @@ pub fn run(args: SimArgs) -> Result<(), CliError> {
         for (name, what) in super::rvm_sim::list() {
             outln!("{name:<18} {what} (--rvm on|off, --modules X1,X2)");
         }
+        for (name, what) in super::grasp_sim::list() {
+            outln!("{name:<18} {what}");
+        }
         return Ok(());
     }
     let Some(name) = args.scenario.as_deref() else {
         return Err(CliError::input(
-            "sim: give a scenario (hover, transform, vertical-rhombus, disturbance, rvm-disturbance, rvm-arm-motion, rvm-sag) or --list",
+            "sim: give a scenario (hover, transform, vertical-rhombus, disturbance, rvm-disturbance, rvm-arm-motion, rvm-sag, grasp-box, grasp-cylinder) or --list",
         ));
     };
     if let Some(rvm) = aerolink::sim::rvm::RvmScenario::from_name(name) {
         return super::rvm_sim::run(rvm, &args);
     }
+    if let Some(grasp) = aerolink::sim::grasp_scenarios::GraspScenario::from_name(name) {
+        return super::grasp_sim::run(grasp, &args);
+    }
     let scenario = Scenario::from_name(name).ok_or_else(|| {
         CliError::input(format!(
-            "sim: unknown scenario {name:?}; one of hover, transform, vertical-rhombus, disturbance, rvm-disturbance, rvm-arm-motion, rvm-sag"
+            "sim: unknown scenario {name:?}; one of hover, transform, vertical-rhombus, disturbance, rvm-disturbance, rvm-arm-motion, rvm-sag, grasp-box, grasp-cylinder"
         ))
     })?;
     let mut options = options(&args, scenario)?;

@@ -29,42 +29,9 @@ use aerolink_core::multilink::{JointAngles, Kinematics, RobotModel, RobotParams}
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use nalgebra::{DMatrix, DVector, Vector3};
-use std::fmt;
 
-/// An error of the manipulation analysis, with a message naming what and where.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ManipulationError {
-    /// What went wrong, naming the input or the computation.
-    pub message: String,
-    /// True when the input was at fault, false for a failed computation.
-    pub bad_input: bool,
-}
-
-impl ManipulationError {
-    /// An error caused by bad input.
-    pub fn input(message: impl Into<String>) -> Self {
-        Self {
-            message: message.into(),
-            bad_input: true,
-        }
-    }
-
-    /// A computation that failed.
-    pub fn failure(message: impl Into<String>) -> Self {
-        Self {
-            message: message.into(),
-            bad_input: false,
-        }
-    }
-}
-
-impl fmt::Display for ManipulationError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.message)
-    }
-}
-
-impl std::error::Error for ManipulationError {}
+/// The error of the manipulation analyses (the crate's [`crate::AnalysisError`]).
+pub use crate::error::AnalysisError as ManipulationError;
 
 /// One joint axis of the chain at a pose, in CoG axes.
 #[derive(Debug, Clone, Copy, PartialEq)]

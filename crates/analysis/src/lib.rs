@@ -6,6 +6,9 @@
 #![warn(missing_docs)]
 
 pub mod contact;
+pub mod error;
 pub mod model_file;
 pub mod planner;
 pub mod rvm;
+
+pub use error::AnalysisError;

@@ -10,7 +10,11 @@
 //! * [`simulation`]: [`Simulation`], the stepping loop with zero-order hold, observers
 //!   ([`SimObserver`], e.g. [`simulation::ExcursionMetrics`]) and a stop flag;
 //! * [`mcap_log`]: [`McapLogger`], Foxglove-ready MCAP files;
-//! * [`ipc`]: setpoints and state between processes over iceoryx2, the setpoint gate, `serve`.
+//! * [`grasp_scenarios`]: `grasp-box`, `grasp-cylinder` (sponge-ball end-effectors, contacts,
+//!   thrust grasping, Alg. 2);
+//! * [`ipc`]: setpoints and state between processes over iceoryx2, the setpoint gate, `serve`;
+//! * [`rvm`]: the flexible bar on a ground arm with RVMs (RVM paper, Sec. IV–V) and its scenarios;
+//! * [`wrench_observer`]: the external wrench observer (eq. 103–104) in the loop.
 #![warn(missing_docs)]
 
 pub use aerolink_core as core;
@@ -20,6 +24,7 @@ pub mod config;
 pub mod controller;
 pub mod error;
 pub mod foxglove_schemas;
+pub mod grasp_scenarios;
 pub mod ipc;
 pub mod mcap_log;
 pub mod rvm;

@@ -294,6 +294,32 @@ impl<const N: usize> Simulation<N> {
         &self.world
     }
 
+    /// The physics world, mutable: for scenario set-up between steps (end-effectors, objects,
+    /// a hand letting go); the robot's own bodies should not be touched.
+    pub fn world_mut(&mut self) -> &mut RobotWorld<N> {
+        &mut self.world
+    }
+
+    /// Torque each joint servo applies now, `[pitch_i, yaw_i]` [N m], from the servo model:
+    /// `k_s (q_ref − q) + d_s (q̇_ref − q̇)` clamped to the servo's torque limit (what a
+    /// current-based torque estimate reports).
+    pub fn joint_servo_torques(&self) -> [[f64; 2]; N] {
+        let js = self.world.joint_state();
+        let limits = self.world.joint_torque_limits();
+        let s = &self.config.joint_servo;
+        let mut out = [[0.0; 2]; N];
+        for (i, o) in out.iter_mut().enumerate().take(N.saturating_sub(1)) {
+            let q = [(js.q.pitch[i], js.q_rate.pitch[i]), (js.q.yaw[i], js.q_rate.yaw[i])];
+            for (k, (angle, rate)) in q.iter().enumerate() {
+                let r = self.joint_reference[i][k];
+                let limit = limits.get(i).map_or(0.0, |l| l[k]);
+                o[k] = (s.stiffness * (r.position - angle) + s.damping * (r.velocity - rate))
+                    .clamp(-limit, limit);
+            }
+        }
+        out
+    }
+
     /// Simulated time \[s\].
     pub fn time(&self) -> f64 {
         self.time

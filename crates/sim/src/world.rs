@@ -5,7 +5,9 @@
 //! revolute yaw joint; for each gimbal a roll body (the roll module, `{G_i}`) on a revolute joint
 //! about the link's x axis and a pitch body (the pitch module with both rotors, `{F_i}`) on a
 //! revolute joint about the roll frame's y axis. Every body carries the real mass, CoG and
-//! inertia of the model; there are no colliders (nothing to touch). Gravity acts along world −z.
+//! inertia of the model; the robot's bodies have no colliders, except the sponge-ball
+//! end-effectors [`RobotWorld::attach_end_effectors`] adds, which touch only free objects
+//! ([`RobotWorld::add_object`]). Gravity acts along world −z.
 //!
 //! Body frames coincide with the frames of the model: a body's pose *is* `{L_i}`, the
 //! inter-joint frame, `{G_i}` or `{F_i}`. rapier works in `f32` (the workspace uses the
@@ -14,8 +16,9 @@
 use aerolink_core::multilink::{JointAngles, RigidBodyParams, RobotModel, RobotParams};
 use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 use rapier3d::dynamics::{
-    IntegrationParameters, JointAxis, MassProperties, MotorModel, MultibodyJointHandle,
-    RevoluteJointBuilder, RigidBodyBuilder, RigidBodyHandle, RigidBodyType,
+    IntegrationParameters, JointAxis, MassProperties, MotorModel, Multibody, MultibodyJointHandle,
+    MultibodyJointSet, RevoluteJointBuilder, RigidBodyBuilder, RigidBodyHandle, RigidBodySet,
+    RigidBodyType,
 };
 use rapier3d::math::{Matrix as RMat, Pose as RPose, Rotation as RRot, Vector as RVec};
 use rapier3d::pipeline::PhysicsWorld;
@@ -220,6 +223,10 @@ pub struct RobotWorld<const N: usize> {
     joint_yaw: Vec<Revolute>,
     gimbal_roll: Vec<Revolute>,
     gimbal_pitch: Vec<Revolute>,
+    /// Torque limit of each joint servo `[pitch, yaw]` [N m] (the model's τ_max unless changed).
+    joint_torque_limits: Vec<[f64; 2]>,
+    /// A hand holding an object (a spring to an anchor pose plus the object's weight).
+    hand: Option<(RigidBodyHandle, Hand)>,
 }
 
 fn mass_properties(b: &RigidBodyParams) -> MassProperties {
@@ -230,6 +237,43 @@ fn mass_properties(b: &RigidBodyParams) -> MassProperties {
         b.mass as f32,
         RMat::from_cols(col(0), col(1), col(2)),
     )
+}
+
+/// Turns the revolute joints of one multibody to the given angles \[rad\] (`targets`: joint
+/// handle and angle; the first handle names the multibody) by applying the displacements from
+/// their current coordinates. Returns the multibody so that the caller can set its velocities;
+/// the caller then runs its forward kinematics and updates the rigid bodies.
+pub(crate) fn displace_revolute_joints<'a>(
+    joints: &'a mut MultibodyJointSet,
+    bodies: &RigidBodySet,
+    targets: &[(MultibodyJointHandle, f64)],
+) -> Result<&'a mut Multibody, SimError> {
+    let first = targets
+        .first()
+        .map(|t| t.0)
+        .ok_or_else(|| SimError::InvalidConfig("multibody without joints".into()))?;
+    let (mb, _) = joints
+        .get_mut(first)
+        .ok_or_else(|| SimError::InvalidConfig("multibody missing".into()))?;
+    mb.forward_kinematics(bodies, true);
+    let mut disp = vec![0.0f32; mb.ndofs()];
+    for (handle, angle) in targets {
+        let (mb_j, link_id) = joints
+            .get(*handle)
+            .ok_or_else(|| SimError::InvalidConfig("multibody joint missing".into()))?;
+        let link = mb_j
+            .link(link_id)
+            .ok_or_else(|| SimError::InvalidConfig("multibody link missing".into()))?;
+        let current = link.joint.coords()[3] as f64;
+        if let Some(slot) = disp.get_mut(link.assembly_id()) {
+            *slot = (*angle - current) as f32;
+        }
+    }
+    let (mb, _) = joints
+        .get_mut(first)
+        .ok_or_else(|| SimError::InvalidConfig("multibody missing".into()))?;
+    mb.apply_displacements(&disp);
+    Ok(mb)
 }
 
 impl<const N: usize> RobotWorld<N> {
@@ -386,6 +430,12 @@ impl<const N: usize> RobotWorld<N> {
             joint_yaw,
             gimbal_roll,
             gimbal_pitch,
+            joint_torque_limits: params
+                .links
+                .iter()
+                .map(|l| [l.joint.max_torque; 2])
+                .collect(),
+            hand: None,
         };
         world.set_configuration(q, phi, theta)?;
         Ok(world)
@@ -417,35 +467,9 @@ impl<const N: usize> RobotWorld<N> {
             targets.push((self.gimbal_roll[i].handle, phi[i]));
             targets.push((self.gimbal_pitch[i].handle, theta[i]));
         }
-        let first = targets
-            .first()
-            .map(|t| t.0)
-            .ok_or_else(|| SimError::InvalidConfig("robot without joints".into()))?;
         let physics = &mut self.physics;
-        let (mb, _) = physics
-            .multibody_joints
-            .get_mut(first)
-            .ok_or_else(|| SimError::InvalidConfig("multibody missing".into()))?;
-        mb.forward_kinematics(&physics.bodies, true);
-        let mut disp = vec![0.0f32; mb.ndofs()];
-        for (handle, angle) in &targets {
-            let (mb_j, link_id) = physics
-                .multibody_joints
-                .get(*handle)
-                .ok_or_else(|| SimError::InvalidConfig("multibody joint missing".into()))?;
-            let link = mb_j
-                .link(link_id)
-                .ok_or_else(|| SimError::InvalidConfig("multibody link missing".into()))?;
-            let current = link.joint.coords()[3] as f64;
-            if let Some(slot) = disp.get_mut(link.assembly_id()) {
-                *slot = (*angle - current) as f32;
-            }
-        }
-        let (mb, _) = physics
-            .multibody_joints
-            .get_mut(first)
-            .ok_or_else(|| SimError::InvalidConfig("multibody missing".into()))?;
-        mb.apply_displacements(&disp);
+        let mb =
+            displace_revolute_joints(&mut physics.multibody_joints, &physics.bodies, &targets)?;
         mb.damping_mut().fill(0.0);
         let root_dofs = mb.ndofs().saturating_sub(targets.len());
         let mut vel = mb.generalized_velocity_mut();
@@ -763,6 +787,7 @@ impl<const N: usize> RobotWorld<N> {
                 b.reset_torques(false);
             }
         }
+        self.apply_hand();
         for i in 0..N {
             let rotor = self.rotor_pose(i);
             let roll = self.roll_pose(i);
@@ -811,6 +836,11 @@ impl<const N: usize> RobotWorld<N> {
                             joint_servo.stiffness as f32,
                             joint_servo.damping as f32,
                         );
+                        if let Some(limit) = self.joint_torque_limits.get(i).map(|l| l[k]) {
+                            link.joint
+                                .data
+                                .set_motor_max_force(JointAxis::AngX, limit as f32);
+                        }
                     }
                 }
             }
@@ -824,5 +854,321 @@ impl<const N: usize> RobotWorld<N> {
             .first()
             .and_then(|h| self.physics.bodies.get(*h))
             .is_some_and(|b| b.body_type() == RigidBodyType::Fixed)
+    }
+}
+
+/// Collision group of the end-effector balls (they touch only [`OBJECT_GROUP`] bodies).
+const END_EFFECTOR_GROUP: rapier3d::geometry::Group = rapier3d::geometry::Group::GROUP_1;
+/// Collision group of free objects (they touch only the end-effectors).
+const OBJECT_GROUP: rapier3d::geometry::Group = rapier3d::geometry::Group::GROUP_2;
+
+/// Contact settings of the sponge-ball end-effectors and the objects they touch (DRAGON paper,
+/// Sec. 5.1, Fig. 11 A2: soft sponge balls, radius 0.03 m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactSettings {
+    /// Ball radius \[m\], default 0.03 (Table 1).
+    pub radius: f64,
+    /// Each sponge is two balls of [`Self::radius`] this far above and below the link axis
+    /// (link z) \[m\], default 0.02: a squeezed sponge touches over an area, which resists
+    /// the object turning about the line between the two contacts; a single ball's point
+    /// contact would not (rapier has no rolling or torsional friction).
+    pub half_spread: f64,
+    /// Distance of each ball's centre beyond its link tip along the link axis \[m\], default
+    /// 0.03 (the ball sits on the tip).
+    pub tip_offset: f64,
+    /// Coulomb friction coefficient of ball and object surfaces (rapier averages the two),
+    /// default 1.0 (sponge on cardboard/plastic).
+    pub friction: f64,
+    /// Restitution, default 0 (a sponge does not bounce).
+    pub restitution: f64,
+    /// Contact compliance: natural frequency of rapier's soft contact constraint \[Hz\],
+    /// default 30 (rapier's default; the sponge's give).
+    pub natural_frequency: f64,
+    /// Damping ratio of the soft contact constraint, default 5.
+    pub damping_ratio: f64,
+}
+
+impl Default for ContactSettings {
+    fn default() -> Self {
+        Self {
+            radius: 0.03,
+            half_spread: 0.02,
+            tip_offset: 0.03,
+            friction: 1.0,
+            restitution: 0.0,
+            natural_frequency: 30.0,
+            damping_ratio: 5.0,
+        }
+    }
+}
+
+/// Shape of a free object.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ObjectShape {
+    /// A box with these full side lengths (x, y, z of its body frame) \[m\].
+    Cuboid([f64; 3]),
+    /// An upright cylinder (axis = body z) of this diameter and height \[m\].
+    Cylinder {
+        /// Diameter \[m\].
+        diameter: f64,
+        /// Height \[m\].
+        height: f64,
+    },
+}
+
+/// A compliant hand holding an object: it carries the object's weight and pulls it toward the
+/// pose where it was handed over with a spring and damper (a human hand's give).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Hand {
+    /// Where the hand holds the object (set by [`RobotWorld::add_object`]).
+    pub anchor: Isometry3<f64>,
+    /// Translational stiffness [N/m], default 150.
+    pub stiffness: f64,
+    /// Translational damping [N s/m], default 15.
+    pub damping: f64,
+    /// Rotational stiffness [N m/rad], default 0.5.
+    pub angular_stiffness: f64,
+    /// Rotational damping [N m s/rad], default 0.05.
+    pub angular_damping: f64,
+}
+
+impl Default for Hand {
+    fn default() -> Self {
+        Self {
+            anchor: Isometry3::identity(),
+            stiffness: 150.0,
+            damping: 15.0,
+            angular_stiffness: 0.5,
+            angular_damping: 0.05,
+        }
+    }
+}
+
+/// A free object in the world (body and collider handles).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ObjectHandle {
+    body: RigidBodyHandle,
+    collider: rapier3d::geometry::ColliderHandle,
+}
+
+/// The two end-effector balls: on the tip of link 1 and on the tip of link N.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EndEffectors {
+    /// Per end-effector its two ball colliders (upper, lower).
+    colliders: [[rapier3d::geometry::ColliderHandle; 2]; 2],
+    /// Sponge centres (midpoint of its two balls) in their link frames \[m\].
+    pub local_centres: [Vector3<f64>; 2],
+}
+
+impl<const N: usize> RobotWorld<N> {
+    /// Attaches the two sponge balls of `settings` (massless colliders) beyond the tip of link 1
+    /// (its origin, along −x) and of link N (its length along +x), and sets rapier's contact
+    /// softness to the sponge's compliance.
+    pub fn attach_end_effectors(&mut self, settings: &ContactSettings) -> EndEffectors {
+        use rapier3d::geometry::{ColliderBuilder, InteractionGroups, InteractionTestMode};
+        let groups =
+            InteractionGroups::new(END_EFFECTOR_GROUP, OBJECT_GROUP, InteractionTestMode::And);
+        let last_tip = self
+            .params
+            .links
+            .last()
+            .map_or(0.0, |l| l.joint.pitch_origin[0]);
+        let local_centres = [
+            Vector3::new(-settings.tip_offset, 0.0, 0.0),
+            Vector3::new(last_tip + settings.tip_offset, 0.0, 0.0),
+        ];
+        let bodies = [self.links.first().copied(), self.links.last().copied()];
+        let mut colliders = [[rapier3d::geometry::ColliderHandle::invalid(); 2]; 2];
+        for ((slots, body), centre) in colliders.iter_mut().zip(bodies).zip(local_centres) {
+            let Some(body) = body else { continue };
+            for (slot, dz) in slots
+                .iter_mut()
+                .zip([settings.half_spread, -settings.half_spread])
+            {
+                let collider = ColliderBuilder::ball(settings.radius as f32)
+                    .translation(to_rapier_vector(&(centre + Vector3::new(0.0, 0.0, dz))))
+                    .density(0.0)
+                    .friction(settings.friction as f32)
+                    .restitution(settings.restitution as f32)
+                    .collision_groups(groups)
+                    .build();
+                *slot = self.physics.insert_collider(collider, Some(body));
+            }
+        }
+        let ip = &mut self.physics.integration_parameters;
+        // Fresh contact data every step: with recycled manifolds a squeezed object creeps down
+        // between the sponges.
+        ip.contact_recycling = false;
+        ip.contact_softness = rapier3d::dynamics::SpringCoefficients::new(
+            settings.natural_frequency as f32,
+            settings.damping_ratio as f32,
+        );
+        EndEffectors {
+            colliders,
+            local_centres,
+        }
+    }
+
+    /// World positions of the two end-effector ball centres \[m\].
+    pub fn end_effector_centres(&self, ee: &EndEffectors) -> [Vector3<f64>; 2] {
+        [
+            (self.link_pose(0) * nalgebra::Point3::from(ee.local_centres[0])).coords,
+            (self.link_pose(N.saturating_sub(1)) * nalgebra::Point3::from(ee.local_centres[1]))
+                .coords,
+        ]
+    }
+
+    /// Adds a free (dynamic) object of `mass` \[kg\] (uniform density) at `pose`, at rest;
+    /// `hand`: held by a compliant hand at `pose` until [`Self::release_object`].
+    pub fn add_object(
+        &mut self,
+        shape: ObjectShape,
+        mass: f64,
+        pose: &Isometry3<f64>,
+        settings: &ContactSettings,
+        hand: Option<Hand>,
+    ) -> ObjectHandle {
+        use rapier3d::geometry::{ColliderBuilder, InteractionGroups, InteractionTestMode};
+        let body = self.physics.bodies.insert(
+            RigidBodyBuilder::dynamic()
+                .pose(to_rapier_pose(pose))
+                .can_sleep(false)
+                .linear_damping(0.0)
+                .angular_damping(0.0)
+                .build(),
+        );
+        let collider = match shape {
+            ObjectShape::Cuboid(s) => ColliderBuilder::cuboid(
+                (s[0] / 2.0) as f32,
+                (s[1] / 2.0) as f32,
+                (s[2] / 2.0) as f32,
+            ),
+            ObjectShape::Cylinder { diameter, height } => {
+                ColliderBuilder::cylinder((height / 2.0) as f32, (diameter / 2.0) as f32)
+                    // rapier's cylinder axis is y; the object's is z.
+                    .rotation(RVec::new(core::f32::consts::FRAC_PI_2, 0.0, 0.0))
+            }
+        }
+        .mass(mass as f32)
+        .friction(settings.friction as f32)
+        .restitution(settings.restitution as f32)
+        .collision_groups(InteractionGroups::new(
+            OBJECT_GROUP,
+            END_EFFECTOR_GROUP,
+            InteractionTestMode::And,
+        ))
+        .build();
+        let collider = self.physics.insert_collider(collider, Some(body));
+        if let Some(mut h) = hand {
+            h.anchor = *pose;
+            self.hand = Some((body, h));
+        }
+        ObjectHandle { body, collider }
+    }
+
+    /// The hand lets go of the object (from the next step on only gravity and contacts act).
+    pub fn release_object(&mut self, object: &ObjectHandle) {
+        if self.hand.is_some_and(|(b, _)| b == object.body) {
+            self.hand = None;
+        }
+    }
+
+    /// Moves the hand holding `object` to `anchor` (the hand follows the robot before the
+    /// grasp); no effect when no hand holds it.
+    pub fn move_hand(&mut self, object: &ObjectHandle, anchor: &Isometry3<f64>) {
+        if let Some((b, hand)) = self.hand.as_mut() {
+            if *b == object.body {
+                hand.anchor = *anchor;
+            }
+        }
+    }
+
+    /// True while a hand holds `object`.
+    pub fn object_is_held(&self, object: &ObjectHandle) -> bool {
+        self.hand.is_some_and(|(b, _)| b == object.body)
+    }
+
+    /// Applies the hand's wrench (after the forces were reset).
+    fn apply_hand(&mut self) {
+        let Some((h, hand)) = self.hand else { return };
+        let gravity = -(self.physics.gravity.z as f64);
+        let Some(b) = self.physics.bodies.get_mut(h) else {
+            return;
+        };
+        let pose = from_rapier_pose(b.position());
+        let com = from_rapier_vector(b.center_of_mass());
+        let v = from_rapier_vector(b.linvel());
+        let w = from_rapier_vector(b.angvel());
+        let m = b.mass() as f64;
+        let rot_err = (hand.anchor.rotation * pose.rotation.inverse()).scaled_axis();
+        let force = Vector3::new(0.0, 0.0, m * gravity)
+            + (hand.anchor.translation.vector - pose.translation.vector) * hand.stiffness
+            - v * hand.damping;
+        let torque = rot_err * hand.angular_stiffness - w * hand.angular_damping;
+        b.add_force_at_point(to_rapier_vector(&force), to_rapier_vector(&com), true);
+        b.add_torque(to_rapier_vector(&torque), true);
+    }
+
+    /// Pose of an object `{W}T_{obj}`.
+    pub fn object_pose(&self, object: &ObjectHandle) -> Isometry3<f64> {
+        self.pose_of(object.body)
+    }
+
+    /// Mass of an object as rapier sees it \[kg\].
+    pub fn object_mass(&self, object: &ObjectHandle) -> f64 {
+        self.physics
+            .bodies
+            .get(object.body)
+            .map_or(0.0, |b| b.mass() as f64)
+    }
+
+    /// Normal contact force the object exerts on each end-effector ball in the last step
+    /// (world frame \[N\]): the solver's normal impulses of the pair divided by the step.
+    pub fn contact_forces(&self, ee: &EndEffectors, object: &ObjectHandle) -> [Vector3<f64>; 2] {
+        let dt = self.dt().max(1e-12);
+        ee.colliders.map(|balls| {
+            balls
+                .iter()
+                .map(|c| {
+                    self.physics.contact_pair(*c, object.collider).map_or(
+                        Vector3::zeros(),
+                        |pair| {
+                            // The impulse pushes collider 2 away from collider 1.
+                            let on_second = from_rapier_vector(pair.total_impulse()) / dt;
+                            if pair.collider1 == *c {
+                                -on_second
+                            } else {
+                                on_second
+                            }
+                        },
+                    )
+                })
+                .sum()
+        })
+    }
+}
+
+impl<const N: usize> RobotWorld<N> {
+    /// Torque limit of each joint servo `[pitch_i, yaw_i]` [N m].
+    pub fn joint_torque_limits(&self) -> Vec<[f64; 2]> {
+        self.joint_torque_limits.clone()
+    }
+
+    /// Sets the torque limit of joint `i`'s pitch (`axis` 0) or yaw (`axis` 1) servo [N m]
+    /// (clamped to 0 ..= the model's τ_max; a current-limited servo). Out-of-range indices are
+    /// ignored.
+    pub fn set_joint_torque_limit(&mut self, i: usize, axis: usize, limit: f64) {
+        let max = self.params.links.get(i).map_or(0.0, |l| l.joint.max_torque);
+        if let Some(slot) = self
+            .joint_torque_limits
+            .get_mut(i)
+            .and_then(|l| l.get_mut(axis))
+        {
+            *slot = if limit.is_finite() {
+                limit.clamp(0.0, max)
+            } else {
+                max
+            };
+        }
     }
 }

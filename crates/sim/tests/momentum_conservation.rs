@@ -6,9 +6,15 @@
 //! shrinks with the step (1 ms vs 0.25 ms, drift sampled at the same instants in both runs):
 //! rapier's multibody integrator is first order. Measured 2026-12-13: P 1.558e-3 → 3.847e-4
 //! (ratio 4.05), L 3.045e-3 → 7.707e-4 (ratio 3.95). The angular ratio is 1.2 % short of exact
-//! proportionality; the f64 build of rapier gives the same 3.95, so it is a higher-order term
-//! of the integrator, not round-off. The test asserts the measured behaviour (≥ 3.9) and
-//! the README says the "at least in proportion" is not quite met for L.
+//! proportionality. It is a property of rapier's integrator, not of round-off or of how the
+//! drift is measured (all measured 2026-12-13): halving the step from 4 ms down to 0.25 ms
+//! shrinks L's drift by 1.885, 1.949, 1.977, 1.998 — first order with a negative h² term, so
+//! the 1 ms → 0.25 ms ratio approaches 4 from below; the f64 build of rapier gives the same
+//! 3.95 (f32 only adds a round-off floor of ≈ 3e-4 at 0.125 ms); pairing the velocities with
+//! the configuration at the start or the middle of the step instead of its end gives
+//! 3.96 / 3.94; commands ramped in smoothly over 0.5–2 s (no servo transient at t = 0) give
+//! 3.8–3.9 in f64. The test asserts the measured behaviour (≥ 3.9) and the README says the
+//! issue's "at least in proportion" is not quite met for L.
 
 use aerolink_core::multilink::{quad::NORMAL_FORM, JointAngles, RobotModel, DRAGON_QUAD};
 use aerolink_sim::config::SensorConfig;

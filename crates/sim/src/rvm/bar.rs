@@ -384,35 +384,15 @@ impl BarWorld {
                     .zip(bar_angles.iter().copied()),
             )
             .collect();
-        let first = *self
-            .bar_joints
-            .first()
-            .ok_or_else(|| SimError::InvalidConfig("bar without joints".into()))?;
-        let physics = &mut self.physics;
-        let (mb, _) = physics
-            .multibody_joints
-            .get_mut(first)
-            .ok_or_else(|| SimError::InvalidConfig("multibody missing".into()))?;
-        mb.forward_kinematics(&physics.bodies, true);
-        let mut disp = vec![0.0f32; mb.ndofs()];
-        for (handle, angle) in &targets {
-            let (mb_j, link_id) = physics
-                .multibody_joints
-                .get(*handle)
-                .ok_or_else(|| SimError::InvalidConfig("multibody joint missing".into()))?;
-            let link = mb_j
-                .link(link_id)
-                .ok_or_else(|| SimError::InvalidConfig("multibody link missing".into()))?;
-            let current = link.joint.coords()[3] as f64;
-            if let Some(slot) = disp.get_mut(link.assembly_id()) {
-                *slot = (*angle - current) as f32;
-            }
+        if self.bar_joints.is_empty() {
+            return Err(SimError::InvalidConfig("bar without joints".into()));
         }
-        let (mb, _) = physics
-            .multibody_joints
-            .get_mut(first)
-            .ok_or_else(|| SimError::InvalidConfig("multibody missing".into()))?;
-        mb.apply_displacements(&disp);
+        let physics = &mut self.physics;
+        let mb = crate::world::displace_revolute_joints(
+            &mut physics.multibody_joints,
+            &physics.bodies,
+            &targets,
+        )?;
         mb.generalized_velocity_mut().fill(0.0);
         mb.forward_kinematics(&physics.bodies, false);
         mb.update_rigid_bodies(&mut physics.bodies, true);

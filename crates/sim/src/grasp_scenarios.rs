@@ -1,0 +1,1013 @@
+//! The grasping scenarios of the DRAGON paper (Sec. 5.4.2, Fig. 21–24) in the simulator:
+//! `grasp-box` (0.32 kg, 0.2 m wide) and `grasp-cylinder` (1.0 kg, Ø 0.125 m).
+//!
+//! The quad hovers in the open form q = [0, π/4, 0, π/2, 0, π/4] with two sponge balls
+//! ([`ContactSettings`]) on the tips of links 1 and 4. A hand (a kinematic body) holds the
+//! object still between them. The robot closes q1 yaw and q3 yaw at the joint speed limit and
+//! detects the contact when the q2 yaw joint torque, estimated from the servo model
+//! (`τ̂ = k_s (q_ref − q)`, what a current-based estimate gives), exceeds 1.8 Nm (Sec. 5.4.2).
+//! From then on it
+//!
+//! * holds the joints where they are, plus the squeeze offset `Δq = τ_q / k_s` that makes the
+//!   servos apply the planned joint torques τ_q of eq. 90;
+//! * feeds the internal forces f_in of eq. 93 (‖f_c^ref‖ = 10 N, W1 = 4, W2 = 1), recomputed at
+//!   every control update from the measured joint and gimbal angles, to the allocator (eq. 73–74);
+//!   with [`GraspOptions::thrust_grasping`] off, f_in = 0 and the joints squeeze alone
+//!   (τ_q = −b, eq. 95);
+//! * after the hand lets go, runs Alg. 2: the momentum observer of eq. 103–104 (fed by the
+//!   applied thrust, [`WrenchObserverProbe`]) gives m̂_obj = −Δŵ_ex,z / g (eq. 105, the change
+//!   since just before the release, as the paper reads the relative change), and every new
+//!   running maximum updates the object model: its weight at the grasp centre becomes the
+//!   feed-forward of eq. 25 and eq. 29 (see "Model update" below);
+//! * then ascends and descends 0.3 m, moves 0.4 m along x and (cylinder) turns 0.5 rad in yaw.
+//!
+//! **Model update.** The core's `FlightController` has a fixed `RobotModel`; the object's
+//! point mass (eq. 19, 20, 49; [`add_point_mass`]) is applied through the external-wrench
+//! feed-forward of the pose controller: `Σ f_ex = −m̂ g e_z` at the grasp centre p_obj (CoG
+//! frame), torque `p_obj × f_ex`. For the statics this is exactly the shifted CoG and p_Fi of
+//! eq. 49; the object's own inertia (and the m_Σ in the P/D gains) is left out. The resulting
+//! [`ObjectModelUpdate`] is reported.
+//!
+//! The metrics use the true state of the simulation; the controller sees only the sensors.
+
+use std::time::Instant;
+
+use aerolink_analysis::contact::{joint_axes, point_jacobian};
+use aerolink_core::control::allocation::{AllocationRequest, Allocator, AllocatorConfig, Command};
+use aerolink_core::control::grasp::{
+    contact_joint_torque, internal_wrench, GraspSolution, GraspWeights,
+};
+use aerolink_core::control::observer::{
+    add_point_mass, MassEstimator, MassEstimatorConfig, ObjectModelUpdate, ObserverConfig,
+};
+use aerolink_core::control::pose::{attitude_error, PoseSetpoint};
+use aerolink_core::control::ControlMethod;
+use aerolink_core::math::rot_z;
+use aerolink_core::multilink::{JointAngles, Kinematics, RobotModel};
+use nalgebra::{Isometry3, Matrix3, SMatrix, SVector, Translation3, UnitQuaternion, Vector3};
+use serde_json::{json, Value};
+
+use crate::config::SimConfig;
+use crate::controller::{ControlDiagnostics, ControllerOutput, FlightController};
+use crate::mcap_log::McapLogger;
+use crate::scenarios::{method_name, CoreFlightController};
+use crate::simulation::{InitialState, RunOutcome, RunReport, SimObserver, Simulation};
+use crate::world::{ContactSettings, EndEffectors, Hand, ObjectHandle, ObjectShape};
+use crate::wrench_observer::WrenchObserverProbe;
+use crate::SimError;
+
+/// Number of links of the quad.
+const N: usize = 4;
+/// Joints of the quad, `2 (N − 1)`, in the order `[pitch_1, yaw_1, …]`.
+const J: usize = 6;
+/// Stacked internal-force entries, `3 N`.
+const M: usize = 12;
+
+/// The open form of the hand-over, q = [0, π/4, 0, π/2, 0, π/4] (Sec. 5.4.2).
+pub const OPEN_FORM: [f64; 6] = [
+    0.0,
+    core::f64::consts::FRAC_PI_4,
+    0.0,
+    core::f64::consts::FRAC_PI_2,
+    0.0,
+    core::f64::consts::FRAC_PI_4,
+];
+/// q1 yaw and q3 yaw the closing motion heads for [rad] (beyond the contact of both objects).
+pub const CLOSING_YAW: f64 = 1.5;
+/// Contact detection threshold on the q2 yaw joint torque [N m] (Sec. 5.4.2).
+pub const CONTACT_TORQUE_THRESHOLD: f64 = 1.8;
+/// Desired contact force ‖f_c^ref‖ [N] (Sec. 5.4.2).
+pub const CONTACT_FORCE: f64 = 10.0;
+
+/// The two grasping scenarios.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GraspScenario {
+    /// Box, 0.32 kg, 0.2 m wide (Fig. 21–22): grasp, ascend/descend, move.
+    Box,
+    /// Cylinder, 1.0 kg, Ø 0.125 m (Fig. 23–24): grasp, ascend/descend, move, turn.
+    Cylinder,
+}
+
+impl GraspScenario {
+    /// All scenarios with their CLI names and descriptions.
+    pub const ALL: [(GraspScenario, &'static str, &'static str); 2] = [
+        (
+            GraspScenario::Box,
+            "grasp-box",
+            "Fig. 21: box 0.32 kg, 0.2 m, handed over in q = [0, π/4, 0, π/2, 0, π/4], thrust grasp, Alg. 2, up/down, move (22 s)",
+        ),
+        (
+            GraspScenario::Cylinder,
+            "grasp-cylinder",
+            "Fig. 23: cylinder 1.0 kg, Ø 0.125 m, same, then a 0.5 rad yaw turn (28 s)",
+        ),
+    ];
+
+    /// Parses a CLI name.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL
+            .iter()
+            .find(|(_, n, _)| *n == name)
+            .map(|(s, _, _)| *s)
+    }
+
+    /// The CLI name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            GraspScenario::Box => "grasp-box",
+            GraspScenario::Cylinder => "grasp-cylinder",
+        }
+    }
+
+    /// Object mass [kg].
+    pub fn object_mass(&self) -> f64 {
+        match self {
+            GraspScenario::Box => 0.32,
+            GraspScenario::Cylinder => 1.0,
+        }
+    }
+
+    /// Object shape (box: 0.2 m between the grasped faces, 0.15 × 0.15 m otherwise; cylinder
+    /// 0.2 m high).
+    pub fn shape(&self) -> ObjectShape {
+        match self {
+            GraspScenario::Box => ObjectShape::Cuboid([0.2, 0.15, 0.15]),
+            GraspScenario::Cylinder => ObjectShape::Cylinder {
+                diameter: 0.125,
+                height: 0.2,
+            },
+        }
+    }
+
+    /// Width between the grasped surfaces [m].
+    pub fn width(&self) -> f64 {
+        match self {
+            GraspScenario::Box => 0.2,
+            GraspScenario::Cylinder => 0.125,
+        }
+    }
+
+    /// Default duration [s].
+    pub fn default_duration(&self) -> f64 {
+        match self {
+            GraspScenario::Box => 22.0,
+            GraspScenario::Cylinder => 28.0,
+        }
+    }
+}
+
+/// Settings of a grasp run.
+#[derive(Debug, Clone)]
+pub struct GraspOptions {
+    /// Simulated duration [s]; `None` = the scenario's default.
+    pub duration: Option<f64>,
+    /// Simulator settings (physics step, control rate, sensors, seed).
+    pub config: SimConfig,
+    /// End-effector and contact settings.
+    pub contact: ContactSettings,
+    /// Use the vectored thrust as internal wrench (eq. 93), default true; false = the joints
+    /// squeeze alone.
+    pub thrust_grasping: bool,
+    /// Desired contact force ‖f_c^ref‖ [N], default 10.
+    pub contact_force: f64,
+    /// Run Alg. 2 and compensate the object, default true.
+    pub estimate_mass: bool,
+    /// Do the transport manoeuvres (up/down, move, turn) after the grasp, default true.
+    pub manoeuvres: bool,
+    /// Stop flag (Ctrl-C).
+    pub stop_flag: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
+}
+
+impl Default for GraspOptions {
+    fn default() -> Self {
+        Self {
+            duration: None,
+            config: SimConfig {
+                // rapier's friction needs more than one solver iteration to reach μ N.
+                solver_substeps: GRASP_SOLVER_ITERATIONS,
+                ..SimConfig::default()
+            },
+            contact: ContactSettings::default(),
+            thrust_grasping: true,
+            contact_force: CONTACT_FORCE,
+            estimate_mass: true,
+            manoeuvres: true,
+            stop_flag: None,
+        }
+    }
+}
+
+/// Phase of the grasp.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Phase {
+    Open,
+    PreClose,
+    Approach,
+    Grasping,
+    Released,
+}
+
+/// The closing motion starts [s].
+const CLOSING_START: f64 = 1.0;
+/// q1 yaw and q3 yaw of the pre-closed form, where the robot waits for the object [rad]
+/// (ball centres ≈ 0.45 m apart).
+const PRE_CLOSE_YAW: f64 = 1.05;
+/// The hand brings the object between the balls, and the slow approach starts [s].
+const HANDOVER_TIME: f64 = 4.0;
+/// Speed of q1 yaw and q3 yaw during the approach [rad/s] (the paper's "gradually").
+const APPROACH_SPEED: f64 = 0.1;
+/// Squeeze ramp after contact [s].
+const SQUEEZE_RAMP: f64 = 0.3;
+/// Contact detection ignores the first seconds of the closing motion [s].
+const DETECTION_DELAY: f64 = 0.5;
+/// Joint targets stay this far inside the joint limits [rad].
+const LIMIT_MARGIN: f64 = 0.02;
+/// rapier solver iterations of the grasp runs (one, the flight default, lets a 1 kg object
+/// slide out of a 10 N squeeze with μ = 1).
+pub const GRASP_SOLVER_ITERATIONS: usize = 4;
+/// Observer samples averaged before Alg. 2's running maximum (0.1 s at 40 Hz).
+const MASS_SMOOTHING: usize = 4;
+/// The yaw joints (0-based joint index) that squeeze with their planned torque: q1 yaw and q3
+/// yaw. q2 yaw holds its angle: with three torque-controlled yaw joints the chain around a
+/// round object is a mechanism and walks around it.
+const SQUEEZING_JOINTS: [usize; 2] = [0, 2];
+/// How far beyond the contact angle the squeezing yaw servos aim [rad].
+const SQUEEZE_REACH: f64 = 0.15;
+/// Hand lets go this long after the contact [s].
+const RELEASE_DELAY: f64 = 1.5;
+/// Hold after the release before the manoeuvres [s].
+const HOLD_AFTER_RELEASE: f64 = 3.0;
+
+/// Grasp geometry and statics at one measured configuration (CoG frame).
+#[derive(Debug, Clone, Copy)]
+struct GraspStatics {
+    solution: GraspSolution<N, J>,
+    /// Joint torques of the joint-only grasp, −b [N m].
+    joint_only: SVector<f64, J>,
+    /// Grasp centre (midpoint of the ball centres), CoG frame [m].
+    centre: Vector3<f64>,
+}
+
+fn ball_centres(kin: &Kinematics<N>, ee: &EndEffectors) -> [Vector3<f64>; 2] {
+    [
+        kin.link_origins[0] + kin.link_rotations[0] * ee.local_centres[0],
+        kin.link_origins[N - 1] + kin.link_rotations[N - 1] * ee.local_centres[1],
+    ]
+}
+
+fn to_fixed(m: &nalgebra::DMatrix<f64>) -> SMatrix<f64, 3, J> {
+    let mut out = SMatrix::<f64, 3, J>::zeros();
+    for r in 0..3.min(m.nrows()) {
+        for c in 0..J.min(m.ncols()) {
+            out[(r, c)] = m[(r, c)];
+        }
+    }
+    out
+}
+
+/// Eq. 90–97 at `kin`: contact Jacobians at the ball centres, normal from ball 2 to ball 1.
+fn grasp_statics(
+    model: &RobotModel<N>,
+    kin: &Kinematics<N>,
+    ee: &EndEffectors,
+    force: f64,
+) -> Result<GraspStatics, SimError> {
+    let axes = joint_axes(model.params(), kin);
+    let [p1, p2] = ball_centres(kin, ee);
+    let jc = [
+        to_fixed(&point_jacobian(&axes, 0, &p1)),
+        to_fixed(&point_jacobian(&axes, N - 1, &p2)),
+    ];
+    let normal = p1 - p2;
+    let b = contact_joint_torque(&jc, &normal, force)?;
+    let jr: [SMatrix<f64, 3, J>; N] =
+        core::array::from_fn(|i| to_fixed(&point_jacobian(&axes, i, &kin.rotor_positions[i])));
+    let weights = GraspWeights::<M, J>::default();
+    let solution = internal_wrench::<N, M, J>(&kin.rotor_positions, &jr, &b, &weights)?;
+    Ok(GraspStatics {
+        solution,
+        joint_only: -b,
+        centre: (p1 + p2) * 0.5,
+    })
+}
+
+fn smoothstep(x: f64) -> (f64, f64) {
+    let s = x.clamp(0.0, 1.0);
+    let v = if x > 0.0 && x < 1.0 {
+        6.0 * s * (1.0 - s)
+    } else {
+        0.0
+    };
+    (s * s * (3.0 - 2.0 * s), v)
+}
+
+/// The manoeuvre plan after the hold: (offset of the CoG [m], its rate [m/s], yaw [rad], yaw
+/// rate [rad/s]) at `t` seconds after the manoeuvres start.
+fn manoeuvre(scenario: GraspScenario, t: f64) -> (Vector3<f64>, Vector3<f64>, f64, f64) {
+    // Segments: up 0.3 m in 2 s, hold 1 s, down in 2 s, hold 1 s, +0.4 m x in 3 s, hold 1 s,
+    // (cylinder) yaw +0.5 rad in 3 s.
+    let (up, vup) = smoothstep(t / 2.0);
+    let (down, vdown) = smoothstep((t - 3.0) / 2.0);
+    let (mx, vmx) = smoothstep((t - 6.0) / 3.0);
+    let z = 0.3 * (up - down);
+    let vz = 0.3 * (vup - vdown) / 2.0;
+    let x = 0.4 * mx;
+    let vx = 0.4 * vmx / 3.0;
+    let (yaw, vyaw) = match scenario {
+        GraspScenario::Box => (0.0, 0.0),
+        GraspScenario::Cylinder => {
+            let (s, v) = smoothstep((t - 10.0) / 3.0);
+            (0.5 * s, 0.5 * v / 3.0)
+        }
+    };
+    (
+        Vector3::new(x, 0.0, z),
+        Vector3::new(vx, 0.0, vz),
+        yaw,
+        vyaw,
+    )
+}
+
+/// The grasp procedure around the core's controller (sensors only).
+struct GraspController {
+    model: RobotModel<N>,
+    options: GraspOptions,
+    scenario: GraspScenario,
+    inner: CoreFlightController<N>,
+    ee: EndEffectors,
+    hover_position: Vector3<f64>,
+    hover_attitude: Matrix3<f64>,
+    phase: Phase,
+    contact_time: Option<f64>,
+    contact_q: JointAngles<N>,
+    release_time: Option<f64>,
+    squeeze: SVector<f64, J>,
+    planned: Option<GraspStatics>,
+    estimator: MassEstimator,
+    baseline: Vec<f64>,
+    baseline_fz: f64,
+    mass_estimate: f64,
+    model_update: Option<ObjectModelUpdate>,
+    /// Servo torque limits to apply from now on (set at contact).
+    torque_limits: Option<[[f64; 2]; N]>,
+    /// The hand should bring the object now.
+    handover_due: bool,
+    /// Last ŵ_ex,z samples since the release, minus the baseline [N].
+    recent_fz: Vec<f64>,
+}
+
+impl GraspController {
+    /// The phase transitions the hand must follow: `Some(true)` when the hand should let go now.
+    fn hand_should_release(&self, time: f64) -> bool {
+        self.phase == Phase::Grasping
+            && self.contact_time.is_some_and(|t| time >= t + RELEASE_DELAY)
+    }
+
+    fn update(
+        &mut self,
+        time: f64,
+        sensors: &crate::sensors::SensorReadings<N>,
+        servo: &[[f64; 2]; N],
+        wrench_fz: f64,
+        released: bool,
+    ) -> Result<ControllerOutput<N>, SimError> {
+        let kin = self
+            .model
+            .kinematics(&sensors.joints, &sensors.phi, &sensors.theta)?;
+        let mut setpoint = PoseSetpoint {
+            position: self.hover_position,
+            attitude: self.hover_attitude,
+            ..PoseSetpoint::default()
+        };
+        match self.phase {
+            Phase::Open if time >= CLOSING_START => {
+                let mut goal = JointAngles::<N>::from_slice(&OPEN_FORM)?;
+                goal.yaw[0] = PRE_CLOSE_YAW;
+                goal.yaw[2] = PRE_CLOSE_YAW;
+                self.inner.set_joint_goal(time, goal);
+                self.phase = Phase::PreClose;
+            }
+            Phase::PreClose if time >= HANDOVER_TIME => {
+                self.handover_due = true;
+                self.phase = Phase::Approach;
+            }
+            Phase::Approach => {
+                let mut goal = JointAngles::<N>::from_slice(&OPEN_FORM)?;
+                let yaw =
+                    (PRE_CLOSE_YAW + APPROACH_SPEED * (time - HANDOVER_TIME)).min(CLOSING_YAW);
+                goal.yaw[0] = yaw;
+                goal.yaw[2] = yaw;
+                self.inner.set_joint_goal(time, goal);
+                // The start of the motion (the reference rate steps up) kicks the q2 yaw torque
+                // for a moment: detection waits DETECTION_DELAY.
+                if time >= HANDOVER_TIME + DETECTION_DELAY
+                    && servo[1][1].abs() > CONTACT_TORQUE_THRESHOLD
+                {
+                    self.phase = Phase::Grasping;
+                    self.contact_time = Some(time);
+                    self.contact_q = sensors.joints;
+                    let statics =
+                        grasp_statics(&self.model, &kin, &self.ee, self.options.contact_force)?;
+                    self.squeeze = if self.options.thrust_grasping {
+                        statics.solution.joint_torque
+                    } else {
+                        statics.joint_only
+                    };
+                    self.planned = Some(statics);
+                    // Yaw servos: current-limited at |τ_q|, the target beyond the object
+                    // (a torque-controlled squeeze); pitch servos and q2 yaw hold their angle.
+                    let mut limits = [[self.model.params().links[0].joint.max_torque; 2]; N];
+                    for k in SQUEEZING_JOINTS {
+                        if let (Some(l), Some(t)) = (limits.get_mut(k), self.squeeze.get(2 * k + 1))
+                        {
+                            l[1] = t.abs();
+                        }
+                    }
+                    self.torque_limits = Some(limits);
+                }
+            }
+            _ => {}
+        }
+        if released && self.release_time.is_none() {
+            self.release_time = Some(time);
+            self.phase = Phase::Released;
+            let n = self.baseline.len().max(1) as f64;
+            self.baseline_fz = self.baseline.iter().sum::<f64>() / n;
+            if self.options.estimate_mass {
+                self.estimator.start(time)?;
+            }
+        }
+        let mut internal = [Vector3::zeros(); N];
+        if let Some(t_c) = self.contact_time {
+            let ramp = ((time - t_c) / SQUEEZE_RAMP).clamp(0.0, 1.0);
+            // Pitch joints hold where they touched; yaw joints squeeze with |τ_q| (their
+            // torque limit) toward a target SQUEEZE_REACH beyond the contact angle.
+            let mut goal = self.contact_q;
+            for (k, link) in self.model.params().links.iter().enumerate().take(N - 1) {
+                if !SQUEEZING_JOINTS.contains(&k) {
+                    continue;
+                }
+                let [lo, hi] = link.joint.yaw_limits;
+                goal.yaw[k] = (goal.yaw[k] + SQUEEZE_REACH * self.squeeze[2 * k + 1].signum())
+                    .clamp(lo + LIMIT_MARGIN, hi - LIMIT_MARGIN);
+            }
+            self.inner.set_joint_goal(time, goal);
+            if self.options.thrust_grasping {
+                let statics =
+                    grasp_statics(&self.model, &kin, &self.ee, self.options.contact_force)?;
+                internal = statics.solution.internal_forces.map(|f| f * ramp);
+            }
+            // Observer baseline over the last 0.25 s before the release.
+            if self.release_time.is_none() && time >= t_c + RELEASE_DELAY - 0.25 - 1e-9 {
+                self.baseline.push(wrench_fz);
+            }
+        }
+        self.inner.set_internal_forces(internal);
+        if let Some(t_r) = self.release_time {
+            if self.options.estimate_mass {
+                // Mean of the last MASS_SMOOTHING samples of ŵ_ex,z: the running maximum of
+                // Alg. 2 would otherwise pick the motion-capture noise's peaks.
+                self.recent_fz.push(wrench_fz - self.baseline_fz);
+                if self.recent_fz.len() > MASS_SMOOTHING {
+                    self.recent_fz.remove(0);
+                }
+                let fz = self.recent_fz.iter().sum::<f64>() / self.recent_fz.len().max(1) as f64;
+                let final_mass = self.estimator.update(time, fz, 0.0)?;
+                self.mass_estimate = final_mass.unwrap_or(self.estimator.running_max());
+            }
+            let centre = grasp_statics(&self.model, &kin, &self.ee, self.options.contact_force)
+                .map(|s| s.centre)
+                .unwrap_or_else(|_| Vector3::zeros());
+            if self.mass_estimate > 0.0 {
+                let g = self.model.gravity();
+                let state = sensors.robot_estimate().cog_state(&kin);
+                let f_world = Vector3::new(0.0, 0.0, -self.mass_estimate * g);
+                let f_cog = state.attitude.transpose() * f_world;
+                setpoint.external_force_world = f_world;
+                setpoint.external_torque_cog = centre.cross(&f_cog);
+                self.model_update =
+                    add_point_mass(kin.total_mass, &kin.inertia, self.mass_estimate, &centre).ok();
+            }
+            if self.options.manoeuvres {
+                let t_m = time - (t_r + HOLD_AFTER_RELEASE);
+                if t_m > 0.0 {
+                    let (dp, dv, yaw, yaw_rate) = manoeuvre(self.scenario, t_m);
+                    setpoint.position += dp;
+                    setpoint.velocity = dv;
+                    setpoint.attitude = rot_z(yaw) * self.hover_attitude;
+                    setpoint.angular_velocity =
+                        setpoint.attitude.transpose() * Vector3::new(0.0, 0.0, yaw_rate);
+                }
+            }
+        }
+        self.inner.set_setpoint(setpoint);
+        let out = self
+            .inner
+            .update(time, sensors)
+            .map_err(|e| SimError::Controller {
+                time,
+                message: e.to_string(),
+            })?;
+        Ok(out)
+    }
+}
+
+/// What the grasp run measured.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GraspSummary {
+    /// Scenario name.
+    pub scenario: &'static str,
+    /// Controller name.
+    pub controller: &'static str,
+    /// Thrust grasping on (else joint torque only).
+    pub thrust_grasping: bool,
+    /// True object mass [kg].
+    pub object_mass: f64,
+    /// Alg. 2 result m_max [kg] (0 if the window did not end or estimation was off).
+    pub mass_estimate: f64,
+    /// When the q2 yaw torque crossed the threshold [s] (None: no contact detected).
+    pub contact_time: Option<f64>,
+    /// When the hand let go [s].
+    pub release_time: Option<f64>,
+    /// Joint angles at contact `[pitch_1, yaw_1, …]` [rad].
+    pub contact_joints: [f64; J],
+    /// Time from the release until ‖e_R‖ stays below 0.05 rad (before the manoeuvres) [s];
+    /// 0 if it never left; the hold duration if it never came back.
+    pub recovery_time: f64,
+    /// Largest ‖e_R‖ after the release, before the manoeuvres [rad].
+    pub max_attitude_error_after_release: f64,
+    /// Largest CoG position error after the release, before the manoeuvres [m].
+    pub max_position_error_after_release: f64,
+    /// Mean |τ| of the yaw joints (servo model, true state) while holding the object after the
+    /// release [N m].
+    pub joint_torque_mean: [f64; 3],
+    /// Planned yaw joint torques of eq. 90 at contact: with the thrust grasp and joint-only
+    /// [N m].
+    pub planned_joint_torque: ([f64; 3], [f64; 3]),
+    /// Mean normal contact force on each ball while holding (after the release) [N].
+    pub contact_force_mean: [f64; 2],
+    /// The object moved more than 3 cm relative to the grasp centre (midpoint of the two
+    /// sponges, root-link axes; from 1.5 s after the release), or a sponge lost contact for
+    /// more than a tenth of the hold.
+    pub object_slipped: bool,
+    /// Largest object displacement relative to the grasp centre from 1.5 s after the release
+    /// [m].
+    pub object_drift: f64,
+    /// ‖e_R‖ at the end [rad] (true attitude vs the final setpoint).
+    pub final_orientation_error: f64,
+    /// ‖e_r‖ at the end [m] (true CoG vs the final setpoint).
+    pub final_position_error: f64,
+    /// Robot mass with the estimated object and the CoG shift of the model update (eq. 19, 49).
+    pub model_update: Option<ObjectModelUpdate>,
+    /// How the run ended.
+    pub outcome: String,
+    /// Simulated time [s].
+    pub sim_time: f64,
+    /// Wall time [s].
+    pub wall_time: f64,
+}
+
+impl GraspSummary {
+    /// The summary as JSON (the `aerolink sim grasp-… --json` output).
+    pub fn to_json(&self) -> Value {
+        json!({
+            "scenario": self.scenario,
+            "controller": self.controller,
+            "thrust_grasping": self.thrust_grasping,
+            "object_mass": self.object_mass,
+            "mass_estimate": self.mass_estimate,
+            "mass_estimate_error": self.mass_estimate - self.object_mass,
+            "contact_time": self.contact_time,
+            "release_time": self.release_time,
+            "contact_joints": self.contact_joints,
+            "recovery_time": self.recovery_time,
+            "max_attitude_error_after_release": self.max_attitude_error_after_release,
+            "max_position_error_after_release": self.max_position_error_after_release,
+            "joint_torque_mean": self.joint_torque_mean,
+            "planned_joint_torque_thrust": self.planned_joint_torque.0,
+            "planned_joint_torque_joint_only": self.planned_joint_torque.1,
+            "contact_force_mean": self.contact_force_mean,
+            "object_slipped": self.object_slipped,
+            "object_drift": self.object_drift,
+            "final_orientation_error": self.final_orientation_error,
+            "final_position_error": self.final_position_error,
+            "model_total_mass": self.model_update.map(|u| u.total_mass),
+            "model_cog_shift": self.model_update.map(|u| [u.cog_shift.x, u.cog_shift.y, u.cog_shift.z]),
+            "outcome": self.outcome,
+            "diverged": self.outcome.starts_with("diverged") || self.outcome.starts_with("controller"),
+            "sim_time": self.sim_time,
+            "wall_time": self.wall_time,
+        })
+    }
+}
+
+fn yaw3(v: &SVector<f64, J>) -> [f64; 3] {
+    [v[1], v[3], v[5]]
+}
+
+/// Where the balls will be when both touch the object: closes q1, q3 yaw symmetrically until
+/// the ball centres are `width + 2 r` apart, with the CoG at `position` and attitude `attitude`.
+fn handover_pose(
+    model: &RobotModel<N>,
+    ee: &EndEffectors,
+    settings: &ContactSettings,
+    width: f64,
+    position: &Vector3<f64>,
+    attitude: &Matrix3<f64>,
+) -> Result<Isometry3<f64>, SimError> {
+    let target = width + 2.0 * settings.radius;
+    let centres = |yaw: f64| -> Result<[Vector3<f64>; 2], SimError> {
+        let mut q = JointAngles::<N>::from_slice(&OPEN_FORM)?;
+        q.yaw[0] = yaw;
+        q.yaw[2] = yaw;
+        let kin = model.kinematics(&q, &[0.0; N], &[0.0; N])?;
+        Ok(ball_centres(&kin, ee))
+    };
+    let (mut lo, mut hi) = (OPEN_FORM[1], CLOSING_YAW);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        let [a, b] = centres(mid)?;
+        if (a - b).norm() > target {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let [a, b] = centres(0.5 * (lo + hi))?;
+    let centre = position + attitude * ((a + b) * 0.5);
+    let d = attitude * (a - b);
+    // Box: its x axis (the 0.2 m side) along the line between the balls, in the horizontal plane.
+    let yaw = d.y.atan2(d.x);
+    Ok(Isometry3::from_parts(
+        Translation3::from(centre),
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw),
+    ))
+}
+
+fn extra_channels(logger: &mut McapLogger) -> Result<(), SimError> {
+    logger.add_json_channel(
+        "/grasp/contact",
+        "aerolink.GraspContact",
+        "Contact forces on the two end-effector balls (world, N), servo torques (N m), phase",
+        &["time", "force_1", "force_2", "joint_torque", "phase"],
+    )?;
+    logger.add_json_channel(
+        "/grasp/wrench_estimate",
+        "aerolink.WrenchEstimate",
+        "Momentum observer ŵ_ex (eq. 104: {W}f in N, {CoG}τ in N m) and the Alg. 2 mass estimate",
+        &["time", "wrench", "mass_estimate"],
+    )?;
+    Ok(())
+}
+
+/// Runs a grasp scenario for the quad `model`; `logger` (if any) gets the usual channels plus
+/// `/grasp/contact` and `/grasp/wrench_estimate`.
+pub fn run_grasp_scenario(
+    model: RobotModel<N>,
+    scenario: GraspScenario,
+    options: &GraspOptions,
+    mut logger: Option<&mut McapLogger>,
+) -> Result<GraspSummary, SimError> {
+    let q0 = JointAngles::<N>::from_slice(&OPEN_FORM)?;
+    let attitude = Matrix3::identity();
+    let kin = model.kinematics(&q0, &[0.0; N], &[0.0; N])?;
+    let mut allocator = Allocator::new(AllocatorConfig::default());
+    let mut hover = Command::default();
+    allocator
+        .allocate(
+            &model,
+            &kin,
+            &AllocationRequest::wrench(model.gravity_wrench(&attitude)),
+            &mut hover,
+        )
+        .map_err(|e| SimError::InvalidConfig(format!("hover allocation: {e}")))?;
+    let root_attitude = attitude * kin.cog_rotation_in_root.transpose();
+    let initial = InitialState {
+        root_position: Vector3::new(0.0, 0.0, 1.0),
+        root_attitude: UnitQuaternion::from_matrix(&root_attitude),
+        q: q0,
+        phi: hover.phi,
+        theta: hover.theta,
+        lambda: hover.lambda,
+        ..InitialState::default()
+    };
+    let config = options.config;
+    let mut sim = Simulation::with_initial_state(model, config, &initial)?;
+    let ee = sim.world_mut().attach_end_effectors(&options.contact);
+    let (cog, _) = sim.cog();
+    let mut object: Option<ObjectHandle> = None;
+    let max_speed = model.params().links[0].joint.max_speed;
+    let inner = CoreFlightController::new(
+        model,
+        ControlMethod::Proposed,
+        AllocatorConfig::default(),
+        cog,
+        attitude,
+        q0,
+        q0,
+        0.0,
+        max_speed,
+    )?;
+    let mut controller = GraspController {
+        model,
+        options: options.clone(),
+        scenario,
+        inner,
+        ee,
+        hover_position: cog,
+        hover_attitude: attitude,
+        phase: Phase::Open,
+        contact_time: None,
+        contact_q: q0,
+        release_time: None,
+        squeeze: SVector::zeros(),
+        planned: None,
+        estimator: MassEstimator::new(MassEstimatorConfig::default())?,
+        baseline: Vec::new(),
+        baseline_fz: 0.0,
+        mass_estimate: 0.0,
+        model_update: None,
+        torque_limits: None,
+        handover_due: false,
+        recent_fz: Vec::new(),
+    };
+    let mut probe = WrenchObserverProbe::new(model, ObserverConfig::default())?;
+    if let Some(l) = logger.as_deref_mut() {
+        extra_channels(l)?;
+    }
+    let duration = options.duration.unwrap_or(scenario.default_duration());
+    let control_steps = ((1.0 / config.control_rate) / config.physics_dt)
+        .round()
+        .max(1.0) as u64;
+    let total_steps = (duration / config.physics_dt).round().max(0.0) as u64;
+    let started = Instant::now();
+    let mut metrics = GraspMetrics::default();
+    let mut outcome = RunOutcome::Completed;
+    let mut released = false;
+    let mut steps = 0u64;
+    let mut updates = 0u64;
+    'run: while steps < total_steps {
+        if options
+            .stop_flag
+            .as_ref()
+            .is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed))
+        {
+            outcome = RunOutcome::Interrupted;
+            break;
+        }
+        if steps.is_multiple_of(control_steps) {
+            let time = sim.time();
+            let tracking = object.is_some() && controller.contact_time.is_none();
+            if (controller.handover_due && object.is_none()) || tracking {
+                // The hand puts the object where the balls will touch it, seen from the robot's
+                // present CoG pose (true state: the person sees the robot), and follows the
+                // robot until the contact.
+                let js = sim.joint_state();
+                let kin_now = model.kinematics(&js.q, &js.phi, &js.theta)?;
+                let r = sim.root_pose().rotation.to_rotation_matrix().into_inner()
+                    * kin_now.cog_rotation_in_root;
+                let (c, _) = sim.cog();
+                let pose = handover_pose(&model, &ee, &options.contact, scenario.width(), &c, &r)?;
+                if let Some(o) = object.as_ref() {
+                    sim.world_mut().move_hand(o, &pose);
+                } else {
+                    object = Some(sim.world_mut().add_object(
+                        scenario.shape(),
+                        scenario.object_mass(),
+                        &pose,
+                        &options.contact,
+                        Some(Hand::default()),
+                    ));
+                }
+            }
+            if let Some(obj) = object.as_ref() {
+                if controller.hand_should_release(time) && !released {
+                    sim.world_mut().release_object(obj);
+                    released = true;
+                }
+            }
+            let readings = sim.read_sensors();
+            let placeholder = ControllerOutput {
+                command: *sim.command(),
+                diagnostics: ControlDiagnostics::default(),
+            };
+            probe.on_control(&sim, &readings, &placeholder)?;
+            let fz = probe.estimate()[2];
+            let servo = sim.joint_servo_torques();
+            let output = match controller.update(time, &readings, &servo, fz, released) {
+                Ok(o) if o.command.is_finite() => o,
+                Ok(_) => {
+                    outcome = RunOutcome::ControllerFailed {
+                        message: "non-finite command".into(),
+                    };
+                    break 'run;
+                }
+                Err(e) => {
+                    outcome = RunOutcome::ControllerFailed {
+                        message: e.to_string(),
+                    };
+                    break 'run;
+                }
+            };
+            sim.set_command(output.command);
+            if let Some(limits) = controller.torque_limits.take() {
+                for (i, l) in limits.iter().enumerate() {
+                    for (k, v) in l.iter().enumerate() {
+                        sim.world_mut().set_joint_torque_limit(i, k, *v);
+                    }
+                }
+            }
+            updates += 1;
+            metrics.on_control(&sim, &controller, &ee, object.as_ref())?;
+            if let Some(l) = logger.as_deref_mut() {
+                l.on_control(&sim, &readings, &output)?;
+                let forces = object.as_ref().map_or([Vector3::zeros(); 2], |o| {
+                    sim.world().contact_forces(&ee, o)
+                });
+                let tau = sim.joint_servo_torques();
+                l.write_json(
+                    "/grasp/contact",
+                    time,
+                    &json!({"time": time, "force_1": forces[0].as_slice(),
+                        "force_2": forces[1].as_slice(), "joint_torque": tau,
+                        "phase": format!("{:?}", controller.phase)}),
+                )?;
+                let w = probe.estimate();
+                l.write_json(
+                    "/grasp/wrench_estimate",
+                    time,
+                    &json!({"time": time, "wrench": w.as_slice(),
+                        "mass_estimate": controller.mass_estimate}),
+                )?;
+            }
+        }
+        match sim.step() {
+            Ok(()) => {}
+            Err(SimError::Diverged { what, .. }) => {
+                outcome = RunOutcome::Diverged { what };
+                break;
+            }
+            Err(e) => return Err(e),
+        }
+        steps += 1;
+        probe.on_step(&sim)?;
+        if let Some(o) = object.as_ref() {
+            metrics.on_step(&sim, &controller, &ee, o)?;
+        }
+        if let Some(l) = logger.as_deref_mut() {
+            l.on_step(&sim)?;
+        }
+    }
+    let report = RunReport {
+        end_time: sim.time(),
+        steps,
+        control_updates: updates,
+        outcome: outcome.clone(),
+    };
+    if let Some(l) = logger {
+        l.on_finish(&sim, &report)?;
+    }
+    let wall_time = started.elapsed().as_secs_f64();
+    let outcome = match &outcome {
+        RunOutcome::Completed => "completed".to_string(),
+        RunOutcome::Diverged { what } => format!("diverged: {what}"),
+        RunOutcome::Interrupted => "interrupted".to_string(),
+        RunOutcome::ControllerFailed { message } => format!("controller failed: {message}"),
+    };
+    let planned = controller.planned.map_or(([0.0; 3], [0.0; 3]), |p| {
+        (yaw3(&p.solution.joint_torque), yaw3(&p.joint_only))
+    });
+    let mut contact_joints = [0.0; J];
+    controller.contact_q.write_slice(&mut contact_joints);
+    let hold = metrics.hold_samples.max(1) as f64;
+    Ok(GraspSummary {
+        scenario: scenario.name(),
+        controller: method_name(ControlMethod::Proposed),
+        thrust_grasping: options.thrust_grasping,
+        object_mass: scenario.object_mass(),
+        mass_estimate: controller.estimator.result().unwrap_or(0.0),
+        contact_time: controller.contact_time,
+        release_time: controller.release_time,
+        contact_joints,
+        recovery_time: metrics.recovery_time(&controller),
+        max_attitude_error_after_release: metrics.max_attitude_error,
+        max_position_error_after_release: metrics.max_position_error,
+        joint_torque_mean: metrics.torque_sum.map(|s| s / hold),
+        planned_joint_torque: planned,
+        contact_force_mean: metrics.force_sum.map(|s| s / hold),
+        object_slipped: metrics.slipped(),
+        object_drift: metrics.max_drift,
+        final_orientation_error: metrics.final_errors.1,
+        final_position_error: metrics.final_errors.0,
+        model_update: controller.model_update,
+        outcome,
+        sim_time: sim.time(),
+        wall_time,
+    })
+}
+
+/// Metrics from the true state.
+#[derive(Debug, Clone, Default)]
+struct GraspMetrics {
+    /// Last time ‖e_R‖ ≥ 0.05 rad after the release, before the manoeuvres.
+    last_unrecovered: Option<f64>,
+    max_attitude_error: f64,
+    max_position_error: f64,
+    torque_sum: [f64; 3],
+    force_sum: [f64; 2],
+    hold_samples: u64,
+    lost_contact_samples: u64,
+    object_reference: Option<Vector3<f64>>,
+    max_drift: f64,
+    final_errors: (f64, f64),
+}
+
+/// The sponges take the weight within this time after the release [s] (slip and hold metrics
+/// start then): under the load step the object first sinks a few centimetres into rapier's
+/// soft contacts (and the friction creeps), then comes back up within about 1.5 s.
+const SAG_SETTLE: f64 = 1.5;
+/// An object that moves more than this relative to the grasp centre has slipped [m].
+const SLIP_DISTANCE: f64 = 0.03;
+/// Recovery bound on ‖e_R‖ [rad] (the acceptance).
+const RECOVERED_ATTITUDE: f64 = 0.05;
+
+impl GraspMetrics {
+    fn on_control(
+        &mut self,
+        sim: &Simulation<N>,
+        controller: &GraspController,
+        ee: &EndEffectors,
+        object: Option<&ObjectHandle>,
+    ) -> Result<(), SimError> {
+        let js = sim.joint_state();
+        let kin = sim.model().kinematics(&js.q, &js.phi, &js.theta)?;
+        let root = sim.root_pose();
+        let r = root.rotation.to_rotation_matrix().into_inner() * kin.cog_rotation_in_root;
+        let sp = controller.inner.setpoint();
+        let (cog, _) = sim.cog();
+        let e_rot = attitude_error(&r, &sp.attitude).norm();
+        let e_pos = (cog - sp.position).norm();
+        self.final_errors = (e_pos, e_rot);
+        if let (Some(t_r), Some(object)) = (controller.release_time, object) {
+            let time = sim.time();
+            if time < t_r + HOLD_AFTER_RELEASE {
+                self.max_attitude_error = self.max_attitude_error.max(e_rot);
+                self.max_position_error = self.max_position_error.max(e_pos);
+                if e_rot >= RECOVERED_ATTITUDE {
+                    self.last_unrecovered = Some(time);
+                }
+            }
+            // Relative to the grasp centre, from SAG_SETTLE after the release (once the
+            // sponges have taken the weight).
+            if time >= t_r + SAG_SETTLE {
+                let [a, b] = sim.world().end_effector_centres(ee);
+                let rel = root.rotation.inverse()
+                    * (sim.world().object_pose(object).translation.vector - (a + b) * 0.5);
+                let reference = *self.object_reference.get_or_insert(rel);
+                self.max_drift = self.max_drift.max((rel - reference).norm());
+            }
+        }
+        Ok(())
+    }
+
+    fn on_step(
+        &mut self,
+        sim: &Simulation<N>,
+        controller: &GraspController,
+        ee: &EndEffectors,
+        object: &ObjectHandle,
+    ) -> Result<(), SimError> {
+        let Some(t_r) = controller.release_time else {
+            return Ok(());
+        };
+        if sim.time() < t_r + SAG_SETTLE {
+            return Ok(());
+        }
+        let tau = sim.joint_servo_torques();
+        for (s, t) in self.torque_sum.iter_mut().zip(tau.iter()) {
+            *s += t[1].abs();
+        }
+        let forces = sim.world().contact_forces(ee, object);
+        for (s, f) in self.force_sum.iter_mut().zip(forces.iter()) {
+            *s += f.norm();
+        }
+        if forces.iter().any(|f| f.norm() < 0.5) {
+            self.lost_contact_samples += 1;
+        }
+        self.hold_samples += 1;
+        Ok(())
+    }
+
+    fn recovery_time(&self, controller: &GraspController) -> f64 {
+        match (controller.release_time, self.last_unrecovered) {
+            (Some(t_r), Some(t)) => t - t_r,
+            _ => 0.0,
+        }
+    }
+
+    fn slipped(&self) -> bool {
+        self.max_drift > SLIP_DISTANCE
+            || self.hold_samples == 0
+            || self.lost_contact_samples * 10 > self.hold_samples
+    }
+}

@@ -1,0 +1,69 @@
+//! `aerolink sim grasp-…`: the grasping scenarios of the DRAGON paper (Sec. 5.4.2) in the
+//! rapier simulator — hand-over, thrust grasp, Alg. 2, transport.
+
+use aerolink::analysis::model_file::dragon_quad;
+use aerolink::sim::grasp_scenarios::{run_grasp_scenario, GraspOptions, GraspScenario};
+
+use super::sim::SimArgs;
+use super::{print_json, CliError};
+
+/// The grasp scenarios for `--list`: (name, description).
+pub fn list() -> Vec<(&'static str, &'static str)> {
+    GraspScenario::ALL
+        .iter()
+        .map(|(_, name, what)| (*name, *what))
+        .collect()
+}
+
+/// Builds the run options from the shared `aerolink sim` arguments (`--duration`, `--seed`;
+/// `--joint-torque-only` is not a flag: the comparison lives in the tests and README).
+pub fn options(args: &SimArgs) -> Result<GraspOptions, CliError> {
+    let mut options = GraspOptions::default();
+    if let Some(d) = args.duration {
+        if !(d.is_finite() && d > 0.0) {
+            return Err(CliError::input(format!(
+                "--duration: must be a positive number, got {d}"
+            )));
+        }
+        options.duration = Some(d);
+    }
+    options.config.seed = args.seed;
+    options
+        .config
+        .validate()
+        .map_err(|e| CliError::input(format!("simulator settings: {e}")))?;
+    Ok(options)
+}
+
+/// Runs one grasp scenario (with an MCAP log if `--mcap`) and prints its summary.
+pub fn run(scenario: GraspScenario, args: &SimArgs) -> Result<(), CliError> {
+    let options = options(args)?;
+    let model = dragon_quad().map_err(CliError::failure)?;
+    let mut logger = match args.mcap.as_ref() {
+        Some(path) => Some(
+            aerolink::sim::McapLogger::create(path, aerolink::sim::McapLoggerConfig::default())
+                .map_err(|e| CliError::input(format!("--mcap {}: {e}", path.display())))?,
+        ),
+        None => None,
+    };
+    let summary = run_grasp_scenario(model, scenario, &options, logger.as_mut())
+        .map_err(|e| CliError::failure(format!("simulation failed: {e}")))?;
+    if args.json {
+        print_json(&summary.to_json());
+    } else {
+        outln!(
+            "{}: mass estimate {:.3} kg (true {:.2}), recovery {:.2} s, yaw joint torques {:.2?} N m, contact forces {:.1?} N, slipped {}, final errors {:.3} m / {:.3} rad, {}",
+            summary.scenario,
+            summary.mass_estimate,
+            summary.object_mass,
+            summary.recovery_time,
+            summary.joint_torque_mean,
+            summary.contact_force_mean,
+            summary.object_slipped,
+            summary.final_position_error,
+            summary.final_orientation_error,
+            summary.outcome
+        );
+    }
+    Ok(())
+}
