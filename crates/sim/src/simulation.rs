@@ -309,7 +309,10 @@ impl<const N: usize> Simulation<N> {
         let s = &self.config.joint_servo;
         let mut out = [[0.0; 2]; N];
         for (i, o) in out.iter_mut().enumerate().take(N.saturating_sub(1)) {
-            let q = [(js.q.pitch[i], js.q_rate.pitch[i]), (js.q.yaw[i], js.q_rate.yaw[i])];
+            let q = [
+                (js.q.pitch[i], js.q_rate.pitch[i]),
+                (js.q.yaw[i], js.q_rate.yaw[i]),
+            ];
             for (k, (angle, rate)) in q.iter().enumerate() {
                 let r = self.joint_reference[i][k];
                 let limit = limits.get(i).map_or(0.0, |l| l[k]);
