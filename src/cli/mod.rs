@@ -36,13 +36,13 @@ pub struct Cli {
 /// Top-level commands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// DRAGON-type multilink robot: allocation, feasibility, hover.
+    /// DRAGON-type multilink robot: allocation, feasibility, hover, oscillation, max contact force.
     #[command(subcommand)]
     Dragon(dragon::DragonCommand),
     /// Flexible bar with rotor vibration-suppression modules (RVMs).
     #[command(subcommand)]
     Rvm(rvm::RvmCommand),
-    /// Flight scenarios in the simulator (rapier3d) with the core's controller.
+    /// Scenarios in the simulator (rapier3d): flights, grasping, the RVM bar (see `sim --list`).
     Sim(sim::SimArgs),
     /// The main demonstration (see README).
     Demo(demo::DemoArgs),
