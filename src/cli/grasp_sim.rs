@@ -4,7 +4,7 @@
 use aerolink::analysis::model_file::dragon_quad;
 use aerolink::sim::grasp_scenarios::{run_grasp_scenario, GraspOptions, GraspScenario};
 
-use super::sim::SimArgs;
+use super::sim::{reject_unused, ControllerArg, SimArgs};
 use super::{print_json, CliError};
 
 /// The grasp scenarios for `--list`: (name, description).
@@ -18,6 +18,24 @@ pub fn list() -> Vec<(&'static str, &'static str)> {
 /// Builds the run options from the shared `aerolink sim` arguments (`--duration`, `--seed`;
 /// `--joint-torque-only` is not a flag: the comparison lives in the tests and README).
 pub fn options(args: &SimArgs) -> Result<GraspOptions, CliError> {
+    reject_unused(
+        "grasp-*",
+        &[
+            (
+                "controller",
+                args.controller
+                    .is_some_and(|c| c != ControllerArg::Proposed),
+            ),
+            ("servo-kp", args.servo_kp.is_some()),
+            ("servo-kd", args.servo_kd.is_some()),
+            ("rate", args.rate.is_some()),
+            ("dt", args.dt.is_some()),
+            ("large-thrust-avoidance", args.large_thrust_avoidance),
+            ("rvm", args.rvm.is_some()),
+            ("modules", args.modules.is_some()),
+            ("segments", args.segments.is_some()),
+        ],
+    )?;
     let mut options = GraspOptions::default();
     if let Some(d) = args.duration {
         if !(d.is_finite() && d > 0.0) {
@@ -37,7 +55,13 @@ pub fn options(args: &SimArgs) -> Result<GraspOptions, CliError> {
 
 /// Runs one grasp scenario (with an MCAP log if `--mcap`) and prints its summary.
 pub fn run(scenario: GraspScenario, args: &SimArgs) -> Result<(), CliError> {
-    let options = options(args)?;
+    let mut options = options(args)?;
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let handler_flag = stop.clone();
+    // Ctrl-C ends the run with outcome "interrupted"; failure to install a handler is not fatal.
+    let _ =
+        ctrlc::set_handler(move || handler_flag.store(true, std::sync::atomic::Ordering::Relaxed));
+    options.stop_flag = Some(stop);
     let model = dragon_quad().map_err(CliError::failure)?;
     let mut logger = match args.mcap.as_ref() {
         Some(path) => Some(

@@ -43,6 +43,16 @@ fn positive(arg: &str, v: f64) -> Result<f64, CliError> {
     }
 }
 
+/// `v` seconds as a `Duration` for `--arg`: finite, ≥ 0 (> 0 unless `allow_zero`) and
+/// representable (`Duration::from_secs_f64` panics on about 1.8e19 s and more).
+fn seconds(arg: &str, v: f64, allow_zero: bool) -> Result<Duration, CliError> {
+    let ok = v.is_finite() && (v > 0.0 || (allow_zero && v == 0.0));
+    let bound = if allow_zero { "≥ 0" } else { "> 0" };
+    ok.then(|| Duration::try_from_secs_f64(v).ok())
+        .flatten()
+        .ok_or_else(|| CliError::input(format!("--{arg}: must be a number {bound} [s], got {v}")))
+}
+
 /// `aerolink serve`.
 #[derive(Debug, Args)]
 #[command(
@@ -254,12 +264,8 @@ pub fn run_send(args: SendArgs) -> Result<(), CliError> {
     quiet_iceoryx();
     robot_name(&args.name)?;
     let template = setpoint_message(&args)?;
-    if !(args.wait.is_finite() && args.wait >= 0.0) {
-        return Err(CliError::input("--wait: must be ≥ 0"));
-    }
-    if !(args.interval.is_finite() && args.interval >= 0.0) {
-        return Err(CliError::input("--interval: must be ≥ 0"));
-    }
+    let wait = seconds("wait", args.wait, true)?;
+    let interval = seconds("interval", args.interval, true)?;
     if !(args.age.is_finite() && args.age >= 0.0) {
         return Err(CliError::input("--age: must be ≥ 0"));
     }
@@ -267,7 +273,6 @@ pub fn run_send(args: SendArgs) -> Result<(), CliError> {
     let node = IpcNode::new("send").map_err(fail)?;
     let state = StateSubscriber::new(&node, &args.name).map_err(fail)?;
     let publisher = SetpointPublisher::new(&node, &args.name, Delivery::Latest).map_err(fail)?;
-    let wait = Duration::from_secs_f64(args.wait);
     if args.wait > 0.0 {
         let start = Instant::now();
         while publisher.subscribers() == 0 {
@@ -284,7 +289,7 @@ pub fn run_send(args: SendArgs) -> Result<(), CliError> {
     let mut last_seq = 0u64;
     while args.repeat == 0 || sent < args.repeat {
         if sent > 0 {
-            std::thread::sleep(Duration::from_secs_f64(args.interval));
+            std::thread::sleep(interval);
         }
         let now = monotonic_ns();
         let seq = match args.seq {
@@ -367,7 +372,7 @@ pub struct WatchArgs {
 pub fn run_watch(args: WatchArgs) -> Result<(), CliError> {
     quiet_iceoryx();
     robot_name(&args.name)?;
-    let timeout = Duration::from_secs_f64(positive("timeout", args.timeout)?);
+    let timeout = seconds("timeout", args.timeout, false)?;
     let fail = |e: ipc::IpcError| CliError::failure(format!("iceoryx2: {e}"));
     let stop = Arc::new(AtomicBool::new(false));
     let handler_flag = stop.clone();

@@ -3,7 +3,7 @@
 
 use aerolink::sim::rvm::{run_rvm_scenario, RvmOptions, RvmScenario};
 
-use super::sim::SimArgs;
+use super::sim::{reject_unused, SimArgs};
 use super::{parse_list, print_json, CliError};
 
 /// `--rvm` on the command line.
@@ -25,6 +25,15 @@ pub fn list() -> Vec<(&'static str, &'static str)> {
 
 /// Builds the run options from the shared `aerolink sim` arguments.
 pub fn options(args: &SimArgs) -> Result<RvmOptions, CliError> {
+    reject_unused(
+        "rvm-*",
+        &[
+            ("controller", args.controller.is_some()),
+            ("servo-kp", args.servo_kp.is_some()),
+            ("servo-kd", args.servo_kd.is_some()),
+            ("large-thrust-avoidance", args.large_thrust_avoidance),
+        ],
+    )?;
     let mut options = RvmOptions {
         rvm: args.rvm != Some(RvmSwitch::Off),
         seed: args.seed,
@@ -87,6 +96,12 @@ pub fn options(args: &SimArgs) -> Result<RvmOptions, CliError> {
 /// Runs one RVM scenario and prints its summary.
 pub fn run(scenario: RvmScenario, args: &SimArgs) -> Result<(), CliError> {
     let options = options(args)?;
+    if let Some(path) = options.mcap.as_ref() {
+        // Fail on an unwritable path before the run, naming the argument (the run creates the
+        // log itself after its set-up).
+        std::fs::File::create(path)
+            .map_err(|e| CliError::input(format!("--mcap {}: {e}", path.display())))?;
+    }
     let summary = run_rvm_scenario(scenario, &options)
         .map_err(|e| CliError::failure(format!("simulation failed: {e}")))?;
     if args.json {

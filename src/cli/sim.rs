@@ -44,9 +44,10 @@ pub struct SimArgs {
     /// List the scenarios and exit.
     #[arg(long)]
     pub list: bool,
-    /// Controller.
-    #[arg(long, value_enum, default_value = "proposed")]
-    pub controller: ControllerArg,
+    /// Controller of the flight scenarios (default proposed; the grasp scenarios always use
+    /// proposed, the rvm-* scenarios have their own).
+    #[arg(long, value_enum)]
+    pub controller: Option<ControllerArg>,
     /// Simulated duration [s] (default: the scenario's).
     #[arg(long, allow_hyphen_values = true)]
     pub duration: Option<f64>,
@@ -99,6 +100,16 @@ impl<const N: usize> SimObserver<N> for Progress {
     }
 }
 
+/// Rejects the flags that the `family` scenarios do not use: `(flag, given)` pairs.
+pub fn reject_unused(family: &str, flags: &[(&str, bool)]) -> Result<(), CliError> {
+    match flags.iter().find(|(_, given)| *given) {
+        Some((flag, _)) => Err(CliError::input(format!(
+            "--{flag}: not used by the {family} scenarios"
+        ))),
+        None => Ok(()),
+    }
+}
+
 fn positive(name: &str, v: Option<f64>) -> Result<Option<f64>, CliError> {
     match v {
         Some(x) if !(x.is_finite() && x > 0.0) => Err(CliError::input(format!(
@@ -110,8 +121,16 @@ fn positive(name: &str, v: Option<f64>) -> Result<Option<f64>, CliError> {
 
 /// Builds the options of a run from the arguments.
 pub fn options(args: &SimArgs, scenario: Scenario) -> Result<ScenarioOptions, CliError> {
+    reject_unused(
+        "flight",
+        &[
+            ("rvm", args.rvm.is_some()),
+            ("modules", args.modules.is_some()),
+            ("segments", args.segments.is_some()),
+        ],
+    )?;
     let mut options = ScenarioOptions {
-        method: args.controller.into(),
+        method: args.controller.unwrap_or(ControllerArg::Proposed).into(),
         duration: positive("duration", args.duration)?,
         ..ScenarioOptions::default()
     };

@@ -736,6 +736,11 @@ pub fn run_grasp_scenario(
         extra_channels(l)?;
     }
     let duration = options.duration.unwrap_or(scenario.default_duration());
+    if !(duration.is_finite() && duration > 0.0) {
+        return Err(SimError::InvalidConfig(format!(
+            "duration must be > 0, got {duration}"
+        )));
+    }
     let control_steps = ((1.0 / config.control_rate) / config.physics_dt)
         .round()
         .max(1.0) as u64;

@@ -415,13 +415,14 @@ where
         }
     }
 
-    /// Sleeps until a publisher notifies or `timeout` passes; returns whether notified.
+    /// Sleeps until a publisher notifies or `timeout` passes; returns whether notified. A
+    /// signal (Ctrl-C) ends the sleep early as "not notified": the caller's stop flag decides.
     pub fn wait(&self, timeout: Duration) -> Result<bool, IpcError> {
-        let n = self
-            .listener
-            .timed_wait(|_| {}, timeout)
-            .map_err(|e| ipc_err("wait", e))?;
-        Ok(n > 0)
+        match self.listener.timed_wait(|_| {}, timeout) {
+            Ok(n) => Ok(n > 0),
+            Err(iceoryx2::port::listener::ListenerWaitError::InterruptSignal) => Ok(false),
+            Err(e) => Err(ipc_err("wait", e)),
+        }
     }
 
     /// Takes pending notifications without sleeping.
@@ -435,17 +436,24 @@ where
     /// Waits up to `timeout` for the next message: returns at once when one is queued,
     /// otherwise sleeps on the event until a publisher notifies.
     pub fn receive_timeout(&self, timeout: Duration) -> Result<Option<M>, IpcError> {
-        let deadline = Instant::now() + timeout;
+        // `None`: a timeout beyond the clock's range, i.e. no deadline.
+        let deadline = Instant::now().checked_add(timeout);
         loop {
             if let Some(m) = self.try_receive()? {
                 return Ok(Some(m));
             }
-            let now = Instant::now();
-            if now >= deadline {
-                return Ok(None);
-            }
+            let left = match deadline {
+                Some(d) => {
+                    let now = Instant::now();
+                    if now >= d {
+                        return Ok(None);
+                    }
+                    d - now
+                }
+                None => timeout,
+            };
             // Bounded sleeps so that a sample sent without a notification is still seen.
-            self.wait((deadline - now).min(Duration::from_millis(50)))?;
+            self.wait(left.min(Duration::from_millis(50)))?;
         }
     }
 }
@@ -688,6 +696,8 @@ struct Bridge {
     last_cleanup: Instant,
     setpoint_in_use: PoseSetpoint,
     error: Option<String>,
+    /// Stop request (Ctrl-C): ends the waits early so that the run can stop.
+    stop: Option<Arc<AtomicBool>>,
 }
 
 impl Bridge {
@@ -728,6 +738,9 @@ impl Bridge {
             let Some(deadline) = deadline else {
                 return Ok(());
             };
+            if self.stop_requested() {
+                return Ok(());
+            }
             let now = Instant::now();
             if now >= deadline {
                 return Ok(());
@@ -735,6 +748,12 @@ impl Bridge {
             self.setpoints
                 .wait((deadline - now).min(Duration::from_millis(20)))?;
         }
+    }
+
+    fn stop_requested(&self) -> bool {
+        self.stop
+            .as_ref()
+            .is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed))
     }
 
     fn publish_state(&mut self, sample: &mut StateSample) -> Result<(), IpcError> {
@@ -752,7 +771,10 @@ impl Bridge {
     fn wait_for_first(&mut self, wait: f64) -> Result<(), IpcError> {
         let start = Instant::now();
         let mut sample = StateSample::default();
-        while self.gate.last().is_none() && start.elapsed().as_secs_f64() < wait {
+        while self.gate.last().is_none()
+            && start.elapsed().as_secs_f64() < wait
+            && !self.stop_requested()
+        {
             self.publish_state(&mut sample)?;
             self.receive_until(Some(Instant::now() + Duration::from_millis(20)))?;
         }
@@ -777,9 +799,13 @@ impl SetpointSource<4> for SharedBridge {
             b.wall_start = Some(Instant::now());
         }
         let deadline = match (b.config.pacing, b.wall_start) {
-            (Pacing::RealTimeFactor(f), Some(start)) if f > 0.0 => {
-                Some(start + Duration::from_secs_f64(time / f))
-            }
+            // A deadline beyond the clock's range (a tiny factor) waits until a stop request.
+            (Pacing::RealTimeFactor(f), Some(start)) if f > 0.0 => Some(
+                Duration::try_from_secs_f64(time / f)
+                    .ok()
+                    .and_then(|d| start.checked_add(d))
+                    .unwrap_or_else(|| Instant::now() + Duration::from_secs(86_400 * 365)),
+            ),
             _ => None,
         };
         b.receive_until(deadline)?;
@@ -907,6 +933,7 @@ pub fn serve(
         last_cleanup: Instant::now(),
         setpoint_in_use: PoseSetpoint::default(),
         error: None,
+        stop: stop.clone(),
     }));
     let mut options = options.clone();
     if let Some(flag) = stop {

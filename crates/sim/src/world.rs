@@ -1150,8 +1150,8 @@ impl<const N: usize> RobotWorld<N> {
 
 impl<const N: usize> RobotWorld<N> {
     /// Torque limit of each joint servo `[pitch_i, yaw_i]` [N m].
-    pub fn joint_torque_limits(&self) -> Vec<[f64; 2]> {
-        self.joint_torque_limits.clone()
+    pub fn joint_torque_limits(&self) -> &[[f64; 2]] {
+        &self.joint_torque_limits
     }
 
     /// Sets the torque limit of joint `i`'s pitch (`axis` 0) or yaw (`axis` 1) servo [N m]

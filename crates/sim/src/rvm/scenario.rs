@@ -400,6 +400,21 @@ pub fn run_rvm_scenario(
     if !(options.control_rate.is_finite() && options.control_rate > 0.0) {
         return Err(SimError::InvalidConfig("control rate must be > 0".into()));
     }
+    if options.modules.is_empty() {
+        return Err(SimError::InvalidConfig("give at least one module".into()));
+    }
+    let [f_lo, f_hi] = options.impulse_force;
+    if !(f_lo.is_finite() && f_hi.is_finite() && 0.0 <= f_lo && f_lo <= f_hi) {
+        return Err(SimError::InvalidConfig(format!(
+            "impulse force range must be 0 <= min <= max (finite), got [{f_lo}, {f_hi}]"
+        )));
+    }
+    if !(options.impulse_duration.is_finite() && options.impulse_duration > 0.0) {
+        return Err(SimError::InvalidConfig(format!(
+            "impulse duration must be > 0, got {}",
+            options.impulse_duration
+        )));
+    }
     let length = options.spec.bar.length;
     let mut spec = options.spec.clone();
     let modules: Vec<RvmModule> = options
@@ -579,7 +594,7 @@ pub fn run_rvm_scenario(
         options
             .impulse_interval
             .unwrap_or(if options.rvm { [3.0, 5.0] } else { [9.0, 10.0] });
-    if !(interval[0] > 0.0 && interval[1] >= interval[0]) {
+    if !(interval[0] > 0.0 && interval[1] >= interval[0] && interval[1].is_finite()) {
         return Err(SimError::InvalidConfig(
             "impulse interval must be 0 < min <= max".into(),
         ));
