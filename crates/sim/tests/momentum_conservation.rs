@@ -12,7 +12,7 @@
 //! the 1 ms → 0.25 ms ratio approaches 4 from below; the f64 build of rapier gives the same
 //! 3.95 (f32 only adds a round-off floor of ≈ 3e-4 at 0.125 ms); pairing the velocities with
 //! the configuration at the start or the middle of the step instead of its end gives
-//! 3.96 / 3.94; commands ramped in smoothly over 0.5–2 s (no servo transient at t = 0) give
+//! 3.94 / 3.94; commands ramped in smoothly over 0.5–2 s (no servo transient at t = 0) give
 //! 3.8–3.9 in f64. The test asserts the measured behaviour (≥ 3.9) and the README says the
 //! issue's "at least in proportion" is not quite met for L.
 
