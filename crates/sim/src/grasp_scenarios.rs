@@ -33,7 +33,7 @@
 use std::time::Instant;
 
 use aerolink_analysis::contact::{joint_axes, point_jacobian};
-use aerolink_core::control::allocation::{AllocationRequest, Allocator, AllocatorConfig, Command};
+use aerolink_core::control::allocation::AllocatorConfig;
 use aerolink_core::control::grasp::{
     contact_joint_torque, internal_wrench, GraspSolution, GraspWeights,
 };
@@ -51,7 +51,7 @@ use crate::config::SimConfig;
 use crate::controller::{ControlDiagnostics, ControllerOutput, FlightController};
 use crate::mcap_log::McapLogger;
 use crate::scenarios::{method_name, CoreFlightController};
-use crate::simulation::{InitialState, RunOutcome, RunReport, SimObserver, Simulation};
+use crate::simulation::{RunOutcome, RunReport, SimObserver, Simulation};
 use crate::world::{ContactSettings, EndEffectors, Hand, ObjectHandle, ObjectShape};
 use crate::wrench_observer::WrenchObserverProbe;
 use crate::SimError;
@@ -670,27 +670,8 @@ pub fn run_grasp_scenario(
 ) -> Result<GraspSummary, SimError> {
     let q0 = JointAngles::<N>::from_slice(&OPEN_FORM)?;
     let attitude = Matrix3::identity();
-    let kin = model.kinematics(&q0, &[0.0; N], &[0.0; N])?;
-    let mut allocator = Allocator::new(AllocatorConfig::default());
-    let mut hover = Command::default();
-    allocator
-        .allocate(
-            &model,
-            &kin,
-            &AllocationRequest::wrench(model.gravity_wrench(&attitude)),
-            &mut hover,
-        )
-        .map_err(|e| SimError::InvalidConfig(format!("hover allocation: {e}")))?;
-    let root_attitude = attitude * kin.cog_rotation_in_root.transpose();
-    let initial = InitialState {
-        root_position: Vector3::new(0.0, 0.0, 1.0),
-        root_attitude: UnitQuaternion::from_matrix(&root_attitude),
-        q: q0,
-        phi: hover.phi,
-        theta: hover.theta,
-        lambda: hover.lambda,
-        ..InitialState::default()
-    };
+    let initial =
+        crate::scenarios::hover_initial_state(&model, q0, &attitude, Vector3::new(0.0, 0.0, 1.0))?;
     let config = options.config;
     let mut sim = Simulation::with_initial_state(model, config, &initial)?;
     let ee = sim.world_mut().attach_end_effectors(&options.contact);

@@ -14,7 +14,7 @@ use std::time::Instant;
 
 use aerolink_core::control::allocation::AllocatorConfig;
 use aerolink_core::control::pose::{attitude_error, PoseGains, PoseSetpoint};
-use aerolink_core::control::{ControlMethod, FlightController as CoreController, RobotEstimate};
+use aerolink_core::control::{ControlMethod, FlightController as CoreController};
 use aerolink_core::multilink::quad::{fig6c_attitude, NORMAL_FORM};
 use aerolink_core::multilink::{JointAngles, RobotModel};
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
@@ -253,15 +253,7 @@ impl<const N: usize> FlightController<N> for CoreFlightController<N> {
             _ => 0.025,
         };
         self.last_time = Some(time);
-        let estimate = RobotEstimate {
-            root_position: sensors.mocap.position,
-            root_velocity: sensors.mocap.velocity,
-            root_attitude: *sensors.mocap.attitude.to_rotation_matrix().matrix(),
-            root_angular_velocity: sensors.gyro,
-            q: sensors.joints,
-            phi: sensors.phi,
-            theta: sensors.theta,
-        };
+        let estimate = sensors.robot_estimate();
         let out = self
             .controller
             .step(&estimate, &self.setpoint, &self.internal_forces, dt)?;
@@ -548,6 +540,42 @@ impl<const N: usize> FlightController<N> for SourcedController<'_, '_, N> {
     }
 }
 
+/// The robot at rest in hover at joint angles `q0` with its CoG frame at `attitude`: the
+/// allocation of gravity (eq. 45) sets φ, θ and λ, the root link `{L_1}` is at `root_position`.
+pub fn hover_initial_state(
+    model: &RobotModel<4>,
+    q0: JointAngles<4>,
+    attitude: &Matrix3<f64>,
+    root_position: Vector3<f64>,
+) -> Result<InitialState<4>, SimError> {
+    let kin = model
+        .kinematics(&q0, &[0.0; 4], &[0.0; 4])
+        .map_err(|e| SimError::InvalidConfig(e.to_string()))?;
+    let mut allocator =
+        aerolink_core::control::allocation::Allocator::new(AllocatorConfig::default());
+    let mut hover = aerolink_core::control::allocation::Command::default();
+    allocator
+        .allocate(
+            model,
+            &kin,
+            &aerolink_core::control::allocation::AllocationRequest::wrench(
+                model.gravity_wrench(attitude),
+            ),
+            &mut hover,
+        )
+        .map_err(|e| SimError::InvalidConfig(format!("hover allocation: {e}")))?;
+    let root_attitude = attitude * kin.cog_rotation_in_root.transpose();
+    Ok(InitialState {
+        root_position,
+        root_attitude: UnitQuaternion::from_matrix(&root_attitude),
+        q: q0,
+        phi: hover.phi,
+        theta: hover.theta,
+        lambda: hover.lambda,
+        ..InitialState::default()
+    })
+}
+
 /// Runs `scenario` for the quad `model` with extra observers (e.g. an MCAP logger).
 pub fn run_scenario(
     model: RobotModel<4>,
@@ -572,34 +600,7 @@ pub fn run_scenario_with_source(
     let q1 =
         JointAngles::<4>::from_slice(&end).map_err(|e| SimError::InvalidConfig(e.to_string()))?;
     let attitude = scenario.attitude();
-    // Start in hover: the allocation of gravity at the start pose.
-    let kin = model
-        .kinematics(&q0, &[0.0; 4], &[0.0; 4])
-        .map_err(|e| SimError::InvalidConfig(e.to_string()))?;
-    let mut allocator =
-        aerolink_core::control::allocation::Allocator::new(AllocatorConfig::default());
-    let mut hover = aerolink_core::control::allocation::Command::default();
-    allocator
-        .allocate(
-            &model,
-            &kin,
-            &aerolink_core::control::allocation::AllocationRequest::wrench(
-                model.gravity_wrench(&attitude),
-            ),
-            &mut hover,
-        )
-        .map_err(|e| SimError::InvalidConfig(format!("hover allocation: {e}")))?;
-    let root_attitude = attitude * kin.cog_rotation_in_root.transpose();
-    let root_position = Vector3::new(0.0, 0.0, 1.0);
-    let initial = InitialState {
-        root_position,
-        root_attitude: UnitQuaternion::from_matrix(&root_attitude),
-        q: q0,
-        phi: hover.phi,
-        theta: hover.theta,
-        lambda: hover.lambda,
-        ..InitialState::default()
-    };
+    let initial = hover_initial_state(&model, q0, &attitude, Vector3::new(0.0, 0.0, 1.0))?;
     let mut sim = Simulation::with_initial_state(model, options.config, &initial)?;
     if let Some(flag) = &options.stop_flag {
         sim.set_stop_flag(flag.clone());

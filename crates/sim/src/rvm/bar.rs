@@ -627,24 +627,7 @@ impl BarWorld {
         let mut damping: Vec<(RigidBodyHandle, Vector2<f64>, Vector2<f64>, f64)> = Vec::new();
         let alpha = self.alpha;
         if alpha > 0.0 {
-            let all = self
-                .segments
-                .iter()
-                .map(|h| {
-                    (
-                        *h,
-                        self.segment_length / 2.0,
-                        self.segment_mass,
-                        self.segment_inertia,
-                    )
-                })
-                .chain(
-                    self.module_bodies
-                        .iter()
-                        .zip(self.modules.iter())
-                        .map(|(h, m)| (*h, 0.0, m.mass, m.inertia)),
-                );
-            for (h, com, mass, inertia) in all {
+            for (h, com, mass, inertia) in self.mass_bodies() {
                 let pose = self.body_planar(h);
                 let p = pose.to_world(&Vector2::new(com, 0.0));
                 let (v, w) = self.body_velocity(h, com);
@@ -716,28 +699,26 @@ impl BarWorld {
         self.physics.step();
     }
 
-    /// Mechanical energy of the bar and modules [J]: kinetic ½mv² + ½Iω² of every body (world
-    /// velocities), elastic ½k_jθ_j² of the joint springs, and gravity m g z.
-    pub fn mechanical_energy(&self) -> f64 {
-        let mut e = 0.0;
-        let bodies = self
-            .segments
+    /// Every massive body of the bar: segments, then modules, as (handle, CoG offset along the
+    /// body's x axis [m], mass [kg], planar inertia about the CoG [kg m²]).
+    fn mass_bodies(&self) -> impl Iterator<Item = (RigidBodyHandle, f64, f64, f64)> + '_ {
+        let half = self.segment_length / 2.0;
+        self.segments
             .iter()
-            .map(|h| {
-                (
-                    *h,
-                    self.segment_length / 2.0,
-                    self.segment_mass,
-                    self.segment_inertia,
-                )
-            })
+            .map(move |h| (*h, half, self.segment_mass, self.segment_inertia))
             .chain(
                 self.module_bodies
                     .iter()
                     .zip(self.modules.iter())
                     .map(|(h, m)| (*h, 0.0, m.mass, m.inertia)),
-            );
-        for (h, com, mass, inertia) in bodies {
+            )
+    }
+
+    /// Mechanical energy of the bar and modules [J]: kinetic ½mv² + ½Iω² of every body (world
+    /// velocities), elastic ½k_jθ_j² of the joint springs, and gravity m g z.
+    pub fn mechanical_energy(&self) -> f64 {
+        let mut e = 0.0;
+        for (h, com, mass, inertia) in self.mass_bodies() {
             let p = self.body_planar(h).to_world(&Vector2::new(com, 0.0));
             let (v, w) = self.body_velocity(h, com);
             e += 0.5 * mass * v.norm_squared() + 0.5 * inertia * w * w + mass * self.gravity * p.y;
