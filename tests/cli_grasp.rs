@@ -1,8 +1,8 @@
 //! `aerolink sim grasp-box` end to end: the JSON summary has the metric keys with
 //! values of the right kind, the MCAP log is written with the grasp channels, and a bad
 //! `--duration` exits with code 2 naming the argument. (A 3 s run: the robot is still closing,
-//! so no contact and no estimate yet; the grasp itself is tested in
-//! `crates/sim/tests/grasp_scenarios.rs`.)
+//! so no contact and no estimate yet, `mass_estimate` and `recovery_time` are null; the grasp
+//! itself is tested in `crates/sim/tests/grasp_scenarios.rs`.)
 
 use std::process::{Command, Output};
 
@@ -42,14 +42,13 @@ fn grasp_box_json_has_the_metric_keys_and_mcap_has_the_grasp_channels() {
     assert_eq!(j["scenario"], "grasp-box");
     assert_eq!(j["outcome"], "completed");
     assert!((j["sim_time"].as_f64().expect("sim_time") - 3.0).abs() < 1e-6);
-    for key in [
-        "mass_estimate",
-        "recovery_time",
-        "final_orientation_error",
-        "final_position_error",
-    ] {
+    for key in ["final_orientation_error", "final_position_error"] {
         let v = j[key].as_f64().unwrap_or(f64::NAN);
         assert!(v.is_finite() && v >= 0.0, "{key} = {}", j[key]);
+    }
+    // Before the hand-over: no estimate and no recovery yet (null, not a placeholder 0).
+    for key in ["mass_estimate", "recovery_time"] {
+        assert!(j.get(key).is_some_and(Value::is_null), "{key} = {}", j[key]);
     }
     assert!(j["object_slipped"].is_boolean());
     assert_eq!(j["joint_torque_mean"].as_array().map(Vec::len), Some(3));

@@ -8,25 +8,29 @@
 //! (`τ̂ = k_s (q_ref − q)`, what a current-based estimate gives), exceeds 1.8 Nm (Sec. 5.4.2).
 //! From then on it
 //!
-//! * holds the joints where they are, plus the squeeze offset `Δq = τ_q / k_s` that makes the
-//!   servos apply the planned joint torques τ_q of eq. 90;
+//! * squeezes with q1 yaw and q3 yaw current-limited at the planned joint torques τ_q of eq. 90
+//!   (targets 0.15 rad beyond the contact), q2 yaw and the pitch joints hold;
 //! * feeds the internal forces f_in of eq. 93 (‖f_c^ref‖ = 10 N, W1 = 4, W2 = 1), recomputed at
 //!   every control update from the measured joint and gimbal angles, to the allocator (eq. 73–74);
 //!   with [`GraspOptions::thrust_grasping`] off, f_in = 0 and the joints squeeze alone
 //!   (τ_q = −b, eq. 95);
-//! * after the hand lets go, runs Alg. 2: the momentum observer of eq. 103–104 (fed by the
-//!   applied thrust, [`WrenchObserverProbe`]) gives m̂_obj = −Δŵ_ex,z / g (eq. 105, the change
-//!   since just before the release, as the paper reads the relative change), and every new
-//!   running maximum updates the object model: its weight at the grasp centre becomes the
-//!   feed-forward of eq. 25 and eq. 29 (see "Model update" below);
+//! * 1.5 s after the contact the hand hands the object over: its support falls linearly to zero
+//!   over [`GraspOptions::hand_release_time`] (0.5 s, a person letting go; 0 = at once), then it
+//!   lets go. From the start of the hand-over Alg. 2 runs on the momentum observer of
+//!   eq. 103–104 (applied thrust, with the object model): m̂_obj = −Δŵ_ex,z / g + m̂_model
+//!   (eq. 105, the change since just before the hand-over, as the paper reads the relative
+//!   change), and every new running maximum updates the object model at once (see below);
 //! * then ascends and descends 0.3 m, moves 0.4 m along x and (cylinder) turns 0.5 rad in yaw.
 //!
-//! **Model update.** The core's `FlightController` has a fixed `RobotModel`; the object's
-//! point mass (eq. 19, 20, 49; [`add_point_mass`]) is applied through the external-wrench
-//! feed-forward of the pose controller: `Σ f_ex = −m̂ g e_z` at the grasp centre p_obj (CoG
-//! frame), torque `p_obj × f_ex`. For the statics this is exactly the shifted CoG and p_Fi of
-//! eq. 49; the object's own inertia (and the m_Σ in the P/D gains) is left out. The resulting
-//! [`ObjectModelUpdate`] is reported.
+//! **Model update (Sec. 4.3, Alg. 2).** The estimate goes into the flight controller as a
+//! [`Payload`] (m̂ at the grasp centre p, CoG frame): the pose controller uses m_Σ + m̂ (eq. 19,
+//! 23) and I_Σ + m̂ (|p|² E − p pᵀ) (eq. 20, 26) and compensates the object's weight moment
+//! (eq. 29; for the statics the same as the shifted CoG and p_Fi of eq. 49), the controlled point
+//! staying the robot's CoG. The inertia matters: the attitude PID's limits are accelerations
+//! (10 rad/s² in roll/pitch), so with the robot's I_Σ alone it cannot produce the 3.5 N m of a
+//! 1 kg object 0.41 m from the CoG. The observer's model gets the same object
+//! (`ObjectObserver`), so that its estimate is not biased by the object's inertial force
+//! when the robot tips. The [`ObjectModelUpdate`] of [`add_point_mass`] is reported.
 //!
 //! The metrics use the true state of the simulation; the controller sees only the sensors.
 
@@ -38,22 +42,23 @@ use aerolink_core::control::grasp::{
     contact_joint_torque, internal_wrench, GraspSolution, GraspWeights,
 };
 use aerolink_core::control::observer::{
-    add_point_mass, MassEstimator, MassEstimatorConfig, ObjectModelUpdate, ObserverConfig,
+    add_point_mass, ExternalWrenchObserver, MassEstimator, MassEstimatorConfig, ObjectModelUpdate,
+    ObserverConfig,
 };
 use aerolink_core::control::pose::{attitude_error, PoseSetpoint};
-use aerolink_core::control::ControlMethod;
+use aerolink_core::control::{ControlMethod, Payload};
 use aerolink_core::math::rot_z;
+use aerolink_core::multilink::wrench::achieved_wrench;
 use aerolink_core::multilink::{JointAngles, Kinematics, RobotModel};
 use nalgebra::{Isometry3, Matrix3, SMatrix, SVector, Translation3, UnitQuaternion, Vector3};
 use serde_json::{json, Value};
 
 use crate::config::SimConfig;
-use crate::controller::{ControlDiagnostics, ControllerOutput, FlightController};
+use crate::controller::{ControllerOutput, FlightController};
 use crate::mcap_log::McapLogger;
 use crate::scenarios::{method_name, CoreFlightController};
 use crate::simulation::{RunOutcome, RunReport, SimObserver, Simulation};
 use crate::world::{ContactSettings, EndEffectors, Hand, ObjectHandle, ObjectShape};
-use crate::wrench_observer::WrenchObserverProbe;
 use crate::SimError;
 
 /// Number of links of the quad.
@@ -174,6 +179,9 @@ pub struct GraspOptions {
     pub estimate_mass: bool,
     /// Do the transport manoeuvres (up/down, move, turn) after the grasp, default true.
     pub manoeuvres: bool,
+    /// How long the hand takes to give the object's weight to the robot [s]: its support falls
+    /// linearly to zero, then it lets go; default [`HAND_RELEASE_TIME`]. 0 = lets go at once.
+    pub hand_release_time: f64,
     /// Stop flag (Ctrl-C).
     pub stop_flag: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
 }
@@ -192,6 +200,7 @@ impl Default for GraspOptions {
             contact_force: CONTACT_FORCE,
             estimate_mass: true,
             manoeuvres: true,
+            hand_release_time: HAND_RELEASE_TIME,
             stop_flag: None,
         }
     }
@@ -235,6 +244,8 @@ const SQUEEZING_JOINTS: [usize; 2] = [0, 2];
 const SQUEEZE_REACH: f64 = 0.15;
 /// Hand lets go this long after the contact [s].
 const RELEASE_DELAY: f64 = 1.5;
+/// Default time the hand takes to hand the weight over [s] (see [`GraspOptions`]).
+pub const HAND_RELEASE_TIME: f64 = 0.5;
 /// Hold after the release before the manoeuvres [s].
 const HOLD_AFTER_RELEASE: f64 = 3.0;
 
@@ -352,12 +363,15 @@ struct GraspController {
     torque_limits: Option<[[f64; 2]; N]>,
     /// The hand should bring the object now.
     handover_due: bool,
-    /// Last ŵ_ex,z samples since the release, minus the baseline [N].
+    /// Last m̂_obj samples of eq. 105 since the release [kg].
     recent_fz: Vec<f64>,
+    /// Where the object model sits (grasp centre, CoG frame) [m].
+    payload_position: Vector3<f64>,
 }
 
 impl GraspController {
-    /// The phase transitions the hand must follow: `Some(true)` when the hand should let go now.
+    /// True when the hand-over should start now (the robot holds the object since
+    /// `RELEASE_DELAY`); the hand then gives way over `hand_release_time`.
     fn hand_should_release(&self, time: f64) -> bool {
         self.phase == Phase::Grasping
             && self.contact_time.is_some_and(|t| time >= t + RELEASE_DELAY)
@@ -452,9 +466,8 @@ impl GraspController {
                     .clamp(lo + LIMIT_MARGIN, hi - LIMIT_MARGIN);
             }
             self.inner.set_joint_goal(time, goal);
+            let statics = grasp_statics(&self.model, &kin, &self.ee, self.options.contact_force)?;
             if self.options.thrust_grasping {
-                let statics =
-                    grasp_statics(&self.model, &kin, &self.ee, self.options.contact_force)?;
                 internal = statics.solution.internal_forces.map(|f| f * ramp);
             }
             // Observer baseline over the last 0.25 s before the release.
@@ -467,24 +480,29 @@ impl GraspController {
             if self.options.estimate_mass {
                 // Mean of the last MASS_SMOOTHING samples of ŵ_ex,z: the running maximum of
                 // Alg. 2 would otherwise pick the motion-capture noise's peaks.
-                self.recent_fz.push(wrench_fz - self.baseline_fz);
+                // Eq. 105 relative to the pre-release baseline, plus the object mass already
+                // in the observer's model (the observer shifts ŵ_ex,z by each model update).
+                let g = self.model.gravity();
+                self.recent_fz
+                    .push(-(wrench_fz - self.baseline_fz) / g + self.mass_estimate);
                 if self.recent_fz.len() > MASS_SMOOTHING {
                     self.recent_fz.remove(0);
                 }
-                let fz = self.recent_fz.iter().sum::<f64>() / self.recent_fz.len().max(1) as f64;
-                let final_mass = self.estimator.update(time, fz, 0.0)?;
+                let m = self.recent_fz.iter().sum::<f64>() / self.recent_fz.len().max(1) as f64;
+                let final_mass = self.estimator.update(time, -m * g, 0.0)?;
                 self.mass_estimate = final_mass.unwrap_or(self.estimator.running_max());
             }
             let centre = grasp_statics(&self.model, &kin, &self.ee, self.options.contact_force)
                 .map(|s| s.centre)
                 .unwrap_or_else(|_| Vector3::zeros());
             if self.mass_estimate > 0.0 {
-                let g = self.model.gravity();
-                let state = sensors.robot_estimate().cog_state(&kin);
-                let f_world = Vector3::new(0.0, 0.0, -self.mass_estimate * g);
-                let f_cog = state.attitude.transpose() * f_world;
-                setpoint.external_force_world = f_world;
-                setpoint.external_torque_cog = centre.cross(&f_cog);
+                // Alg. 2: every new running maximum updates the model (m_Σ, I_Σ, and the
+                // weight moment that stands for the shifted p_Fi, eq. 19, 20, 29, 49).
+                self.inner.set_payload(Some(Payload {
+                    mass: self.mass_estimate,
+                    position: centre,
+                }))?;
+                self.payload_position = centre;
                 self.model_update =
                     add_point_mass(kin.total_mass, &kin.inertia, self.mass_estimate, &centre).ok();
             }
@@ -512,6 +530,94 @@ impl GraspController {
     }
 }
 
+/// The momentum observer of eq. 103–104 on the robot **with the object model of Alg. 2**: the
+/// estimated object (mass m̂ at the grasp centre p, CoG frame) is part of the observer's model
+/// (m_Σ + m̂, I_Σ of [`add_point_mass`], the state and the rotor torque taken about the shifted
+/// CoG), as Alg. 2 updates "m_Σ in (19), I_Σ in (20), p_Fi in (49)" before the next estimate. The
+/// object's inertial force when the robot tips (m̂ times the grasp point's acceleration) is then
+/// in the model, not in ŵ_ex, and the running maximum does not pick it up. Fed by the applied
+/// thrust (mean rotor output over the control period, as
+/// [`WrenchObserverProbe`](crate::wrench_observer::WrenchObserverProbe)).
+struct ObjectObserver {
+    model: RobotModel<N>,
+    observer: ExternalWrenchObserver,
+    thrust_sum: [f64; N],
+    thrust_samples: u32,
+    last_time: Option<f64>,
+}
+
+impl ObjectObserver {
+    fn new(model: RobotModel<N>) -> Result<Self, SimError> {
+        Ok(Self {
+            model,
+            observer: ExternalWrenchObserver::new(ObserverConfig::default())?,
+            thrust_sum: [0.0; N],
+            thrust_samples: 0,
+            last_time: None,
+        })
+    }
+
+    fn on_step(&mut self, sim: &Simulation<N>) {
+        for (sum, t) in self.thrust_sum.iter_mut().zip(sim.thrust()) {
+            *sum += t;
+        }
+        self.thrust_samples = self.thrust_samples.saturating_add(1);
+    }
+
+    /// One update at a control step; `payload` = (m̂ [kg], p [m, CoG frame]) in the model.
+    /// Returns ŵ_ex (eq. 104).
+    fn on_control(
+        &mut self,
+        sim: &Simulation<N>,
+        sensors: &crate::sensors::SensorReadings<N>,
+        payload: Option<(f64, Vector3<f64>)>,
+    ) -> Result<nalgebra::Vector6<f64>, SimError> {
+        let lambda = if self.thrust_samples == 0 {
+            sim.command().lambda
+        } else {
+            let n = f64::from(self.thrust_samples);
+            self.thrust_sum.map(|s| s / n)
+        };
+        self.thrust_sum = [0.0; N];
+        self.thrust_samples = 0;
+        let kin = self
+            .model
+            .kinematics(&sensors.joints, &sensors.phi, &sensors.theta)?;
+        let mut state = sensors.robot_estimate().cog_state(&kin);
+        let mut applied = achieved_wrench(&kin, &lambda);
+        let (mass, inertia) = match payload {
+            Some((m, p)) if m > 0.0 => {
+                let update = add_point_mass(kin.total_mass, &kin.inertia, m, &p)?;
+                let c = update.cog_shift;
+                state.position += state.attitude * c;
+                state.velocity += state.attitude * state.angular_velocity.cross(&c);
+                let force = applied.fixed_rows::<3>(0).into_owned();
+                let torque = applied.fixed_rows::<3>(3).into_owned() - c.cross(&force);
+                applied.fixed_rows_mut::<3>(3).copy_from(&torque);
+                (update.total_mass, update.inertia)
+            }
+            _ => (kin.total_mass, kin.inertia),
+        };
+        let time = sensors.time;
+        let g = self.model.gravity();
+        let dt = match self.last_time {
+            Some(t) if time > t => time - t,
+            _ => {
+                // The first update only records the sample (t0 of eq. 104).
+                self.last_time = Some(time);
+                self.observer.reset();
+                self.observer
+                    .update(mass, &inertia, &state, &applied, g, 1.0)?;
+                return Ok(self.observer.estimate());
+            }
+        };
+        self.last_time = Some(time);
+        Ok(self
+            .observer
+            .update(mass, &inertia, &state, &applied, g, dt)?)
+    }
+}
+
 /// What the grasp run measured.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GraspSummary {
@@ -523,16 +629,19 @@ pub struct GraspSummary {
     pub thrust_grasping: bool,
     /// True object mass [kg].
     pub object_mass: f64,
-    /// Alg. 2 result m_max [kg] (0 if the window did not end or estimation was off).
+    /// Alg. 2 result m_max [kg]: the final value after t_max, the running maximum if the run
+    /// ended inside the window, 0 before the hand-over or with estimation off (null in JSON).
     pub mass_estimate: f64,
     /// When the q2 yaw torque crossed the threshold [s] (None: no contact detected).
     pub contact_time: Option<f64>,
-    /// When the hand let go [s].
+    /// When the hand-over started [s]: the hand begins to give the weight to the robot and lets
+    /// go [`GraspOptions::hand_release_time`] later.
     pub release_time: Option<f64>,
     /// Joint angles at contact `[pitch_1, yaw_1, …]` [rad].
     pub contact_joints: [f64; J],
-    /// Time from the release until ‖e_R‖ stays below 0.05 rad (before the manoeuvres) [s];
-    /// 0 if it never left; the hold duration if it never came back.
+    /// Time from the start of the hand-over until ‖e_R‖ stays below 0.05 rad (before the
+    /// manoeuvres) [s]; 0 if it never left; the hold duration if it never came back; 0 (null in
+    /// JSON) if the run ended before the hand-over.
     pub recovery_time: f64,
     /// Largest ‖e_R‖ after the release, before the manoeuvres [rad].
     pub max_attitude_error_after_release: f64,
@@ -568,19 +677,23 @@ pub struct GraspSummary {
 }
 
 impl GraspSummary {
-    /// The summary as JSON (the `aerolink sim grasp-… --json` output).
+    /// The summary as JSON (the `aerolink sim grasp-… --json` output). `mass_estimate`,
+    /// `mass_estimate_error` and `recovery_time` are null when the run ended before the
+    /// hand-over (or, for the mass, when no estimate was made).
     pub fn to_json(&self) -> Value {
+        let estimate =
+            (self.release_time.is_some() && self.mass_estimate > 0.0).then_some(self.mass_estimate);
         json!({
             "scenario": self.scenario,
             "controller": self.controller,
             "thrust_grasping": self.thrust_grasping,
             "object_mass": self.object_mass,
-            "mass_estimate": self.mass_estimate,
-            "mass_estimate_error": self.mass_estimate - self.object_mass,
+            "mass_estimate": estimate,
+            "mass_estimate_error": estimate.map(|m| m - self.object_mass),
             "contact_time": self.contact_time,
             "release_time": self.release_time,
             "contact_joints": self.contact_joints,
-            "recovery_time": self.recovery_time,
+            "recovery_time": self.release_time.map(|_| self.recovery_time),
             "max_attitude_error_after_release": self.max_attitude_error_after_release,
             "max_position_error_after_release": self.max_position_error_after_release,
             "joint_torque_mean": self.joint_torque_mean,
@@ -644,6 +757,44 @@ fn handover_pose(
     ))
 }
 
+/// The hand gives the object's weight to the robot over `ramp` seconds from `start`: its
+/// support force falls linearly from m g to zero (its spring anchor is put, every physics step,
+/// below the object by the part of the weight it no longer carries, `s m g / k`, and level with
+/// it, so that the hand neither pulls nor pushes sideways), then it lets go. `anchor` keeps the
+/// hand's orientation. `ramp` = 0: lets go at once.
+fn hand_give_way(
+    sim: &mut Simulation<N>,
+    object: &ObjectHandle,
+    hand: &Hand,
+    start: f64,
+    ramp: f64,
+    anchor: &mut Option<Isometry3<f64>>,
+) {
+    if !sim.world().object_is_held(object) {
+        return;
+    }
+    let s = if ramp > 0.0 {
+        ((sim.time() - start) / ramp).clamp(0.0, 1.0)
+    } else {
+        1.0
+    };
+    match anchor.as_ref() {
+        Some(a) if s < 1.0 => {
+            let mut pose = *a;
+            let object_pose = sim.world().object_pose(object);
+            pose.translation.vector = object_pose.translation.vector;
+            pose.translation.vector.z -=
+                s * sim.world().object_mass(object) * sim.model().gravity()
+                    / hand.stiffness.max(1e-9);
+            sim.world_mut().move_hand(object, &pose);
+        }
+        _ => {
+            sim.world_mut().release_object(object);
+            *anchor = None;
+        }
+    }
+}
+
 fn extra_channels(logger: &mut McapLogger) -> Result<(), SimError> {
     logger.add_json_channel(
         "/grasp/contact",
@@ -654,7 +805,7 @@ fn extra_channels(logger: &mut McapLogger) -> Result<(), SimError> {
     logger.add_json_channel(
         "/grasp/wrench_estimate",
         "aerolink.WrenchEstimate",
-        "Momentum observer ŵ_ex (eq. 104: {W}f in N, {CoG}τ in N m) and the Alg. 2 mass estimate",
+        "Momentum observer ŵ_ex (eq. 104, the Alg. 2 object in its model: {W}f in N, {CoG}τ in N m) and the Alg. 2 mass estimate",
         &["time", "wrench", "mass_estimate"],
     )?;
     Ok(())
@@ -711,8 +862,9 @@ pub fn run_grasp_scenario(
         torque_limits: None,
         handover_due: false,
         recent_fz: Vec::new(),
+        payload_position: Vector3::zeros(),
     };
-    let mut probe = WrenchObserverProbe::new(model, ObserverConfig::default())?;
+    let mut object_observer = ObjectObserver::new(model)?;
     if let Some(l) = logger.as_deref_mut() {
         extra_channels(l)?;
     }
@@ -729,7 +881,10 @@ pub fn run_grasp_scenario(
     let started = Instant::now();
     let mut metrics = GraspMetrics::default();
     let mut outcome = RunOutcome::Completed;
-    let mut released = false;
+    // When the hand starts to give way [s], and where it held the object at the contact.
+    let mut handover_start: Option<f64> = None;
+    let mut hand_anchor: Option<Isometry3<f64>> = None;
+    let hand = Hand::default();
     let mut steps = 0u64;
     let mut updates = 0u64;
     'run: while steps < total_steps {
@@ -754,6 +909,7 @@ pub fn run_grasp_scenario(
                     * kin_now.cog_rotation_in_root;
                 let (c, _) = sim.cog();
                 let pose = handover_pose(&model, &ee, &options.contact, scenario.width(), &c, &r)?;
+                hand_anchor = Some(pose);
                 if let Some(o) = object.as_ref() {
                     sim.world_mut().move_hand(o, &pose);
                 } else {
@@ -762,39 +918,36 @@ pub fn run_grasp_scenario(
                         scenario.object_mass(),
                         &pose,
                         &options.contact,
-                        Some(Hand::default()),
+                        Some(hand),
                     ));
                 }
             }
-            if let Some(obj) = object.as_ref() {
-                if controller.hand_should_release(time) && !released {
-                    sim.world_mut().release_object(obj);
-                    released = true;
-                }
+            if object.is_some() && controller.hand_should_release(time) && handover_start.is_none()
+            {
+                handover_start = Some(time);
             }
             let readings = sim.read_sensors();
-            let placeholder = ControllerOutput {
-                command: *sim.command(),
-                diagnostics: ControlDiagnostics::default(),
-            };
-            probe.on_control(&sim, &readings, &placeholder)?;
-            let fz = probe.estimate()[2];
+            let payload = (controller.mass_estimate > 0.0)
+                .then_some((controller.mass_estimate, controller.payload_position));
+            let wrench = object_observer.on_control(&sim, &readings, payload)?;
+            let fz = wrench[2];
             let servo = sim.joint_servo_torques();
-            let output = match controller.update(time, &readings, &servo, fz, released) {
-                Ok(o) if o.command.is_finite() => o,
-                Ok(_) => {
-                    outcome = RunOutcome::ControllerFailed {
-                        message: "non-finite command".into(),
-                    };
-                    break 'run;
-                }
-                Err(e) => {
-                    outcome = RunOutcome::ControllerFailed {
-                        message: e.to_string(),
-                    };
-                    break 'run;
-                }
-            };
+            let output =
+                match controller.update(time, &readings, &servo, fz, handover_start.is_some()) {
+                    Ok(o) if o.command.is_finite() => o,
+                    Ok(_) => {
+                        outcome = RunOutcome::ControllerFailed {
+                            message: "non-finite command".into(),
+                        };
+                        break 'run;
+                    }
+                    Err(e) => {
+                        outcome = RunOutcome::ControllerFailed {
+                            message: e.to_string(),
+                        };
+                        break 'run;
+                    }
+                };
             sim.set_command(output.command);
             if let Some(limits) = controller.torque_limits.take() {
                 for (i, l) in limits.iter().enumerate() {
@@ -818,7 +971,7 @@ pub fn run_grasp_scenario(
                         "force_2": forces[1].as_slice(), "joint_torque": tau,
                         "phase": format!("{:?}", controller.phase)}),
                 )?;
-                let w = probe.estimate();
+                let w = wrench;
                 l.write_json(
                     "/grasp/wrench_estimate",
                     time,
@@ -826,6 +979,16 @@ pub fn run_grasp_scenario(
                         "mass_estimate": controller.mass_estimate}),
                 )?;
             }
+        }
+        if let (Some(t0), Some(obj)) = (handover_start, object.as_ref()) {
+            hand_give_way(
+                &mut sim,
+                obj,
+                &hand,
+                t0,
+                options.hand_release_time,
+                &mut hand_anchor,
+            );
         }
         match sim.step() {
             Ok(()) => {}
@@ -836,7 +999,7 @@ pub fn run_grasp_scenario(
             Err(e) => return Err(e),
         }
         steps += 1;
-        probe.on_step(&sim)?;
+        object_observer.on_step(&sim);
         if let Some(o) = object.as_ref() {
             metrics.on_step(&sim, &controller, &ee, o)?;
         }
@@ -871,7 +1034,10 @@ pub fn run_grasp_scenario(
         controller: method_name(ControlMethod::Proposed),
         thrust_grasping: options.thrust_grasping,
         object_mass: scenario.object_mass(),
-        mass_estimate: controller.estimator.result().unwrap_or(0.0),
+        mass_estimate: controller
+            .estimator
+            .result()
+            .unwrap_or(controller.estimator.running_max()),
         contact_time: controller.contact_time,
         release_time: controller.release_time,
         contact_joints,

@@ -215,6 +215,17 @@ impl<const N: usize> CoreFlightController<N> {
         self.internal_forces = forces;
     }
 
+    /// Takes a grasped object into the control model, or removes it with `None` (Sec. 4.3; see
+    /// [`CoreController::set_payload`]).
+    pub fn set_payload(
+        &mut self,
+        payload: Option<aerolink_core::control::Payload>,
+    ) -> Result<(), SimError> {
+        self.controller
+            .set_payload(payload)
+            .map_err(|e| SimError::InvalidConfig(format!("payload: {e}")))
+    }
+
     /// From `time` on, the joints move from their current targets to `goal` at the speed limit.
     pub fn set_joint_goal(&mut self, time: f64, goal: JointAngles<N>) {
         if goal != self.joints_end {

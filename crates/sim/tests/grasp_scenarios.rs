@@ -1,17 +1,18 @@
-//! The `grasp-box` scenario (DRAGON paper, Sec. 5.4.2, Fig. 21–22) in the rapier simulator:
-//! the box handed over between the two sponge balls is held through the hand-over and the
-//! transport, Alg. 2 estimates its mass within 10 % of the truth (0.32 kg, known only to the
-//! world), the attitude is back within 0.05 rad less than 1.5 s after the hand lets go, the
-//! contact forces rapier reports are near ‖f_c^ref‖ = 10 N and push the balls away from the box,
-//! and the vectored thrust lowers the yaw joint torques against a joint-torque-only grasp of the
-//! same box.
+//! The grasping scenarios of the DRAGON paper (Sec. 5.4.2, Fig. 21–24) in the rapier simulator:
+//! `grasp-box` (0.32 kg, 0.2 m) and `grasp-cylinder` (1.0 kg, Ø 0.125 m). Each object, handed
+//! over between the two sponge balls (the hand's support falls to zero over 0.5 s), is held
+//! through the hand-over and the transport (up/down, along x; the cylinder also turns 0.5 rad in
+//! yaw), Alg. 2 estimates its mass within 10 % of the truth (known only to the world), the
+//! attitude is back within 0.05 rad less than 1.5 s after the start of the hand-over, the contact
+//! forces rapier reports are near ‖f_c^ref‖ = 10 N, and the vectored thrust lowers the yaw joint
+//! torques against a joint-torque-only grasp of the same object.
 //!
-//! Measured 2026-12-13 (default sensors, seed 0): mass 0.327 kg, recovery 0.88 s (peak ‖e_R‖
-//! 0.13 rad), mean contact forces 9.4/9.3 N, mean yaw torques [4.69, 6.08, 2.11] N m with the
-//! thrust grasp vs [4.62, 7.00 (at τ_max), 3.48] N m joint-only.
-//!
-//! `grasp-cylinder` (1 kg) does not meet the acceptance yet (see README, "Grasping in the
-//! simulator"); its test is ignored and documents the target.
+//! Measured 2026-12-13 (default sensors, seed 0): box 0.322 kg, recovery 1.20 s (peak ‖e_R‖
+//! 0.099 rad), contact forces 9.5/9.4 N, yaw torques [4.69, 6.31, 2.38] N m with the thrust grasp
+//! vs [4.63, 7.00 (at τ_max), 3.48] N m joint-only; cylinder 0.975 kg, recovery 1.375 s (peak
+//! 0.249 rad), contact forces 9.1/9.4 N, 1.7 cm relative motion, yaw torques [4.66, 5.14, 0.90]
+//! vs [4.83, 5.84, 1.44] N m. The cylinder is marginal in the yaw turn for other seeds (README,
+//! "Grasping in the simulator", Limits).
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
 
 use aerolink_sim::core::multilink::{RobotModel, DRAGON_QUAD};
@@ -108,8 +109,44 @@ fn thrust_grasp_needs_less_yaw_joint_torque_than_joint_torque_alone() {
 }
 
 #[test]
-#[ignore = "grasp-cylinder does not meet the acceptance yet: the 1 kg cylinder slides out (README)"]
 fn cylinder_is_held_weighed_within_ten_percent_and_attitude_recovers_within_1_5_s() {
+    // 28 s: hand-over, hold, up 0.3 m and down, 0.4 m along x, 0.5 rad yaw turn.
     let s = run(GraspScenario::Cylinder, true, 28.0);
     check_acceptance(&s);
+    for f in s.contact_force_mean {
+        assert!((7.0..13.0).contains(&f), "contact force {f} N");
+    }
+    assert!(s.final_position_error < 0.05, "{}", s.final_position_error);
+    assert!(
+        s.final_orientation_error < 0.05,
+        "{}",
+        s.final_orientation_error
+    );
+}
+
+#[test]
+fn cylinder_thrust_grasp_needs_less_yaw_joint_torque_than_joint_torque_alone() {
+    // Up to 3.5 s after the hand-over (no manoeuvres needed for the comparison).
+    let thrust = run(GraspScenario::Cylinder, true, 12.0);
+    let joints = run(GraspScenario::Cylinder, false, 12.0);
+    for s in [&thrust, &joints] {
+        assert_eq!(s.outcome, "completed");
+        assert!(s.contact_time.is_some() && s.release_time.is_some());
+    }
+    let (with, without) = thrust.planned_joint_torque;
+    for k in 0..3 {
+        assert!(
+            with[k].abs() < without[k].abs(),
+            "planned joint {k}: {} vs {}",
+            with[k],
+            without[k]
+        );
+    }
+    let sum = |t: [f64; 3]| t.iter().sum::<f64>();
+    assert!(
+        sum(thrust.joint_torque_mean) < sum(joints.joint_torque_mean) - 0.5,
+        "{:?} vs {:?}",
+        thrust.joint_torque_mean,
+        joints.joint_torque_mean
+    );
 }

@@ -10,4 +10,4 @@ pub mod oscillation;
 pub mod pose;
 pub mod step;
 
-pub use step::{ControlMethod, FlightController, RobotEstimate, StepOutput};
+pub use step::{ControlMethod, FlightController, Payload, RobotEstimate, StepOutput};

@@ -77,6 +77,17 @@ pub struct StepOutput<const N: usize> {
     pub state: RigidState,
 }
 
+/// A grasped object taken into the control model as a point mass (DRAGON paper, Sec. 4.3 and
+/// Alg. 2: m_Σ of eq. 19, I_Σ of eq. 20; the shifted p_Fi of eq. 49 enter through the object's
+/// weight moment of eq. 29, which is the same statics).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Payload {
+    /// Object mass \[kg\] (> 0).
+    pub mass: f64,
+    /// Object position relative to the robot's CoG, CoG axes \[m\].
+    pub position: Vector3<f64>,
+}
+
 /// Kinematics + pose control + allocation of one robot, with all their state.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FlightController<const N: usize> {
@@ -84,6 +95,7 @@ pub struct FlightController<const N: usize> {
     method: ControlMethod,
     pose: PoseController,
     allocator: Allocator<N>,
+    payload: Option<Payload>,
 }
 
 impl<const N: usize> FlightController<N> {
@@ -110,7 +122,28 @@ impl<const N: usize> FlightController<N> {
                 method: allocation,
                 ..config
             }),
+            payload: None,
         })
+    }
+
+    /// Takes a grasped object into the control model (`Some`) or removes it on release
+    /// (`None`), Sec. 4.3. The pose controller then uses `m_Σ + m_o` (eq. 19, 23) and
+    /// `I_Σ + m_o (|p|² E − p pᵀ)` about the robot's CoG (eq. 20, 26), and adds the object's
+    /// weight moment `p × Rᵀ(−m_o g e_z)` to the setpoint's external moment (eq. 29); the
+    /// controlled point stays the robot's own CoG. Errors (payload unchanged) if the mass is not
+    /// finite and > 0 or the position is not finite.
+    pub fn set_payload(&mut self, payload: Option<Payload>) -> Result<(), Error> {
+        if let Some(p) = &payload {
+            crate::error::check_positive("payload mass", 0, p.mass)?;
+            crate::error::check_finite("payload position", p.position.as_slice())?;
+        }
+        self.payload = payload;
+        Ok(())
+    }
+
+    /// The object in the control model, if any.
+    pub fn payload(&self) -> Option<Payload> {
+        self.payload
     }
 
     /// A controller with Table 2 gains and default allocator settings.
@@ -152,14 +185,21 @@ impl<const N: usize> FlightController<N> {
             .model
             .kinematics(&estimate.q, &estimate.phi, &estimate.theta)?;
         let state = estimate.cog_state(&kin);
-        let desired = self.pose.update(
-            kin.total_mass,
-            &kin.inertia,
-            self.model.gravity(),
-            &state,
-            setpoint,
-            dt,
-        )?;
+        let (mass, inertia, setpoint) = match &self.payload {
+            None => (kin.total_mass, kin.inertia, *setpoint),
+            Some(p) => {
+                let r = &p.position;
+                let point = (Matrix3::identity() * r.norm_squared() - r * r.transpose()) * p.mass;
+                let weight_cog = state.attitude.transpose()
+                    * Vector3::new(0.0, 0.0, -p.mass * self.model.gravity());
+                let mut sp = *setpoint;
+                sp.external_torque_cog += r.cross(&weight_cog);
+                (kin.total_mass + p.mass, kin.inertia + point, sp)
+            }
+        };
+        let desired =
+            self.pose
+                .update(mass, &inertia, self.model.gravity(), &state, &setpoint, dt)?;
         let request = AllocationRequest {
             full: desired.full,
             truncated: desired.truncated,
