@@ -20,6 +20,7 @@ pub mod demo;
 pub mod dragon;
 pub mod grasp_sim;
 pub mod ipc;
+pub mod plate_sim;
 pub mod rvm;
 pub mod rvm_sim;
 pub mod sim;
@@ -42,7 +43,8 @@ pub enum Command {
     /// Flexible bar with rotor vibration-suppression modules (RVMs).
     #[command(subcommand)]
     Rvm(rvm::RvmCommand),
-    /// Scenarios in the simulator (rapier3d): flights, grasping, the RVM bar (see `sim --list`).
+    /// Scenarios in the simulator (rapier3d): flights, grasping, plate pushing, the RVM bar (see
+    /// `sim --list`).
     Sim(sim::SimArgs),
     /// The main demonstration (see README).
     Demo(demo::DemoArgs),

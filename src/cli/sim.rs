@@ -39,13 +39,14 @@ impl From<ControllerArg> for ControlMethod {
 #[derive(Debug, Args)]
 pub struct SimArgs {
     /// Scenario: hover, transform, vertical-rhombus, disturbance, rvm-disturbance,
-    /// rvm-arm-motion, rvm-sag, grasp-box, grasp-cylinder (see --list).
+    /// rvm-arm-motion, rvm-sag, grasp-box, grasp-cylinder, push-plate-side, push-plate-bottom
+    /// (see --list).
     pub scenario: Option<String>,
     /// List the scenarios and exit.
     #[arg(long)]
     pub list: bool,
-    /// Controller of the flight scenarios (default proposed; the grasp scenarios always use
-    /// proposed, the rvm-* scenarios have their own).
+    /// Controller of the flight scenarios (default proposed; the grasp and push-plate
+    /// scenarios always use proposed, the rvm-* scenarios have their own).
     #[arg(long, value_enum)]
     pub controller: Option<ControllerArg>,
     /// Simulated duration [s] (default: the scenario's).
@@ -202,11 +203,14 @@ pub fn run(args: SimArgs) -> Result<(), CliError> {
         for (name, what) in super::grasp_sim::list() {
             outln!("{name:<18} {what}");
         }
+        for (name, what) in super::plate_sim::list() {
+            outln!("{name:<18} {what}");
+        }
         return Ok(());
     }
     let Some(name) = args.scenario.as_deref() else {
         return Err(CliError::input(
-            "sim: give a scenario (hover, transform, vertical-rhombus, disturbance, rvm-disturbance, rvm-arm-motion, rvm-sag, grasp-box, grasp-cylinder) or --list",
+            "sim: give a scenario (hover, transform, vertical-rhombus, disturbance, rvm-disturbance, rvm-arm-motion, rvm-sag, grasp-box, grasp-cylinder, push-plate-side, push-plate-bottom) or --list",
         ));
     };
     if let Some(rvm) = aerolink::sim::rvm::RvmScenario::from_name(name) {
@@ -215,9 +219,12 @@ pub fn run(args: SimArgs) -> Result<(), CliError> {
     if let Some(grasp) = aerolink::sim::grasp_scenarios::GraspScenario::from_name(name) {
         return super::grasp_sim::run(grasp, &args);
     }
+    if let Some(plate) = aerolink::sim::plate_scenarios::PlateScenario::from_name(name) {
+        return super::plate_sim::run(plate, &args);
+    }
     let scenario = Scenario::from_name(name).ok_or_else(|| {
         CliError::input(format!(
-            "sim: unknown scenario {name:?}; one of hover, transform, vertical-rhombus, disturbance, rvm-disturbance, rvm-arm-motion, rvm-sag, grasp-box, grasp-cylinder"
+            "sim: unknown scenario {name:?}; one of hover, transform, vertical-rhombus, disturbance, rvm-disturbance, rvm-arm-motion, rvm-sag, grasp-box, grasp-cylinder, push-plate-side, push-plate-bottom"
         ))
     })?;
     let mut options = options(&args, scenario)?;

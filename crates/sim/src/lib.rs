@@ -12,6 +12,8 @@
 //! * [`mcap_log`]: [`McapLogger`], Foxglove-ready MCAP files;
 //! * [`grasp_scenarios`]: `grasp-box`, `grasp-cylinder` (sponge-ball end-effectors, contacts,
 //!   thrust grasping, Alg. 2);
+//! * [`plate_scenarios`]: `push-plate-side`, `push-plate-bottom` (graspless manipulation of the
+//!   hatch plate: eq. 169–177 with the whole-body planner);
 //! * [`ipc`]: setpoints and state between processes over iceoryx2, the setpoint gate, `serve`;
 //! * [`rvm`]: the flexible bar on a ground arm with RVMs (RVM paper, Sec. IV–V) and its scenarios;
 //! * [`wrench_observer`]: the external wrench observer (eq. 103–104) in the loop.
@@ -27,6 +29,7 @@ pub mod foxglove_schemas;
 pub mod grasp_scenarios;
 pub mod ipc;
 pub mod mcap_log;
+pub mod plate_scenarios;
 pub mod rvm;
 pub mod scenarios;
 pub mod sensors;

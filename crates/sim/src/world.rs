@@ -1172,3 +1172,84 @@ impl<const N: usize> RobotWorld<N> {
         }
     }
 }
+
+/// Collision group of fixed supports (they touch only [`OBJECT_GROUP`] bodies).
+const SUPPORT_GROUP: rapier3d::geometry::Group = rapier3d::geometry::Group::GROUP_3;
+
+/// A fixed support in the world (e.g. the frame a hatch plate rests on).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SupportHandle {
+    collider: rapier3d::geometry::ColliderHandle,
+}
+
+impl<const N: usize> RobotWorld<N> {
+    /// Adds a fixed box of full side lengths `size` \[m\] at `pose` on which `object` can rest
+    /// and slide (DRAGON paper, Sec. 5.3: the hatch plate on its frame). The support touches
+    /// free objects only (not the robot); `object` is made to collide with supports as well as
+    /// with the end-effectors. The Coulomb friction of the pair is `friction`: the support's
+    /// coefficient is combined with the object's by rapier's `Min` rule (which wins over the
+    /// objects' `Average`), so it is `friction` whenever the object's own coefficient (the
+    /// sponge's, [`ContactSettings::friction`]) is larger.
+    pub fn add_support(
+        &mut self,
+        size: [f64; 3],
+        pose: &Isometry3<f64>,
+        friction: f64,
+        object: &ObjectHandle,
+    ) -> SupportHandle {
+        use rapier3d::dynamics::CoefficientCombineRule;
+        use rapier3d::geometry::{ColliderBuilder, InteractionGroups, InteractionTestMode};
+        let body = self
+            .physics
+            .bodies
+            .insert(RigidBodyBuilder::fixed().pose(to_rapier_pose(pose)).build());
+        let collider = ColliderBuilder::cuboid(
+            (size[0] / 2.0) as f32,
+            (size[1] / 2.0) as f32,
+            (size[2] / 2.0) as f32,
+        )
+        .friction(friction.max(0.0) as f32)
+        .friction_combine_rule(CoefficientCombineRule::Min)
+        .restitution(0.0)
+        .collision_groups(InteractionGroups::new(
+            SUPPORT_GROUP,
+            OBJECT_GROUP,
+            InteractionTestMode::And,
+        ))
+        .build();
+        let collider = self.physics.insert_collider(collider, Some(body));
+        if let Some(c) = self.physics.colliders.get_mut(object.collider) {
+            c.set_collision_groups(InteractionGroups::new(
+                OBJECT_GROUP,
+                END_EFFECTOR_GROUP | SUPPORT_GROUP,
+                InteractionTestMode::And,
+            ));
+        }
+        SupportHandle { collider }
+    }
+
+    /// Normal force the support exerts on `object` in the last step (world frame \[N\]): the
+    /// solver's normal impulses of the pair divided by the step (friction not included).
+    pub fn support_force(&self, support: &SupportHandle, object: &ObjectHandle) -> Vector3<f64> {
+        let dt = self.dt().max(1e-12);
+        self.physics
+            .contact_pair(support.collider, object.collider)
+            .map_or(Vector3::zeros(), |pair| {
+                // The impulse pushes collider 2 away from collider 1.
+                let on_second = from_rapier_vector(pair.total_impulse()) / dt;
+                if pair.collider1 == object.collider {
+                    -on_second
+                } else {
+                    on_second
+                }
+            })
+    }
+
+    /// Linear velocity of an object's centre of mass, world frame \[m/s\].
+    pub fn object_velocity(&self, object: &ObjectHandle) -> Vector3<f64> {
+        self.physics
+            .bodies
+            .get(object.body)
+            .map_or(Vector3::zeros(), |b| from_rapier_vector(b.linvel()))
+    }
+}
