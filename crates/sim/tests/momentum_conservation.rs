@@ -13,8 +13,13 @@
 //! 3.95 (f32 only adds a round-off floor of ≈ 3e-4 at 0.125 ms); pairing the velocities with
 //! the configuration at the start or the middle of the step instead of its end gives
 //! 3.94 / 3.94; commands ramped in smoothly over 0.5–2 s (no servo transient at t = 0) give
-//! 3.8–3.9 in f64. The test asserts the measured behaviour (≥ 3.9) and the README says the
-//! issue's "at least in proportion" is not quite met for L.
+//! 3.8–3.9 in f64. The h² term depends on the trajectory (measured 2026-12-14: gimbal
+//! amplitude 0.45 rad instead of 0.8 gives P 4.06, L 4.32), and a second-order scheme cannot be
+//! composed from rapier's steps (Richardson extrapolation of them made the 1 ms drift larger:
+//! P 2.7e-3, L 6.4e-3), because rapier's multibody step is linearly implicit in the Coriolis
+//! terms, switches to an explicit solve by an energy guard when dt·max|v| ≥ 1e-3, and solves
+//! the joint motors as implicit constraints. The test asserts the measured behaviour (≥ 3.9)
+//! and the README says the "at least in proportion" is not quite met for L.
 
 use aerolink_core::multilink::{quad::NORMAL_FORM, JointAngles, RobotModel, DRAGON_QUAD};
 use aerolink_sim::config::SensorConfig;
