@@ -4,6 +4,11 @@
 use aerolink::analysis::model_file::dragon_quad;
 use aerolink::sim::grasp_scenarios::{run_grasp_scenario, GraspOptions, GraspScenario};
 
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use aerolink::sim::{McapLogger, McapLoggerConfig, SimConfig};
+
 use super::sim::{reject_unused, ControllerArg, SimArgs};
 use super::{print_json, CliError};
 
@@ -15,11 +20,12 @@ pub fn list() -> Vec<(&'static str, &'static str)> {
         .collect()
 }
 
-/// Builds the run options from the shared `aerolink sim` arguments (`--duration`, `--seed`;
-/// `--joint-torque-only` is not a flag: the comparison lives in the tests and README).
-pub fn options(args: &SimArgs) -> Result<GraspOptions, CliError> {
+/// Checks the shared `aerolink sim` arguments of a manipulation run (grasp or plate scenarios,
+/// named `family` in errors): only `--duration`, `--seed`, `--mcap` and `--json` apply.
+/// Returns the duration if given.
+pub fn manipulation_duration(family: &str, args: &SimArgs) -> Result<Option<f64>, CliError> {
     reject_unused(
-        "grasp-*",
+        family,
         &[
             (
                 "controller",
@@ -36,40 +42,59 @@ pub fn options(args: &SimArgs) -> Result<GraspOptions, CliError> {
             ("segments", args.segments.is_some()),
         ],
     )?;
-    let mut options = GraspOptions::default();
-    if let Some(d) = args.duration {
-        if !(d.is_finite() && d > 0.0) {
-            return Err(CliError::input(format!(
-                "--duration: must be a positive number, got {d}"
-            )));
-        }
-        options.duration = Some(d);
+    match args.duration {
+        Some(d) if !(d.is_finite() && d > 0.0) => Err(CliError::input(format!(
+            "--duration: must be a positive number, got {d}"
+        ))),
+        d => Ok(d),
     }
-    options.config.seed = args.seed;
-    options
-        .config
+}
+
+/// Sets the seed and checks the simulator settings of a manipulation run.
+pub fn manipulation_config(args: &SimArgs, config: &mut SimConfig) -> Result<(), CliError> {
+    config.seed = args.seed;
+    config
         .validate()
-        .map_err(|e| CliError::input(format!("simulator settings: {e}")))?;
+        .map_err(|e| CliError::input(format!("simulator settings: {e}")))
+}
+
+/// A stop flag that Ctrl-C raises (the run then ends with outcome "interrupted"; failing to
+/// install the handler is not fatal).
+pub fn ctrl_c_flag() -> Arc<AtomicBool> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let handler_flag = stop.clone();
+    let _ = ctrlc::set_handler(move || handler_flag.store(true, Ordering::Relaxed));
+    stop
+}
+
+/// The MCAP logger of `--mcap`, if given.
+pub fn mcap_logger(args: &SimArgs) -> Result<Option<McapLogger>, CliError> {
+    args.mcap
+        .as_ref()
+        .map(|path| {
+            McapLogger::create(path, McapLoggerConfig::default())
+                .map_err(|e| CliError::input(format!("--mcap {}: {e}", path.display())))
+        })
+        .transpose()
+}
+
+/// Builds the run options from the shared `aerolink sim` arguments (`--duration`, `--seed`;
+/// `--joint-torque-only` is not a flag: the comparison lives in the tests and README).
+pub fn options(args: &SimArgs) -> Result<GraspOptions, CliError> {
+    let mut options = GraspOptions {
+        duration: manipulation_duration("grasp-*", args)?,
+        ..GraspOptions::default()
+    };
+    manipulation_config(args, &mut options.config)?;
     Ok(options)
 }
 
 /// Runs one grasp scenario (with an MCAP log if `--mcap`) and prints its summary.
 pub fn run(scenario: GraspScenario, args: &SimArgs) -> Result<(), CliError> {
     let mut options = options(args)?;
-    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
-    let handler_flag = stop.clone();
-    // Ctrl-C ends the run with outcome "interrupted"; failure to install a handler is not fatal.
-    let _ =
-        ctrlc::set_handler(move || handler_flag.store(true, std::sync::atomic::Ordering::Relaxed));
-    options.stop_flag = Some(stop);
+    options.stop_flag = Some(ctrl_c_flag());
     let model = dragon_quad().map_err(CliError::failure)?;
-    let mut logger = match args.mcap.as_ref() {
-        Some(path) => Some(
-            aerolink::sim::McapLogger::create(path, aerolink::sim::McapLoggerConfig::default())
-                .map_err(|e| CliError::input(format!("--mcap {}: {e}", path.display())))?,
-        ),
-        None => None,
-    };
+    let mut logger = mcap_logger(args)?;
     let summary = run_grasp_scenario(model, scenario, &options, logger.as_mut())
         .map_err(|e| CliError::failure(format!("simulation failed: {e}")))?;
     if args.json {
