@@ -78,7 +78,7 @@ use crate::config::SimConfig;
 use crate::controller::{ControlDiagnostics, ControllerOutput, FlightController};
 use crate::mcap_log::McapLogger;
 use crate::scenarios::{method_name, CoreFlightController};
-use crate::simulation::{RunOutcome, RunReport, SimObserver, Simulation};
+use crate::simulation::{stop_requested, RunOutcome, SimObserver, Simulation};
 use crate::world::{ContactSettings, EndEffectors, ObjectHandle, ObjectShape, SupportHandle};
 use crate::wrench_observer::WrenchObserverProbe;
 use crate::SimError;
@@ -774,11 +774,7 @@ pub fn run_plate_scenario(
     let mut steps = 0u64;
     let mut updates = 0u64;
     while steps < total_steps {
-        if options
-            .stop_flag
-            .as_ref()
-            .is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed))
-        {
+        if stop_requested(options.stop_flag.as_ref()) {
             outcome = RunOutcome::Interrupted;
             break;
         }
@@ -843,13 +839,9 @@ pub fn run_plate_scenario(
                 )?;
             }
         }
-        match sim.step() {
-            Ok(()) => {}
-            Err(SimError::Diverged { what, .. }) => {
-                outcome = RunOutcome::Diverged { what };
-                break;
-            }
-            Err(e) => return Err(e),
+        if let Some(diverged) = sim.step_in_run()? {
+            outcome = diverged;
+            break;
         }
         steps += 1;
         probe.on_step(&sim)?;
@@ -857,22 +849,11 @@ pub fn run_plate_scenario(
             l.on_step(&sim)?;
         }
     }
-    let report = RunReport {
-        end_time: sim.time(),
-        steps,
-        control_updates: updates,
-        outcome: outcome.clone(),
-    };
-    if let Some(l) = logger {
-        l.on_finish(&sim, &report)?;
-    }
+    let outcome = sim
+        .finish_run(steps, updates, outcome, logger)?
+        .outcome
+        .to_string();
     let wall_time = started.elapsed().as_secs_f64();
-    let outcome = match &outcome {
-        RunOutcome::Completed => "completed".to_string(),
-        RunOutcome::Diverged { what } => format!("diverged: {what}"),
-        RunOutcome::Interrupted => "interrupted".to_string(),
-        RunOutcome::ControllerFailed { message } => format!("controller failed: {message}"),
-    };
     let final_pose = plate_pose(&sim.world().object_pose(&plate));
     let goal_xy = Vector3::new(gx, gy, 0.0);
     let mut planar = final_pose.position - goal_xy;

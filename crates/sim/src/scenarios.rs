@@ -647,15 +647,11 @@ pub fn run_scenario_with_source(
         sim.run(duration, &mut sourced, &mut observers)?
     };
     let wall_time = started.elapsed().as_secs_f64();
-    let (diverged, outcome) = match &report.outcome {
-        RunOutcome::Completed => (None, "completed".to_string()),
-        RunOutcome::Diverged { what } => (Some(report.end_time), format!("diverged: {what}")),
-        RunOutcome::Interrupted => (None, "interrupted".to_string()),
-        RunOutcome::ControllerFailed { message } => (
-            Some(report.end_time),
-            format!("controller failed: {message}"),
-        ),
+    let diverged = match &report.outcome {
+        RunOutcome::Diverged { .. } | RunOutcome::ControllerFailed { .. } => Some(report.end_time),
+        RunOutcome::Completed | RunOutcome::Interrupted => None,
     };
+    let outcome = report.outcome.to_string();
     Ok(ScenarioSummary {
         scenario: scenario.name(),
         controller: method_name(options.method),

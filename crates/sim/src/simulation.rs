@@ -84,6 +84,24 @@ pub enum RunOutcome {
     },
 }
 
+impl std::fmt::Display for RunOutcome {
+    /// `completed`, `diverged: …`, `interrupted` or `controller failed: …` (the summaries'
+    /// `outcome` field).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            RunOutcome::Completed => write!(f, "completed"),
+            RunOutcome::Diverged { what } => write!(f, "diverged: {what}"),
+            RunOutcome::Interrupted => write!(f, "interrupted"),
+            RunOutcome::ControllerFailed { message } => write!(f, "controller failed: {message}"),
+        }
+    }
+}
+
+/// True once `flag` (e.g. raised by Ctrl-C) is set.
+pub fn stop_requested(flag: Option<&Arc<AtomicBool>>) -> bool {
+    flag.is_some_and(|f| f.load(Ordering::Relaxed))
+}
+
 /// Summary of a run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunReport {
@@ -462,6 +480,39 @@ impl<const N: usize> Simulation<N> {
         self.time = self.steps as f64 * dt;
         self.record_sample();
         self.check_divergence()
+    }
+
+    /// One physics step of a run driven step by step outside [`Simulation::run`] (the grasp and
+    /// plate scenarios): `Ok(None)` when the run goes on, `Ok(Some(Diverged))` when the state left
+    /// its bounds, `Err` for any other failure.
+    pub fn step_in_run(&mut self) -> Result<Option<RunOutcome>, SimError> {
+        match self.step() {
+            Ok(()) => Ok(None),
+            Err(SimError::Diverged { what, .. }) => Ok(Some(RunOutcome::Diverged { what })),
+            Err(e) => Err(e),
+        }
+    }
+
+    /// Ends a run driven step by step: the report of its `steps`, `control_updates` and
+    /// `outcome` at the current time, handed to the logger's `on_finish` (which closes the
+    /// MCAP file) if there is one.
+    pub fn finish_run(
+        &self,
+        steps: u64,
+        control_updates: u64,
+        outcome: RunOutcome,
+        logger: Option<&mut crate::McapLogger>,
+    ) -> Result<RunReport, SimError> {
+        let report = RunReport {
+            end_time: self.time,
+            steps,
+            control_updates,
+            outcome,
+        };
+        if let Some(l) = logger {
+            l.on_finish(self, &report)?;
+        }
+        Ok(report)
     }
 
     fn check_divergence(&self) -> Result<(), SimError> {
