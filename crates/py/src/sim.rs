@@ -1,10 +1,13 @@
 //! `aerolink.sim`: the flight scenarios of the rapier3d simulator with the core's controller
 //! (`aerolink_sim::scenarios::run_scenario`, the same run as `aerolink sim …`), with time series
-//! recorded at every controller update.
+//! recorded at every controller update; the grasp and plate scenarios (`run_manipulation`) with
+//! their summaries.
 
 use aerolink_analysis::model_file::dragon_quad;
 use aerolink_core::control::ControlMethod;
 use aerolink_sim::controller::ControllerOutput;
+use aerolink_sim::grasp_scenarios::{run_grasp_scenario, GraspOptions, GraspScenario};
+use aerolink_sim::plate_scenarios::{run_plate_scenario, PlateOptions, PlateScenario};
 use aerolink_sim::scenarios::{run_scenario, Scenario, ScenarioOptions};
 use aerolink_sim::sensors::SensorReadings;
 use aerolink_sim::{McapLogger, McapLoggerConfig, SimError, SimObserver, Simulation};
@@ -236,6 +239,96 @@ fn run(
     })
 }
 
+/// Runs a manipulation scenario of the DRAGON paper (Sec. 5.3–5.4): `"grasp-box"`,
+/// `"grasp-cylinder"` (thrust grasp, Alg. 2, transport) or `"push-plate-side"`,
+/// `"push-plate-bottom"` (eq. 169–177 with the planner of eq. 173–176) for `duration` [s]
+/// (default the scenario's) with noise `seed`, optional MCAP log `mcap`. Returns the summary as
+/// a dict, the same keys as `aerolink sim <scenario> --json` (`mass_estimate`,
+/// `recovery_time`, `joint_torque_mean`, `object_slipped`, `final_orientation_error`,
+/// `final_position_error`, …; None where a run ended before the quantity exists). The GIL is
+/// released during the run.
+#[pyfunction]
+#[pyo3(signature = (scenario, duration=None, seed=0, *, mcap=None))]
+fn run_manipulation(
+    py: Python<'_>,
+    scenario: &str,
+    duration: Option<f64>,
+    seed: u64,
+    mcap: Option<std::path::PathBuf>,
+) -> PyResult<Py<PyDict>> {
+    if let Some(d) = duration {
+        if !(d.is_finite() && d > 0.0) {
+            return Err(PyValueError::new_err(format!(
+                "duration: must be a positive number, got {d}"
+            )));
+        }
+    }
+    let grasp = GraspScenario::from_name(scenario);
+    let plate = PlateScenario::from_name(scenario);
+    if grasp.is_none() && plate.is_none() {
+        return Err(PyValueError::new_err(format!(
+            "scenario: expected one of {}, got {scenario:?}",
+            manipulation_scenarios()
+                .iter()
+                .map(|(n, _)| format!("{n:?}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )));
+    }
+    let model = dragon_quad().map_err(PyRuntimeError::new_err)?;
+    let mut logger = match &mcap {
+        Some(path) => Some(
+            McapLogger::create(path, McapLoggerConfig::default()).map_err(|e| {
+                PyValueError::new_err(format!("mcap: cannot create {}: {e}", path.display()))
+            })?,
+        ),
+        None => None,
+    };
+    let json = py
+        .detach(|| match (grasp, plate) {
+            (Some(g), _) => {
+                let mut options = GraspOptions {
+                    duration,
+                    ..GraspOptions::default()
+                };
+                options.config.seed = seed;
+                run_grasp_scenario(model, g, &options, logger.as_mut()).map(|s| s.to_json())
+            }
+            (None, Some(p)) => {
+                let mut options = PlateOptions {
+                    duration,
+                    ..PlateOptions::default()
+                };
+                options.config.seed = seed;
+                run_plate_scenario(model, p, &options, logger.as_mut()).map(|s| s.to_json())
+            }
+            (None, None) => Err(SimError::InvalidConfig(format!(
+                "unknown scenario {scenario:?}"
+            ))),
+        })
+        .map_err(|e| PyRuntimeError::new_err(format!("simulation failed: {e}")))?;
+    let json_module = py.import("json")?;
+    Ok(json_module
+        .call_method1("loads", (json.to_string(),))?
+        .cast_into::<PyDict>()
+        .map_err(|_| PyRuntimeError::new_err("summary: not a JSON object"))?
+        .unbind())
+}
+
+/// The manipulation scenario names with a one-line description each.
+#[pyfunction]
+fn manipulation_scenarios() -> Vec<(String, String)> {
+    GraspScenario::ALL
+        .iter()
+        .map(|(_, name, what)| (name.to_string(), what.to_string()))
+        .chain(
+            PlateScenario::ALL
+                .iter()
+                .map(|(_, name, what)| (name.to_string(), what.to_string())),
+        )
+        .collect()
+}
+
 /// The scenario names with a one-line description each.
 #[pyfunction]
 fn scenarios() -> Vec<(String, String)> {
@@ -250,5 +343,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<SimResult>()?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(scenarios, m)?)?;
+    m.add_function(wrap_pyfunction!(run_manipulation, m)?)?;
+    m.add_function(wrap_pyfunction!(manipulation_scenarios, m)?)?;
     Ok(())
 }

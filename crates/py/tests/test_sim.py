@@ -70,3 +70,36 @@ def test_bad_arguments_raise():
         sim.run("hover", duration=float("nan"))
     names = [n for n, _ in sim.scenarios()]
     assert names == ["hover", "transform", "vertical-rhombus", "disturbance"]
+
+
+def test_plate_push_from_python_reaches_the_papers_goal():
+    # push-plate-side (Sec. 5.3.1): the plate ends at Table 3's yaw tolerance and its goal along
+    # n1 = +y; the displacement is recomputed here from the reported start and final poses.
+    s = sim.run_manipulation("push-plate-side", seed=0)
+    assert s["outcome"] == "completed"
+    start = np.array(s["start_position"])
+    final = np.array(s["final_object_position"])[:2]
+    goal = np.array(s["goal_position"])
+    n1 = np.array([0.0, 1.0])
+    assert np.dot(final - start, n1) == pytest.approx(s["displacement_along_n1"], abs=1e-9)
+    assert abs(np.dot(goal - final, n1)) < 0.02
+    assert abs(s["final_object_yaw"] - s["goal_yaw"]) <= 0.05
+    assert s["final_orientation_error"] == pytest.approx(abs(s["final_object_yaw"] - s["goal_yaw"]), abs=1e-9)
+    assert s["mass_estimate"] is None and not s["object_slipped"]
+
+
+def test_grasp_run_ending_before_the_handover_reports_no_mass():
+    # 3 s: the chain is still closing (the hand-over comes at 4 s), so there is no estimate yet.
+    s = sim.run_manipulation("grasp-box", duration=3.0)
+    assert s["outcome"] == "completed"
+    assert s["sim_time"] == pytest.approx(3.0, abs=1e-6)
+    assert s["mass_estimate"] is None and s["recovery_time"] is None
+
+
+def test_manipulation_bad_arguments_raise():
+    names = [n for n, _ in sim.manipulation_scenarios()]
+    assert names == ["grasp-box", "grasp-cylinder", "push-plate-side", "push-plate-bottom"]
+    with pytest.raises(ValueError, match="scenario"):
+        sim.run_manipulation("hover")
+    with pytest.raises(ValueError, match="duration"):
+        sim.run_manipulation("grasp-box", duration=-1.0)

@@ -401,6 +401,14 @@ def run(
     large_thrust_avoidance: bool = False,
 ) -> SimResult: ...
 def scenarios() -> List[Tuple[str, str]]: ...
+def run_manipulation(
+    scenario: str,
+    duration: Optional[float] = None,
+    seed: int = 0,
+    *,
+    mcap: Optional[_Path] = None,
+) -> Dict[str, Any]: ...
+def manipulation_scenarios() -> List[Tuple[str, str]]: ...
 
 class SetpointSender:
     """Publisher of pose setpoints on aerolink/<robot>/setpoint (iceoryx2)."""

@@ -5,6 +5,11 @@
 returns a :class:`SimResult` with the metrics and numpy time series at the control rate;
 ``mcap=PATH`` also writes a Foxglove-ready MCAP log. :func:`scenarios` lists the scenarios.
 
+:func:`run_manipulation` runs a grasp (``"grasp-box"``, ``"grasp-cylinder"``: thrust grasp, Alg. 2
+mass estimation, transport) or plate-pushing scenario (``"push-plate-side"``,
+``"push-plate-bottom"``: eq. 169-177 with the whole-body planner) and returns its summary as a
+dict, the keys of ``aerolink sim <scenario> --json``; :func:`manipulation_scenarios` lists them.
+
 Over iceoryx2 (service ``aerolink/<robot>/setpoint``, the one ``aerolink serve`` listens on):
 :func:`publish_setpoint` sends one pose setpoint, :class:`SetpointSender` a stream (sequence
 numbers and monotonic timestamps filled in), :class:`SetpointReceiver` receives them.
@@ -12,7 +17,15 @@ numbers and monotonic timestamps filled in), :class:`SetpointReceiver` receives 
 
 import time as _time
 
-from ._aerolink import SetpointReceiver, SetpointSender, SimResult, run, scenarios
+from ._aerolink import (
+    SetpointReceiver,
+    SetpointSender,
+    SimResult,
+    manipulation_scenarios,
+    run,
+    run_manipulation,
+    scenarios,
+)
 
 _senders = {}
 
@@ -37,4 +50,13 @@ def publish_setpoint(position, attitude=None, *, robot="quad", velocity=None, an
     return sender.publish(position, attitude, velocity=velocity, angular_velocity=angular_velocity, joints=joints)
 
 
-__all__ = ["SetpointReceiver", "SetpointSender", "SimResult", "publish_setpoint", "run", "scenarios"]
+__all__ = [
+    "SetpointReceiver",
+    "SetpointSender",
+    "SimResult",
+    "manipulation_scenarios",
+    "publish_setpoint",
+    "run",
+    "run_manipulation",
+    "scenarios",
+]
