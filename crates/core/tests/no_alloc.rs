@@ -1,6 +1,7 @@
 //! The control step allocates nothing: 10,000 full steps (kinematics, splitted pose control,
 //! two-stage allocation with singularity avoidance) under a counting global allocator, for the
-//! proposed and the conventional method, in the normal form and in the Fig. 6(c) pose.
+//! proposed and the conventional method, in the normal form and in the Fig. 6(c) pose, the second
+//! half of each run with a grasped object in the model (`set_payload`).
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,
@@ -16,7 +17,7 @@ use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use aerolink_core::control::pose::PoseSetpoint;
-use aerolink_core::control::{ControlMethod, FlightController, RobotEstimate};
+use aerolink_core::control::{ControlMethod, FlightController, Payload, RobotEstimate};
 use aerolink_core::math::rot_x;
 use aerolink_core::multilink::quad::{fig6c_attitude, NORMAL_FORM};
 use aerolink_core::multilink::{JointAngles, RobotModel, DRAGON_QUAD};
@@ -82,6 +83,16 @@ fn run(method: ControlMethod, attitude: Matrix3<f64>, steps: usize) -> usize {
         estimate.root_angular_velocity =
             Vector3::new(0.05 * (3.0 * t).sin(), 0.02, -0.03 * t.cos());
         estimate.root_attitude = attitude * rot_x(0.02 * (0.5 * t).sin());
+        // The second half of the run carries a grasped object (Sec. 4.3: set_payload), which
+        // changes m_Σ, I_Σ and the setpoint's external moment inside the step.
+        if k == steps / 2 {
+            controller
+                .set_payload(Some(Payload {
+                    mass: 0.32,
+                    position: Vector3::new(-0.3, -0.2, 0.0),
+                }))
+                .unwrap();
+        }
         let out = controller
             .step(&estimate, &setpoint, &[Vector3::zeros(); 4], 0.025)
             .unwrap();
