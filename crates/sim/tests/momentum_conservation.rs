@@ -18,7 +18,9 @@
 //! composed from rapier's steps (Richardson extrapolation of them made the 1 ms drift larger:
 //! P 2.7e-3, L 6.4e-3), because rapier's multibody step is linearly implicit in the Coriolis
 //! terms, switches to an explicit solve by an energy guard when dt·max|v| ≥ 1e-3, and solves
-//! the joint motors as implicit constraints. The test asserts the measured behaviour (≥ 3.9)
+//! the joint motors as implicit constraints. The drift at fixed instants is no better a
+//! measure: its 1 ms / 0.25 ms ratio ranges from 2.5 to 10 over the run (at t = 10 s: P 3.29,
+//! L 6.36), because the drift vector oscillates. The test asserts the measured behaviour (≥ 3.9)
 //! and the README says the "at least in proportion" is not quite met for L.
 
 use aerolink_core::multilink::{quad::NORMAL_FORM, JointAngles, RobotModel, DRAGON_QUAD};
