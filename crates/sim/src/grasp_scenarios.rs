@@ -1,11 +1,14 @@
 //! The grasping scenarios of the DRAGON paper (Sec. 5.4.2, Fig. 21–24) in the simulator:
 //! `grasp-box` (0.32 kg, 0.2 m wide) and `grasp-cylinder` (1.0 kg, Ø 0.125 m).
 //!
-//! The quad hovers in the open form q = [0, π/4, 0, π/2, 0, π/4] with two sponge balls
-//! ([`ContactSettings`]) on the tips of links 1 and 4. A hand (a kinematic body) holds the
-//! object still between them. The robot closes q1 yaw and q3 yaw at the joint speed limit and
-//! detects the contact when the q2 yaw joint torque, estimated from the servo model
-//! (`τ̂ = k_s (q_ref − q)`, what a current-based estimate gives), exceeds 1.8 Nm (Sec. 5.4.2).
+//! The quad hovers in the open form q = [0, π/4, 0, π/2, 0, π/4] with a sponge on the tips of
+//! links 1 and 4 ([`ContactSettings`]; each four balls of radius 0.03 m, ±0.01 m across the link
+//! and ±0.02 m up and down, the patch of a squeezed sponge ball,
+//! [`GRASP_SPONGE_LATERAL_HALF_SPREAD`]). A hand (a compliant spring) holds the object still
+//! between them (the cylinder 0.04 m below the sponges' line, [`GraspScenario::grasp_height`]).
+//! The robot closes q1 yaw and q3 yaw at the joint speed limit and detects the contact when the
+//! q2 yaw joint torque, estimated from the servo model (`τ̂ = k_s (q_ref − q)`, what a
+//! current-based estimate gives), exceeds 1.8 Nm (Sec. 5.4.2).
 //! From then on it
 //!
 //! * squeezes with q1 yaw and q3 yaw current-limited at the planned joint torques τ_q of eq. 90
@@ -152,6 +155,24 @@ impl GraspScenario {
         }
     }
 
+    /// How far above the object's centre of mass the sponges hold it \[m\] (where the hand puts
+    /// it): box 0 (its middle), cylinder 0.04 (in its upper half, 0.06 m below its top).
+    ///
+    /// Two sponges hold an object on one line (the contact normal); about that line only the
+    /// sponges' torsional friction holds it. Held at its middle, the 1 kg cylinder is an
+    /// unstable balance there: a centimetre of slip at the hand-over leaves its centre beside
+    /// the line, the weight's moment (≈ 0.15 N m) makes it creep round the line (0.3 rad in
+    /// 10 s in rapier, whose point-contact friction creeps under a steady load), and the yaw
+    /// turn tips it out. Held above its centre it hangs like a pendulum (m g · 0.04 = 0.39 N m/
+    /// rad restoring), as a person or a gripper holds a bottle. The paper does not say where
+    /// the cylinder was held. The box's flat faces carry the moment as it is.
+    pub fn grasp_height(&self) -> f64 {
+        match self {
+            GraspScenario::Box => 0.0,
+            GraspScenario::Cylinder => CYLINDER_GRASP_HEIGHT,
+        }
+    }
+
     /// Default duration [s].
     pub fn default_duration(&self) -> f64 {
         match self {
@@ -195,7 +216,10 @@ impl Default for GraspOptions {
                 solver_substeps: GRASP_SOLVER_ITERATIONS,
                 ..SimConfig::default()
             },
-            contact: ContactSettings::default(),
+            contact: ContactSettings {
+                lateral_half_spread: GRASP_SPONGE_LATERAL_HALF_SPREAD,
+                ..ContactSettings::default()
+            },
             thrust_grasping: true,
             contact_force: CONTACT_FORCE,
             estimate_mass: true,
@@ -234,8 +258,22 @@ const LIMIT_MARGIN: f64 = 0.02;
 /// rapier solver iterations of the grasp runs (one, the flight default, lets a 1 kg object
 /// slide out of a 10 N squeeze with μ = 1).
 pub const GRASP_SOLVER_ITERATIONS: usize = 4;
-/// Observer samples averaged before Alg. 2's running maximum (0.1 s at 40 Hz).
-const MASS_SMOOTHING: usize = 4;
+/// Sponges hold the cylinder this far above its centre of mass \[m\] (see
+/// [`GraspScenario::grasp_height`]).
+pub const CYLINDER_GRASP_HEIGHT: f64 = 0.04;
+/// Horizontal half-spread of the grasp sponges \[m\] ([`ContactSettings::lateral_half_spread`]):
+/// each sponge is four balls, ±0.01 m across the link and ±0.02 m up and down, a 2 × 4 cm patch
+/// of a sponge ball squeezed flat. On the cylinder the two side-by-side contacts couple the
+/// object's swing to the robot's: seeds 0–3 (4-sample mass smoothing), peak ‖e_R‖ after the
+/// hand-over 0.23–0.24 rad instead of 0.26–0.27 with two stacked balls, recovery 1.325–1.375 s
+/// instead of 1.35–1.425 s.
+pub const GRASP_SPONGE_LATERAL_HALF_SPREAD: f64 = 0.01;
+/// Observer samples averaged before Alg. 2's running maximum (0.05 s at 40 Hz). Alg. 2 takes
+/// the plain running maximum; averaging keeps it off the motion-capture noise's peaks at the
+/// price of a delay. Measured, seeds 0–3: 1 sample (the plain maximum) overestimates the box by
+/// 7–11 % (0.342–0.355 kg); 2 samples: box +0–5 %, cylinder −3 to −6 %, cylinder recovery
+/// 1.30–1.325 s; 4 samples (0.1 s, before 2026-12-14): similar estimates, recovery 1.325–1.375 s.
+const MASS_SMOOTHING: usize = 2;
 /// The yaw joints (0-based joint index) that squeeze with their planned torque: q1 yaw and q3
 /// yaw. q2 yaw holds its angle: with three torque-controlled yaw joints the chain around a
 /// round object is a mechanism and walks around it.
@@ -719,12 +757,15 @@ fn yaw3(v: &SVector<f64, J>) -> [f64; 3] {
 }
 
 /// Where the balls will be when both touch the object: closes q1, q3 yaw symmetrically until
-/// the ball centres are `width + 2 r` apart, with the CoG at `position` and attitude `attitude`.
+/// the ball centres are `width + 2 r` apart, with the CoG at `position` and attitude `attitude`;
+/// the object's centre sits `grasp_height` below the midpoint of the sponges
+/// ([`GraspScenario::grasp_height`]).
 fn handover_pose(
     model: &RobotModel<N>,
     ee: &EndEffectors,
     settings: &ContactSettings,
     width: f64,
+    grasp_height: f64,
     position: &Vector3<f64>,
     attitude: &Matrix3<f64>,
 ) -> Result<Isometry3<f64>, SimError> {
@@ -747,7 +788,8 @@ fn handover_pose(
         }
     }
     let [a, b] = centres(0.5 * (lo + hi))?;
-    let centre = position + attitude * ((a + b) * 0.5);
+    // The object's centre `grasp_height` below the line between the sponges (world vertical).
+    let centre = position + attitude * ((a + b) * 0.5) - Vector3::new(0.0, 0.0, grasp_height);
     let d = attitude * (a - b);
     // Box: its x axis (the 0.2 m side) along the line between the balls, in the horizontal plane.
     let yaw = d.y.atan2(d.x);
@@ -908,7 +950,15 @@ pub fn run_grasp_scenario(
                 let r = sim.root_pose().rotation.to_rotation_matrix().into_inner()
                     * kin_now.cog_rotation_in_root;
                 let (c, _) = sim.cog();
-                let pose = handover_pose(&model, &ee, &options.contact, scenario.width(), &c, &r)?;
+                let pose = handover_pose(
+                    &model,
+                    &ee,
+                    &options.contact,
+                    scenario.width(),
+                    scenario.grasp_height(),
+                    &c,
+                    &r,
+                )?;
                 hand_anchor = Some(pose);
                 if let Some(o) = object.as_ref() {
                     sim.world_mut().move_hand(o, &pose);

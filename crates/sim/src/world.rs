@@ -873,6 +873,14 @@ pub struct ContactSettings {
     /// the object turning about the line between the two contacts; a single ball's point
     /// contact would not (rapier has no rolling or torsional friction).
     pub half_spread: f64,
+    /// Horizontal spread of each sponge \[m\], default 0: with a value w > 0 each sponge is four
+    /// balls, at ±w along link y (across the link, in the plane of the yaw joints) and
+    /// ±[`Self::half_spread`] along link z. A sponge ball squeezed flat against an object touches
+    /// over a patch of a few centimetres; on a round object two contacts side by side resist the
+    /// object rolling on the sponge about its vertical axis (a single contact, or two stacked
+    /// vertically, let it roll freely: rapier has no rolling friction). 0: the two balls of
+    /// `half_spread` only.
+    pub lateral_half_spread: f64,
     /// Distance of each ball's centre beyond its link tip along the link axis \[m\], default
     /// 0.03 (the ball sits on the tip).
     pub tip_offset: f64,
@@ -893,6 +901,7 @@ impl Default for ContactSettings {
         Self {
             radius: 0.03,
             half_spread: 0.02,
+            lateral_half_spread: 0.0,
             tip_offset: 0.03,
             friction: 1.0,
             restitution: 0.0,
@@ -954,16 +963,19 @@ pub struct ObjectHandle {
 /// The two end-effector balls: on the tip of link 1 and on the tip of link N.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EndEffectors {
-    /// Per end-effector its two ball colliders (upper, lower).
-    colliders: [[rapier3d::geometry::ColliderHandle; 2]; 2],
-    /// Sponge centres (midpoint of its two balls) in their link frames \[m\].
+    /// Per end-effector its ball colliders (the first `balls` are used).
+    colliders: [[rapier3d::geometry::ColliderHandle; 4]; 2],
+    /// Balls per end-effector (2, or 4 with [`ContactSettings::lateral_half_spread`]).
+    balls: usize,
+    /// Sponge centres (midpoint of its balls) in their link frames \[m\].
     pub local_centres: [Vector3<f64>; 2],
 }
 
 impl<const N: usize> RobotWorld<N> {
-    /// Attaches the two sponge balls of `settings` (massless colliders) beyond the tip of link 1
-    /// (its origin, along −x) and of link N (its length along +x), and sets rapier's contact
-    /// softness to the sponge's compliance.
+    /// Attaches the two sponges of `settings` (massless ball colliders: two stacked balls, or
+    /// four with [`ContactSettings::lateral_half_spread`]) beyond the tip of link 1 (its origin,
+    /// along −x) and of link N (its length along +x), and sets rapier's contact softness to the
+    /// sponge's compliance.
     pub fn attach_end_effectors(&mut self, settings: &ContactSettings) -> EndEffectors {
         use rapier3d::geometry::{ColliderBuilder, InteractionGroups, InteractionTestMode};
         let groups =
@@ -978,15 +990,19 @@ impl<const N: usize> RobotWorld<N> {
             Vector3::new(last_tip + settings.tip_offset, 0.0, 0.0),
         ];
         let bodies = [self.links.first().copied(), self.links.last().copied()];
-        let mut colliders = [[rapier3d::geometry::ColliderHandle::invalid(); 2]; 2];
+        let (h, w) = (settings.half_spread, settings.lateral_half_spread);
+        // (y, z) of each ball relative to the sponge centre, link frame.
+        let offsets: &[(f64, f64)] = if w > 0.0 {
+            &[(w, h), (w, -h), (-w, h), (-w, -h)]
+        } else {
+            &[(0.0, h), (0.0, -h)]
+        };
+        let mut colliders = [[rapier3d::geometry::ColliderHandle::invalid(); 4]; 2];
         for ((slots, body), centre) in colliders.iter_mut().zip(bodies).zip(local_centres) {
             let Some(body) = body else { continue };
-            for (slot, dz) in slots
-                .iter_mut()
-                .zip([settings.half_spread, -settings.half_spread])
-            {
+            for (slot, (dy, dz)) in slots.iter_mut().zip(offsets) {
                 let collider = ColliderBuilder::ball(settings.radius as f32)
-                    .translation(to_rapier_vector(&(centre + Vector3::new(0.0, 0.0, dz))))
+                    .translation(to_rapier_vector(&(centre + Vector3::new(0.0, *dy, *dz))))
                     .density(0.0)
                     .friction(settings.friction as f32)
                     .restitution(settings.restitution as f32)
@@ -1005,6 +1021,7 @@ impl<const N: usize> RobotWorld<N> {
         );
         EndEffectors {
             colliders,
+            balls: offsets.len(),
             local_centres,
         }
     }
@@ -1129,6 +1146,7 @@ impl<const N: usize> RobotWorld<N> {
         ee.colliders.map(|balls| {
             balls
                 .iter()
+                .take(ee.balls)
                 .map(|c| {
                     self.physics.contact_pair(*c, object.collider).map_or(
                         Vector3::zeros(),

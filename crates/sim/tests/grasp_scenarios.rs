@@ -1,18 +1,26 @@
 //! The grasping scenarios of the DRAGON paper (Sec. 5.4.2, Fig. 21–24) in the rapier simulator:
 //! `grasp-box` (0.32 kg, 0.2 m) and `grasp-cylinder` (1.0 kg, Ø 0.125 m). Each object, handed
-//! over between the two sponge balls (the hand's support falls to zero over 0.5 s), is held
-//! through the hand-over and the transport (up/down, along x; the cylinder also turns 0.5 rad in
-//! yaw), Alg. 2 estimates its mass within 10 % of the truth (known only to the world), the
-//! attitude is back within 0.05 rad less than 1.5 s after the start of the hand-over, the contact
-//! forces rapier reports are near ‖f_c^ref‖ = 10 N, and the vectored thrust lowers the yaw joint
-//! torques against a joint-torque-only grasp of the same object.
+//! over between the two sponges (the hand's support falls to zero over 0.5 s), is held through
+//! the hand-over and the transport (up/down, along x; the cylinder also turns 0.5 rad in yaw),
+//! Alg. 2 estimates its mass within 10 % of the truth (known only to the world), the attitude is
+//! back within 0.05 rad less than 1.5 s after the start of the hand-over, the contact forces
+//! rapier reports are near ‖f_c^ref‖ = 10 N, and the vectored thrust lowers the yaw joint torques
+//! against a joint-torque-only grasp of the same object (seed 0). Both acceptance tests check
+//! seeds 0–3 (sensor noise), two at a time in threads.
 //!
-//! Measured 2026-12-13 (default sensors, seed 0): box 0.322 kg, recovery 1.20 s (peak ‖e_R‖
-//! 0.099 rad), contact forces 9.5/9.4 N, yaw torques [4.69, 6.31, 2.38] N m with the thrust grasp
-//! vs [4.63, 7.00 (at τ_max), 3.48] N m joint-only; cylinder 0.975 kg, recovery 1.375 s (peak
-//! 0.249 rad), contact forces 9.1/9.4 N, 1.7 cm relative motion, yaw torques [4.66, 5.14, 0.90]
-//! vs [4.83, 5.84, 1.44] N m. The cylinder is marginal in the yaw turn for other seeds (README,
-//! "Grasping in the simulator", Limits).
+//! Model (README, "Grasping in the simulator"): each sponge is four balls of radius 0.03 m
+//! (±0.01 m across the link, ±0.02 m up and down: the patch of a squeezed sponge ball); the
+//! cylinder is held 0.04 m above its centre of mass (held at its middle it crept round the
+//! line between the sponges and fell out in the yaw turn for seed 1, and moved > 3 cm for
+//! seeds 2 and 3); Alg. 2's running maximum is taken over a two-sample (0.05 s) mean.
+//!
+//! Measured 2026-12-14 (default sensors), seeds 0 / 1 / 2 / 3: box 0.319 / 0.337 / 0.335 /
+//! 0.335 kg, recovery 1.05 / 1.025 / 1.05 / 0.975 s, 0.5–0.7 cm relative motion; cylinder
+//! 0.944 / 0.969 / 0.958 / 0.965 kg, recovery 1.325 / 1.30 / 1.30 / 1.30 s (peak ‖e_R‖
+//! 0.20–0.21 rad), 2.5 / 2.0 / 2.5 / 2.5 cm relative motion (bound 3 cm), contact forces
+//! 9.3–9.5 / 9.1–9.2 N; seeds 4–7 (README) hold too. Yaw torques, seed 0, thrust vs joints
+//! alone: box [4.70, 6.44, 2.54] vs [4.89, 6.83, 2.65] N m, cylinder [4.67, 5.51, 1.30] vs
+//! [4.84, 5.87, 1.41] N m.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
 
 use aerolink_sim::core::multilink::{RobotModel, DRAGON_QUAD};
@@ -21,12 +29,22 @@ use aerolink_sim::grasp_scenarios::{
 };
 
 fn run(scenario: GraspScenario, thrust_grasping: bool, duration: f64) -> GraspSummary {
+    run_seed(scenario, thrust_grasping, duration, 0)
+}
+
+fn run_seed(
+    scenario: GraspScenario,
+    thrust_grasping: bool,
+    duration: f64,
+    seed: u64,
+) -> GraspSummary {
     let model = RobotModel::new(DRAGON_QUAD).unwrap();
-    let options = GraspOptions {
+    let mut options = GraspOptions {
         duration: Some(duration),
         thrust_grasping,
         ..GraspOptions::default()
     };
+    options.config.seed = seed;
     let summary = run_grasp_scenario(model, scenario, &options, None).unwrap();
     println!("{}", serde_json::to_string(&summary.to_json()).unwrap());
     summary
@@ -53,21 +71,35 @@ fn check_acceptance(s: &GraspSummary) {
 }
 
 #[test]
-fn box_is_held_weighed_within_ten_percent_and_attitude_recovers_within_1_5_s() {
-    // 22 s: hand-over, hold, up 0.3 m and down, 0.4 m along x.
-    let s = run(GraspScenario::Box, true, 22.0);
-    check_acceptance(&s);
-    // rapier's contact forces: the squeeze the planner asked for, within the sponge's give.
-    for f in s.contact_force_mean {
-        assert!((7.0..13.0).contains(&f), "contact force {f} N");
+fn box_is_held_weighed_within_ten_percent_and_attitude_recovers_within_1_5_s_for_seeds_0_to_3() {
+    // 22 s: hand-over, hold, up 0.3 m and down, 0.4 m along x; four sensor noise seeds, two at
+    // a time.
+    for pair in [[0u64, 1], [2, 3]] {
+        let handles = pair.map(|seed| {
+            std::thread::spawn(move || (seed, run_seed(GraspScenario::Box, true, 22.0, seed)))
+        });
+        for h in handles {
+            let (seed, s) = h.join().unwrap();
+            println!("seed {seed}");
+            check_acceptance(&s);
+            // rapier's contact forces: the squeeze the planner asked for, within the sponge's
+            // give.
+            for f in s.contact_force_mean {
+                assert!((7.0..13.0).contains(&f), "seed {seed}: contact force {f} N");
+            }
+            // The transport ended where it was sent, level.
+            assert!(
+                s.final_position_error < 0.05,
+                "seed {seed}: {}",
+                s.final_position_error
+            );
+            assert!(
+                s.final_orientation_error < 0.05,
+                "seed {seed}: {}",
+                s.final_orientation_error
+            );
+        }
     }
-    // The transport ended where it was sent, level.
-    assert!(s.final_position_error < 0.05, "{}", s.final_position_error);
-    assert!(
-        s.final_orientation_error < 0.05,
-        "{}",
-        s.final_orientation_error
-    );
 }
 
 #[test]
@@ -109,19 +141,33 @@ fn thrust_grasp_needs_less_yaw_joint_torque_than_joint_torque_alone() {
 }
 
 #[test]
-fn cylinder_is_held_weighed_within_ten_percent_and_attitude_recovers_within_1_5_s() {
-    // 28 s: hand-over, hold, up 0.3 m and down, 0.4 m along x, 0.5 rad yaw turn.
-    let s = run(GraspScenario::Cylinder, true, 28.0);
-    check_acceptance(&s);
-    for f in s.contact_force_mean {
-        assert!((7.0..13.0).contains(&f), "contact force {f} N");
+fn cylinder_is_held_weighed_within_ten_percent_and_attitude_recovers_within_1_5_s_for_seeds_0_to_3()
+{
+    // 28 s: hand-over, hold, up 0.3 m and down, 0.4 m along x, 0.5 rad yaw turn; four sensor
+    // noise seeds, two at a time.
+    for pair in [[0u64, 1], [2, 3]] {
+        let handles = pair.map(|seed| {
+            std::thread::spawn(move || (seed, run_seed(GraspScenario::Cylinder, true, 28.0, seed)))
+        });
+        for h in handles {
+            let (seed, s) = h.join().unwrap();
+            println!("seed {seed}");
+            check_acceptance(&s);
+            for f in s.contact_force_mean {
+                assert!((7.0..13.0).contains(&f), "seed {seed}: contact force {f} N");
+            }
+            assert!(
+                s.final_position_error < 0.05,
+                "seed {seed}: {}",
+                s.final_position_error
+            );
+            assert!(
+                s.final_orientation_error < 0.05,
+                "seed {seed}: {}",
+                s.final_orientation_error
+            );
+        }
     }
-    assert!(s.final_position_error < 0.05, "{}", s.final_position_error);
-    assert!(
-        s.final_orientation_error < 0.05,
-        "{}",
-        s.final_orientation_error
-    );
 }
 
 #[test]
