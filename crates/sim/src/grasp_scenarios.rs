@@ -60,7 +60,7 @@ use crate::config::SimConfig;
 use crate::controller::{ControllerOutput, FlightController};
 use crate::mcap_log::McapLogger;
 use crate::scenarios::{method_name, CoreFlightController};
-use crate::simulation::{RunOutcome, RunReport, SimObserver, Simulation};
+use crate::simulation::{stop_requested, RunOutcome, SimObserver, Simulation};
 use crate::world::{ContactSettings, EndEffectors, Hand, ObjectHandle, ObjectShape};
 use crate::SimError;
 
@@ -930,11 +930,7 @@ pub fn run_grasp_scenario(
     let mut steps = 0u64;
     let mut updates = 0u64;
     'run: while steps < total_steps {
-        if options
-            .stop_flag
-            .as_ref()
-            .is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed))
-        {
+        if stop_requested(options.stop_flag.as_ref()) {
             outcome = RunOutcome::Interrupted;
             break;
         }
@@ -1040,13 +1036,9 @@ pub fn run_grasp_scenario(
                 &mut hand_anchor,
             );
         }
-        match sim.step() {
-            Ok(()) => {}
-            Err(SimError::Diverged { what, .. }) => {
-                outcome = RunOutcome::Diverged { what };
-                break;
-            }
-            Err(e) => return Err(e),
+        if let Some(diverged) = sim.step_in_run()? {
+            outcome = diverged;
+            break;
         }
         steps += 1;
         object_observer.on_step(&sim);
@@ -1057,22 +1049,11 @@ pub fn run_grasp_scenario(
             l.on_step(&sim)?;
         }
     }
-    let report = RunReport {
-        end_time: sim.time(),
-        steps,
-        control_updates: updates,
-        outcome: outcome.clone(),
-    };
-    if let Some(l) = logger {
-        l.on_finish(&sim, &report)?;
-    }
+    let outcome = sim
+        .finish_run(steps, updates, outcome, logger)?
+        .outcome
+        .to_string();
     let wall_time = started.elapsed().as_secs_f64();
-    let outcome = match &outcome {
-        RunOutcome::Completed => "completed".to_string(),
-        RunOutcome::Diverged { what } => format!("diverged: {what}"),
-        RunOutcome::Interrupted => "interrupted".to_string(),
-        RunOutcome::ControllerFailed { message } => format!("controller failed: {message}"),
-    };
     let planned = controller.planned.map_or(([0.0; 3], [0.0; 3]), |p| {
         (yaw3(&p.solution.joint_torque), yaw3(&p.joint_only))
     });
