@@ -121,6 +121,26 @@ fn series(py: Python<'_>, data: Vec<f64>, cols: usize) -> Py<PyArray2<f64>> {
     array2_data(py, rows, cols, data)
 }
 
+/// The MCAP logger writing to `path`, if given.
+fn mcap_logger(path: Option<&std::path::Path>) -> PyResult<Option<McapLogger>> {
+    path.map(|path| {
+        McapLogger::create(path, McapLoggerConfig::default()).map_err(|e| {
+            PyValueError::new_err(format!("mcap: cannot create {}: {e}", path.display()))
+        })
+    })
+    .transpose()
+}
+
+/// A JSON object's text (a run summary) as a Python dict.
+fn json_dict(py: Python<'_>, json_text: String) -> PyResult<Py<PyDict>> {
+    Ok(py
+        .import("json")?
+        .call_method1("loads", (json_text,))?
+        .cast_into::<PyDict>()
+        .map_err(|_| PyRuntimeError::new_err("summary: not a JSON object"))?
+        .unbind())
+}
+
 /// Runs `scenario` (`"hover"`, `"transform"` (Fig. 12), `"vertical-rhombus"` (Fig. 6(c)/15)
 /// or `"disturbance"`) with `controller` (`"proposed"`, `"conventional"`, `"paper"`) for
 /// `duration` [s] (default the scenario's) with noise `seed`; optional MCAP log `mcap`
@@ -185,14 +205,7 @@ fn run(
         .validate()
         .map_err(|e| PyValueError::new_err(format!("simulator settings: {e}")))?;
     let model = dragon_quad().map_err(PyRuntimeError::new_err)?;
-    let mut logger = match &mcap {
-        Some(path) => Some(
-            McapLogger::create(path, McapLoggerConfig::default()).map_err(|e| {
-                PyValueError::new_err(format!("mcap: cannot create {}: {e}", path.display()))
-            })?,
-        ),
-        None => None,
-    };
+    let mut logger = mcap_logger(mcap.as_deref())?;
     let mut recorder = Recorder::default();
     let summary = py
         .detach(|| {
@@ -203,13 +216,7 @@ fn run(
             run_scenario(model, scenario_value, &options, &mut extra)
         })
         .map_err(|e| PyRuntimeError::new_err(format!("simulation failed: {e}")))?;
-    let json = summary.to_json();
-    let json_module = py.import("json")?;
-    let metrics = json_module
-        .call_method1("loads", (json.to_string(),))?
-        .cast_into::<PyDict>()
-        .map_err(|_| PyRuntimeError::new_err("metrics: not a JSON object"))?
-        .unbind();
+    let metrics = json_dict(py, summary.to_json().to_string())?;
     let r = recorder;
     Ok(SimResult {
         scenario: summary.scenario.to_string(),
@@ -276,14 +283,7 @@ fn run_manipulation(
         )));
     }
     let model = dragon_quad().map_err(PyRuntimeError::new_err)?;
-    let mut logger = match &mcap {
-        Some(path) => Some(
-            McapLogger::create(path, McapLoggerConfig::default()).map_err(|e| {
-                PyValueError::new_err(format!("mcap: cannot create {}: {e}", path.display()))
-            })?,
-        ),
-        None => None,
-    };
+    let mut logger = mcap_logger(mcap.as_deref())?;
     let json = py
         .detach(|| match (grasp, plate) {
             (Some(g), _) => {
@@ -307,12 +307,7 @@ fn run_manipulation(
             ))),
         })
         .map_err(|e| PyRuntimeError::new_err(format!("simulation failed: {e}")))?;
-    let json_module = py.import("json")?;
-    Ok(json_module
-        .call_method1("loads", (json.to_string(),))?
-        .cast_into::<PyDict>()
-        .map_err(|_| PyRuntimeError::new_err("summary: not a JSON object"))?
-        .unbind())
+    json_dict(py, json.to_string())
 }
 
 /// The manipulation scenario names with a one-line description each.

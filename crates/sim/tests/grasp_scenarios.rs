@@ -70,24 +70,21 @@ fn check_acceptance(s: &GraspSummary) {
     );
 }
 
-#[test]
-fn box_is_held_weighed_within_ten_percent_and_attitude_recovers_within_1_5_s_for_seeds_0_to_3() {
-    // 22 s: hand-over, hold, up 0.3 m and down, 0.4 m along x; four sensor noise seeds, two at
-    // a time.
+/// Runs `scenario` for `duration` with sensor-noise seeds 0–3 (two at a time) and checks, for
+/// each seed, the acceptance, the contact forces rapier reports (the squeeze the planner asked
+/// for, within the sponge's give) and that the transport ended where it was sent, level.
+fn check_seeds_0_to_3(scenario: GraspScenario, duration: f64) {
     for pair in [[0u64, 1], [2, 3]] {
         let handles = pair.map(|seed| {
-            std::thread::spawn(move || (seed, run_seed(GraspScenario::Box, true, 22.0, seed)))
+            std::thread::spawn(move || (seed, run_seed(scenario, true, duration, seed)))
         });
         for h in handles {
             let (seed, s) = h.join().unwrap();
             println!("seed {seed}");
             check_acceptance(&s);
-            // rapier's contact forces: the squeeze the planner asked for, within the sponge's
-            // give.
             for f in s.contact_force_mean {
                 assert!((7.0..13.0).contains(&f), "seed {seed}: contact force {f} N");
             }
-            // The transport ended where it was sent, level.
             assert!(
                 s.final_position_error < 0.05,
                 "seed {seed}: {}",
@@ -102,16 +99,20 @@ fn box_is_held_weighed_within_ten_percent_and_attitude_recovers_within_1_5_s_for
     }
 }
 
-#[test]
-fn thrust_grasp_needs_less_yaw_joint_torque_than_joint_torque_alone() {
-    // Up to 3.5 s after the release (no manoeuvres needed for the comparison).
-    let thrust = run(GraspScenario::Box, true, 11.0);
-    let joints = run(GraspScenario::Box, false, 11.0);
+/// The thrust grasp and the joint-torque-only grasp of the same object, `duration` long:
+/// both grasp and release; the plans of eq. 93 (thrust) and eq. 95 (τ_q = −b) show the thrust
+/// helping on every yaw joint, and the servos deliver at least 0.5 N m less in sum with it.
+/// Returns (thrust, joints only).
+fn compare_with_joint_torque_only(
+    scenario: GraspScenario,
+    duration: f64,
+) -> (GraspSummary, GraspSummary) {
+    let thrust = run(scenario, true, duration);
+    let joints = run(scenario, false, duration);
     for s in [&thrust, &joints] {
         assert_eq!(s.outcome, "completed");
         assert!(s.contact_time.is_some() && s.release_time.is_some());
     }
-    // The plans of eq. 93 (thrust) and eq. 95 (τ_q = −b): thrust helps on every yaw joint.
     let (with, without) = thrust.planned_joint_torque;
     for k in 0..3 {
         assert!(
@@ -121,7 +122,6 @@ fn thrust_grasp_needs_less_yaw_joint_torque_than_joint_torque_alone() {
             without[k]
         );
     }
-    // What the servos delivered while holding the box.
     let sum = |t: [f64; 3]| t.iter().sum::<f64>();
     assert!(
         sum(thrust.joint_torque_mean) < sum(joints.joint_torque_mean) - 0.5,
@@ -129,6 +129,19 @@ fn thrust_grasp_needs_less_yaw_joint_torque_than_joint_torque_alone() {
         thrust.joint_torque_mean,
         joints.joint_torque_mean
     );
+    (thrust, joints)
+}
+
+#[test]
+fn box_is_held_weighed_within_ten_percent_and_attitude_recovers_within_1_5_s_for_seeds_0_to_3() {
+    // 22 s: hand-over, hold, up 0.3 m and down, 0.4 m along x.
+    check_seeds_0_to_3(GraspScenario::Box, 22.0);
+}
+
+#[test]
+fn thrust_grasp_needs_less_yaw_joint_torque_than_joint_torque_alone() {
+    // Up to 3.5 s after the release (no manoeuvres needed for the comparison).
+    let (thrust, joints) = compare_with_joint_torque_only(GraspScenario::Box, 11.0);
     // q2 yaw and q3 yaw: the joints the lateral thrust relieves most.
     for k in [1, 2] {
         assert!(
@@ -143,56 +156,12 @@ fn thrust_grasp_needs_less_yaw_joint_torque_than_joint_torque_alone() {
 #[test]
 fn cylinder_is_held_weighed_within_ten_percent_and_attitude_recovers_within_1_5_s_for_seeds_0_to_3()
 {
-    // 28 s: hand-over, hold, up 0.3 m and down, 0.4 m along x, 0.5 rad yaw turn; four sensor
-    // noise seeds, two at a time.
-    for pair in [[0u64, 1], [2, 3]] {
-        let handles = pair.map(|seed| {
-            std::thread::spawn(move || (seed, run_seed(GraspScenario::Cylinder, true, 28.0, seed)))
-        });
-        for h in handles {
-            let (seed, s) = h.join().unwrap();
-            println!("seed {seed}");
-            check_acceptance(&s);
-            for f in s.contact_force_mean {
-                assert!((7.0..13.0).contains(&f), "seed {seed}: contact force {f} N");
-            }
-            assert!(
-                s.final_position_error < 0.05,
-                "seed {seed}: {}",
-                s.final_position_error
-            );
-            assert!(
-                s.final_orientation_error < 0.05,
-                "seed {seed}: {}",
-                s.final_orientation_error
-            );
-        }
-    }
+    // 28 s: hand-over, hold, up 0.3 m and down, 0.4 m along x, 0.5 rad yaw turn.
+    check_seeds_0_to_3(GraspScenario::Cylinder, 28.0);
 }
 
 #[test]
 fn cylinder_thrust_grasp_needs_less_yaw_joint_torque_than_joint_torque_alone() {
     // Up to 3.5 s after the hand-over (no manoeuvres needed for the comparison).
-    let thrust = run(GraspScenario::Cylinder, true, 12.0);
-    let joints = run(GraspScenario::Cylinder, false, 12.0);
-    for s in [&thrust, &joints] {
-        assert_eq!(s.outcome, "completed");
-        assert!(s.contact_time.is_some() && s.release_time.is_some());
-    }
-    let (with, without) = thrust.planned_joint_torque;
-    for k in 0..3 {
-        assert!(
-            with[k].abs() < without[k].abs(),
-            "planned joint {k}: {} vs {}",
-            with[k],
-            without[k]
-        );
-    }
-    let sum = |t: [f64; 3]| t.iter().sum::<f64>();
-    assert!(
-        sum(thrust.joint_torque_mean) < sum(joints.joint_torque_mean) - 0.5,
-        "{:?} vs {:?}",
-        thrust.joint_torque_mean,
-        joints.joint_torque_mean
-    );
+    compare_with_joint_torque_only(GraspScenario::Cylinder, 12.0);
 }
