@@ -112,13 +112,21 @@ fn a_payload_raises_the_attitude_p_term_by_its_point_inertia() {
     .unwrap();
     let dw = full_wrench(&mut with, &estimate, &setpoint)
         - full_wrench(&mut without, &estimate, &setpoint);
-    // The P term acts on −e_R = −sin(α) e_x (Lee's e_R of a roll α about x) with K_τ,p,x; the
-    // added inertia is the point mass's about the robot CoG; plus the weight moment of the
-    // object, its weight −m_o g e_z seen in the tilted CoG frame.
+    // The P term acts on −e_R = −sin(α) e_x (Lee's e_R of a roll α about x) with K_τ,p,x, so
+    // the added inertia contributes its first column times −K_τ,p,x sin α. Written out by hand
+    // for p = (−0.36, −0.2, 0.01) m, m_o = 1 kg: m_o (|p|² E − p pᵀ) e_x = (0.0401, −0.072,
+    // 0.0036) kg m². Plus the compensated weight moment −p × w with the weight in the tilted
+    // CoG frame w = Rx(α)ᵀ (0, 0, −m_o g) = (0, −m_o g sin α, −m_o g cos α):
+    // p × w = m_o g (0.2 cos α + 0.01 sin α, −0.36 cos α, 0.36 sin α).
+    assert_eq!(p, Vector3::new(-0.36, -0.2, 0.01));
     let kp = PoseGains::default().ktau_p.x;
-    let point = (Matrix3::identity() * p.norm_squared() - p * p.transpose()) * OBJECT_MASS;
-    let weight_cog = r.transpose() * Vector3::new(0.0, 0.0, -OBJECT_MASS * g);
-    let expected_torque = point * Vector3::new(-kp * alpha.sin(), 0.0, 0.0) - p.cross(&weight_cog);
+    let (s, c) = alpha.sin_cos();
+    let mg = OBJECT_MASS * g;
+    let expected_torque = Vector3::new(
+        -0.0401 * kp * s - mg * (0.2 * c + 0.01 * s),
+        0.072 * kp * s + 0.36 * mg * c,
+        -0.0036 * kp * s - 0.36 * mg * s,
+    );
     let torque = Vector3::new(dw[3], dw[4], dw[5]);
     assert!(
         (torque - expected_torque).norm() < 1e-9,

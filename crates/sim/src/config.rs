@@ -201,7 +201,8 @@ impl Default for SimConfig {
     }
 }
 
-fn positive(what: &str, v: f64) -> Result<(), SimError> {
+/// Errors unless `v` is finite and > 0, naming `what`.
+pub(crate) fn positive(what: &str, v: f64) -> Result<(), SimError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
@@ -211,7 +212,8 @@ fn positive(what: &str, v: f64) -> Result<(), SimError> {
     }
 }
 
-fn non_negative(what: &str, v: f64) -> Result<(), SimError> {
+/// Errors unless `v` is finite and >= 0, naming `what`.
+pub(crate) fn non_negative(what: &str, v: f64) -> Result<(), SimError> {
     if v.is_finite() && v >= 0.0 {
         Ok(())
     } else {

@@ -271,7 +271,7 @@ pub const GRASP_SPONGE_LATERAL_HALF_SPREAD: f64 = 0.01;
 /// Observer samples averaged before Alg. 2's running maximum (0.05 s at 40 Hz). Alg. 2 takes
 /// the plain running maximum; averaging keeps it off the motion-capture noise's peaks at the
 /// price of a delay. Measured, seeds 0–3: 1 sample (the plain maximum) overestimates the box by
-/// 7–11 % (0.342–0.355 kg); 2 samples: box +0–5 %, cylinder −3 to −6 %, cylinder recovery
+/// 7–11 % (0.342–0.355 kg); 2 samples: box −0.3 to +5.3 %, cylinder −3 to −6 %, cylinder recovery
 /// 1.30–1.325 s; 4 samples (0.1 s, before 2026-12-14): similar estimates, recovery 1.325–1.375 s.
 const MASS_SMOOTHING: usize = 2;
 /// The yaw joints (0-based joint index) that squeeze with their planned torque: q1 yaw and q3
@@ -402,7 +402,7 @@ struct GraspController {
     /// The hand should bring the object now.
     handover_due: bool,
     /// Last m̂_obj samples of eq. 105 since the release [kg].
-    recent_fz: Vec<f64>,
+    recent_mass_samples: Vec<f64>,
     /// Where the object model sits (grasp centre, CoG frame) [m].
     payload_position: Vector3<f64>,
 }
@@ -520,13 +520,17 @@ impl GraspController {
                 // Alg. 2 would otherwise pick the motion-capture noise's peaks.
                 // Eq. 105 relative to the pre-release baseline, plus the object mass already
                 // in the observer's model (the observer shifts ŵ_ex,z by each model update).
+                // The observer follows an update with its first-order lag (1/K_w = 0.2 s), so
+                // for that long a sample overstates the mass by up to the update, and the
+                // running maximum can keep it (measured, seeds 0–7: −5.6 … +6.6 %).
                 let g = self.model.gravity();
-                self.recent_fz
+                self.recent_mass_samples
                     .push(-(wrench_fz - self.baseline_fz) / g + self.mass_estimate);
-                if self.recent_fz.len() > MASS_SMOOTHING {
-                    self.recent_fz.remove(0);
+                if self.recent_mass_samples.len() > MASS_SMOOTHING {
+                    self.recent_mass_samples.remove(0);
                 }
-                let m = self.recent_fz.iter().sum::<f64>() / self.recent_fz.len().max(1) as f64;
+                let m = self.recent_mass_samples.iter().sum::<f64>()
+                    / self.recent_mass_samples.len().max(1) as f64;
                 let final_mass = self.estimator.update(time, -m * g, 0.0)?;
                 self.mass_estimate = final_mass.unwrap_or(self.estimator.running_max());
             }
@@ -861,6 +865,8 @@ pub fn run_grasp_scenario(
     options: &GraspOptions,
     mut logger: Option<&mut McapLogger>,
 ) -> Result<GraspSummary, SimError> {
+    options.contact.validate()?;
+    crate::config::non_negative("hand_release_time", options.hand_release_time)?;
     let q0 = JointAngles::<N>::from_slice(&OPEN_FORM)?;
     let attitude = Matrix3::identity();
     let initial =
@@ -903,7 +909,7 @@ pub fn run_grasp_scenario(
         model_update: None,
         torque_limits: None,
         handover_due: false,
-        recent_fz: Vec::new(),
+        recent_mass_samples: Vec::new(),
         payload_position: Vector3::zeros(),
     };
     let mut object_observer = ObjectObserver::new(model)?;

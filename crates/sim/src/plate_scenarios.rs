@@ -599,6 +599,7 @@ pub fn run_plate_scenario(
         .planner
         .validate()
         .map_err(|e| SimError::InvalidConfig(format!("planner: {e}")))?;
+    options.contact.validate()?;
     let weight = PLATE_MASS * model.gravity();
     let friction_force = options
         .friction_force
@@ -704,7 +705,7 @@ pub fn run_plate_scenario(
             &pose,
             mu,
             &plate,
-        ));
+        )?);
     }
     let (cog, _) = sim.cog();
     let max_speed = model.params().links[0].joint.max_speed;

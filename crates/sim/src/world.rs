@@ -911,6 +911,28 @@ impl Default for ContactSettings {
     }
 }
 
+impl ContactSettings {
+    /// Checks every value: radius, natural frequency and damping ratio > 0; spreads, tip
+    /// offset and friction >= 0; restitution in [0, 1]; all finite.
+    pub fn validate(&self) -> Result<(), SimError> {
+        use crate::config::{non_negative, positive};
+        positive("contact radius", self.radius)?;
+        non_negative("contact half_spread", self.half_spread)?;
+        non_negative("contact lateral_half_spread", self.lateral_half_spread)?;
+        non_negative("contact tip_offset", self.tip_offset)?;
+        non_negative("contact friction", self.friction)?;
+        non_negative("contact restitution", self.restitution)?;
+        if self.restitution > 1.0 {
+            return Err(SimError::InvalidConfig(format!(
+                "contact restitution must be <= 1, got {}",
+                self.restitution
+            )));
+        }
+        positive("contact natural_frequency", self.natural_frequency)?;
+        positive("contact damping_ratio", self.damping_ratio)
+    }
+}
+
 /// Shape of a free object.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ObjectShape {
@@ -960,12 +982,14 @@ pub struct ObjectHandle {
     collider: rapier3d::geometry::ColliderHandle,
 }
 
-/// The two end-effector balls: on the tip of link 1 and on the tip of link N.
+/// The two end-effector sponges (one, two or four balls each): on the tip of link 1 and on the tip
+/// of link N.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EndEffectors {
     /// Per end-effector its ball colliders (the first `balls` are used).
     colliders: [[rapier3d::geometry::ColliderHandle; 4]; 2],
-    /// Balls per end-effector (2, or 4 with [`ContactSettings::lateral_half_spread`]).
+    /// Balls per end-effector (1 without spread, 2, or 4 with
+    /// [`ContactSettings::lateral_half_spread`]).
     balls: usize,
     /// Sponge centres (midpoint of its balls) in their link frames \[m\].
     pub local_centres: [Vector3<f64>; 2],
@@ -994,8 +1018,11 @@ impl<const N: usize> RobotWorld<N> {
         // (y, z) of each ball relative to the sponge centre, link frame.
         let offsets: &[(f64, f64)] = if w > 0.0 {
             &[(w, h), (w, -h), (-w, h), (-w, -h)]
-        } else {
+        } else if h > 0.0 {
             &[(0.0, h), (0.0, -h)]
+        } else {
+            // One ball (no spread): two coincident balls would double the contact stiffness.
+            &[(0.0, 0.0)]
         };
         let mut colliders = [[rapier3d::geometry::ColliderHandle::invalid(); 4]; 2];
         for ((slots, body), centre) in colliders.iter_mut().zip(bodies).zip(local_centres) {
@@ -1214,8 +1241,12 @@ impl<const N: usize> RobotWorld<N> {
         pose: &Isometry3<f64>,
         friction: f64,
         object: &ObjectHandle,
-    ) -> SupportHandle {
+    ) -> Result<SupportHandle, SimError> {
         use rapier3d::dynamics::CoefficientCombineRule;
+        for (k, side) in size.iter().enumerate() {
+            crate::config::positive(&format!("support size[{k}]"), *side)?;
+        }
+        crate::config::non_negative("support friction", friction)?;
         use rapier3d::geometry::{ColliderBuilder, InteractionGroups, InteractionTestMode};
         let body = self
             .physics
@@ -1226,7 +1257,7 @@ impl<const N: usize> RobotWorld<N> {
             (size[1] / 2.0) as f32,
             (size[2] / 2.0) as f32,
         )
-        .friction(friction.max(0.0) as f32)
+        .friction(friction as f32)
         .friction_combine_rule(CoefficientCombineRule::Min)
         .restitution(0.0)
         .collision_groups(InteractionGroups::new(
@@ -1243,7 +1274,7 @@ impl<const N: usize> RobotWorld<N> {
                 InteractionTestMode::And,
             ));
         }
-        SupportHandle { collider }
+        Ok(SupportHandle { collider })
     }
 
     /// Normal force the support exerts on `object` in the last step (world frame \[N\]): the

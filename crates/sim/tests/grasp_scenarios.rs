@@ -165,3 +165,31 @@ fn cylinder_thrust_grasp_needs_less_yaw_joint_torque_than_joint_torque_alone() {
     // Up to 3.5 s after the hand-over (no manoeuvres needed for the comparison).
     compare_with_joint_torque_only(GraspScenario::Cylinder, 12.0);
 }
+
+#[test]
+fn bad_options_are_refused_with_their_names() {
+    use aerolink_sim::plate_scenarios::{run_plate_scenario, PlateOptions, PlateScenario};
+    let model = RobotModel::new(DRAGON_QUAD).unwrap();
+    let grasp = |options: GraspOptions| {
+        run_grasp_scenario(model, GraspScenario::Box, &options, None)
+            .unwrap_err()
+            .to_string()
+    };
+    for bad in [f64::NAN, -0.1, f64::INFINITY] {
+        let e = grasp(GraspOptions {
+            hand_release_time: bad,
+            ..GraspOptions::default()
+        });
+        assert!(e.contains("hand_release_time"), "{e}");
+    }
+    let mut options = GraspOptions::default();
+    options.contact.lateral_half_spread = f64::NAN;
+    let e = grasp(options);
+    assert!(e.contains("lateral_half_spread"), "{e}");
+    let mut options = PlateOptions::default();
+    options.contact.radius = -0.03;
+    let e = run_plate_scenario(model, PlateScenario::Side, &options, None)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("contact radius"), "{e}");
+}

@@ -11,11 +11,11 @@
 //! The manipulation ends when the plate is within 5 mm of its goal (`GOAL_TOLERANCE`) and the
 //! robot then holds; what remains is the plate coasting on after the end, which the rail
 //! friction (≥ 1.7 m/s² on 1 kg) keeps to millimetres at the ≤ 0.05 m/s it then has. Measured
-//! final errors over seeds 0–2: 2.8–4.6 mm (side), 4.4–5.0 mm (bottom).
+//! final errors over seeds 0–2: 4.6–4.7 mm (side), 4.6–4.9 mm (bottom).
 //!
-//! Measured 2026-12-13 (default sensors, seed 0, 10 s runs): side: moved 0.497 m, |ψ| 0.0044
-//! rad (peak 0.0046), mean push while sliding 3.31 N, rails 9.77 N; bottom: moved 0.4955 m,
-//! |ψ| 0.0002 rad (peak 0.0006), mean sponge force 4.85 N, rails 4.93 N. Each run takes
+//! Measured 2026-12-14 (default sensors, seed 0, 10 s runs): side: moved 0.4954 m, |ψ| 0.0045
+//! rad (peak 0.0046), mean push while sliding 3.35 N, rails 9.77 N; bottom: moved 0.4951 m,
+//! |ψ| 0.0003 rad (peak 0.0006), mean sponge force 4.85 N, rails 4.93 N. Each run takes
 //! ≈ 11 s here (debug build, rapier at opt-level 3).
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
 
@@ -107,7 +107,7 @@ fn bottom_drag_reaches_the_papers_goal_with_the_orientation_kept() {
 fn without_the_friction_feedforward_the_side_push_stops_short() {
     // Eq. 177 off: the position loop alone must supply the 3.5 N, which takes a lag of
     // 3.5 / (K_p m_Σ) = 3.5 / (3.6 · 7.35) = 0.132 m, so the plate stalls that far before its
-    // goal (measured: 0.130 m).
+    // goal (measured: 0.135 m).
     let s = run(
         PlateScenario::Side,
         PlateOptions {

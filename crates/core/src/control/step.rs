@@ -185,8 +185,8 @@ impl<const N: usize> FlightController<N> {
             .model
             .kinematics(&estimate.q, &estimate.phi, &estimate.theta)?;
         let state = estimate.cog_state(&kin);
-        let (mass, inertia, setpoint) = match &self.payload {
-            None => (kin.total_mass, kin.inertia, *setpoint),
+        let (mass, inertia, setpoint, payload_weight_cog) = match &self.payload {
+            None => (kin.total_mass, kin.inertia, *setpoint, Vector3::zeros()),
             Some(p) => {
                 let r = &p.position;
                 let point = (Matrix3::identity() * r.norm_squared() - r * r.transpose()) * p.mass;
@@ -194,7 +194,7 @@ impl<const N: usize> FlightController<N> {
                     * Vector3::new(0.0, 0.0, -p.mass * self.model.gravity());
                 let mut sp = *setpoint;
                 sp.external_torque_cog += r.cross(&weight_cog);
-                (kin.total_mass + p.mass, kin.inertia + point, sp)
+                (kin.total_mass + p.mass, kin.inertia + point, sp, weight_cog)
             }
         };
         let desired =
@@ -203,7 +203,10 @@ impl<const N: usize> FlightController<N> {
         let request = AllocationRequest {
             full: desired.full,
             truncated: desired.truncated,
-            external_force: desired.external_force_cog,
+            // The object's weight acts at a point fixed to the links: its moment about the CoG
+            // moves with the CoG like any external force's (Sec. 3.5.1). The pose controller
+            // carries it in the mass, so it is not in `external_force_cog`.
+            external_force: desired.external_force_cog + payload_weight_cog,
             internal_forces: *internal_forces,
         };
         let mut command = Command::default();
