@@ -60,7 +60,7 @@ use crate::config::SimConfig;
 use crate::controller::{ControllerOutput, FlightController};
 use crate::mcap_log::McapLogger;
 use crate::scenarios::{method_name, CoreFlightController};
-use crate::simulation::{stop_requested, RunOutcome, SimObserver, Simulation};
+use crate::simulation::{checked_output, stop_requested, RunOutcome, SimObserver, Simulation};
 use crate::world::{ContactSettings, EndEffectors, Hand, ObjectHandle, ObjectShape};
 use crate::SimError;
 
@@ -113,18 +113,12 @@ impl GraspScenario {
 
     /// Parses a CLI name.
     pub fn from_name(name: &str) -> Option<Self> {
-        Self::ALL
-            .iter()
-            .find(|(_, n, _)| *n == name)
-            .map(|(s, _, _)| *s)
+        crate::scenarios::scenario_named(&Self::ALL, name)
     }
 
     /// The CLI name.
     pub fn name(&self) -> &'static str {
-        match self {
-            GraspScenario::Box => "grasp-box",
-            GraspScenario::Cylinder => "grasp-cylinder",
-        }
+        crate::scenarios::scenario_name(&Self::ALL, self)
     }
 
     /// Object mass [kg].
@@ -922,10 +916,8 @@ pub fn run_grasp_scenario(
             "duration must be > 0, got {duration}"
         )));
     }
-    let control_steps = ((1.0 / config.control_rate) / config.physics_dt)
-        .round()
-        .max(1.0) as u64;
-    let total_steps = (duration / config.physics_dt).round().max(0.0) as u64;
+    let control_steps = sim.control_period_steps();
+    let total_steps = sim.steps_for(duration);
     let started = Instant::now();
     let mut metrics = GraspMetrics::default();
     let mut outcome = RunOutcome::Completed;
@@ -984,22 +976,19 @@ pub fn run_grasp_scenario(
             let wrench = object_observer.on_control(&sim, &readings, payload)?;
             let fz = wrench[2];
             let servo = sim.joint_servo_torques();
-            let output =
-                match controller.update(time, &readings, &servo, fz, handover_start.is_some()) {
-                    Ok(o) if o.command.is_finite() => o,
-                    Ok(_) => {
-                        outcome = RunOutcome::ControllerFailed {
-                            message: "non-finite command".into(),
-                        };
-                        break 'run;
-                    }
-                    Err(e) => {
-                        outcome = RunOutcome::ControllerFailed {
-                            message: e.to_string(),
-                        };
-                        break 'run;
-                    }
-                };
+            let output = match checked_output(controller.update(
+                time,
+                &readings,
+                &servo,
+                fz,
+                handover_start.is_some(),
+            )) {
+                Ok(o) => o,
+                Err(failed) => {
+                    outcome = failed;
+                    break 'run;
+                }
+            };
             sim.set_command(output.command);
             if let Some(limits) = controller.torque_limits.take() {
                 for (i, l) in limits.iter().enumerate() {

@@ -78,7 +78,7 @@ use crate::config::SimConfig;
 use crate::controller::{ControlDiagnostics, ControllerOutput, FlightController};
 use crate::mcap_log::McapLogger;
 use crate::scenarios::{method_name, CoreFlightController};
-use crate::simulation::{stop_requested, RunOutcome, SimObserver, Simulation};
+use crate::simulation::{checked_output, stop_requested, RunOutcome, SimObserver, Simulation};
 use crate::world::{ContactSettings, EndEffectors, ObjectHandle, ObjectShape, SupportHandle};
 use crate::wrench_observer::WrenchObserverProbe;
 use crate::SimError;
@@ -156,18 +156,12 @@ impl PlateScenario {
 
     /// Parses a CLI name.
     pub fn from_name(name: &str) -> Option<Self> {
-        Self::ALL
-            .iter()
-            .find(|(_, n, _)| *n == name)
-            .map(|(s, _, _)| *s)
+        crate::scenarios::scenario_named(&Self::ALL, name)
     }
 
     /// The CLI name.
     pub fn name(&self) -> &'static str {
-        match self {
-            PlateScenario::Side => "push-plate-side",
-            PlateScenario::Bottom => "push-plate-bottom",
-        }
+        crate::scenarios::scenario_name(&Self::ALL, self)
     }
 
     /// Goal of the plate's centre, r_obj^des (x, y) \[m\], and yaw ψ_obj^des \[rad\] (Sec. 5.3).
@@ -762,10 +756,8 @@ pub fn run_plate_scenario(
     if let Some(l) = logger.as_deref_mut() {
         extra_channels(l)?;
     }
-    let control_steps = ((1.0 / config.control_rate) / config.physics_dt)
-        .round()
-        .max(1.0) as u64;
-    let total_steps = (duration / config.physics_dt).round().max(0.0) as u64;
+    let control_steps = sim.control_period_steps();
+    let total_steps = sim.steps_for(duration);
     let started = Instant::now();
     let mut metrics = PlateMetrics {
         min_height: PLATE_HEIGHT,
@@ -788,18 +780,10 @@ pub fn run_plate_scenario(
             };
             probe.on_control(&sim, &readings, &placeholder)?;
             let object = plate_pose(&sim.world().object_pose(&plate));
-            let output = match controller.update(time, &readings, &object) {
-                Ok(o) if o.command.is_finite() => o,
-                Ok(_) => {
-                    outcome = RunOutcome::ControllerFailed {
-                        message: "non-finite command".into(),
-                    };
-                    break;
-                }
-                Err(e) => {
-                    outcome = RunOutcome::ControllerFailed {
-                        message: e.to_string(),
-                    };
+            let output = match checked_output(controller.update(time, &readings, &object)) {
+                Ok(o) => o,
+                Err(failed) => {
+                    outcome = failed;
                     break;
                 }
             };

@@ -50,6 +50,25 @@ pub const DISTURBANCE_PUSH: crate::simulation::ExternalPush = crate::simulation:
     duration: 0.1,
 };
 
+/// The scenario called `name` in a table of (scenario, CLI name, description), as the
+/// scenario enums' `ALL` tables are.
+pub(crate) fn scenario_named<T: Copy>(
+    all: &[(T, &'static str, &'static str)],
+    name: &str,
+) -> Option<T> {
+    all.iter().find(|(_, n, _)| *n == name).map(|(s, _, _)| *s)
+}
+
+/// The CLI name of `scenario` in such a table (`"?"` if the table lacks it).
+pub(crate) fn scenario_name<T: PartialEq>(
+    all: &[(T, &'static str, &'static str)],
+    scenario: &T,
+) -> &'static str {
+    all.iter()
+        .find(|(s, _, _)| s == scenario)
+        .map_or("?", |(_, n, _)| *n)
+}
+
 impl Scenario {
     /// All scenarios with their CLI names.
     pub const ALL: [(Scenario, &'static str, &'static str); 4] = [
@@ -73,19 +92,12 @@ impl Scenario {
 
     /// Parses a CLI name.
     pub fn from_name(name: &str) -> Option<Self> {
-        Self::ALL
-            .iter()
-            .find(|(_, n, _)| *n == name)
-            .map(|(s, _, _)| *s)
+        scenario_named(&Self::ALL, name)
     }
 
     /// The CLI name.
     pub fn name(&self) -> &'static str {
-        Self::ALL
-            .iter()
-            .find(|(s, _, _)| s == self)
-            .map(|(_, n, _)| *n)
-            .unwrap_or("?")
+        scenario_name(&Self::ALL, self)
     }
 
     /// Default duration [s].

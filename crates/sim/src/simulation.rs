@@ -102,6 +102,22 @@ pub fn stop_requested(flag: Option<&Arc<AtomicBool>>) -> bool {
     flag.is_some_and(|f| f.load(Ordering::Relaxed))
 }
 
+/// A controller's result as the command to apply, or the outcome that ends the run: the
+/// controller's error, or a command that is not finite (no NaN reaches an actuator).
+pub fn checked_output<const N: usize, E: std::fmt::Display>(
+    result: Result<ControllerOutput<N>, E>,
+) -> Result<ControllerOutput<N>, RunOutcome> {
+    match result {
+        Ok(output) if output.command.is_finite() => Ok(output),
+        Ok(_) => Err(RunOutcome::ControllerFailed {
+            message: "non-finite command".into(),
+        }),
+        Err(e) => Err(RunOutcome::ControllerFailed {
+            message: e.to_string(),
+        }),
+    }
+}
+
 /// Summary of a run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunReport {
@@ -482,6 +498,16 @@ impl<const N: usize> Simulation<N> {
         self.check_divergence()
     }
 
+    /// Physics steps between control updates (the control rate's period, at least 1).
+    pub fn control_period_steps(&self) -> u64 {
+        self.control_period_steps
+    }
+
+    /// Physics steps that make up `duration` \[s\] (rounded, 0 for none).
+    pub fn steps_for(&self, duration: f64) -> u64 {
+        (duration / self.config.physics_dt).round().max(0.0) as u64
+    }
+
     /// One physics step of a run driven step by step outside [`Simulation::run`] (the grasp and
     /// plate scenarios): `Ok(None)` when the run goes on, `Ok(Some(Diverged))` when the state left
     /// its bounds, `Err` for any other failure.
@@ -558,7 +584,7 @@ impl<const N: usize> Simulation<N> {
         controller: &mut dyn FlightController<N>,
         observers: &mut [&mut dyn SimObserver<N>],
     ) -> Result<RunReport, SimError> {
-        let steps = (duration / self.config.physics_dt).round().max(0.0) as u64;
+        let steps = self.steps_for(duration);
         let mut report = RunReport {
             end_time: self.time,
             steps: 0,
@@ -587,18 +613,14 @@ impl<const N: usize> Simulation<N> {
         report: &mut RunReport,
     ) -> Result<(), SimError> {
         for _ in 0..steps {
-            if self
-                .stop_flag
-                .as_ref()
-                .is_some_and(|f| f.load(Ordering::Relaxed))
-            {
+            if stop_requested(self.stop_flag.as_ref()) {
                 report.outcome = RunOutcome::Interrupted;
                 return Ok(());
             }
             if self.steps.is_multiple_of(self.control_period_steps) {
                 let readings = self.read_sensors();
-                match controller.update(self.time, &readings) {
-                    Ok(output) if output.command.is_finite() => {
+                match checked_output(controller.update(self.time, &readings)) {
+                    Ok(output) => {
                         self.command = output.command;
                         report.control_updates += 1;
                         for o in observers.iter_mut() {
@@ -606,30 +628,18 @@ impl<const N: usize> Simulation<N> {
                         }
                         self.last_output = Some(output);
                     }
-                    Ok(_) => {
-                        report.outcome = RunOutcome::ControllerFailed {
-                            message: "non-finite command".into(),
-                        };
-                        return Ok(());
-                    }
-                    Err(e) => {
-                        report.outcome = RunOutcome::ControllerFailed {
-                            message: e.to_string(),
-                        };
+                    Err(failed) => {
+                        report.outcome = failed;
                         return Ok(());
                     }
                 }
             }
-            match self.step() {
-                Ok(()) => {}
-                Err(SimError::Diverged { what, .. }) => {
-                    report.steps += 1;
-                    report.outcome = RunOutcome::Diverged { what };
-                    return Ok(());
-                }
-                Err(e) => return Err(e),
-            }
+            let diverged = self.step_in_run()?;
             report.steps += 1;
+            if let Some(diverged) = diverged {
+                report.outcome = diverged;
+                return Ok(());
+            }
             for o in observers.iter_mut() {
                 o.on_step(self)?;
             }

@@ -96,6 +96,9 @@ pub struct FlightController<const N: usize> {
     pose: PoseController,
     allocator: Allocator<N>,
     payload: Option<Payload>,
+    /// The payload's point inertia m_o (|p|² E − p pᵀ) about the robot CoG (eq. 20), computed
+    /// once in [`Self::set_payload`] (zero without a payload).
+    payload_inertia: Matrix3<f64>,
 }
 
 impl<const N: usize> FlightController<N> {
@@ -123,6 +126,7 @@ impl<const N: usize> FlightController<N> {
                 ..config
             }),
             payload: None,
+            payload_inertia: Matrix3::zeros(),
         })
     }
 
@@ -137,6 +141,10 @@ impl<const N: usize> FlightController<N> {
             crate::error::check_positive("payload mass", 0, p.mass)?;
             crate::error::check_finite("payload position", p.position.as_slice())?;
         }
+        self.payload_inertia = payload.map_or(Matrix3::zeros(), |p| {
+            let r = &p.position;
+            (Matrix3::identity() * r.norm_squared() - r * r.transpose()) * p.mass
+        });
         self.payload = payload;
         Ok(())
     }
@@ -188,13 +196,16 @@ impl<const N: usize> FlightController<N> {
         let (mass, inertia, setpoint, payload_weight_cog) = match &self.payload {
             None => (kin.total_mass, kin.inertia, *setpoint, Vector3::zeros()),
             Some(p) => {
-                let r = &p.position;
-                let point = (Matrix3::identity() * r.norm_squared() - r * r.transpose()) * p.mass;
                 let weight_cog = state.attitude.transpose()
                     * Vector3::new(0.0, 0.0, -p.mass * self.model.gravity());
                 let mut sp = *setpoint;
-                sp.external_torque_cog += r.cross(&weight_cog);
-                (kin.total_mass + p.mass, kin.inertia + point, sp, weight_cog)
+                sp.external_torque_cog += p.position.cross(&weight_cog);
+                (
+                    kin.total_mass + p.mass,
+                    kin.inertia + self.payload_inertia,
+                    sp,
+                    weight_cog,
+                )
             }
         };
         let desired =
