@@ -179,7 +179,7 @@ pub fn run(args: DemoArgs) -> Result<(), CliError> {
 /// The simulated flights of the demo.
 fn flights(args: &DemoArgs) -> Result<Vec<Value>, CliError> {
     use aerolink::core::control::ControlMethod;
-    use aerolink::sim::scenarios::{method_name, Scenario, ScenarioOptions};
+    use aerolink::scenarios::flight::{method_name, Scenario, ScenarioOptions};
     std::fs::create_dir_all(&args.out).map_err(|e| {
         CliError::input(format!(
             "--out {}: cannot create the folder: {e}",

@@ -2,7 +2,7 @@
 //! rapier simulator — hand-over, thrust grasp, Alg. 2, transport.
 
 use aerolink::analysis::model_file::dragon_quad;
-use aerolink::sim::grasp_scenarios::{run_grasp_scenario, GraspOptions, GraspScenario};
+use aerolink::scenarios::grasp::{run_grasp_scenario, GraspOptions, GraspScenario};
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -11,14 +11,6 @@ use aerolink::sim::{McapLogger, McapLoggerConfig, SimConfig};
 
 use super::sim::{reject_unused, ControllerArg, SimArgs};
 use super::{print_json, CliError};
-
-/// The grasp scenarios for `--list`: (name, description).
-pub fn list() -> Vec<(&'static str, &'static str)> {
-    GraspScenario::ALL
-        .iter()
-        .map(|(_, name, what)| (*name, *what))
-        .collect()
-}
 
 /// Checks the shared `aerolink sim` arguments of a manipulation run (grasp or plate scenarios,
 /// named `family` in errors): only `--duration`, `--seed`, `--mcap` and `--json` apply.

@@ -2,20 +2,19 @@
 //! services, a setpoint publisher and a state monitor, each its own process.
 //!
 //! Services of robot `R`: `aerolink/R/setpoint` (setpoints in) and `aerolink/R/state` (state
-//! out, one sample per control period), see `aerolink_sim::ipc`.
+//! out, one sample per control period), see `aerolink_ipc`.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use aerolink::analysis::model_file::dragon_quad;
+use aerolink::core::control::GateConfig;
 use aerolink::core::messages::{MessageHeader, MessageKind, PoseSetpointMsg, StateSample};
 use aerolink::core::multilink::JointAngles;
-use aerolink::sim::ipc::{
-    self, monotonic_ns, state_to_json, Delivery, GateConfig, IpcNode, Pacing, ServeConfig,
-    SetpointPublisher, StateSubscriber,
-};
-use aerolink::sim::scenarios::{Scenario, ScenarioOptions};
+use aerolink::ipc::{self, monotonic_ns, Delivery, IpcNode, SetpointPublisher, StateSubscriber};
+use aerolink::scenarios::flight::{Scenario, ScenarioOptions};
+use aerolink::scenarios::serve::{self, state_to_json, Pacing, ServeConfig};
 use clap::Args;
 use serde_json::json;
 
@@ -157,7 +156,7 @@ pub fn run_serve(args: ServeArgs) -> Result<(), CliError> {
     let stop = Arc::new(AtomicBool::new(false));
     let handler_flag = stop.clone();
     let _ = ctrlc::set_handler(move || handler_flag.store(true, Ordering::Relaxed));
-    let report = ipc::serve(model, scenario, &options, config, Some(stop))
+    let report = serve::serve(model, scenario, &options, config, Some(stop))
         .map_err(|e| CliError::failure(format!("serve: {e}")))?;
     let c = report.counters;
     let mut summary = report.summary.to_json();

@@ -3,19 +3,11 @@
 //! whole-body planner (eq. 173–176) and the reaction-force feed-forward (eq. 177).
 
 use aerolink::analysis::model_file::dragon_quad;
-use aerolink::sim::plate_scenarios::{run_plate_scenario, PlateOptions, PlateScenario};
+use aerolink::scenarios::plate::{run_plate_scenario, PlateOptions, PlateScenario};
 
 use super::grasp_sim::{ctrl_c_flag, manipulation_config, manipulation_duration, mcap_logger};
 use super::sim::SimArgs;
 use super::{print_json, CliError};
-
-/// The plate scenarios for `--list`: (name, description).
-pub fn list() -> Vec<(&'static str, &'static str)> {
-    PlateScenario::ALL
-        .iter()
-        .map(|(_, name, what)| (*name, *what))
-        .collect()
-}
 
 /// Builds the run options from the shared `aerolink sim` arguments (`--duration`, `--seed`).
 pub fn options(args: &SimArgs) -> Result<PlateOptions, CliError> {
@@ -42,7 +34,7 @@ pub fn run(scenario: PlateScenario, args: &SimArgs) -> Result<(), CliError> {
             "{}: plate moved {:.3} m along n1 (goal {:.3} m), final errors {:.3} m along n1 / {:.3} m planar / {:.3} rad yaw (max {:.3} rad), push force {:.2} N, slipped {}, {}",
             summary.scenario,
             summary.displacement_along_n1,
-            aerolink::sim::plate_scenarios::TRAVEL,
+            aerolink::scenarios::plate::TRAVEL,
             summary.final_position_error,
             summary.final_planar_error,
             summary.final_orientation_error,

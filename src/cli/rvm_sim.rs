@@ -1,7 +1,7 @@
 //! `aerolink sim rvm-…`: the RVM paper's vibration experiments (Sec. V) in the rapier
 //! simulator — the flexible bar on the ground arm with the RVMs on or off.
 
-use aerolink::sim::rvm::{run_rvm_scenario, RvmOptions, RvmScenario};
+use aerolink::scenarios::rvm::{run_rvm_scenario, RvmOptions, RvmScenario};
 
 use super::sim::{reject_unused, SimArgs};
 use super::{parse_list, print_json, CliError};
@@ -13,14 +13,6 @@ pub enum RvmSwitch {
     On,
     /// The modules ride along as masses.
     Off,
-}
-
-/// The RVM scenarios for `--list`: (name, description).
-pub fn list() -> Vec<(&'static str, &'static str)> {
-    RvmScenario::ALL
-        .iter()
-        .map(|s| (s.name(), s.description()))
-        .collect()
 }
 
 /// Builds the run options from the shared `aerolink sim` arguments.

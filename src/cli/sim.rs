@@ -7,7 +7,9 @@ use std::sync::Arc;
 
 use aerolink::analysis::model_file::dragon_quad;
 use aerolink::core::control::ControlMethod;
-use aerolink::sim::scenarios::{run_scenario, Scenario, ScenarioOptions, ScenarioSummary};
+use aerolink::scenarios::flight::{run_scenario, Scenario, ScenarioOptions, ScenarioSummary};
+use aerolink::scenarios::registry::ScenarioFamily;
+use aerolink::scenarios::SCENARIOS;
 use aerolink::sim::simulation::{SimObserver, Simulation};
 use aerolink::sim::SimError;
 use clap::{Args, ValueEnum};
@@ -194,32 +196,29 @@ pub fn run_one(
 /// Runs `aerolink sim`.
 pub fn run(args: SimArgs) -> Result<(), CliError> {
     if args.list {
-        for (_, name, what) in Scenario::ALL {
-            outln!("{name:<18} {what}");
-        }
-        for (name, what) in super::rvm_sim::list() {
-            outln!("{name:<18} {what} (--rvm on|off, --modules X1,X2)");
-        }
-        for (name, what) in super::grasp_sim::list() {
-            outln!("{name:<18} {what}");
-        }
-        for (name, what) in super::plate_sim::list() {
-            outln!("{name:<18} {what}");
+        for s in &SCENARIOS {
+            let extra = match s.id.family() {
+                ScenarioFamily::Rvm => " (--rvm on|off, --modules X1,X2)",
+                _ => "",
+            };
+            outln!("{:<18} {}{extra}", s.name, s.description);
         }
         return Ok(());
     }
     let Some(name) = args.scenario.as_deref() else {
-        return Err(CliError::input(
-            "sim: give a scenario (hover, transform, vertical-rhombus, disturbance, rvm-disturbance, rvm-arm-motion, rvm-sag, grasp-box, grasp-cylinder, push-plate-side, push-plate-bottom) or --list",
-        ));
+        let names: Vec<&str> = SCENARIOS.iter().map(|s| s.name).collect();
+        return Err(CliError::input(format!(
+            "sim: give a scenario ({}) or --list",
+            names.join(", ")
+        )));
     };
-    if let Some(rvm) = aerolink::sim::rvm::RvmScenario::from_name(name) {
+    if let Some(rvm) = aerolink::scenarios::rvm::RvmScenario::from_name(name) {
         return super::rvm_sim::run(rvm, &args);
     }
-    if let Some(grasp) = aerolink::sim::grasp_scenarios::GraspScenario::from_name(name) {
+    if let Some(grasp) = aerolink::scenarios::grasp::GraspScenario::from_name(name) {
         return super::grasp_sim::run(grasp, &args);
     }
-    if let Some(plate) = aerolink::sim::plate_scenarios::PlateScenario::from_name(name) {
+    if let Some(plate) = aerolink::scenarios::plate::PlateScenario::from_name(name) {
         return super::plate_sim::run(plate, &args);
     }
     let scenario = Scenario::from_name(name).ok_or_else(|| {

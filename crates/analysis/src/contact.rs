@@ -24,7 +24,6 @@
 //! self-balanced, the motion of the CoG with q does not enter (Sec. 4.1). Gravity is not part of
 //! this statics (as in the paper: eq. 90 is the grasp part only).
 
-use aerolink_core::math::axis_rotation;
 use aerolink_core::multilink::{JointAngles, Kinematics, RobotModel, RobotParams};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
@@ -33,56 +32,20 @@ use nalgebra::{DMatrix, DVector, Vector3};
 /// The error of the manipulation analyses (the crate's [`crate::AnalysisError`]).
 pub use crate::error::AnalysisError as ManipulationError;
 
-/// One joint axis of the chain at a pose, in CoG axes.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct JointAxis {
-    /// A point on the axis (CoG frame \[m\]).
-    pub origin: Vector3<f64>,
-    /// Unit axis (CoG axes).
-    pub axis: Vector3<f64>,
-    /// Index of the link the axis belongs to (joint between link `link` and `link + 1`).
-    pub link: usize,
-}
+pub use aerolink_core::multilink::jacobian::{JointAxes, JointAxis};
 
-/// The 2(N − 1) joint axes in the paper's order `[pitch_1, yaw_1, …]` at the pose of `kin`.
-pub fn joint_axes<const N: usize>(params: &RobotParams<N>, kin: &Kinematics<N>) -> Vec<JointAxis> {
-    let mut out = Vec::with_capacity(2 * N.saturating_sub(1));
-    for k in 0..N.saturating_sub(1) {
-        let (Some(link), Some(r), Some(o), Some(&pitch)) = (
-            params.links.get(k),
-            kin.link_rotations.get(k),
-            kin.link_origins.get(k),
-            kin.q.pitch.get(k),
-        ) else {
-            continue;
-        };
-        let j = &link.joint;
-        let pitch_axis = Vector3::from(j.pitch_axis);
-        let pitch_origin = o + r * Vector3::from(j.pitch_origin);
-        let inter = r * axis_rotation(&pitch_axis, pitch);
-        out.push(JointAxis {
-            origin: pitch_origin,
-            axis: r * pitch_axis,
-            link: k,
-        });
-        out.push(JointAxis {
-            origin: pitch_origin + inter * Vector3::from(j.yaw_origin),
-            axis: inter * Vector3::from(j.yaw_axis),
-            link: k,
-        });
-    }
-    out
-}
-
-/// Jacobian ∂p/∂q (3 × 2(N − 1) \[m/rad\]) of a point `point` (CoG frame \[m\]) fixed to link
-/// `link` (0-based), with the root link held fixed, in CoG axes: column j is `a_j × (p − o_j)`
-/// for the joints between the root and that link, zero for the others (J_ri, J_ci of eq. 90).
-pub fn point_jacobian(axes: &[JointAxis], link: usize, point: &Vector3<f64>) -> DMatrix<f64> {
+/// [`JointAxes::point_jacobian`] as a 3 × 2(N − 1) dynamic matrix \[m/rad\], for the std
+/// analyses whose problem sizes are set at run time (J_ri, J_ci of DRAGON (90)).
+pub fn point_jacobian<const N: usize>(
+    axes: &JointAxes<N>,
+    link: usize,
+    point: &Vector3<f64>,
+) -> DMatrix<f64> {
     let mut j = DMatrix::zeros(3, axes.len());
     for (col, ax) in axes.iter().enumerate() {
         if ax.link < link {
-            let c = ax.axis.cross(&(point - ax.origin));
-            j.fixed_view_mut::<3, 1>(0, col).copy_from(&c);
+            j.fixed_view_mut::<3, 1>(0, col)
+                .copy_from(&ax.point_velocity(point));
         }
     }
     j
@@ -305,7 +268,7 @@ impl GraspStatics {
         kin: &Kinematics<N>,
         contacts: ContactGeometry,
     ) -> Self {
-        let axes = joint_axes(params, kin);
+        let axes = JointAxes::new(params, kin);
         let rotor_jacobians = kin
             .rotor_positions
             .iter()

@@ -28,7 +28,7 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
-use crate::contact::{joint_axes, point_jacobian, to_csc, ManipulationError, SolveReport};
+use crate::contact::{point_jacobian, to_csc, JointAxes, ManipulationError, SolveReport};
 
 /// Weights and limits of the planner.
 #[derive(Debug, Clone, PartialEq)]
@@ -211,7 +211,7 @@ pub fn end_effector_jacobian<const N: usize>(
     let p_cog = o + r * ee.point;
     let rc = config.root_rotation * kin.cog_rotation_in_root;
     let p_world_rel = config.root_rotation * kin.cog_in_root + rc * p_cog;
-    let axes = joint_axes(model.params(), &kin);
+    let axes = JointAxes::new(model.params(), &kin);
     let jq = rc * point_jacobian(&axes, ee.link, &p_cog);
     let nj = axes.len();
     let mut j = DMatrix::zeros(3, 6 + nj);
@@ -294,7 +294,7 @@ pub fn static_loads<const N: usize>(
         * w;
     let thrust = DVector::from_iterator(N, (0..N).map(|i| forces.fixed_rows::<3>(3 * i).norm()));
     // Joint statics (eq. 21 at rest): τ = ∂U/∂q − Σ J_riᵀ f_i − J_eeᵀ f_ee.
-    let axes = joint_axes(model.params(), &kin);
+    let axes = JointAxes::new(model.params(), &kin);
     let nj = axes.len();
     let mut tau = DVector::<f64>::zeros(nj);
     for (i, p) in kin.rotor_positions.iter().enumerate() {

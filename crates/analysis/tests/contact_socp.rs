@@ -14,8 +14,8 @@
 )]
 
 use aerolink_analysis::contact::{
-    contacts_at_tips, joint_axes, max_contact_force, point_jacobian, solve_max_contact_force,
-    ContactLimits, GraspStatics, MaxContactForce,
+    contacts_at_tips, max_contact_force, point_jacobian, solve_max_contact_force, ContactLimits,
+    GraspStatics, JointAxes, MaxContactForce,
 };
 use aerolink_core::multilink::{JointAngles, Kinematics, RobotModel, DRAGON_QUAD};
 use nalgebra::{DMatrix, DVector, Vector3};
@@ -101,7 +101,7 @@ fn jacobians_equal_finite_differences_of_the_kinematics() {
     // A random pose with pitch joints too.
     let q = [0.3, 1.1, -0.4, 0.9, 0.2, 1.3];
     let k = kin(&q);
-    let axes = joint_axes(&DRAGON_QUAD, &k);
+    let axes = JointAxes::new(&DRAGON_QUAD, &k);
     let geo = contacts_at_tips(&DRAGON_QUAD, &k, 0.03).unwrap();
     let st = GraspStatics::new(&DRAGON_QUAD, &k, geo);
     let fd = fd_statics(&q, &st);

@@ -55,6 +55,18 @@ pub fn rpy_rotation(roll: f64, pitch: f64, yaw: f64) -> Matrix3<f64> {
     rot_z(yaw) * rot_y(pitch) * rot_x(roll)
 }
 
+/// `angle` wrapped to (−π, π] \[rad\] (NaN stays NaN).
+pub fn wrap_angle(angle: f64) -> f64 {
+    let two_pi = 2.0 * core::f64::consts::PI;
+    let mut x = angle % two_pi;
+    if x > core::f64::consts::PI {
+        x -= two_pi;
+    } else if x <= -core::f64::consts::PI {
+        x += two_pi;
+    }
+    x
+}
+
 /// `(sin, cos)` through nalgebra's `RealField`, which uses `libm` in `no_std`.
 pub fn libm_sincos(angle: f64) -> (f64, f64) {
     use nalgebra::ComplexField;
@@ -146,6 +158,18 @@ mod tests {
         let w = Vector3::new(-0.7, 0.4, 1.1);
         assert!((skew(&v) * w - v.cross(&w)).norm() < 1e-15);
         assert!((vee(&skew(&v)) - v).norm() < 1e-15);
+    }
+
+    #[test]
+    fn wrap_angle_matches_atan2_of_sin_and_cos() {
+        for k in -400..=400 {
+            let a = k as f64 * 0.0613;
+            let w = wrap_angle(a);
+            let reference = atan2(libm_sincos(a).0, libm_sincos(a).1);
+            assert!(w > -core::f64::consts::PI && w <= core::f64::consts::PI);
+            assert!((w - reference).abs() < 1e-12, "{a}: {w} vs {reference}");
+        }
+        assert!(wrap_angle(f64::NAN).is_nan());
     }
 
     #[test]

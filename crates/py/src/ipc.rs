@@ -10,7 +10,7 @@ use std::time::Duration;
 use aerolink_core::control::pose::{PoseSetpoint, ROTATION_TOLERANCE};
 use aerolink_core::messages::PoseSetpointMsg;
 use aerolink_core::multilink::JointAngles;
-use aerolink_sim::ipc::{monotonic_ns, Delivery, IpcNode, SetpointPublisher, SetpointSubscriber};
+use aerolink_ipc::{monotonic_ns, Delivery, IpcNode, SetpointPublisher, SetpointSubscriber};
 use nalgebra::Matrix3;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -19,13 +19,12 @@ use pyo3::types::PyDict;
 use crate::arrays::{array1, choice, fixed, mat3_or, vec3_or_zero};
 use crate::dragon::core_error;
 
-fn ipc_error(e: aerolink_sim::ipc::IpcError) -> PyErr {
+fn ipc_error(e: aerolink_ipc::IpcError) -> PyErr {
     PyRuntimeError::new_err(format!("iceoryx2: {e}"))
 }
 
 fn robot_name(robot: &str) -> PyResult<()> {
-    aerolink_sim::ipc::check_robot_name(robot)
-        .map_err(|e| PyValueError::new_err(format!("robot: {e}")))
+    aerolink_ipc::check_robot_name(robot).map_err(|e| PyValueError::new_err(format!("robot: {e}")))
 }
 
 /// Builds and validates a setpoint message for the quad (4 links).

@@ -15,7 +15,7 @@
 
 pub mod arrays;
 pub mod dragon;
-#[cfg(feature = "sim")]
+#[cfg(feature = "ipc")]
 pub mod ipc;
 pub mod rvm;
 #[cfg(feature = "sim")]
@@ -31,7 +31,7 @@ fn _aerolink(m: &Bound<'_, PyModule>) -> PyResult<()> {
     rvm::register(m)?;
     #[cfg(feature = "sim")]
     sim::register(m)?;
-    #[cfg(feature = "sim")]
+    #[cfg(feature = "ipc")]
     ipc::register(m)?;
     Ok(())
 }

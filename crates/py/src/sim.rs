@@ -1,14 +1,16 @@
 //! `aerolink.sim`: the flight scenarios of the rapier3d simulator with the core's controller
-//! (`aerolink_sim::scenarios::run_scenario`, the same run as `aerolink sim …`), with time series
+//! (`aerolink_scenarios::flight::run_scenario`, the same run as `aerolink sim …`), with time series
 //! recorded at every controller update; the grasp and plate scenarios (`run_manipulation`) with
 //! their summaries.
 
 use aerolink_analysis::model_file::dragon_quad;
 use aerolink_core::control::ControlMethod;
+use aerolink_scenarios::flight::{run_scenario, Scenario, ScenarioOptions};
+use aerolink_scenarios::grasp::{run_grasp_scenario, GraspOptions, GraspScenario};
+use aerolink_scenarios::plate::{run_plate_scenario, PlateOptions, PlateScenario};
+use aerolink_scenarios::registry::ScenarioFamily;
+use aerolink_scenarios::SCENARIOS;
 use aerolink_sim::controller::ControllerOutput;
-use aerolink_sim::grasp_scenarios::{run_grasp_scenario, GraspOptions, GraspScenario};
-use aerolink_sim::plate_scenarios::{run_plate_scenario, PlateOptions, PlateScenario};
-use aerolink_sim::scenarios::{run_scenario, Scenario, ScenarioOptions};
 use aerolink_sim::sensors::SensorReadings;
 use aerolink_sim::{McapLogger, McapLoggerConfig, SimError, SimObserver, Simulation};
 use numpy::{PyArray1, PyArray2};
@@ -302,9 +304,8 @@ fn run_manipulation(
                 options.config.seed = seed;
                 run_plate_scenario(model, p, &options, logger.as_mut()).map(|s| s.to_json())
             }
-            (None, None) => Err(SimError::InvalidConfig(format!(
-                "unknown scenario {scenario:?}"
-            ))),
+            // Both None was refused above.
+            (None, None) => Ok(Default::default()),
         })
         .map_err(|e| PyRuntimeError::new_err(format!("simulation failed: {e}")))?;
     json_dict(py, json.to_string())
@@ -313,23 +314,20 @@ fn run_manipulation(
 /// The manipulation scenario names with a one-line description each.
 #[pyfunction]
 fn manipulation_scenarios() -> Vec<(String, String)> {
-    GraspScenario::ALL
+    SCENARIOS
         .iter()
-        .map(|(_, name, what)| (name.to_string(), what.to_string()))
-        .chain(
-            PlateScenario::ALL
-                .iter()
-                .map(|(_, name, what)| (name.to_string(), what.to_string())),
-        )
+        .filter(|s| matches!(s.id.family(), ScenarioFamily::Grasp | ScenarioFamily::Plate))
+        .map(|s| (s.name.to_string(), s.description.to_string()))
         .collect()
 }
 
 /// The scenario names with a one-line description each.
 #[pyfunction]
 fn scenarios() -> Vec<(String, String)> {
-    Scenario::ALL
+    SCENARIOS
         .iter()
-        .map(|(_, name, what)| (name.to_string(), what.to_string()))
+        .filter(|s| s.id.family() == ScenarioFamily::Flight)
+        .map(|s| (s.name.to_string(), s.description.to_string()))
         .collect()
 }
 

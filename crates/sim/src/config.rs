@@ -202,24 +202,20 @@ impl Default for SimConfig {
 }
 
 /// Errors unless `v` is finite and > 0, naming `what`.
-pub(crate) fn positive(what: &str, v: f64) -> Result<(), SimError> {
+pub fn positive(what: &'static str, v: f64) -> Result<(), SimError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
-        Err(SimError::InvalidConfig(format!(
-            "{what} must be > 0, got {v}"
-        )))
+        Err(crate::error::invalid(what, v, "finite and > 0"))
     }
 }
 
 /// Errors unless `v` is finite and >= 0, naming `what`.
-pub(crate) fn non_negative(what: &str, v: f64) -> Result<(), SimError> {
+pub fn non_negative(what: &'static str, v: f64) -> Result<(), SimError> {
     if v.is_finite() && v >= 0.0 {
         Ok(())
     } else {
-        Err(SimError::InvalidConfig(format!(
-            "{what} must be >= 0, got {v}"
-        )))
+        Err(crate::error::invalid(what, v, "finite and >= 0"))
     }
 }
 
@@ -229,15 +225,18 @@ impl SimConfig {
         positive("physics_dt", self.physics_dt)?;
         positive("control_rate", self.control_rate)?;
         if self.solver_substeps == 0 {
-            return Err(SimError::InvalidConfig(
-                "solver_substeps must be >= 1".into(),
+            return Err(crate::error::invalid(
+                "solver_substeps",
+                self.solver_substeps as f64,
+                ">= 1",
             ));
         }
         if 1.0 / self.control_rate < self.physics_dt * 0.999 {
-            return Err(SimError::InvalidConfig(format!(
-                "control period 1/{} s is shorter than the physics step {} s",
-                self.control_rate, self.physics_dt
-            )));
+            return Err(crate::error::invalid(
+                "control_rate",
+                self.control_rate,
+                "at most 1 / physics_dt (a control period shorter than the physics step)",
+            ));
         }
         let g = &self.gimbal_servo;
         non_negative("gimbal roll_kp", g.roll_kp)?;

@@ -1,92 +1,90 @@
 //! The simulator's error type.
 
-use std::fmt;
-
 /// Everything the simulator can refuse or fail at.
-#[derive(Debug)]
+#[derive(Debug, thiserror::Error)]
 pub enum SimError {
-    /// The robot model or a configuration value was rejected (what and why).
-    InvalidConfig(String),
+    /// A setting out of its range (physics step, rates, contact parameters, arm links, …).
+    #[error("simulator setting `{option}` = {value}: must be {requirement}")]
+    InvalidOption {
+        /// The setting's name.
+        option: &'static str,
+        /// The value given (a count as a number; NaN where the setting has no single value).
+        value: f64,
+        /// What it must be.
+        requirement: &'static str,
+    },
+    /// rapier did not build or hold what was asked of it (a joint refused, a body missing).
+    #[error("physics world: {what}")]
+    World {
+        /// What failed.
+        what: &'static str,
+    },
+    /// An iterative set-up computation (a static equilibrium) did not converge.
+    #[error("{what} did not converge (residual {residual:e})")]
+    NotConverged {
+        /// Which computation.
+        what: &'static str,
+        /// Residual reached.
+        residual: f64,
+    },
+    /// A log message for a topic that was never registered.
+    #[error("unknown log topic {topic:?}")]
+    UnknownTopic {
+        /// The topic.
+        topic: String,
+    },
+    /// A log message after the log was finished.
+    #[error("the MCAP log is already finished")]
+    LogFinished,
     /// The core refused a computation (kinematics of an invalid pose, ...).
-    Core(aerolink_core::Error),
+    #[error("core: {0}")]
+    Core(#[from] aerolink_core::Error),
+    /// An offline computation the simulator relies on (a bar file, a module design) failed.
+    #[error(transparent)]
+    Analysis(#[from] aerolink_analysis::AnalysisError),
     /// The physics state became non-finite or left the configured bounds at time `time` \[s\].
+    #[error("simulation diverged at t = {time:.4} s: {what}")]
     Diverged {
         /// Simulated time of the divergence \[s\].
         time: f64,
         /// What diverged.
         what: String,
     },
-    /// The flight controller returned an error at time `time` \[s\].
-    Controller {
-        /// Simulated time \[s\].
-        time: f64,
-        /// The controller's message.
-        message: String,
-    },
-    /// The run was stopped through the stop flag (e.g. Ctrl-C) at time `time` \[s\].
-    Interrupted {
-        /// Simulated time \[s\].
-        time: f64,
-    },
     /// Writing or reading a log file failed.
-    Io(std::io::Error),
+    #[error("I/O error: {0}")]
+    Io(#[from] std::io::Error),
     /// The MCAP writer failed.
-    Mcap(mcap::McapError),
+    #[cfg(feature = "mcap")]
+    #[error("MCAP error: {0}")]
+    Mcap(#[from] mcap::McapError),
     /// Encoding a log message failed.
-    Json(serde_json::Error),
+    #[error("JSON encoding error: {0}")]
+    Json(#[from] serde_json::Error),
 }
 
-impl fmt::Display for SimError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+impl SimError {
+    /// True when a setting or input was at fault, false for a failed run or computation.
+    pub fn bad_input(&self) -> bool {
         match self {
-            SimError::InvalidConfig(m) => write!(f, "invalid simulator configuration: {m}"),
-            SimError::Core(e) => write!(f, "core error: {e}"),
-            SimError::Diverged { time, what } => {
-                write!(f, "simulation diverged at t = {time:.4} s: {what}")
-            }
-            SimError::Controller { time, message } => {
-                write!(f, "flight controller failed at t = {time:.4} s: {message}")
-            }
-            SimError::Interrupted { time } => write!(f, "run interrupted at t = {time:.4} s"),
-            SimError::Io(e) => write!(f, "I/O error: {e}"),
-            SimError::Mcap(e) => write!(f, "MCAP error: {e}"),
-            SimError::Json(e) => write!(f, "JSON encoding error: {e}"),
+            SimError::InvalidOption { .. } | SimError::UnknownTopic { .. } => true,
+            SimError::Core(e) => matches!(
+                e,
+                aerolink_core::Error::NonFinite { .. }
+                    | aerolink_core::Error::InvalidParameter { .. }
+                    | aerolink_core::Error::WrongLength { .. }
+                    | aerolink_core::Error::OutOfLimits { .. }
+            ),
+            SimError::Analysis(e) => e.bad_input,
+            _ => false,
         }
     }
 }
 
-impl std::error::Error for SimError {
-    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-        match self {
-            SimError::Core(e) => Some(e),
-            SimError::Io(e) => Some(e),
-            SimError::Mcap(e) => Some(e),
-            SimError::Json(e) => Some(e),
-            _ => None,
-        }
-    }
-}
-
-impl From<aerolink_core::Error> for SimError {
-    fn from(e: aerolink_core::Error) -> Self {
-        SimError::Core(e)
-    }
-}
-
-impl From<std::io::Error> for SimError {
-    fn from(e: std::io::Error) -> Self {
-        SimError::Io(e)
-    }
-}
-
-impl From<mcap::McapError> for SimError {
-    fn from(e: mcap::McapError) -> Self {
-        SimError::Mcap(e)
-    }
-}
-
-impl From<serde_json::Error> for SimError {
-    fn from(e: serde_json::Error) -> Self {
-        SimError::Json(e)
+/// A setting out of range: `option` = `value` must be `requirement`.
+pub(crate) fn invalid(option: &'static str, value: f64, requirement: &'static str) -> SimError {
+    SimError::InvalidOption {
+        option,
+        value,
+        requirement,
     }
 }

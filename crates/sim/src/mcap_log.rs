@@ -20,8 +20,9 @@ use serde_json::{json, Value};
 
 use crate::controller::ControllerOutput;
 use crate::foxglove_schemas as schemas;
+use crate::run::RunReport;
 use crate::sensors::SensorReadings;
-use crate::simulation::{RunReport, SimObserver, Simulation};
+use crate::simulation::{SimObserver, Simulation};
 use crate::SimError;
 
 /// Topic names of the channels written.
@@ -230,16 +231,19 @@ impl McapLogger {
 
     /// Writes one JSON message on `topic` at simulated time `time` \[s\]. Log times never go
     /// backwards (a time before the last message's is logged at the last message's time).
-    pub fn write_json(&mut self, topic: &str, time: f64, value: &Value) -> Result<(), SimError> {
+    pub fn write_json<T: serde::Serialize + ?Sized>(
+        &mut self,
+        topic: &str,
+        time: f64,
+        value: &T,
+    ) -> Result<(), SimError> {
         let Some(&channel_id) = self.channels.get(topic) else {
-            return Err(SimError::InvalidConfig(format!(
-                "unknown log topic {topic}"
-            )));
+            return Err(SimError::UnknownTopic {
+                topic: topic.to_string(),
+            });
         };
         let Some(writer) = self.writer.as_mut() else {
-            return Err(SimError::InvalidConfig(
-                "the MCAP log is already finished".into(),
-            ));
+            return Err(SimError::LogFinished);
         };
         let ns = ((time.max(0.0) * 1e9).round() as u64).max(self.last_time_ns);
         self.last_time_ns = ns;
@@ -267,9 +271,7 @@ impl McapLogger {
         fields: &[&str],
     ) -> Result<(), SimError> {
         let Some(writer) = self.writer.as_mut() else {
-            return Err(SimError::InvalidConfig(
-                "the MCAP log is already finished".into(),
-            ));
+            return Err(SimError::LogFinished);
         };
         let schema = writer.add_schema(
             title,

@@ -1,7 +1,7 @@
 //! The simulation loop: physics at `physics_dt`, the controller at `control_rate` with a
 //! zero-order hold, actuators and sensors in between, observers (logs, metrics) on the side.
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 use aerolink_core::multilink::{JointAngles, RobotModel};
@@ -10,6 +10,7 @@ use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use crate::actuators::{rotor_params, servo_params, JointReference, RotorModel};
 use crate::config::SimConfig;
 use crate::controller::{ActuatorCommand, ControllerOutput, FlightController};
+use crate::run::{run_loop, Control, Plant, RunHooks, RunOutcome, RunReport};
 use crate::sensors::{RootSample, SensorModel, SensorReadings};
 use crate::world::{
     gimbal_axis_inertias, Actuation, JointState, Momentum, RobotWorld, WorldSettings,
@@ -65,43 +66,6 @@ pub struct ExternalPush {
     pub duration: f64,
 }
 
-/// How a run ended.
-#[derive(Debug, Clone, PartialEq)]
-pub enum RunOutcome {
-    /// The requested duration was simulated.
-    Completed,
-    /// The state left the divergence bounds.
-    Diverged {
-        /// What diverged.
-        what: String,
-    },
-    /// The stop flag was raised (e.g. Ctrl-C).
-    Interrupted,
-    /// The controller returned an error.
-    ControllerFailed {
-        /// The controller's message.
-        message: String,
-    },
-}
-
-impl std::fmt::Display for RunOutcome {
-    /// `completed`, `diverged: …`, `interrupted` or `controller failed: …` (the summaries'
-    /// `outcome` field).
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            RunOutcome::Completed => write!(f, "completed"),
-            RunOutcome::Diverged { what } => write!(f, "diverged: {what}"),
-            RunOutcome::Interrupted => write!(f, "interrupted"),
-            RunOutcome::ControllerFailed { message } => write!(f, "controller failed: {message}"),
-        }
-    }
-}
-
-/// True once `flag` (e.g. raised by Ctrl-C) is set.
-pub fn stop_requested(flag: Option<&Arc<AtomicBool>>) -> bool {
-    flag.is_some_and(|f| f.load(Ordering::Relaxed))
-}
-
 /// A controller's result as the command to apply, or the outcome that ends the run: the
 /// controller's error, or a command that is not finite (no NaN reaches an actuator).
 pub fn checked_output<const N: usize, E: std::fmt::Display>(
@@ -116,19 +80,6 @@ pub fn checked_output<const N: usize, E: std::fmt::Display>(
             message: e.to_string(),
         }),
     }
-}
-
-/// Summary of a run.
-#[derive(Debug, Clone, PartialEq)]
-pub struct RunReport {
-    /// Simulated time at the end \[s\].
-    pub end_time: f64,
-    /// Physics steps taken in this run.
-    pub steps: u64,
-    /// Controller updates in this run.
-    pub control_updates: u64,
-    /// How the run ended.
-    pub outcome: RunOutcome,
 }
 
 /// Something that watches a run: a logger, a metrics collector. Every hook defaults to nothing.
@@ -508,39 +459,6 @@ impl<const N: usize> Simulation<N> {
         (duration / self.config.physics_dt).round().max(0.0) as u64
     }
 
-    /// One physics step of a run driven step by step outside [`Simulation::run`] (the grasp and
-    /// plate scenarios): `Ok(None)` when the run goes on, `Ok(Some(Diverged))` when the state left
-    /// its bounds, `Err` for any other failure.
-    pub fn step_in_run(&mut self) -> Result<Option<RunOutcome>, SimError> {
-        match self.step() {
-            Ok(()) => Ok(None),
-            Err(SimError::Diverged { what, .. }) => Ok(Some(RunOutcome::Diverged { what })),
-            Err(e) => Err(e),
-        }
-    }
-
-    /// Ends a run driven step by step: the report of its `steps`, `control_updates` and
-    /// `outcome` at the current time, handed to the logger's `on_finish` (which closes the
-    /// MCAP file) if there is one.
-    pub fn finish_run(
-        &self,
-        steps: u64,
-        control_updates: u64,
-        outcome: RunOutcome,
-        logger: Option<&mut crate::McapLogger>,
-    ) -> Result<RunReport, SimError> {
-        let report = RunReport {
-            end_time: self.time,
-            steps,
-            control_updates,
-            outcome,
-        };
-        if let Some(l) = logger {
-            l.on_finish(self, &report)?;
-        }
-        Ok(report)
-    }
-
     fn check_divergence(&self) -> Result<(), SimError> {
         let root = self.world.root_pose();
         let p = root.translation.vector;
@@ -574,10 +492,11 @@ impl<const N: usize> Simulation<N> {
         }
     }
 
-    /// Runs for `duration` \[s\] of simulated time: the controller is called every control period
-    /// (at t = 0 first) and its command held; observers see every control update and step and
-    /// are finished at the end however the run ends (divergence, controller error, stop flag).
-    /// Errors are only those of the observers (e.g. a log that cannot be written).
+    /// Runs for `duration` \[s\] of simulated time through the one loop ([`run_loop`]): the
+    /// controller is called every control period (at t = 0 first) and its command held;
+    /// observers see every control update and step and are finished at the end however the
+    /// run ends (divergence, controller error, stop flag). Errors are only those of the
+    /// observers (e.g. a log that cannot be written).
     pub fn run(
         &mut self,
         duration: f64,
@@ -585,66 +504,85 @@ impl<const N: usize> Simulation<N> {
         observers: &mut [&mut dyn SimObserver<N>],
     ) -> Result<RunReport, SimError> {
         let steps = self.steps_for(duration);
-        let mut report = RunReport {
-            end_time: self.time,
-            steps: 0,
-            control_updates: 0,
-            outcome: RunOutcome::Completed,
+        let stop = self.stop_flag.clone();
+        let mut hooks = ControllerHooks {
+            controller,
+            observers,
         };
-        let result = self.run_inner(steps, controller, observers, &mut report);
-        report.end_time = self.time;
-        let mut first_error = result.err();
-        for o in observers.iter_mut() {
-            if let Err(e) = o.on_finish(self, &report) {
-                first_error.get_or_insert(e);
+        run_loop(self, steps, &mut hooks, stop.as_deref())
+    }
+}
+
+impl<const N: usize> Plant for Simulation<N> {
+    fn time(&self) -> f64 {
+        self.time
+    }
+
+    fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    fn control_period_steps(&self) -> u64 {
+        self.control_period_steps
+    }
+
+    fn step(&mut self) -> Result<(), SimError> {
+        Simulation::step(self)
+    }
+}
+
+/// Reads the sensors, runs `controller` and holds its command: the control hook of every
+/// robot scenario. The controller's error or a non-finite command ends the run.
+pub fn control_with<const N: usize>(
+    sim: &mut Simulation<N>,
+    controller: &mut dyn FlightController<N>,
+) -> (SensorReadings<N>, Result<ControllerOutput<N>, RunOutcome>) {
+    let readings = sim.read_sensors();
+    let output = checked_output(controller.update(sim.time, &readings));
+    if let Ok(o) = &output {
+        sim.command = o.command;
+        sim.last_output = Some(o.clone());
+    }
+    (readings, output)
+}
+
+/// The hooks of [`Simulation::run`]: a controller and observers.
+struct ControllerHooks<'a, 'o, const N: usize> {
+    controller: &'a mut dyn FlightController<N>,
+    observers: &'a mut [&'o mut dyn SimObserver<N>],
+}
+
+impl<const N: usize> RunHooks<Simulation<N>> for ControllerHooks<'_, '_, N> {
+    type Error = SimError;
+
+    fn control(&mut self, sim: &mut Simulation<N>) -> Result<Control, SimError> {
+        let (readings, output) = control_with(sim, self.controller);
+        match output {
+            Ok(output) => {
+                for o in self.observers.iter_mut() {
+                    o.on_control(sim, &readings, &output)?;
+                }
+                Ok(Control::Applied)
             }
-        }
-        match first_error {
-            Some(e) => Err(e),
-            None => Ok(report),
+            Err(failed) => Ok(Control::Stop(failed)),
         }
     }
 
-    fn run_inner(
-        &mut self,
-        steps: u64,
-        controller: &mut dyn FlightController<N>,
-        observers: &mut [&mut dyn SimObserver<N>],
-        report: &mut RunReport,
-    ) -> Result<(), SimError> {
-        for _ in 0..steps {
-            if stop_requested(self.stop_flag.as_ref()) {
-                report.outcome = RunOutcome::Interrupted;
-                return Ok(());
-            }
-            if self.steps.is_multiple_of(self.control_period_steps) {
-                let readings = self.read_sensors();
-                match checked_output(controller.update(self.time, &readings)) {
-                    Ok(output) => {
-                        self.command = output.command;
-                        report.control_updates += 1;
-                        for o in observers.iter_mut() {
-                            o.on_control(self, &readings, &output)?;
-                        }
-                        self.last_output = Some(output);
-                    }
-                    Err(failed) => {
-                        report.outcome = failed;
-                        return Ok(());
-                    }
-                }
-            }
-            let diverged = self.step_in_run()?;
-            report.steps += 1;
-            if let Some(diverged) = diverged {
-                report.outcome = diverged;
-                return Ok(());
-            }
-            for o in observers.iter_mut() {
-                o.on_step(self)?;
-            }
+    fn after_step(&mut self, sim: &mut Simulation<N>) -> Result<(), SimError> {
+        for o in self.observers.iter_mut() {
+            o.on_step(sim)?;
         }
         Ok(())
+    }
+
+    fn finish(&mut self, sim: &Simulation<N>, report: &RunReport) -> Result<(), SimError> {
+        let mut first_error = None;
+        for o in self.observers.iter_mut() {
+            if let Err(e) = o.on_finish(sim, report) {
+                first_error.get_or_insert(e);
+            }
+        }
+        first_error.map_or(Ok(()), Err)
     }
 }
 

@@ -251,27 +251,29 @@ pub(crate) fn displace_revolute_joints<'a>(
     let first = targets
         .first()
         .map(|t| t.0)
-        .ok_or_else(|| SimError::InvalidConfig("multibody without joints".into()))?;
-    let (mb, _) = joints
-        .get_mut(first)
-        .ok_or_else(|| SimError::InvalidConfig("multibody missing".into()))?;
+        .ok_or_else(|| SimError::World {
+            what: "multibody without joints",
+        })?;
+    let (mb, _) = joints.get_mut(first).ok_or_else(|| SimError::World {
+        what: "multibody missing",
+    })?;
     mb.forward_kinematics(bodies, true);
     let mut disp = vec![0.0f32; mb.ndofs()];
     for (handle, angle) in targets {
-        let (mb_j, link_id) = joints
-            .get(*handle)
-            .ok_or_else(|| SimError::InvalidConfig("multibody joint missing".into()))?;
-        let link = mb_j
-            .link(link_id)
-            .ok_or_else(|| SimError::InvalidConfig("multibody link missing".into()))?;
+        let (mb_j, link_id) = joints.get(*handle).ok_or_else(|| SimError::World {
+            what: "multibody joint missing",
+        })?;
+        let link = mb_j.link(link_id).ok_or_else(|| SimError::World {
+            what: "multibody link missing",
+        })?;
         let current = link.joint.coords()[3] as f64;
         if let Some(slot) = disp.get_mut(link.assembly_id()) {
             *slot = (*angle - current) as f32;
         }
     }
-    let (mb, _) = joints
-        .get_mut(first)
-        .ok_or_else(|| SimError::InvalidConfig("multibody missing".into()))?;
+    let (mb, _) = joints.get_mut(first).ok_or_else(|| SimError::World {
+        what: "multibody missing",
+    })?;
     mb.apply_displacements(&disp);
     Ok(mb)
 }
@@ -366,8 +368,8 @@ impl<const N: usize> RobotWorld<N> {
             let handle = physics
                 .multibody_joints
                 .insert(parent, child, builder, true)
-                .ok_or_else(|| {
-                    SimError::InvalidConfig("rapier refused a multibody joint".into())
+                .ok_or_else(|| SimError::World {
+                    what: "rapier refused a multibody joint",
                 })?;
             Ok(Revolute { handle })
         };
@@ -923,10 +925,11 @@ impl ContactSettings {
         non_negative("contact friction", self.friction)?;
         non_negative("contact restitution", self.restitution)?;
         if self.restitution > 1.0 {
-            return Err(SimError::InvalidConfig(format!(
-                "contact restitution must be <= 1, got {}",
-                self.restitution
-            )));
+            return Err(crate::error::invalid(
+                "contact restitution",
+                self.restitution,
+                "<= 1",
+            ));
         }
         positive("contact natural_frequency", self.natural_frequency)?;
         positive("contact damping_ratio", self.damping_ratio)
@@ -1243,8 +1246,11 @@ impl<const N: usize> RobotWorld<N> {
         object: &ObjectHandle,
     ) -> Result<SupportHandle, SimError> {
         use rapier3d::dynamics::CoefficientCombineRule;
-        for (k, side) in size.iter().enumerate() {
-            crate::config::positive(&format!("support size[{k}]"), *side)?;
+        for (name, side) in ["support size x", "support size y", "support size z"]
+            .into_iter()
+            .zip(size.iter())
+        {
+            crate::config::positive(name, *side)?;
         }
         crate::config::non_negative("support friction", friction)?;
         use rapier3d::geometry::{ColliderBuilder, InteractionGroups, InteractionTestMode};

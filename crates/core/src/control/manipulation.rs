@@ -132,12 +132,6 @@ pub fn saturate(x: f64, bound: f64) -> f64 {
     x.max(-bound).min(bound)
 }
 
-/// `x` wrapped to (−π, π].
-pub fn wrap_angle(x: f64) -> f64 {
-    let (s, c) = crate::math::libm_sincos(x);
-    crate::math::atan2(s, c)
-}
-
 /// End-effector position feedback of eq. 169–172: from the current end-effector position
 /// `r_ee`, the object pose `object` and its goal `goal` (all `{W}`), the step Δr and
 /// r_ee(t+1). The goal's yaw error is wrapped to (−π, π] (the paper leaves it unwrapped).
@@ -155,7 +149,7 @@ pub fn end_effector_step(
     check_finite("object goal position r_obj^des", goal.position.as_slice())?;
     check_finite("object yaw ψ_obj / ψ_obj^des", &[object.yaw, goal.yaw])?;
     let position_error = (goal.position - object.position).dot(&directions.n1);
-    let angle_error = wrap_angle(goal.yaw - object.yaw);
+    let angle_error = crate::math::wrap_angle(goal.yaw - object.yaw);
     let delta = directions.n1 * saturate(position_error, config.max_position_error)
         + directions.n2 * (config.angle_gain * saturate(angle_error, config.max_angle_error));
     let next_position = r_ee + delta;

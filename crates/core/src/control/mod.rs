@@ -8,6 +8,8 @@ pub mod manipulation;
 pub mod observer;
 pub mod oscillation;
 pub mod pose;
+pub mod setpoint_gate;
 pub mod step;
 
+pub use setpoint_gate::{GateConfig, Rejection, SetpointGate};
 pub use step::{ControlMethod, FlightController, Payload, RobotEstimate, StepOutput};

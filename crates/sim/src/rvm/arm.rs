@@ -11,7 +11,7 @@
 
 use nalgebra::Vector2;
 
-use super::bar::cross2;
+use super::planar::cross2;
 use crate::SimError;
 
 /// One link of the planar arm.
@@ -65,10 +65,11 @@ impl PlanarArmParams {
     /// Checks 2..=3 links with positive length, mass, inertia ≥ 0 and torque limits > 0.
     pub fn validate(&self) -> Result<(), SimError> {
         if !(2..=3).contains(&self.links.len()) {
-            return Err(SimError::InvalidConfig(format!(
-                "planar arm must have 2 or 3 links, got {}",
-                self.links.len()
-            )));
+            return Err(crate::error::invalid(
+                "planar arm links",
+                self.links.len() as f64,
+                "2 or 3",
+            ));
         }
         for (i, l) in self.links.iter().enumerate() {
             let ok = l.length.is_finite()
@@ -81,9 +82,11 @@ impl PlanarArmParams {
                 && l.max_torque.is_finite()
                 && l.max_torque > 0.0;
             if !ok {
-                return Err(SimError::InvalidConfig(format!(
-                    "arm link {i}: length, mass, torque limit must be > 0 and finite"
-                )));
+                return Err(SimError::Core(aerolink_core::Error::InvalidParameter {
+                    what: "arm link length, mass and torque limit (must be > 0 and finite)",
+                    index: i,
+                    value: f64::NAN,
+                }));
             }
         }
         Ok(())

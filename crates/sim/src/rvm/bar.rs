@@ -21,7 +21,7 @@
 
 use aerolink_analysis::rvm::bar_file::BarSpec;
 use aerolink_core::beam::{Damping, RvmModule};
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector2, Vector3};
+use nalgebra::{Isometry3, Translation3, Vector2, Vector3};
 use rapier3d::dynamics::{
     FixedJointBuilder, IntegrationParameters, MassProperties, MultibodyJointHandle,
     RevoluteJointBuilder, RigidBodyBuilder, RigidBodyHandle,
@@ -30,6 +30,7 @@ use rapier3d::math::Vector as RVec;
 use rapier3d::pipeline::PhysicsWorld;
 
 use super::arm::PlanarArmParams;
+use super::planar::{cross2, planar_isometry, planar_of, PlanarPose};
 use crate::world::{from_rapier_rotation, from_rapier_vector, to_rapier_vector};
 use crate::SimError;
 
@@ -80,55 +81,6 @@ impl Default for BarWorldConfig {
     }
 }
 
-/// Planar pose of a body: position (x, z) [m] and angle ψ of its x axis above world x [rad].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PlanarPose {
-    /// Position in the x–z plane [m].
-    pub position: Vector2<f64>,
-    /// Angle of the body x axis, counter-clockwise from world x towards world z [rad].
-    pub angle: f64,
-}
-
-impl PlanarPose {
-    /// Expresses a world point in this frame (x along the body, z normal to it).
-    pub fn to_local(&self, point: &Vector2<f64>) -> Vector2<f64> {
-        let d = point - self.position;
-        let (s, c) = self.angle.sin_cos();
-        Vector2::new(c * d.x + s * d.y, -s * d.x + c * d.y)
-    }
-
-    /// Maps a local point of this frame to the world.
-    pub fn to_world(&self, local: &Vector2<f64>) -> Vector2<f64> {
-        let (s, c) = self.angle.sin_cos();
-        self.position + Vector2::new(c * local.x - s * local.y, s * local.x + c * local.y)
-    }
-}
-
-/// Planar angle → 3D rotation about −y.
-pub fn planar_rotation(angle: f64) -> UnitQuaternion<f64> {
-    UnitQuaternion::from_axis_angle(&-Vector3::y_axis(), angle)
-}
-
-fn planar_isometry(p: &PlanarPose) -> Isometry3<f64> {
-    Isometry3::from_parts(
-        Translation3::new(p.position.x, 0.0, p.position.y),
-        planar_rotation(p.angle),
-    )
-}
-
-fn planar_of(iso: &Isometry3<f64>) -> PlanarPose {
-    let x_axis = iso.rotation * Vector3::x();
-    PlanarPose {
-        position: Vector2::new(iso.translation.vector.x, iso.translation.vector.z),
-        angle: x_axis.z.atan2(x_axis.x),
-    }
-}
-
-/// 2D cross product r × f (positive counter-clockwise, x towards z).
-pub fn cross2(r: &Vector2<f64>, f: &Vector2<f64>) -> f64 {
-    r.x * f.y - r.y * f.x
-}
-
 /// Loads applied during one physics step.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct BarLoads {
@@ -172,18 +124,21 @@ impl BarWorld {
     ) -> Result<Self, SimError> {
         let n = config.segments;
         if !(2..=400).contains(&n) {
-            return Err(SimError::InvalidConfig(format!(
-                "bar segments must be 2..=400, got {n}"
-            )));
+            return Err(crate::error::invalid(
+                "bar segments",
+                n as f64,
+                "in 2..=400",
+            ));
         }
         if !(config.dt.is_finite() && config.dt > 0.0 && config.dt <= 0.01) {
-            return Err(SimError::InvalidConfig(format!(
-                "bar physics step must be in (0, 0.01] s, got {}",
-                config.dt
-            )));
+            return Err(crate::error::invalid(
+                "bar physics step",
+                config.dt,
+                "in (0, 0.01] s",
+            ));
         }
         if !config.gravity.is_finite() {
-            return Err(SimError::InvalidConfig("gravity must be finite".into()));
+            return Err(crate::error::invalid("gravity", config.gravity, "finite"));
         }
         spec.bar.validate().map_err(SimError::Core)?;
         let length = spec.bar.length;
@@ -192,10 +147,13 @@ impl BarWorld {
         }
         let (alpha, beta) = match spec.damping {
             Damping::Rayleigh { alpha, beta } => (alpha, beta),
-            Damping::Ratio(_) => return Err(SimError::InvalidConfig(
-                "the simulated bar needs Rayleigh damping (rayleigh_alpha/beta in the bar file)"
-                    .into(),
-            )),
+            Damping::Ratio(ratio) => {
+                return Err(crate::error::invalid(
+                    "bar damping ratio",
+                    ratio,
+                    "given as Rayleigh damping (rayleigh_alpha/beta in the bar file) for the simulated bar",
+                ))
+            }
         };
         let dl = length / n as f64;
         let rho_a = spec.bar.mass_per_length();
@@ -227,11 +185,11 @@ impl BarWorld {
             BarMount::Arm { params, base, q } => {
                 params.validate()?;
                 if q.len() != params.links.len() {
-                    return Err(SimError::InvalidConfig(format!(
-                        "arm initial joints: expected {}, got {}",
-                        params.links.len(),
-                        q.len()
-                    )));
+                    return Err(SimError::Core(aerolink_core::Error::WrongLength {
+                        what: "arm initial joints",
+                        expected: params.links.len(),
+                        got: q.len(),
+                    }));
                 }
                 (*base, Some(params.clone()))
             }
@@ -251,7 +209,9 @@ impl BarWorld {
                 .local_anchor2(RVec::ZERO)
                 .contacts_enabled(false)
         };
-        let refused = || SimError::InvalidConfig("rapier refused a multibody joint".into());
+        let refused = || SimError::World {
+            what: "rapier refused a multibody joint",
+        };
         let mut parent = base;
         let mut parent_len = 0.0;
         let mut arm_links = Vec::new();
@@ -290,9 +250,9 @@ impl BarWorld {
             let s = ((m.position / dl).floor() as usize).min(n - 1);
             let offset = m.position - s as f64 * dl;
             let h = physics.bodies.insert(body(m.mass, 0.0, m.inertia));
-            let seg = *segments
-                .get(s)
-                .ok_or_else(|| SimError::InvalidConfig("module segment missing".into()))?;
+            let seg = *segments.get(s).ok_or_else(|| SimError::World {
+                what: "module segment missing",
+            })?;
             physics
                 .multibody_joints
                 .insert(
@@ -334,16 +294,18 @@ impl BarWorld {
             gravity: config.gravity,
         };
         // Collapse the fixed root, clear rapier's default joint damping, set the springs.
-        let first = *world
-            .bar_joints
-            .first()
-            .ok_or_else(|| SimError::InvalidConfig("bar without joints".into()))?;
+        let first = *world.bar_joints.first().ok_or_else(|| SimError::World {
+            what: "bar without joints",
+        })?;
         {
             let physics = &mut world.physics;
-            let (mb, _) = physics
-                .multibody_joints
-                .get_mut(first)
-                .ok_or_else(|| SimError::InvalidConfig("multibody missing".into()))?;
+            let (mb, _) =
+                physics
+                    .multibody_joints
+                    .get_mut(first)
+                    .ok_or_else(|| SimError::World {
+                        what: "multibody missing",
+                    })?;
             mb.forward_kinematics(&physics.bodies, true);
             mb.damping_mut().fill(0.0);
         }
@@ -353,7 +315,9 @@ impl BarWorld {
             let (mb, id) = physics
                 .multibody_joints
                 .get_mut(*h)
-                .ok_or_else(|| SimError::InvalidConfig("bar joint missing".into()))?;
+                .ok_or_else(|| SimError::World {
+                    what: "bar joint missing",
+                })?;
             let dof = mb.link(id).map(|l| l.assembly_id());
             if let Some(link) = mb.link_mut(id) {
                 link.joint.set_spring(3, k as f32, 0.0);
@@ -385,7 +349,9 @@ impl BarWorld {
             )
             .collect();
         if self.bar_joints.is_empty() {
-            return Err(SimError::InvalidConfig("bar without joints".into()));
+            return Err(SimError::World {
+                what: "bar without joints",
+            });
         }
         let physics = &mut self.physics;
         let mb = crate::world::displace_revolute_joints(
@@ -876,9 +842,10 @@ pub fn static_equilibrium(
         }
         let rhs = nalgebra::DVector::from_vec(r.iter().map(|v| -v).collect());
         let Some(step) = jac.lu().solve(&rhs) else {
-            return Err(SimError::InvalidConfig(
-                "static equilibrium: singular Jacobian".into(),
-            ));
+            return Err(SimError::NotConverged {
+                what: "static equilibrium (singular Jacobian)",
+                residual: f64::NAN,
+            });
         };
         // Backtracking line search on the residual norm.
         let mut t = 1.0;
@@ -899,10 +866,10 @@ pub fn static_equilibrium(
     let (r, tip) = residual(&theta);
     let converged = norm(&r) < 1e-6 * scale.max(1.0);
     if !converged || !tip.is_finite() {
-        return Err(SimError::InvalidConfig(format!(
-            "static equilibrium did not converge (residual {})",
-            norm(&r)
-        )));
+        return Err(SimError::NotConverged {
+            what: "static equilibrium",
+            residual: norm(&r),
+        });
     }
     Ok((theta, tip))
 }

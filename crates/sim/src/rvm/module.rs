@@ -67,11 +67,17 @@ impl RvmActuator {
         let positions = [v(r1), v(r2)];
         let m = Matrix2::new(u1[0], u2[0], u1[2], u2[2]);
         let allocation = m.try_inverse().ok_or_else(|| {
-            SimError::InvalidConfig("module design: rotor directions do not span x–z".into())
+            crate::error::invalid(
+                "module design rotor directions",
+                f64::NAN,
+                "spanning the x–z plane",
+            )
         })?;
         if !(settings.time_constant > 0.0 && settings.f_max > settings.f_min) {
-            return Err(SimError::InvalidConfig(
-                "rotor settings: need time constant > 0 and f_max > f_min".into(),
+            return Err(crate::error::invalid(
+                "rotor settings time_constant, f_max > f_min",
+                settings.time_constant,
+                "> 0 with f_max > f_min",
             ));
         }
         Ok(Self {

@@ -62,17 +62,6 @@ pub fn up_of(target: &Vector6<f64>) -> Vector3<f64> {
     }
 }
 
-fn wrap_angle(a: f64) -> f64 {
-    let two_pi = 2.0 * core::f64::consts::PI;
-    let mut x = a % two_pi;
-    if x > core::f64::consts::PI {
-        x -= two_pi;
-    } else if x <= -core::f64::consts::PI {
-        x += two_pi;
-    }
-    x
-}
-
 /// What the avoidance keeps between cycles: the hysteresis state and the roll offset applied.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct AvoidanceState {
@@ -155,7 +144,7 @@ pub fn avoid<const N: usize>(
         let sign = if state.applied_offset != 0.0 {
             // Keep the side already taken: no flip through the singular pose.
             state.applied_offset.signum()
-        } else if wrap_angle(phi_pivot - nu) >= 0.0 {
+        } else if crate::math::wrap_angle(phi_pivot - nu) >= 0.0 {
             1.0
         } else {
             -1.0

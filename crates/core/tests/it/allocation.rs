@@ -1,0 +1,522 @@
+//! The two-stage allocation (DRAGON paper, eq. 45–76): residuals, limits, optimality.
+//!
+//! * 1,000 random poses and near-hover wrenches: the stage-1 residual on the truncated wrench and
+//!   the final residual on the full wrench are ≤ 1e-6 unless the result is flagged; thrusts stay
+//!   within their limits.
+//! * With the {G}→{F} offset and the gimbal modules' CoG offsets zeroed, stage 1 equals the
+//!   closed form of eq. 50 computed here with an SVD pseudo-inverse.
+//! * With the real offsets, ‖λ‖ of stage 1 equals an independent multi-start Lagrange–Newton
+//!   solve of eq. 45 (finite-difference derivatives) to 1e-6 relative, and the KKT conditions hold.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::indexing_slicing,
+    clippy::panic,
+    clippy::std_instead_of_core,
+    clippy::needless_range_loop,
+    clippy::approx_constant
+)]
+
+use crate::common;
+
+use aerolink_core::control::allocation::{
+    AllocationMethod, AllocationRequest, AllocationStatus, Allocator, AllocatorConfig, Command,
+};
+use aerolink_core::math::rpy_rotation;
+use aerolink_core::multilink::kinematics::Kinematics;
+use aerolink_core::multilink::wrench::{achieved_wrench, vectored_force_block};
+use aerolink_core::multilink::{JointAngles, RobotModel, RobotParams, DRAGON_QUAD};
+use common::{random_joints, Rng};
+use nalgebra::{DMatrix, DVector, Vector3, Vector6};
+
+fn hover_wrench(model: &RobotModel<4>, rng: &mut Rng, tilt: f64) -> Vector6<f64> {
+    let r = rpy_rotation(
+        rng.uniform(-tilt, tilt),
+        rng.uniform(-tilt, tilt),
+        rng.uniform(-3.0, 3.0),
+    );
+    let f = r.transpose() * Vector3::new(0.0, 0.0, model.total_mass() * model.gravity());
+    Vector6::new(f.x, f.y, f.z, 0.0, 0.0, 0.0)
+}
+
+#[test]
+fn random_poses_meet_the_wrench_or_are_flagged() {
+    let model = RobotModel::new(DRAGON_QUAD).unwrap();
+    let mut rng = Rng(42);
+    let mut flagged = 0;
+    let mut statuses = std::collections::BTreeMap::new();
+    let mut worst_stage1: f64 = 0.0;
+    let mut worst_final: f64 = 0.0;
+    for _ in 0..1000 {
+        let q = random_joints(&mut rng, model.params(), 0.0);
+        let kin = model.kinematics(&q, &[0.0; 4], &[0.0; 4]).unwrap();
+        let hover = hover_wrench(&model, &mut rng, 0.3);
+        let mut d_term = Vector6::zeros();
+        for v in d_term.iter_mut() {
+            *v = rng.normal() * 0.1;
+        }
+        let mut request = AllocationRequest::wrench(hover + d_term);
+        request.truncated = hover;
+        let mut allocator = Allocator::new(AllocatorConfig::default());
+        let mut command = Command::default();
+        let report = allocator
+            .allocate(&model, &kin, &request, &mut command)
+            .unwrap();
+        for (i, l) in command.lambda.iter().enumerate() {
+            let g = &model.params().links[i].gimbal;
+            assert!(*l >= g.thrust_min && *l <= g.thrust_max, "thrust {i} = {l}");
+        }
+        // Recompute the residual independently from the returned command.
+        let k = model.kinematics(&q, &command.phi, &command.theta).unwrap();
+        let recomputed = (request.full - achieved_wrench(&k, &command.lambda)).norm();
+        assert!((recomputed - report.residual).abs() < 1e-9);
+        if report.status == AllocationStatus::Converged {
+            worst_stage1 = worst_stage1.max(report.truncated_residual);
+            worst_final = worst_final.max(recomputed);
+            assert!(report.truncated_residual <= 1e-6, "{report:?}");
+            assert!(recomputed <= 1e-6, "{report:?}");
+        } else {
+            flagged += 1;
+            *statuses
+                .entry(format!(
+                    "{:?} lt={:?} sing={} s1={} s2={} clamp={}",
+                    report.status,
+                    report.sr_damping.is_some(),
+                    report.singularity_avoidance,
+                    report.stage1.converged,
+                    report.stage2.converged,
+                    report.thrust_clamped
+                ))
+                .or_insert(0) += 1;
+        }
+    }
+    eprintln!("{statuses:#?}");
+    eprintln!("flagged {flagged} of 1000; worst stage-1 {worst_stage1:e}, final {worst_final:e}");
+    assert!(flagged < 500, "{flagged} of 1000 flagged");
+}
+
+/// F = Q̃⁺ w by an SVD pseudo-inverse of the 6 × 3N matrix (eq. 50).
+fn closed_form<const N: usize>(kin: &Kinematics<N>, w: &Vector6<f64>) -> Vec<f64> {
+    let mut q = DMatrix::<f64>::zeros(6, 3 * N);
+    for i in 0..N {
+        let b = vectored_force_block(kin, i).unwrap();
+        q.view_mut((0, 3 * i), (6, 3)).copy_from(&b);
+    }
+    let pinv = q.clone().pseudo_inverse(1e-12).unwrap();
+    let f = pinv * DVector::from_column_slice(w.as_slice());
+    (0..N).map(|i| f.rows(3 * i, 3).norm()).collect()
+}
+
+#[test]
+fn stage_one_equals_the_closed_form_when_the_gimbal_offsets_are_zero() {
+    let mut params = DRAGON_QUAD;
+    for l in params.links.iter_mut() {
+        l.gimbal.pitch_offset = 0.0;
+        l.gimbal.roll_module.cog = [0.0; 3];
+        l.gimbal.pitch_module.cog = [0.0; 3];
+    }
+    let model = RobotModel::new(params).unwrap();
+    let mut rng = Rng(7);
+    for _ in 0..100 {
+        let q = random_joints(&mut rng, model.params(), 0.0);
+        let kin = model.kinematics(&q, &[0.0; 4], &[0.0; 4]).unwrap();
+        let w = hover_wrench(&model, &mut rng, 0.3);
+        let expected = closed_form(&kin, &w);
+        let mut allocator = Allocator::new(AllocatorConfig {
+            method: AllocationMethod::Conventional,
+            ..AllocatorConfig::default()
+        });
+        let mut command = Command::default();
+        let report = allocator
+            .allocate(&model, &kin, &AllocationRequest::wrench(w), &mut command)
+            .unwrap();
+        if report.thrust_clamped {
+            continue;
+        }
+        for i in 0..4 {
+            assert!(
+                (command.lambda[i] - expected[i]).abs() <= 1e-9 * expected[i].max(1.0),
+                "rotor {i}: {} vs {}",
+                command.lambda[i],
+                expected[i]
+            );
+        }
+    }
+}
+
+/// Independent solve of eq. 45: Lagrange–Newton on x = (λ, φ, θ) with finite-difference
+/// derivatives of c(x) = Q(θ, φ) λ − w, from several starts; returns the smallest ‖λ‖ found.
+fn independent_minimum<const N: usize>(
+    params: &RobotParams<N>,
+    q: &JointAngles<N>,
+    w: &Vector6<f64>,
+    starts: &[Vec<f64>],
+) -> Option<f64> {
+    let n = 3 * N;
+    let c = |x: &DVector<f64>| -> DVector<f64> {
+        let mut lambda = [0.0; N];
+        let mut phi = [0.0; N];
+        let mut theta = [0.0; N];
+        for i in 0..N {
+            lambda[i] = x[i];
+            phi[i] = x[N + i];
+            theta[i] = x[2 * N + i];
+        }
+        let kin = Kinematics::compute(params, q, &phi, &theta).unwrap();
+        DVector::from_column_slice((achieved_wrench(&kin, &lambda) - w).as_slice())
+    };
+    // Five-point differences: truncation O(h⁴) and round-off O(1e-16/h) both ≈ 1e-12 at h = 1e-3.
+    let jac = |x: &DVector<f64>| -> DMatrix<f64> {
+        let h = 1e-3;
+        let mut j = DMatrix::zeros(6, n);
+        for k in 0..n {
+            let at = |d: f64| {
+                let mut y = x.clone();
+                y[k] += d;
+                c(&y)
+            };
+            j.set_column(
+                k,
+                &((at(-2.0 * h) - at(2.0 * h) + (at(h) - at(-h)) * 8.0) / (12.0 * h)),
+            );
+        }
+        j
+    };
+    let mut best: Option<f64> = None;
+    for start in starts {
+        let mut x = DVector::from_column_slice(start);
+        // Multiplier estimate μ = (J Jᵀ)⁻¹ J ∇f, so that the Lagrangian's Hessian carries the
+        // constraint curvature from the first step (with μ = 0 the KKT matrix is singular).
+        let mut mu = {
+            let j = jac(&x);
+            let mut grad_f = DVector::zeros(n);
+            for i in 0..N {
+                grad_f[i] = x[i];
+            }
+            (&j * j.transpose())
+                .lu()
+                .solve(&(&j * grad_f))
+                .unwrap_or(DVector::zeros(6))
+        };
+        let mut ok = false;
+        for _ in 0..60 {
+            let j = jac(&x);
+            let mut grad_f = DVector::zeros(n);
+            for i in 0..N {
+                grad_f[i] = x[i];
+            }
+            let grad_l = &grad_f - j.transpose() * &mu;
+            let cx = c(&x);
+            if grad_l.norm() < 1e-7 && cx.norm() < 1e-9 {
+                ok = true;
+                break;
+            }
+            // Hessian of the Lagrangian by differences of its gradient.
+            let h = 1e-4;
+            let mut hess = DMatrix::zeros(n, n);
+            for k in 0..n {
+                let mut xp = x.clone();
+                let mut xm = x.clone();
+                xp[k] += h;
+                xm[k] -= h;
+                let gp = {
+                    let mut g = DVector::zeros(n);
+                    for i in 0..N {
+                        g[i] = xp[i];
+                    }
+                    g - jac(&xp).transpose() * &mu
+                };
+                let gm = {
+                    let mut g = DVector::zeros(n);
+                    for i in 0..N {
+                        g[i] = xm[i];
+                    }
+                    g - jac(&xm).transpose() * &mu
+                };
+                hess.set_column(k, &((gp - gm) / (2.0 * h)));
+            }
+            let hess = (&hess + hess.transpose()) * 0.5;
+            let mut kkt = DMatrix::zeros(n + 6, n + 6);
+            kkt.view_mut((0, 0), (n, n)).copy_from(&hess);
+            kkt.view_mut((0, n), (n, 6)).copy_from(&(-j.transpose()));
+            kkt.view_mut((n, 0), (6, n)).copy_from(&j);
+            let mut rhs = DVector::zeros(n + 6);
+            rhs.rows_mut(0, n).copy_from(&(-&grad_l));
+            rhs.rows_mut(n, 6).copy_from(&(-&cx));
+            let Ok(step) = kkt.svd(true, true).solve(&rhs, 1e-12) else {
+                break;
+            };
+            x += step.rows(0, n);
+            mu += step.rows(n, 6);
+        }
+        if ok {
+            let norm = x.rows(0, N).norm();
+            if best.is_none_or(|b| norm < b) {
+                best = Some(norm);
+            }
+        }
+    }
+    best
+}
+
+#[test]
+fn stage_one_reaches_the_constrained_minimum_of_eq_45() {
+    let model = RobotModel::new(DRAGON_QUAD).unwrap();
+    let mut rng = Rng(99);
+    let mut compared = 0;
+    for _ in 0..12 {
+        let q = random_joints(&mut rng, model.params(), 0.1);
+        let kin = model.kinematics(&q, &[0.0; 4], &[0.0; 4]).unwrap();
+        let w = hover_wrench(&model, &mut rng, 0.2);
+        let mut allocator = Allocator::new(AllocatorConfig {
+            method: AllocationMethod::Conventional,
+            ..AllocatorConfig::default()
+        });
+        let mut command = Command::default();
+        let report = allocator
+            .allocate(&model, &kin, &AllocationRequest::wrench(w), &mut command)
+            .unwrap();
+        if report.status != AllocationStatus::Converged {
+            eprintln!("not converged: {report:?}");
+            continue;
+        }
+        assert!(report.stage1.kkt_residual <= 1e-6, "{report:?}");
+        let ours: f64 = command.lambda.iter().map(|l| l * l).sum::<f64>().sqrt();
+        // Starts: ours perturbed, and the closed form at zero gimbal angles, perturbed.
+        let mut starts = Vec::new();
+        for s in 0..4 {
+            let mut x = Vec::new();
+            x.extend(
+                command
+                    .lambda
+                    .iter()
+                    .map(|l| l * (1.0 + 0.05 * rng.normal())),
+            );
+            x.extend(command.phi.iter().map(|p| p + 0.05 * rng.normal()));
+            x.extend(command.theta.iter().map(|t| t + 0.05 * rng.normal()));
+            if s == 0 {
+                x.clear();
+                x.extend([w.norm() / 4.0; 4]);
+                x.extend([0.0; 8]);
+            }
+            starts.push(x);
+        }
+        let Some(reference) = independent_minimum(model.params(), &q, &w, &starts) else {
+            eprintln!("independent solve failed");
+            continue;
+        };
+        compared += 1;
+        assert!(
+            (ours - reference).abs() <= 1e-6 * reference,
+            "‖λ‖ {ours} vs independent {reference}"
+        );
+    }
+    assert!(compared >= 8, "only {compared} poses compared");
+}
+
+#[test]
+fn literal_hover_in_the_normal_form_matches_the_data_files_independent_figures() {
+    // shared/data/dragon_quad.json, paper_era_2021.derived_by_us."square_yaw1.57":
+    // hover thrusts [15.717, 20.784, 20.345, 15.278] N at zero gimbal angles (pseudo-inverse).
+    let model = RobotModel::new(DRAGON_QUAD).unwrap();
+    let q = JointAngles::from_slice(&[0.0, 1.57, 0.0, 1.57, 0.0, 1.57]).unwrap();
+    let kin = model.kinematics(&q, &[0.0; 4], &[0.0; 4]).unwrap();
+    let w = Vector6::new(
+        0.0,
+        0.0,
+        model.total_mass() * model.gravity(),
+        0.0,
+        0.0,
+        0.0,
+    );
+    let mut allocator = Allocator::new(AllocatorConfig {
+        method: AllocationMethod::Paper,
+        ..AllocatorConfig::default()
+    });
+    let mut command = Command::default();
+    allocator
+        .allocate(&model, &kin, &AllocationRequest::wrench(w), &mut command)
+        .unwrap();
+    let expected = [15.717, 20.784, 20.345, 15.278];
+    for i in 0..4 {
+        assert!(
+            (command.lambda[i] - expected[i]).abs() < 2e-3,
+            "{:?}",
+            command.lambda
+        );
+    }
+}
+
+#[test]
+fn singularity_avoidance_raises_the_collapsed_tau_min_of_the_fig6c_pose() {
+    // Sec. 3.6.2, Fig. 7–8: with φ fixed at the hover allocation the torque controllability
+    // collapses (paper 0.02); moving the pivot rotor's roll and re-allocating raises it (0.26).
+    use aerolink_core::multilink::quad::{fig6c_attitude, NORMAL_FORM};
+    let model = RobotModel::new(DRAGON_QUAD).unwrap();
+    let q = JointAngles::from_slice(&NORMAL_FORM).unwrap();
+    let kin = model.kinematics(&q, &[0.0; 4], &[0.0; 4]).unwrap();
+    let f =
+        fig6c_attitude().transpose() * Vector3::new(0.0, 0.0, model.total_mass() * model.gravity());
+    let w = Vector6::new(f.x, f.y, f.z, 0.0, 0.0, 0.0);
+    let run = |avoid: bool| {
+        let mut allocator = Allocator::new(AllocatorConfig {
+            singularity_avoidance: avoid,
+            roll_offset_rate: f64::INFINITY,
+            ..AllocatorConfig::default()
+        });
+        let mut command = Command::default();
+        let report = allocator
+            .allocate(&model, &kin, &AllocationRequest::wrench(w), &mut command)
+            .unwrap();
+        let k = model.kinematics(&q, &command.phi, &command.theta).unwrap();
+        let tau = aerolink_core::multilink::feasibility::tau_min_fixed_phi(&k);
+        assert!((tau - report.tau_min_fixed_phi).abs() < 1e-12);
+        (report, tau)
+    };
+    let (off, tau_off) = run(false);
+    let (on, tau_on) = run(true);
+    eprintln!(
+        "τ'_min without avoidance {tau_off:.4}, with {tau_on:.4} (offset {:.2} rad)",
+        on.roll_offset
+    );
+    assert!(!off.singularity_avoidance && on.singularity_avoidance);
+    assert!(tau_off < 0.05, "collapse expected, got {tau_off}");
+    assert!(tau_on > 3.0 * tau_off && tau_on >= AllocatorConfig::default().tau_min_threshold);
+    assert!(on.residual <= 1e-6 && off.residual <= 1e-6);
+}
+
+#[test]
+fn the_paper_iteration_stops_above_the_minimum_of_eq_45() {
+    // Measures how far the literal iteration (eq. 50–53, 60–61) ends above the constrained
+    // minimum: never below it (the minimum is a minimum), and by how much (README figure).
+    let model = RobotModel::new(DRAGON_QUAD).unwrap();
+    let mut rng = Rng(2024);
+    let mut gaps = Vec::new();
+    for _ in 0..300 {
+        let q = random_joints(&mut rng, model.params(), 0.0);
+        let kin = model.kinematics(&q, &[0.0; 4], &[0.0; 4]).unwrap();
+        let w = hover_wrench(&model, &mut rng, 0.3);
+        let norm = |method| {
+            let mut allocator = Allocator::new(AllocatorConfig {
+                method,
+                singularity_avoidance: false,
+                ..AllocatorConfig::default()
+            });
+            let mut command = Command::default();
+            let r = allocator
+                .allocate(&model, &kin, &AllocationRequest::wrench(w), &mut command)
+                .unwrap();
+            (
+                r.status,
+                command.lambda.iter().map(|l| l * l).sum::<f64>().sqrt(),
+            )
+        };
+        let (s_opt, optimal) = norm(AllocationMethod::TwoStage);
+        let (s_lit, literal) = norm(AllocationMethod::Paper);
+        if s_opt == AllocationStatus::Converged && s_lit == AllocationStatus::Converged {
+            assert!(
+                literal >= optimal * (1.0 - 1e-9),
+                "literal {literal} below optimum {optimal}"
+            );
+            gaps.push((literal - optimal) / optimal);
+        }
+    }
+    gaps.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    let mean = gaps.iter().sum::<f64>() / gaps.len() as f64;
+    eprintln!(
+        "literal vs minimum over {} poses: mean {:.3e}, median {:.3e}, 95% {:.3e}, max {:.3e} (relative ‖λ‖ excess)",
+        gaps.len(),
+        mean,
+        gaps[gaps.len() / 2],
+        gaps[gaps.len() * 95 / 100],
+        gaps[gaps.len() - 1]
+    );
+    assert!(gaps.len() > 200);
+}
+
+#[test]
+fn large_thrust_avoidance_bounds_the_thrust_jump_from_stage_one() {
+    // Alg. 1: with a large D-term wrench the refined thrusts jump from the rough ones; with the
+    // avoidance on, ‖λ − λ_tr‖∞ ≤ Δλ (or ε_sr is at its cap), and the full wrench is met less
+    // exactly than without it.
+    let model = RobotModel::new(DRAGON_QUAD).unwrap();
+    let q = JointAngles::from_slice(&[0.0, 1.5708, 0.0, 1.5708, 0.0, 1.5708]).unwrap();
+    let kin = model.kinematics(&q, &[0.0; 4], &[0.0; 4]).unwrap();
+    let hover = Vector6::new(
+        0.0,
+        0.0,
+        model.total_mass() * model.gravity(),
+        0.0,
+        0.0,
+        0.0,
+    );
+    let mut request =
+        AllocationRequest::wrench(hover + Vector6::new(3.0, -2.0, 4.0, 1.5, -1.0, 0.8));
+    request.truncated = hover;
+    let run = |on: bool| {
+        let config = AllocatorConfig {
+            large_thrust_avoidance: on,
+            ..AllocatorConfig::default()
+        };
+        let mut allocator = Allocator::new(config);
+        let mut command = Command::default();
+        let report = allocator
+            .allocate(&model, &kin, &request, &mut command)
+            .unwrap();
+        let mut stage1 = Allocator::new(config);
+        let mut rough = Command::default();
+        let r = stage1
+            .allocate(&model, &kin, &AllocationRequest::wrench(hover), &mut rough)
+            .unwrap();
+        assert_eq!(r.status, AllocationStatus::Converged);
+        let gap = command
+            .lambda
+            .iter()
+            .zip(rough.lambda.iter())
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        (report, gap)
+    };
+    let (off, gap_off) = run(false);
+    let (on, gap_on) = run(true);
+    let threshold = AllocatorConfig::default().thrust_gap_threshold;
+    assert!(
+        gap_off > threshold,
+        "the test wrench must trigger Alg. 1 (gap {gap_off})"
+    );
+    assert_eq!(on.status, AllocationStatus::LargeThrustAvoidance);
+    assert!(on.sr_damping.is_some());
+    assert!(gap_on <= threshold + 1e-9, "gap {gap_on} > Δλ");
+    assert!(on.residual > off.residual);
+    assert!(off.residual <= 1e-6);
+}
+
+#[test]
+fn the_avoidance_offset_ramps_in_at_its_rate_and_holds() {
+    // With the default rate (0.02 rad per cycle) repeated allocations of the Fig. 6(c) hover
+    // move the pivot roll offset by at most the rate each cycle until it reaches Δφ.
+    use aerolink_core::multilink::quad::{fig6c_attitude, NORMAL_FORM};
+    let model = RobotModel::new(DRAGON_QUAD).unwrap();
+    let q = JointAngles::from_slice(&NORMAL_FORM).unwrap();
+    let f =
+        fig6c_attitude().transpose() * Vector3::new(0.0, 0.0, model.total_mass() * model.gravity());
+    let w = Vector6::new(f.x, f.y, f.z, 0.0, 0.0, 0.0);
+    let config = AllocatorConfig::default();
+    let mut allocator = Allocator::new(config);
+    let mut command = Command::default();
+    let mut kin = model.kinematics(&q, &[0.0; 4], &[0.0; 4]).unwrap();
+    let mut previous = 0.0_f64;
+    for cycle in 0..40 {
+        let report = allocator
+            .allocate(&model, &kin, &AllocationRequest::wrench(w), &mut command)
+            .unwrap();
+        assert!((report.roll_offset.abs() - previous.abs()) <= config.roll_offset_rate + 1e-12);
+        assert!(report.residual <= 1e-6, "cycle {cycle}: {report:?}");
+        previous = report.roll_offset;
+        kin = model.kinematics(&q, &command.phi, &command.theta).unwrap();
+    }
+    assert!(
+        (previous.abs() - config.roll_offset).abs() < 1e-9,
+        "offset {previous}"
+    );
+}

@@ -1,0 +1,13 @@
+//! Integration tests of aerolink-core, one test binary (the zero-allocation test keeps its own
+//! binary: it installs a counting global allocator).
+
+mod common;
+
+mod allocation;
+mod feasibility_brute_force;
+mod jacobians;
+mod kinematics_cross_check;
+mod manipulation;
+mod observer_response;
+mod payload;
+mod stability_routh;

@@ -1,0 +1,3 @@
+//! Integration tests of aerolink-ipc (one test binary).
+
+mod round_trip;

@@ -1,0 +1,656 @@
+//! The flight scenarios of the DRAGON paper (Sec. 5.2) run in the simulator with the core's
+//! controller, and their metrics.
+//!
+//! * `hover`: the normal form q = [0, π/2, 0, π/2, 0, π/2], 20 s.
+//! * `transform`: the aerial transformation of Fig. 12, from the normal form to
+//!   [−0.6, −π/2, −0.6, 0, 0, π/2] at the joint speed limit, then hover.
+//! * `vertical-rhombus`: hover in the pose of Fig. 6(c)/Fig. 15 (the normal form in a vertical
+//!   plane, every link tilted 45°), singularity avoidance on.
+//!
+//! The controller sees only the sensors (motion capture with noise and latency, gyro, encoders)
+//! and runs at the configured rate with a zero-order hold; the metrics use the true state.
+
+use std::time::Instant;
+
+use aerolink_core::control::allocation::AllocatorConfig;
+use aerolink_core::control::pose::{attitude_error, PoseGains, PoseSetpoint};
+use aerolink_core::control::{ControlMethod, FlightController as CoreController};
+use aerolink_core::multilink::quad::{fig6c_attitude, NORMAL_FORM};
+use aerolink_core::multilink::{JointAngles, RobotModel};
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+use serde_json::{json, Value};
+
+use crate::error::ScenarioError;
+use aerolink_sim::config::SimConfig;
+use aerolink_sim::controller::{
+    ActuatorCommand, ControlDiagnostics, ControllerError, ControllerOutput, FlightController,
+};
+use aerolink_sim::sensors::SensorReadings;
+use aerolink_sim::SimError;
+use aerolink_sim::{InitialState, RunOutcome, SimObserver, Simulation};
+
+/// The flight scenarios.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Scenario {
+    /// Hover in the normal form.
+    Hover,
+    /// The aerial transformation of Fig. 12.
+    Transform,
+    /// Hover in the Fig. 6(c)/Fig. 15 pose.
+    VerticalRhombus,
+    /// Hover in the normal form, pushed at the end of the last link.
+    Disturbance,
+}
+
+/// The push of the `disturbance` scenario: 20 N sideways (world y) for 0.1 s (2 N s) at the
+/// end of link 4, 5 s into the run.
+pub const DISTURBANCE_PUSH: aerolink_sim::simulation::ExternalPush =
+    aerolink_sim::simulation::ExternalPush {
+        link: 3,
+        force: Vector3::new(0.0, 20.0, 0.0),
+        start: 5.0,
+        duration: 0.1,
+    };
+
+impl Scenario {
+    /// Every variant, in the registry's order.
+    pub const ALL: [Scenario; 4] = [
+        Scenario::Hover,
+        Scenario::Transform,
+        Scenario::VerticalRhombus,
+        Scenario::Disturbance,
+    ];
+
+    /// Parses a CLI name.
+    pub fn from_name(name: &str) -> Option<Self> {
+        match crate::registry::find(name)?.id {
+            crate::registry::ScenarioId::Flight(s) => Some(s),
+            _ => None,
+        }
+    }
+
+    /// The CLI name.
+    pub fn name(&self) -> &'static str {
+        crate::registry::name_of(crate::registry::ScenarioId::Flight(*self))
+    }
+
+    /// One-line description (from the registry).
+    pub fn description(&self) -> &'static str {
+        crate::registry::info(crate::registry::ScenarioId::Flight(*self))
+            .map_or("", |s| s.description)
+    }
+
+    /// Default duration [s].
+    pub fn default_duration(&self) -> f64 {
+        match self {
+            Scenario::Transform => 30.0,
+            Scenario::Disturbance => 15.0,
+            _ => 20.0,
+        }
+    }
+
+    /// Desired attitude `{W}R_{CoG}` of the scenario.
+    pub fn attitude(&self) -> Matrix3<f64> {
+        match self {
+            Scenario::VerticalRhombus => fig6c_attitude(),
+            _ => Matrix3::identity(),
+        }
+    }
+
+    /// Joint angles at the start and the end.
+    pub fn joints(&self) -> ([f64; 6], [f64; 6]) {
+        let end = match self {
+            Scenario::Transform => [
+                -0.6,
+                -core::f64::consts::FRAC_PI_2,
+                -0.6,
+                0.0,
+                0.0,
+                core::f64::consts::FRAC_PI_2,
+            ],
+            _ => NORMAL_FORM,
+        };
+        (NORMAL_FORM, end)
+    }
+}
+
+/// Settings of a scenario run.
+#[derive(Debug, Clone)]
+pub struct ScenarioOptions {
+    /// Control method, default [`ControlMethod::Proposed`].
+    pub method: ControlMethod,
+    /// Simulated duration [s]; `None` = the scenario's default.
+    pub duration: Option<f64>,
+    /// Simulator settings (physics step, control rate, noise, servo gains, seed).
+    pub config: SimConfig,
+    /// Metrics ignore the first `settle_time` seconds [s], default 2.
+    pub settle_time: f64,
+    /// When the joint motion of `transform` starts [s], default 2.
+    pub motion_start: f64,
+    /// Allocator settings (singularity and large-thrust avoidance, thresholds).
+    pub allocator: AllocatorConfig,
+    /// Raised (e.g. by Ctrl-C) to stop the run early; the logs stay valid.
+    pub stop_flag: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
+}
+
+impl Default for ScenarioOptions {
+    fn default() -> Self {
+        Self {
+            method: ControlMethod::Proposed,
+            duration: None,
+            config: SimConfig::default(),
+            settle_time: 2.0,
+            motion_start: 2.0,
+            allocator: AllocatorConfig::default(),
+            stop_flag: None,
+        }
+    }
+}
+
+/// The core's controller behind the simulator's controller interface: sensor readings →
+/// [`RobotEstimate`] → [`CoreController::step`] → actuator command; joint targets follow the
+/// scenario at the joint speed limit.
+pub struct CoreFlightController<const N: usize> {
+    controller: CoreController<N>,
+    setpoint: PoseSetpoint,
+    joints_start: JointAngles<N>,
+    joints_end: JointAngles<N>,
+    motion_start: f64,
+    max_speed: f64,
+    last_time: Option<f64>,
+    internal_forces: [Vector3<f64>; N],
+    /// The last step's diagnostics, for metrics.
+    pub last: Option<aerolink_core::control::StepOutput<N>>,
+}
+
+impl<const N: usize> CoreFlightController<N> {
+    /// A controller hovering at `position` (CoG, world) with `attitude`, moving the joints from
+    /// `start` to `end` from time `motion_start` at `max_speed`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        model: RobotModel<N>,
+        method: ControlMethod,
+        allocator: AllocatorConfig,
+        position: Vector3<f64>,
+        attitude: Matrix3<f64>,
+        start: JointAngles<N>,
+        end: JointAngles<N>,
+        motion_start: f64,
+        max_speed: f64,
+    ) -> Result<Self, ScenarioError> {
+        let controller = CoreController::new(model, method, PoseGains::default(), allocator)?;
+        Ok(Self {
+            controller,
+            setpoint: PoseSetpoint {
+                position,
+                attitude,
+                ..PoseSetpoint::default()
+            },
+            joints_start: start,
+            joints_end: end,
+            motion_start,
+            max_speed,
+            last_time: None,
+            internal_forces: [Vector3::zeros(); N],
+            last: None,
+        })
+    }
+
+    /// Replaces the CoG setpoint (e.g. with one received from another process).
+    pub fn set_setpoint(&mut self, setpoint: PoseSetpoint) {
+        self.setpoint = setpoint;
+    }
+
+    /// Replaces the internal forces handed to the allocator (default zero).
+    pub fn set_internal_forces(&mut self, forces: [Vector3<f64>; N]) {
+        self.internal_forces = forces;
+    }
+
+    /// Takes a grasped object into the control model, or removes it with `None` (Sec. 4.3; see
+    /// [`CoreController::set_payload`]).
+    pub fn set_payload(
+        &mut self,
+        payload: Option<aerolink_core::control::Payload>,
+    ) -> Result<(), ScenarioError> {
+        self.controller
+            .set_payload(payload)
+            .map_err(ScenarioError::from)
+    }
+
+    /// From `time` on, the joints move from their current targets to `goal` at the speed limit.
+    pub fn set_joint_goal(&mut self, time: f64, goal: JointAngles<N>) {
+        if goal != self.joints_end {
+            self.joints_start = self.joint_targets(time);
+            self.joints_end = goal;
+            self.motion_start = time;
+        }
+    }
+
+    /// The CoG setpoint.
+    pub fn setpoint(&self) -> &PoseSetpoint {
+        &self.setpoint
+    }
+
+    /// Joint targets at `time`: every joint moves at `max_speed` toward its end value.
+    pub fn joint_targets(&self, time: f64) -> JointAngles<N> {
+        let travelled = ((time - self.motion_start) * self.max_speed).max(0.0);
+        let mut q = self.joints_start;
+        let step = |a: f64, b: f64| a + (b - a).clamp(-travelled, travelled);
+        for k in 0..N {
+            q.pitch[k] = step(self.joints_start.pitch[k], self.joints_end.pitch[k]);
+            q.yaw[k] = step(self.joints_start.yaw[k], self.joints_end.yaw[k]);
+        }
+        q
+    }
+}
+
+impl<const N: usize> FlightController<N> for CoreFlightController<N> {
+    fn update(
+        &mut self,
+        time: f64,
+        sensors: &SensorReadings<N>,
+    ) -> Result<ControllerOutput<N>, ControllerError> {
+        let dt = match self.last_time {
+            Some(t) if time > t => time - t,
+            _ => 0.025,
+        };
+        self.last_time = Some(time);
+        let estimate = sensors.robot_estimate();
+        let out = self
+            .controller
+            .step(&estimate, &self.setpoint, &self.internal_forces, dt)?;
+        let command = ActuatorCommand {
+            joints: self.joint_targets(time),
+            lambda: out.command.lambda,
+            phi: out.command.phi,
+            theta: out.command.theta,
+        };
+        let w = |v: &nalgebra::Vector6<f64>| [v[0], v[1], v[2], v[3], v[4], v[5]];
+        let diagnostics = ControlDiagnostics {
+            setpoint: Some(json!({
+                "position": self.setpoint.position.as_slice(),
+                "joints_pitch": &command.joints.pitch[..N.saturating_sub(1)],
+                "joints_yaw": &command.joints.yaw[..N.saturating_sub(1)],
+            })),
+            estimate: Some(json!({
+                "position": out.state.position.as_slice(),
+                "velocity": out.state.velocity.as_slice(),
+                "angular_velocity": out.state.angular_velocity.as_slice(),
+            })),
+            errors: Some(json!({
+                "e_r": out.desired.position_error.as_slice(),
+                "e_R": out.desired.attitude_error.as_slice(),
+            })),
+            desired_wrench: Some(w(&out.desired.full)),
+            truncated_wrench: Some(w(&out.desired.truncated)),
+            allocation: Some(json!({
+                "status": out.report.status.as_str(),
+                "residual": out.report.residual,
+                "iterations": out.report.iterations,
+                "singularity_avoidance": out.report.singularity_avoidance,
+                "tau_min_fixed_phi": out.report.tau_min_fixed_phi,
+            })),
+        };
+        self.last = Some(out);
+        Ok(ControllerOutput {
+            command,
+            diagnostics,
+        })
+    }
+}
+
+/// Frequency bands of the gyro spectrum [Hz] (Fig. 14).
+pub const GYRO_BANDS: [(f64, f64); 5] = [
+    (0.0, 1.0),
+    (1.0, 5.0),
+    (5.0, 10.0),
+    (10.0, 20.0),
+    (20.0, 50.0),
+];
+
+/// Collects the scenario metrics from the true state.
+#[derive(Debug, Clone, Default)]
+pub struct FlightMetrics {
+    settle_time: f64,
+    position: Vector3<f64>,
+    attitude: Matrix3<f64>,
+    sum_e_r: Vector3<f64>,
+    sum_e_rot: Vector3<f64>,
+    samples: usize,
+    sum_phi_rate: f64,
+    phi_samples: usize,
+    gyro: Vec<Vector3<f64>>,
+    gyro_dt: f64,
+    /// Largest thrust [N].
+    pub max_thrust: f64,
+    /// Time spent with a thrust at a limit [s].
+    pub saturation_time: f64,
+    /// Largest ‖e_r‖ after the settle time [m].
+    pub max_position_error: f64,
+    /// ‖e_r‖ and ‖e_R‖ at the last sample [m, rad].
+    pub final_error: (f64, f64),
+}
+
+impl FlightMetrics {
+    fn new(settle_time: f64, position: Vector3<f64>, attitude: Matrix3<f64>) -> Self {
+        Self {
+            settle_time,
+            position,
+            attitude,
+            ..Self::default()
+        }
+    }
+
+    /// RMS of e_r per axis [m].
+    pub fn rms_e_r(&self) -> [f64; 3] {
+        let n = self.samples.max(1) as f64;
+        [
+            (self.sum_e_r.x / n).sqrt(),
+            (self.sum_e_r.y / n).sqrt(),
+            (self.sum_e_r.z / n).sqrt(),
+        ]
+    }
+
+    /// RMS of e_R per axis [rad].
+    pub fn rms_e_rot(&self) -> [f64; 3] {
+        let n = self.samples.max(1) as f64;
+        [
+            (self.sum_e_rot.x / n).sqrt(),
+            (self.sum_e_rot.y / n).sqrt(),
+            (self.sum_e_rot.z / n).sqrt(),
+        ]
+    }
+
+    /// RMS of the gimbal roll rates φ̇ over all rotors [rad/s].
+    pub fn gimbal_rate_rms(&self) -> f64 {
+        (self.sum_phi_rate / self.phi_samples.max(1) as f64).sqrt()
+    }
+
+    /// Power of the gyro signal (root angular velocity, all axes) in [`GYRO_BANDS`]
+    /// [(rad/s)²], from a DFT of the samples after the settle time.
+    pub fn gyro_band_power(&self) -> Vec<f64> {
+        let n = self.gyro.len();
+        let mut bands = vec![0.0; GYRO_BANDS.len()];
+        if n < 8 || self.gyro_dt <= 0.0 {
+            return bands;
+        }
+        let mean = self.gyro.iter().sum::<Vector3<f64>>() / n as f64;
+        let df = 1.0 / (n as f64 * self.gyro_dt);
+        for k in 1..n / 2 {
+            let f = k as f64 * df;
+            let Some(b) = GYRO_BANDS.iter().position(|(lo, hi)| f >= *lo && f < *hi) else {
+                continue;
+            };
+            let mut power = 0.0;
+            for axis in 0..3 {
+                let (mut re, mut im) = (0.0, 0.0);
+                for (j, g) in self.gyro.iter().enumerate() {
+                    let a = -2.0 * std::f64::consts::PI * (k * j) as f64 / n as f64;
+                    let v = g[axis] - mean[axis];
+                    re += v * a.cos();
+                    im += v * a.sin();
+                }
+                // One-sided power of the mean square (Parseval).
+                power += 2.0 * (re * re + im * im) / (n as f64 * n as f64);
+            }
+            bands[b] += power;
+        }
+        bands
+    }
+}
+
+impl<const N: usize> SimObserver<N> for FlightMetrics {
+    fn on_step(&mut self, sim: &Simulation<N>) -> Result<(), SimError> {
+        if sim.time() < self.settle_time {
+            return Ok(());
+        }
+        let every = ((0.005 / sim.config().physics_dt).round() as u64).max(1);
+        if !sim.steps().is_multiple_of(every) {
+            return Ok(());
+        }
+        self.gyro_dt = every as f64 * sim.config().physics_dt;
+        let (_, w) = sim.root_twist();
+        let r = sim.root_pose().rotation.to_rotation_matrix().into_inner();
+        self.gyro.push(r.transpose() * w);
+        let (cog, _) = sim.cog();
+        let e = cog - self.position;
+        self.sum_e_r += e.component_mul(&e);
+        let e_rot = attitude_error(&r, &self.attitude);
+        self.sum_e_rot += e_rot.component_mul(&e_rot);
+        self.max_position_error = self.max_position_error.max(e.norm());
+        self.final_error = (e.norm(), e_rot.norm());
+        self.samples += 1;
+        let js = sim.joint_state();
+        for p in js.phi_rate.iter() {
+            self.sum_phi_rate += p * p;
+            self.phi_samples += 1;
+        }
+        let limits = sim.model().thrust_limits();
+        let mut saturated = false;
+        for (l, lim) in sim.thrust().iter().zip(limits.iter()) {
+            self.max_thrust = self.max_thrust.max(*l);
+            saturated |= *l >= lim[1] - 1e-9 || *l <= lim[0] + 1e-9;
+        }
+        if saturated {
+            self.saturation_time += self.gyro_dt;
+        }
+        Ok(())
+    }
+}
+
+/// The summary of a scenario run (the `aerolink sim … --json` output).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScenarioSummary {
+    /// Scenario name.
+    pub scenario: &'static str,
+    /// Controller name.
+    pub controller: &'static str,
+    /// RMS of e_r per axis after the settle time [m].
+    pub rms_e_r: [f64; 3],
+    /// RMS of e_R per axis after the settle time [rad].
+    pub rms_e_rot: [f64; 3],
+    /// RMS of the gimbal roll rates [rad/s].
+    pub gimbal_rate_rms: f64,
+    /// Gyro power per band of [`GYRO_BANDS`] [(rad/s)²].
+    pub gyro_band_power: Vec<f64>,
+    /// Largest thrust [N].
+    pub max_thrust: f64,
+    /// Time with a thrust at a limit [s].
+    pub saturation_time: f64,
+    /// Largest ‖e_r‖ after the settle time [m].
+    pub max_position_error: f64,
+    /// ‖e_r‖ [m] and ‖e_R‖ [rad] at the end of the run.
+    pub final_error: (f64, f64),
+    /// Whether the run diverged, and when [s].
+    pub diverged: Option<f64>,
+    /// How the run ended.
+    pub outcome: String,
+    /// Simulated time [s].
+    pub sim_time: f64,
+    /// Wall time [s].
+    pub wall_time: f64,
+}
+
+impl ScenarioSummary {
+    /// Simulated seconds per wall second.
+    pub fn real_time_factor(&self) -> f64 {
+        self.sim_time / self.wall_time.max(1e-9)
+    }
+
+    /// The summary as JSON.
+    pub fn to_json(&self) -> Value {
+        json!({
+            "scenario": self.scenario,
+            "controller": self.controller,
+            "rms_e_r": self.rms_e_r,
+            "rms_e_R": self.rms_e_rot,
+            "gimbal_rate_rms": self.gimbal_rate_rms,
+            "gyro_band_power": self.gyro_band_power,
+            "gyro_bands_hz": GYRO_BANDS.iter().map(|(a, b)| [*a, *b]).collect::<Vec<_>>(),
+            "max_thrust": self.max_thrust,
+            "saturation_time": self.saturation_time,
+            "max_position_error": self.max_position_error,
+            "final_position_error": self.final_error.0,
+            "final_attitude_error": self.final_error.1,
+            "diverged": self.diverged.is_some(),
+            "diverged_at": self.diverged,
+            "outcome": self.outcome,
+            "sim_time": self.sim_time,
+            "wall_time": self.wall_time,
+            "real_time_factor": self.real_time_factor(),
+        })
+    }
+}
+
+/// Name of a control method on the command line.
+pub fn method_name(method: ControlMethod) -> &'static str {
+    match method {
+        ControlMethod::Proposed => "proposed",
+        ControlMethod::PaperLiteral => "paper",
+        ControlMethod::Conventional => "conventional",
+    }
+}
+
+/// Where a scenario's setpoints come from when they are not the scenario's own (e.g. another
+/// process, see `ipc`): called before every control update with the controller to update.
+pub trait SetpointSource<const N: usize> {
+    /// Updates `controller`'s setpoint and joint goal at simulated time `time` \[s\]; an error
+    /// stops the run (outcome "controller failed").
+    fn before_control(
+        &mut self,
+        time: f64,
+        controller: &mut CoreFlightController<N>,
+    ) -> Result<(), ControllerError>;
+}
+
+/// The scenario's controller with its setpoints taken from a [`SetpointSource`].
+struct SourcedController<'c, 's, const N: usize> {
+    controller: &'c mut CoreFlightController<N>,
+    source: Option<&'s mut dyn SetpointSource<N>>,
+}
+
+impl<const N: usize> FlightController<N> for SourcedController<'_, '_, N> {
+    fn update(
+        &mut self,
+        time: f64,
+        sensors: &SensorReadings<N>,
+    ) -> Result<ControllerOutput<N>, ControllerError> {
+        if let Some(source) = self.source.as_mut() {
+            source.before_control(time, self.controller)?;
+        }
+        self.controller.update(time, sensors)
+    }
+}
+
+/// The robot at rest in hover at joint angles `q0` with its CoG frame at `attitude`: the
+/// allocation of gravity (eq. 45) sets φ, θ and λ, the root link `{L_1}` is at `root_position`.
+pub fn hover_initial_state(
+    model: &RobotModel<4>,
+    q0: JointAngles<4>,
+    attitude: &Matrix3<f64>,
+    root_position: Vector3<f64>,
+) -> Result<InitialState<4>, ScenarioError> {
+    let kin = model.kinematics(&q0, &[0.0; 4], &[0.0; 4])?;
+    let mut allocator =
+        aerolink_core::control::allocation::Allocator::new(AllocatorConfig::default());
+    let mut hover = aerolink_core::control::allocation::Command::default();
+    allocator.allocate(
+        model,
+        &kin,
+        &aerolink_core::control::allocation::AllocationRequest::wrench(
+            model.gravity_wrench(attitude),
+        ),
+        &mut hover,
+    )?;
+    let root_attitude = attitude * kin.cog_rotation_in_root.transpose();
+    Ok(InitialState {
+        root_position,
+        root_attitude: UnitQuaternion::from_matrix(&root_attitude),
+        q: q0,
+        phi: hover.phi,
+        theta: hover.theta,
+        lambda: hover.lambda,
+        ..InitialState::default()
+    })
+}
+
+/// Runs `scenario` for the quad `model` with extra observers (e.g. an MCAP logger).
+pub fn run_scenario(
+    model: RobotModel<4>,
+    scenario: Scenario,
+    options: &ScenarioOptions,
+    extra: &mut [&mut dyn SimObserver<4>],
+) -> Result<ScenarioSummary, ScenarioError> {
+    run_scenario_with_source(model, scenario, options, extra, None)
+}
+
+/// [`run_scenario`] with the setpoints of a [`SetpointSource`] (the scenario's own when `None`).
+pub fn run_scenario_with_source(
+    model: RobotModel<4>,
+    scenario: Scenario,
+    options: &ScenarioOptions,
+    extra: &mut [&mut dyn SimObserver<4>],
+    source: Option<&mut dyn SetpointSource<4>>,
+) -> Result<ScenarioSummary, ScenarioError> {
+    let (start, end) = scenario.joints();
+    let q0 = JointAngles::<4>::from_slice(&start)?;
+    let q1 = JointAngles::<4>::from_slice(&end)?;
+    let attitude = scenario.attitude();
+    let initial = hover_initial_state(&model, q0, &attitude, Vector3::new(0.0, 0.0, 1.0))?;
+    let mut sim = Simulation::with_initial_state(model, options.config, &initial)?;
+    if let Some(flag) = &options.stop_flag {
+        sim.set_stop_flag(flag.clone());
+    }
+    if scenario == Scenario::Disturbance {
+        sim.set_push(Some(DISTURBANCE_PUSH));
+    }
+    let (cog, _) = sim.cog();
+    let max_speed = model.params().links[0].joint.max_speed;
+    let mut controller = CoreFlightController::new(
+        model,
+        options.method,
+        options.allocator,
+        cog,
+        attitude,
+        q0,
+        q1,
+        options.motion_start,
+        max_speed,
+    )?;
+    let mut metrics = FlightMetrics::new(options.settle_time, cog, attitude);
+    let duration = options.duration.unwrap_or(scenario.default_duration());
+    let started = Instant::now();
+    let report = {
+        let mut observers: Vec<&mut dyn SimObserver<4>> = vec![&mut metrics];
+        for o in extra.iter_mut() {
+            observers.push(&mut **o);
+        }
+        let mut sourced = SourcedController {
+            controller: &mut controller,
+            source,
+        };
+        sim.run(duration, &mut sourced, &mut observers)?
+    };
+    let wall_time = started.elapsed().as_secs_f64();
+    let diverged = match &report.outcome {
+        RunOutcome::Diverged { .. } | RunOutcome::ControllerFailed { .. } => Some(report.end_time),
+        RunOutcome::Completed | RunOutcome::Interrupted => None,
+    };
+    let outcome = report.outcome.to_string();
+    Ok(ScenarioSummary {
+        scenario: scenario.name(),
+        controller: method_name(options.method),
+        rms_e_r: metrics.rms_e_r(),
+        rms_e_rot: metrics.rms_e_rot(),
+        gimbal_rate_rms: metrics.gimbal_rate_rms(),
+        gyro_band_power: metrics.gyro_band_power(),
+        max_thrust: metrics.max_thrust,
+        saturation_time: metrics.saturation_time,
+        max_position_error: metrics.max_position_error,
+        final_error: metrics.final_error,
+        diverged,
+        outcome,
+        sim_time: report.end_time,
+        wall_time,
+    })
+}

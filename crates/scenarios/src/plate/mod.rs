@@ -1,0 +1,1020 @@
+//! Graspless manipulation of the hatch plate (DRAGON paper, Sec. 5.3, Fig. 17–20, Table 3,
+//! App. E) in the simulator: `push-plate-side` and `push-plate-bottom`.
+//!
+//! **The plate** (Sec. 5.3): 0.8 × 0.8 m, 0.05 m thick (the side the robot pushes in case 1),
+//! 1 kg, friction with the environment ≈ 3.5 N. It rests on two fixed rails (the "black
+//! frames", [`RobotWorld::add_support`](aerolink_sim::world::RobotWorld::add_support)), 0.45 m wide
+//! with a 0.3 m gap under the middle of the plate (where the end-effector of case 2 reaches
+//! in), long enough to carry it from its start to its goal and 0.2 m wider than the plate on
+//! each side (the manipulation also moves it sideways, App. E).
+//! The plate–rail friction coefficient is μ = f_fric / (m g) = 3.5 / 9.807 = 0.357 (rapier's
+//! Coulomb friction): sliding the plate costs μ N = 3.5 N when nothing else presses on it. A
+//! friction coefficient on a real contact was chosen (rather than a prismatic/planar joint with
+//! friction, which rapier does not offer for free bodies) because it keeps the plate's motion a
+//! free SE(2) motion on the surface (Sec. 5.3: "no rail under the plate") and makes the friction
+//! depend on the normal load, as it does on the real frame (case 2 lifts the plate's edge).
+//!
+//! **Targets** (Sec. 5.3.1–5.3.2): case 1 (side contact) `r_obj^des = [0.07, 1.15] m`, case 2
+//! (bottom contact) `r_obj^des = [−0.04, 0.6] m`, `ψ_obj^des = 0` in both, moving parallel along
+//! the world y axis: n_1 = +y. The paper gives the goals, not the starts (Fig. 18(c), 20(c) are
+//! not readable here): both plates start 0.5 m before the goal along n_1 at ψ_obj = 0 (an
+//! assumption).
+//!
+//! **The robot** flies in q = \[0, 1.2, 0, 1.2, 0, 0\] (links 3 and 4 in line), with link 4's
+//! axis along the contact normal so that the sponge ball ([`ContactSettings`], one ball of
+//! radius 0.03 m on the tip of link 4) leads and the rest of the body stays off the plate. Case
+//! 1: behind the plate (−y), the ball on the middle of the 0.05 m side face. Case 2: ahead of
+//! the plate (+y), link 4 reaching back under it, the ball pressing the bottom surface 0.15 m
+//! inside the leading edge with ‖f_n‖ = 5 N (half the plate's weight, Sec. 5.3.2), which drags
+//! the plate by the sponge's friction.
+//!
+//! **Control** (App. E, Fig. 25), at every fourth control update (10 Hz), from the sensors and
+//! the plate's measured pose (motion capture in the paper; the true pose from rapier here):
+//!
+//! 1. eq. 169–172 ([`end_effector_step`]) with Table 2's ē_r = 0.32 m, ē_ψ = 0.5 rad, k_ψ = 1,
+//!    on the *measured* end-effector position r_ee(t) (root pose from motion capture, joints
+//!    from the encoders, forward kinematics): the goal of the end-effector is
+//!    `r_ee(t+1) = r_ee(t) + Δr(t)`, in the plane of the surface; its height is held at the
+//!    contact (the plate's mid-thickness for the side, its bottom surface for the bottom);
+//! 2. the whole-body planner of eq. 173–176 ([`plan_step`], W1 = 0.001, W2 = 1, joint, thrust
+//!    and joint-torque limits, quasi-static) takes one step from the previous plan ξ(t) toward
+//!    that goal and gives ξ(t+1) = ξ(t) + δξ: the next root pose and joint targets, sent to the
+//!    flight controller as the CoG pose setpoint and to the joint servos (Fig. 25);
+//! 3. the reaction force of eq. 177 ([`reaction_force`]; f_n = 0 for the side (Sec. 5.3.1)
+//!    and 5 N for the bottom; f_fric estimated from the friction coefficient and the load as
+//!    App. E assumes, μ (m g − ‖f_n‖): 3.5 N for the side, 1.72 N for the bottom) goes into
+//!    the pose controller's external wrench (eq. 25 and 29, [`external_wrench_feedforward`])
+//!    through the setpoint's `external_force_world` / `external_torque_cog`, and into the
+//!    planner's quasi-static loads.
+//!
+//! n_2 ⟂ n_1 in the surface is the direction along which moving the contact turns the plate
+//! toward positive ψ_obj (Fig. 26): `n_1 × e_z` when the contact is behind the plate's centre
+//! (pushing, case 1), `−n_1 × e_z` when it is ahead of it (pulling, case 2). When the plate is
+//! within [`GOAL_TOLERANCE`] of its goal along n_1 the manipulation ends (the friction term of
+//! eq. 177 is ramped out and the plan holds; eq. 177's direction Δr/‖Δr‖ is undefined there).
+//!
+//! The metrics use the true state of the simulation; the controller sees only the sensors and
+//! the plate's pose.
+
+use std::time::Instant;
+
+use aerolink_analysis::planner::{
+    end_effector_jacobian, plan_step, EndEffector, PlannerConfig, RobotConfiguration,
+};
+use aerolink_core::control::allocation::AllocatorConfig;
+use aerolink_core::control::manipulation::{
+    end_effector_step, external_wrench_feedforward, reaction_force, EndEffectorFeedbackConfig,
+    ManipulationDirections, ObjectPose,
+};
+use aerolink_core::control::observer::ObserverConfig;
+use aerolink_core::control::pose::{attitude_error, PoseSetpoint};
+use aerolink_core::control::ControlMethod;
+use aerolink_core::math::rot_z;
+use aerolink_core::multilink::{JointAngles, RobotModel};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use serde_json::{json, Value};
+
+use crate::error::ScenarioError;
+use crate::flight::{method_name, CoreFlightController};
+use aerolink_core::math::wrap_angle;
+use aerolink_sim::config::SimConfig;
+use aerolink_sim::controller::{ControlDiagnostics, ControllerOutput, FlightController};
+use aerolink_sim::mcap_log::McapLogger;
+use aerolink_sim::sensors::SensorReadings;
+use aerolink_sim::simulation::checked_output;
+use aerolink_sim::world::{
+    ContactSettings, EndEffectors, ObjectHandle, ObjectShape, SupportHandle,
+};
+use aerolink_sim::wrench_observer::WrenchObserverProbe;
+use aerolink_sim::{run_loop, Control, RunHooks, RunReport, SimObserver, Simulation};
+use serde::Serialize;
+
+/// Number of links of the quad.
+const N: usize = 4;
+
+/// Plate size: width × depth × thickness \[m\] (Sec. 5.3: 0.8 m wide, the side 0.05 m thick).
+pub const PLATE_SIZE: [f64; 3] = [0.8, 0.8, 0.05];
+/// Plate mass \[kg\] (Sec. 5.3).
+pub const PLATE_MASS: f64 = 1.0;
+/// Friction force of the plate on its frame, f_fric of eq. 177 \[N\] (Sec. 5.3, measured ≈ 3.5).
+pub const FRICTION_FORCE: f64 = 3.5;
+/// Contact normal force of the bottom case, ‖f_n‖ of eq. 177 \[N\] (Sec. 5.3.2: half the plate's
+/// weight, 10/2 N).
+pub const BOTTOM_NORMAL_FORCE: f64 = 5.0;
+/// Travel of the plate from its (assumed) start to its goal along n_1 \[m\].
+pub const TRAVEL: f64 = 0.5;
+/// The plate is at its goal along n_1 within this distance \[m\]; the manipulation then ends.
+pub const GOAL_TOLERANCE: f64 = 0.005;
+/// The pushing form q = \[0, 1.2, 0, 1.2, 0, 0\] (links 3 and 4 in line, every joint ≥ 0.4 rad
+/// from its limit).
+pub const PUSH_FORM: [f64; 6] = [0.0, 1.2, 0.0, 1.2, 0.0, 0.0];
+/// Height of the plate's centre above the ground \[m\] (the robot hovers there).
+const PLATE_HEIGHT: f64 = 1.0;
+/// Rails: width \[m\] and thickness \[m\]. They leave a gap of [`RAIL_GAP`] under the middle of
+/// the plate (for the end-effector of the bottom case) and reach 0.2 m beyond its edges, so
+/// that the plate stays on them when the manipulation moves it sideways.
+const RAIL_WIDTH: f64 = 0.45;
+/// Gap between the rails \[m\].
+const RAIL_GAP: f64 = 0.3;
+const RAIL_THICKNESS: f64 = 0.05;
+/// Hover before the manipulation starts \[s\].
+const START_TIME: f64 = 2.0;
+/// Ramp of the feed-forward of eq. 177 at the start and the end \[s\].
+const FEEDFORWARD_RAMP: f64 = 0.5;
+/// Gap between the ball and the plate at the start \[m\].
+const START_GAP: f64 = 0.01;
+/// Bottom case: the contact point lies this far inside the plate's leading edge \[m\].
+const BOTTOM_CONTACT_INSET: f64 = 0.15;
+/// Bottom case: the end-effector's height goal lies this far inside the plate's bottom \[m\].
+const BOTTOM_PRELOAD: f64 = 0.005;
+/// rapier solver iterations, as in the grasp runs (rapier's friction needs more than one to
+/// reach μ N on a loaded contact).
+pub const PLATE_SOLVER_ITERATIONS: usize = 4;
+/// Eq. 169–177 and the planner run at every `PLAN_EVERY`-th control update (10 Hz at the
+/// default 40 Hz); the setpoint is held in between.
+const PLAN_EVERY: u64 = 4;
+/// A sponge in contact carries more than this normal force \[N\].
+const CONTACT_FORCE_MIN: f64 = 0.5;
+
+/// The two plate scenarios.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PlateScenario {
+    /// Case 1 (Fig. 17–18): push the 0.05 m side face.
+    Side,
+    /// Case 2 (Fig. 19–20): drag the plate by its bottom surface with f_n = 5 N.
+    Bottom,
+}
+
+impl PlateScenario {
+    /// Every variant, in the registry's order.
+    pub const ALL: [PlateScenario; 2] = [PlateScenario::Side, PlateScenario::Bottom];
+
+    /// Parses a CLI name.
+    pub fn from_name(name: &str) -> Option<Self> {
+        match crate::registry::find(name)?.id {
+            crate::registry::ScenarioId::Plate(s) => Some(s),
+            _ => None,
+        }
+    }
+
+    /// The CLI name.
+    pub fn name(&self) -> &'static str {
+        crate::registry::name_of(crate::registry::ScenarioId::Plate(*self))
+    }
+
+    /// One-line description (from the registry).
+    pub fn description(&self) -> &'static str {
+        crate::registry::info(crate::registry::ScenarioId::Plate(*self))
+            .map_or("", |s| s.description)
+    }
+
+    /// Goal of the plate's centre, r_obj^des (x, y) \[m\], and yaw ψ_obj^des \[rad\] (Sec. 5.3).
+    pub fn goal(&self) -> ([f64; 2], f64) {
+        match self {
+            PlateScenario::Side => ([0.07, 1.15], 0.0),
+            PlateScenario::Bottom => ([-0.04, 0.6], 0.0),
+        }
+    }
+
+    /// Travelling direction n_1 (world) of Fig. 26: +y in both cases.
+    pub fn travel_direction(&self) -> Vector3<f64> {
+        Vector3::y()
+    }
+
+    /// Start of the plate's centre (x, y) \[m\]: [`TRAVEL`] before the goal along n_1.
+    pub fn start(&self) -> [f64; 2] {
+        let ([x, y], _) = self.goal();
+        let n1 = self.travel_direction();
+        [x - TRAVEL * n1.x, y - TRAVEL * n1.y]
+    }
+
+    /// Contact normal force ‖f_n‖ of eq. 177 \[N\]: 0 for the side (Sec. 5.3.1), 5 for the
+    /// bottom (Sec. 5.3.2).
+    pub fn normal_force(&self) -> f64 {
+        match self {
+            PlateScenario::Side => 0.0,
+            PlateScenario::Bottom => BOTTOM_NORMAL_FORCE,
+        }
+    }
+
+    /// Default duration \[s\].
+    pub fn default_duration(&self) -> f64 {
+        10.0
+    }
+}
+
+/// Settings of a plate run.
+#[derive(Debug, Clone)]
+pub struct PlateOptions {
+    /// Simulated duration \[s\]; `None` = the scenario's default.
+    pub duration: Option<f64>,
+    /// Simulator settings (physics step, control rate, sensors, seed).
+    pub config: SimConfig,
+    /// End-effector and contact settings (one ball: `half_spread` 0).
+    pub contact: ContactSettings,
+    /// f_fric of eq. 177 in the feed-forward \[N\]; `None` (default): the friction estimated
+    /// from the coefficient and the mass as App. E assumes, μ (m g − ‖f_n‖) with
+    /// μ = 3.5 N / (m g): 3.5 N for the side, 1.72 N for the bottom (its f_n lifts half the
+    /// weight off the rails).
+    pub friction_force: Option<f64>,
+    /// Apply eq. 177 as the external-wrench feed-forward, default true.
+    pub feedforward: bool,
+    /// End-effector feedback gains of eq. 170 (Table 2).
+    pub feedback: EndEffectorFeedbackConfig,
+    /// Planner weights and limits of eq. 173–174 (Table 2).
+    pub planner: PlannerConfig,
+    /// Where the ball first touches the plate, off the middle of its face along n_2 \[m\],
+    /// default 0 (the approach of Sec. 5.3.1 aims at the middle); an offset makes the push
+    /// turn the plate, which eq. 170's ψ term must correct.
+    pub contact_offset: f64,
+    /// Yaw of the plate at the start relative to ψ_obj^des \[rad\], default 0 (the paper's
+    /// ψ_obj^des is the initial yaw); a nonzero value is a disturbance eq. 170 must remove.
+    pub initial_yaw_error: f64,
+    /// Stop flag (Ctrl-C).
+    pub stop_flag: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
+}
+
+impl Default for PlateOptions {
+    fn default() -> Self {
+        Self {
+            duration: None,
+            config: SimConfig {
+                solver_substeps: PLATE_SOLVER_ITERATIONS,
+                ..SimConfig::default()
+            },
+            contact: ContactSettings {
+                half_spread: 0.0,
+                ..ContactSettings::default()
+            },
+            friction_force: None,
+            feedforward: true,
+            feedback: EndEffectorFeedbackConfig::default(),
+            planner: PlannerConfig::default(),
+            contact_offset: 0.0,
+            initial_yaw_error: 0.0,
+            stop_flag: None,
+        }
+    }
+}
+
+/// Phase of the manipulation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Phase {
+    Hover,
+    Manipulating,
+    Done,
+}
+
+/// `q` clamped into the model's joint limits (encoder readings and QP solutions may pass a
+/// limit by a rounding error).
+fn within_limits(model: &RobotModel<N>, mut q: JointAngles<N>) -> JointAngles<N> {
+    for (k, link) in model.params().links.iter().enumerate().take(N - 1) {
+        let [lo, hi] = link.joint.pitch_limits;
+        q.pitch[k] = q.pitch[k].clamp(lo + 1e-9, hi - 1e-9);
+        let [lo, hi] = link.joint.yaw_limits;
+        q.yaw[k] = q.yaw[k].clamp(lo + 1e-9, hi - 1e-9);
+    }
+    q
+}
+
+/// The plate's yaw ψ_obj about world z and its centre \[m\].
+fn plate_pose(pose: &Isometry3<f64>) -> ObjectPose {
+    let r = pose.rotation.to_rotation_matrix();
+    let m = r.matrix();
+    ObjectPose {
+        position: pose.translation.vector,
+        yaw: m[(1, 0)].atan2(m[(0, 0)]),
+    }
+}
+
+/// Static geometry of a run.
+#[derive(Debug, Clone, Copy)]
+struct Geometry {
+    directions: ManipulationDirections,
+    goal: ObjectPose,
+    /// End-effector height goal relative to the plate's centre \[m\].
+    contact_height: f64,
+    /// ‖f_n‖ \[N\] (acts on the robot along −e_z in the bottom case).
+    normal_force: f64,
+    /// f_fric of eq. 177 \[N\].
+    friction_force: f64,
+}
+
+/// The manipulation around the core's flight controller.
+struct PlateController {
+    model: RobotModel<N>,
+    options: PlateOptions,
+    geometry: Geometry,
+    ee: EndEffector,
+    inner: CoreFlightController<N>,
+    plan: RobotConfiguration<N>,
+    hover: PoseSetpoint,
+    phase: Phase,
+    done_time: Option<f64>,
+    /// Last eq. 169–172 step, the end-effector goal and the force of eq. 177 (for logs).
+    last_step: Option<(Vector3<f64>, f64, f64)>,
+    ee_goal: Vector3<f64>,
+    ee_measured: Vector3<f64>,
+    force_feedforward: Vector3<f64>,
+    planner_failures: u64,
+    last_planner_status: String,
+    /// Control updates so far.
+    updates: u64,
+    /// The setpoint of the last planning iteration (held between iterations).
+    last_setpoint: PoseSetpoint,
+}
+
+impl PlateController {
+    fn feedforward_scale(&self, time: f64) -> (f64, f64) {
+        if !self.options.feedforward {
+            return (0.0, 0.0);
+        }
+        let up = ((time - START_TIME) / FEEDFORWARD_RAMP).clamp(0.0, 1.0);
+        let friction = match self.done_time {
+            Some(t) => up * (1.0 - (time - t) / FEEDFORWARD_RAMP).clamp(0.0, 1.0),
+            None => up,
+        };
+        (friction, up)
+    }
+
+    fn update(
+        &mut self,
+        time: f64,
+        sensors: &aerolink_sim::sensors::SensorReadings<N>,
+        object: &ObjectPose,
+    ) -> Result<ControllerOutput<N>, ScenarioError> {
+        let estimate = sensors.robot_estimate();
+        let measured = RobotConfiguration {
+            root_rotation: estimate.root_attitude,
+            root_position: estimate.root_position,
+            q: estimate.q,
+        };
+        let (r_ee, _) = end_effector_jacobian(&self.model, &measured, &self.ee)?;
+        self.ee_measured = r_ee;
+        if self.phase == Phase::Hover && time >= START_TIME {
+            self.phase = Phase::Manipulating;
+        }
+        let mut setpoint = self.hover;
+        let plan_now = self.updates.is_multiple_of(PLAN_EVERY);
+        self.updates += 1;
+        if self.phase != Phase::Hover && !plan_now {
+            setpoint = self.last_setpoint;
+        } else if self.phase != Phase::Hover {
+            let step = end_effector_step(
+                &self.options.feedback,
+                &self.geometry.directions,
+                &r_ee,
+                object,
+                &self.geometry.goal,
+            )?;
+            if self.phase == Phase::Manipulating && step.position_error <= GOAL_TOLERANCE {
+                self.phase = Phase::Done;
+                self.done_time = Some(time);
+            }
+            let delta = if self.phase == Phase::Done {
+                Vector3::zeros()
+            } else {
+                step.delta
+            };
+            self.last_step = Some((delta, step.position_error, step.angle_error));
+            let (friction_scale, normal_scale) = self.feedforward_scale(time);
+            let normal = Vector3::new(0.0, 0.0, -self.geometry.normal_force * normal_scale);
+            let f_ee = reaction_force(
+                &step.delta,
+                self.geometry.friction_force * friction_scale,
+                &normal,
+            )?;
+            self.force_feedforward = f_ee;
+            // Eq. 169 in the surface plane; the height stays at the contact.
+            let mut goal = r_ee + delta;
+            if self.phase == Phase::Done {
+                goal = self.ee_goal;
+            } else {
+                goal.z = object.position.z + self.geometry.contact_height;
+            }
+            self.ee_goal = goal;
+            let (planned_ee, _) = end_effector_jacobian(&self.model, &self.plan, &self.ee)?;
+            match plan_step(
+                &self.model,
+                &self.options.planner,
+                &self.plan,
+                &self.ee,
+                &(goal - planned_ee),
+                &f_ee,
+            ) {
+                Ok(p) => {
+                    self.plan = p.next;
+                    // The QP meets the joint limits to its tolerance: clamp the last hair.
+                    self.plan.q = within_limits(&self.model, self.plan.q);
+                    self.last_planner_status = p.report.status.clone();
+                }
+                Err(e) => {
+                    // Keep the last plan (a failed QP leaves ξ unchanged).
+                    self.planner_failures += 1;
+                    self.last_planner_status = e.to_string();
+                }
+            }
+            let kin = self.model.kinematics(&self.plan.q, &[0.0; N], &[0.0; N])?;
+            setpoint.position =
+                kin.cog_position_in_world(&self.plan.root_position, &self.plan.root_rotation);
+            setpoint.attitude = kin.cog_attitude_in_world(&self.plan.root_rotation);
+            self.inner.set_joint_goal(time, self.plan.q);
+            // Eq. 177 into eq. 25 / 29: the force acts at the end-effector (CoG frame).
+            let kin_now = self.model.kinematics(
+                &within_limits(&self.model, sensors.joints),
+                &sensors.phi,
+                &sensors.theta,
+            )?;
+            let state = estimate.cog_state(&kin_now);
+            let p_world = r_ee - state.position;
+            let p_cog = state.attitude.transpose() * p_world;
+            let (f_world, tau_cog) = external_wrench_feedforward(&f_ee, &p_cog, &state.attitude)?;
+            setpoint.external_force_world = f_world;
+            setpoint.external_torque_cog = tau_cog;
+        }
+        self.last_setpoint = setpoint;
+        self.inner.set_setpoint(setpoint);
+        self.inner
+            .update(time, sensors)
+            .map_err(|source| ScenarioError::Controller { time, source })
+    }
+}
+
+/// What a plate run measured.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlateSummary {
+    /// Scenario name.
+    pub scenario: &'static str,
+    /// Controller name.
+    pub controller: &'static str,
+    /// Goal r_obj^des (x, y) \[m\] and ψ_obj^des \[rad\].
+    pub goal: ([f64; 2], f64),
+    /// Start of the plate (x, y) \[m\].
+    pub start: [f64; 2],
+    /// f_fric of eq. 177 used in the feed-forward \[N\].
+    pub friction_feedforward: f64,
+    /// Final plate centre (x, y, z) \[m\] and yaw ψ_obj \[rad\] (rapier's true pose).
+    pub final_pose: ([f64; 3], f64),
+    /// Displacement of the plate along n_1 from its start \[m\].
+    pub displacement_along_n1: f64,
+    /// Final |(r_obj^des − r_obj) · n_1| \[m\] (eq. 171, what the method controls).
+    pub final_position_error: f64,
+    /// Final ‖r_obj^des − r_obj‖ in the plane \[m\] (the n_2 part is left free by App. E).
+    pub final_planar_error: f64,
+    /// Final |ψ_obj − ψ_obj^des| \[rad\] (Table 3).
+    pub final_orientation_error: f64,
+    /// Largest |ψ_obj − ψ_obj^des| during the run \[rad\] (Fig. 18(a), 20(a)).
+    pub max_orientation_error: f64,
+    /// When the plate came within [`GOAL_TOLERANCE`] of its goal along n_1 \[s\].
+    pub goal_time: Option<f64>,
+    /// Mean normal force of the sponge on the plate while it slid (speed > 2 cm/s) \[N\].
+    pub push_force_mean: Option<f64>,
+    /// Mean normal force of the rails on the plate while it slid \[N\].
+    pub support_force_mean: Option<f64>,
+    /// Mean |τ| of the yaw joints (servo model, true state) during the manipulation \[N m\].
+    pub joint_torque_mean: [f64; 3],
+    /// The sponge lost contact (< 0.5 N) for more than a tenth of the manipulation between the
+    /// first touch and the goal, or the plate left its rails (tilt > 0.1 rad or 2 cm below its
+    /// start height).
+    pub object_slipped: bool,
+    /// Fraction of the manipulation between the first touch and the goal without contact.
+    pub contact_lost_fraction: f64,
+    /// Largest tilt of the plate from the horizontal \[rad\].
+    pub max_plate_tilt: f64,
+    /// Largest ‖e_R‖ of the robot against its setpoint during the manipulation \[rad\].
+    pub max_robot_attitude_error: f64,
+    /// Planner QPs that failed (the plan then holds).
+    pub planner_failures: u64,
+    /// How the run ended.
+    pub outcome: String,
+    /// Simulated time \[s\].
+    pub sim_time: f64,
+    /// Wall time \[s\].
+    pub wall_time: f64,
+}
+
+impl PlateSummary {
+    /// The summary as JSON (the `aerolink sim push-plate-… --json` output); the grasp-only
+    /// metrics `mass_estimate` and `recovery_time` are null.
+    pub fn to_json(&self) -> Value {
+        json!({
+            "scenario": self.scenario,
+            "controller": self.controller,
+            "object_mass": PLATE_MASS,
+            "friction_force": FRICTION_FORCE,
+            "friction_feedforward": self.friction_feedforward,
+            "goal_position": self.goal.0,
+            "goal_yaw": self.goal.1,
+            "start_position": self.start,
+            "final_object_position": self.final_pose.0,
+            "final_object_yaw": self.final_pose.1,
+            "displacement_along_n1": self.displacement_along_n1,
+            "final_position_error": self.final_position_error,
+            "final_planar_error": self.final_planar_error,
+            "final_orientation_error": self.final_orientation_error,
+            "max_orientation_error": self.max_orientation_error,
+            "goal_time": self.goal_time,
+            "push_force_mean": self.push_force_mean,
+            "support_force_mean": self.support_force_mean,
+            "mass_estimate": Value::Null,
+            "recovery_time": Value::Null,
+            "joint_torque_mean": self.joint_torque_mean,
+            "object_slipped": self.object_slipped,
+            "contact_lost_fraction": self.contact_lost_fraction,
+            "max_plate_tilt": self.max_plate_tilt,
+            "max_robot_attitude_error": self.max_robot_attitude_error,
+            "planner_failures": self.planner_failures,
+            "outcome": self.outcome,
+            "diverged": self.outcome.starts_with("diverged") || self.outcome.starts_with("controller"),
+            "sim_time": self.sim_time,
+            "wall_time": self.wall_time,
+        })
+    }
+}
+
+/// Metrics from the true state.
+#[derive(Debug, Clone, Default)]
+struct PlateMetrics {
+    max_orientation_error: f64,
+    max_tilt: f64,
+    max_attitude_error: f64,
+    min_height: f64,
+    torque_sum: [f64; 3],
+    torque_samples: u64,
+    push_sum: f64,
+    support_sum: f64,
+    sliding_samples: u64,
+    manip_samples: u64,
+    lost_samples: u64,
+    /// The sponge has touched the plate.
+    touched: bool,
+}
+
+fn extra_channels(logger: &mut McapLogger) -> Result<(), ScenarioError> {
+    logger.add_json_channel(
+        "/plate/contact",
+        "aerolink.PlateContact",
+        "Normal force of the plate on the sponge and of the rails on the plate (world, N), plate pose (x, y, z m, yaw rad), servo torques (N m), phase",
+        &["time", "force_end_effector", "force_support", "plate_position", "plate_yaw", "joint_torque", "phase"],
+    )?;
+    logger.add_json_channel(
+        "/plate/wrench_estimate",
+        "aerolink.PlateWrench",
+        "Momentum observer ŵ_ex (eq. 104: {W}f N, {CoG}τ N m) and the feed-forward of eq. 177 ({W}f_ee N)",
+        &["time", "wrench", "feedforward_force"],
+    )?;
+    logger.add_json_channel(
+        "/plate/plan",
+        "aerolink.PlatePlan",
+        "Eq. 169-172: Δr (m), e_r (m), e_ψ (rad), end-effector goal and measured position (world, m), planner status",
+        &["time", "delta", "position_error", "angle_error", "ee_goal", "ee_measured", "planner"],
+    )?;
+    Ok(())
+}
+
+/// Runs a plate scenario for the quad `model`; `logger` (if any) gets the usual channels plus
+/// `/plate/contact`, `/plate/wrench_estimate` and `/plate/plan`.
+pub fn run_plate_scenario(
+    model: RobotModel<N>,
+    scenario: PlateScenario,
+    options: &PlateOptions,
+    mut logger: Option<&mut McapLogger>,
+) -> Result<PlateSummary, ScenarioError> {
+    options.feedback.validate()?;
+    options.planner.validate()?;
+    options.contact.validate()?;
+    let weight = PLATE_MASS * model.gravity();
+    let friction_force = options
+        .friction_force
+        .unwrap_or(FRICTION_FORCE * (weight - scenario.normal_force()) / weight);
+    crate::error::non_negative("friction_force", friction_force)?;
+    let duration = options.duration.unwrap_or(scenario.default_duration());
+    crate::error::positive("duration", duration)?;
+    let contact = options.contact;
+    let n1 = scenario.travel_direction();
+    let [sx, sy] = scenario.start();
+    let ([gx, gy], goal_yaw) = scenario.goal();
+    let plate_start = Vector3::new(sx, sy, PLATE_HEIGHT);
+    let half = PLATE_SIZE.map(|s| s / 2.0);
+    // Where the ball touches the plate, relative to its centre, and the direction from the
+    // ball to the plate (the link-4 axis).
+    let (contact_offset, approach) = match scenario {
+        PlateScenario::Side => (-n1 * (half[1] + contact.radius), n1),
+        PlateScenario::Bottom => (
+            n1 * (half[1] - BOTTOM_CONTACT_INSET) - Vector3::z() * (half[2] + contact.radius),
+            -n1,
+        ),
+    };
+    let ahead = contact_offset.dot(&n1) > 0.0;
+    let n2 = n1.cross(&Vector3::z()) * if ahead { -1.0 } else { 1.0 };
+    let directions = ManipulationDirections::new(&n1, &n2)?;
+    let contact_height = match scenario {
+        PlateScenario::Side => 0.0,
+        PlateScenario::Bottom => contact_offset.z + BOTTOM_PRELOAD,
+    };
+    // The robot: link 4 (root −x in PUSH_FORM) along `approach`.
+    let q0 = JointAngles::<N>::from_slice(&PUSH_FORM)?;
+    let kin0 = model.kinematics(&q0, &[0.0; N], &[0.0; N])?;
+    let link_axis = kin0.link_rotations[N - 1] * Vector3::x();
+    let yaw = approach.y.atan2(approach.x) - link_axis.y.atan2(link_axis.x);
+    let attitude = rot_z(yaw);
+    let ee = EndEffector::last_link_tip(&model, contact.tip_offset);
+    let root_rotation = attitude * kin0.cog_rotation_in_root.transpose();
+    let at_origin = RobotConfiguration {
+        root_rotation,
+        root_position: Vector3::zeros(),
+        q: q0,
+    };
+    let (ee_at_origin, _) = end_effector_jacobian(&model, &at_origin, &ee)?;
+    let start_gap = match scenario {
+        PlateScenario::Side => -approach * START_GAP,
+        PlateScenario::Bottom => -Vector3::z() * START_GAP,
+    };
+    if !(options.initial_yaw_error.is_finite() && options.initial_yaw_error.abs() <= 0.3) {
+        return Err(ScenarioError::InvalidOption {
+            option: "initial_yaw_error",
+            value: options.initial_yaw_error,
+            requirement: "within ±0.3 rad",
+        });
+    }
+    if !(options.contact_offset.is_finite() && options.contact_offset.abs() <= 0.3) {
+        return Err(ScenarioError::InvalidOption {
+            option: "contact_offset",
+            value: options.contact_offset,
+            requirement: "within ±0.3 m of the middle of the plate",
+        });
+    }
+    let ee_start = plate_start + contact_offset + start_gap + n2 * options.contact_offset;
+    let root_position = ee_start - ee_at_origin;
+    let initial = crate::flight::hover_initial_state(&model, q0, &attitude, root_position)?;
+    let config = options.config;
+    let mut sim = Simulation::with_initial_state(model, config, &initial)?;
+    let balls: EndEffectors = sim.world_mut().attach_end_effectors(&contact);
+    let plate_pose0 = Isometry3::from_parts(
+        Translation3::from(plate_start),
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), goal_yaw + options.initial_yaw_error),
+    );
+    let plate = sim.world_mut().add_object(
+        ObjectShape::Cuboid(PLATE_SIZE),
+        PLATE_MASS,
+        &plate_pose0,
+        &contact,
+        None,
+    );
+    let mu = FRICTION_FORCE / (PLATE_MASS * model.gravity());
+    // Two rails under the plate's outer edges, from its start to beyond its goal along n_1.
+    let rail_length = TRAVEL + PLATE_SIZE[1] + 0.2;
+    let rail_centre_along = plate_start + n1 * (TRAVEL + 0.2) * 0.5;
+    let across = n1.cross(&Vector3::z());
+    let rail_z = PLATE_HEIGHT - half[2] - RAIL_THICKNESS / 2.0;
+    let rail_yaw = n1.y.atan2(n1.x) - core::f64::consts::FRAC_PI_2;
+    let mut rails: Vec<SupportHandle> = Vec::new();
+    for side in [-1.0, 1.0] {
+        let mut c = rail_centre_along + across * side * (RAIL_GAP + RAIL_WIDTH) / 2.0;
+        c.z = rail_z;
+        let pose = Isometry3::from_parts(
+            Translation3::from(c),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), rail_yaw),
+        );
+        rails.push(sim.world_mut().add_support(
+            [RAIL_WIDTH, rail_length, RAIL_THICKNESS],
+            &pose,
+            mu,
+            &plate,
+        )?);
+    }
+    let (cog, _) = sim.cog();
+    let max_speed = model.params().links[0].joint.max_speed;
+    let inner = CoreFlightController::new(
+        model,
+        ControlMethod::Proposed,
+        AllocatorConfig::default(),
+        cog,
+        attitude,
+        q0,
+        q0,
+        0.0,
+        max_speed,
+    )?;
+    let hover = PoseSetpoint {
+        position: cog,
+        attitude,
+        ..PoseSetpoint::default()
+    };
+    let geometry = Geometry {
+        directions,
+        goal: ObjectPose {
+            position: Vector3::new(gx, gy, PLATE_HEIGHT),
+            yaw: goal_yaw,
+        },
+        contact_height,
+        normal_force: scenario.normal_force(),
+        friction_force,
+    };
+    let controller = PlateController {
+        model,
+        options: options.clone(),
+        geometry,
+        ee,
+        inner,
+        plan: RobotConfiguration {
+            root_rotation,
+            root_position,
+            q: q0,
+        },
+        hover,
+        phase: Phase::Hover,
+        done_time: None,
+        last_step: None,
+        ee_goal: ee_start,
+        ee_measured: ee_start,
+        force_feedforward: Vector3::zeros(),
+        planner_failures: 0,
+        last_planner_status: String::new(),
+        updates: 0,
+        last_setpoint: hover,
+    };
+    let probe = WrenchObserverProbe::new(model, ObserverConfig::default())?;
+    if let Some(l) = logger.as_deref_mut() {
+        extra_channels(l)?;
+    }
+    let total_steps = sim.steps_for(duration);
+    let started = Instant::now();
+    let mut run = PlateRun {
+        controller,
+        probe,
+        balls,
+        plate,
+        rails,
+        metrics: PlateMetrics {
+            min_height: PLATE_HEIGHT,
+            ..PlateMetrics::default()
+        },
+        logger,
+    };
+    let report = run_loop(
+        &mut sim,
+        total_steps,
+        &mut run,
+        options.stop_flag.as_deref(),
+    )?;
+    let outcome = report.outcome.to_string();
+    let PlateRun {
+        controller,
+        metrics,
+        plate,
+        ..
+    } = run;
+    let wall_time = started.elapsed().as_secs_f64();
+    let final_pose = plate_pose(&sim.world().object_pose(&plate));
+    let goal_xy = Vector3::new(gx, gy, 0.0);
+    let mut planar = final_pose.position - goal_xy;
+    planar.z = 0.0;
+    let along = (final_pose.position - plate_start).dot(&n1);
+    let lost_fraction = metrics.lost_samples as f64 / metrics.manip_samples.max(1) as f64;
+    let slid = metrics.sliding_samples.max(1) as f64;
+    let torque_n = metrics.torque_samples.max(1) as f64;
+    Ok(PlateSummary {
+        scenario: scenario.name(),
+        controller: method_name(ControlMethod::Proposed),
+        goal: ([gx, gy], goal_yaw),
+        start: [sx, sy],
+        friction_feedforward: friction_force,
+        final_pose: (
+            [
+                final_pose.position.x,
+                final_pose.position.y,
+                final_pose.position.z,
+            ],
+            final_pose.yaw,
+        ),
+        displacement_along_n1: along,
+        final_position_error: (goal_xy - final_pose.position).dot(&n1).abs(),
+        final_planar_error: planar.norm(),
+        final_orientation_error: wrap_angle(final_pose.yaw - goal_yaw).abs(),
+        max_orientation_error: metrics.max_orientation_error,
+        goal_time: controller.done_time,
+        push_force_mean: (metrics.sliding_samples > 0).then(|| metrics.push_sum / slid),
+        support_force_mean: (metrics.sliding_samples > 0).then(|| metrics.support_sum / slid),
+        joint_torque_mean: metrics.torque_sum.map(|s| s / torque_n),
+        object_slipped: lost_fraction > 0.1
+            || metrics.max_tilt > 0.1
+            || metrics.min_height < PLATE_HEIGHT - 0.02,
+        contact_lost_fraction: lost_fraction,
+        max_plate_tilt: metrics.max_tilt,
+        max_robot_attitude_error: metrics.max_attitude_error,
+        planner_failures: controller.planner_failures,
+        outcome,
+        sim_time: sim.time(),
+        wall_time,
+    })
+}
+
+/// Plate speed above which it counts as sliding (for the mean forces) \[m/s\].
+const SLIDING_SPEED: f64 = 0.02;
+
+/// The plate scenario's hooks on the one loop: the wrench observer, the plate controller
+/// (DRAGON (169)–(177) with the planner), metrics and log channels.
+struct PlateRun<'a> {
+    controller: PlateController,
+    probe: WrenchObserverProbe<N>,
+    balls: EndEffectors,
+    plate: ObjectHandle,
+    rails: Vec<SupportHandle>,
+    metrics: PlateMetrics,
+    logger: Option<&'a mut McapLogger>,
+}
+
+/// A `/plate/contact` log message.
+#[derive(Serialize)]
+struct PlateContactLog {
+    time: f64,
+    force_end_effector: [f64; 3],
+    force_support: [f64; 3],
+    plate_position: [f64; 3],
+    plate_yaw: f64,
+    joint_torque: [[f64; 2]; N],
+    phase: String,
+}
+
+/// A `/plate/wrench_estimate` log message.
+#[derive(Serialize)]
+struct PlateWrenchLog {
+    time: f64,
+    wrench: [f64; 6],
+    feedforward_force: [f64; 3],
+}
+
+/// A `/plate/plan` log message.
+#[derive(Serialize)]
+struct PlatePlanLog<'s> {
+    time: f64,
+    delta: [f64; 3],
+    position_error: f64,
+    angle_error: f64,
+    ee_goal: [f64; 3],
+    ee_measured: [f64; 3],
+    planner: &'s str,
+}
+
+impl PlateRun<'_> {
+    fn log_control(
+        &mut self,
+        sim: &Simulation<N>,
+        readings: &SensorReadings<N>,
+        output: &ControllerOutput<N>,
+        object: &ObjectPose,
+    ) -> Result<(), ScenarioError> {
+        let Some(l) = self.logger.as_deref_mut() else {
+            return Ok(());
+        };
+        let time = sim.time();
+        l.on_control(sim, readings, output)?;
+        let [_, f_ee] = sim.world().contact_forces(&self.balls, &self.plate);
+        let f_support: Vector3<f64> = self
+            .rails
+            .iter()
+            .map(|r| sim.world().support_force(r, &self.plate))
+            .sum();
+        let c = &self.controller;
+        l.write_json(
+            "/plate/contact",
+            time,
+            &PlateContactLog {
+                time,
+                force_end_effector: f_ee.into(),
+                force_support: f_support.into(),
+                plate_position: object.position.into(),
+                plate_yaw: object.yaw,
+                joint_torque: sim.joint_servo_torques(),
+                phase: format!("{:?}", c.phase),
+            },
+        )?;
+        let wrench: [f64; 6] = self.probe.estimate().into();
+        l.write_json(
+            "/plate/wrench_estimate",
+            time,
+            &PlateWrenchLog {
+                time,
+                wrench,
+                feedforward_force: c.force_feedforward.into(),
+            },
+        )?;
+        let (delta, e_r, e_psi) = c.last_step.unwrap_or((Vector3::zeros(), 0.0, 0.0));
+        l.write_json(
+            "/plate/plan",
+            time,
+            &PlatePlanLog {
+                time,
+                delta: delta.into(),
+                position_error: e_r,
+                angle_error: e_psi,
+                ee_goal: c.ee_goal.into(),
+                ee_measured: c.ee_measured.into(),
+                planner: &c.last_planner_status,
+            },
+        )?;
+        Ok(())
+    }
+}
+
+impl RunHooks<Simulation<N>> for PlateRun<'_> {
+    type Error = ScenarioError;
+
+    fn control(&mut self, sim: &mut Simulation<N>) -> Result<Control, ScenarioError> {
+        let time = sim.time();
+        let readings = sim.read_sensors();
+        let placeholder = ControllerOutput {
+            command: *sim.command(),
+            diagnostics: ControlDiagnostics::default(),
+        };
+        self.probe.on_control(sim, &readings, &placeholder)?;
+        let object = plate_pose(&sim.world().object_pose(&self.plate));
+        let output = match checked_output(self.controller.update(time, &readings, &object)) {
+            Ok(o) => o,
+            Err(failed) => return Ok(Control::Stop(failed)),
+        };
+        sim.set_command(output.command);
+        on_control_metrics(
+            &mut self.metrics,
+            sim,
+            &self.controller,
+            &self.balls,
+            &self.plate,
+            &self.rails,
+        )?;
+        self.log_control(sim, &readings, &output, &object)?;
+        Ok(Control::Applied)
+    }
+
+    fn after_step(&mut self, sim: &mut Simulation<N>) -> Result<(), ScenarioError> {
+        self.probe.on_step(sim)?;
+        if let Some(l) = self.logger.as_deref_mut() {
+            l.on_step(sim)?;
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self, sim: &Simulation<N>, report: &RunReport) -> Result<(), ScenarioError> {
+        match self.logger.as_deref_mut() {
+            Some(l) => Ok(l.on_finish(sim, report)?),
+            None => Ok(()),
+        }
+    }
+}
+
+fn on_control_metrics(
+    m: &mut PlateMetrics,
+    sim: &Simulation<N>,
+    controller: &PlateController,
+    balls: &EndEffectors,
+    plate: &ObjectHandle,
+    rails: &[SupportHandle],
+) -> Result<(), ScenarioError> {
+    let world = sim.world();
+    let pose = world.object_pose(plate);
+    let object = plate_pose(&pose);
+    let e_psi = wrap_angle(object.yaw - controller.geometry.goal.yaw).abs();
+    m.max_orientation_error = m.max_orientation_error.max(e_psi);
+    let up = pose.rotation * Vector3::z();
+    m.max_tilt = m.max_tilt.max(up.z.clamp(-1.0, 1.0).acos());
+    m.min_height = m.min_height.min(pose.translation.vector.z);
+    if controller.phase == Phase::Hover {
+        return Ok(());
+    }
+    let js = sim.joint_state();
+    let kin = sim
+        .model()
+        .kinematics(&within_limits(sim.model(), js.q), &js.phi, &js.theta)?;
+    let r = sim.root_pose().rotation.to_rotation_matrix().into_inner() * kin.cog_rotation_in_root;
+    let sp = controller.inner.setpoint();
+    m.max_attitude_error = m
+        .max_attitude_error
+        .max(attitude_error(&r, &sp.attitude).norm());
+    let tau = sim.joint_servo_torques();
+    for (s, t) in m.torque_sum.iter_mut().zip(tau.iter()) {
+        *s += t[1].abs();
+    }
+    m.torque_samples += 1;
+    let [_, f_ee] = world.contact_forces(balls, plate);
+    if f_ee.norm() >= CONTACT_FORCE_MIN {
+        m.touched = true;
+    }
+    if controller.phase == Phase::Manipulating && m.touched {
+        m.manip_samples += 1;
+        if f_ee.norm() < CONTACT_FORCE_MIN {
+            m.lost_samples += 1;
+        }
+    }
+    let v = world.object_velocity(plate);
+    if v.xy().norm() > SLIDING_SPEED {
+        m.sliding_samples += 1;
+        m.push_sum += f_ee.norm();
+        m.support_sum += rails
+            .iter()
+            .map(|r| world.support_force(r, plate))
+            .sum::<Vector3<f64>>()
+            .norm();
+    }
+    Ok(())
+}

@@ -1,0 +1,1090 @@
+//! The RVM paper's experiments (Sec. V) in the simulator: the bar on the ground arm with two
+//! RVMs, with the modules' control on or off.
+//!
+//! * `rvm-disturbance`: stationary arm; force impulses (10–20 N for 20 ms, random sign, at a
+//!   random point of the outer 80 % of the bar) every 3–5 s, seeded.
+//! * `rvm-arm-motion`: the arm moves the bar root up and down (minimum-jerk moves of ±0.15 m),
+//!   with no feed-forward of the arm motion to the RVMs.
+//! * `rvm-sag`: the bar starts at its static sag with the RVMs off (no disturbances); at
+//!   t = 2 s the gravity compensation is switched on: the feed-forward λ_ff of Sec. IV-A
+//!   ramped in along a minimum-jerk profile over 14 s (slow against the 3.7 s period of the
+//!   first mode, so the lift excites little vibration). The LQR joins at the end of the ramp
+//!   (before, the linear modal estimate is meaningless at the 1.6 m sag the run starts from);
+//!   from 2 s later a slow integral on the measured tip deflection trims the feed-forward,
+//!   λ_ff (1 + s), ṡ = −k_i w(l_f) ([`SAG_TRIM_GAIN`]), with δ_e moved accordingly: it removes
+//!   the feed-forward's static error on the simulated bar (≈ 3 cm: the linear model's
+//!   cancellation of two ±4.4 m linear deflections against the discretised nonlinear bar).
+//!   During the compensation the modules point their thrust straight up (θ_t = the measured
+//!   module angle ψ_k, which the two-rotor module can do, Sec. II-B): thrust normal to a
+//!   steeply hanging bar would push it sideways and keep it on a sagged branch of equilibria.
+//!
+//! The arm's computed torque carries the bar's static load at the clamp (force and moment of
+//! the weights and thrusts at the initial equilibrium; in rvm-sag blended along the ramp from
+//! the sagged load to that of the compensated straight bar).
+//!
+//! Every run starts at the static equilibrium of the discretised bar for the initial thrusts
+//! ([`aerolink_sim::rvm::static_equilibrium`]), so the arm and the bar are at rest at t = 0. Control:
+//! λ = λ_ff − K_lqr x̂ at [`RvmOptions::control_rate`], x̂ from [`super::estimator`] on noisy
+//! motion capture of the module poses and the tip.
+//!
+//! Settling time after impulse k (2 %): the tip deviation e(t) = w(l_f, t) − w_final from its
+//! final value (the mean over the last 20 % of the window to the next impulse); if |e| falls
+//! below 2 % of its peak and stays there before the last 15 % of the window, the time of the
+//! last excursion (measured from the impulse). When
+//! the window ends first (the undamped bar needs minutes), the settling time is extrapolated
+//! from the decay rate σ of a least-squares fit of ½ ln(e² + (ė/ω̂)²) over the window (ω̂ from
+//! the zero crossings): t_peak + ln(50)/σ. The method used is reported per impulse.
+
+pub mod estimator;
+pub mod modal;
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use aerolink_analysis::rvm::bar_file::BarSpec;
+use aerolink_analysis::rvm::design::{optimise_design, Design, DesignOptions};
+use aerolink_analysis::AnalysisError;
+use aerolink_core::beam::RvmModule;
+use nalgebra::{DVector, Vector2};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
+use serde_json::{json, Value};
+
+use self::estimator::{EstimatorSettings, ModalEstimator};
+use self::modal::{LqrWeights, ModalDesign};
+use crate::error::ScenarioError;
+use aerolink_sim::mcap_log::{McapLogger, McapLoggerConfig};
+use aerolink_sim::rvm::{cross2, static_equilibrium, BarLoads, BarMount, BarWorld, BarWorldConfig};
+use aerolink_sim::rvm::{ComputedTorque, ComputedTorqueGains, Payload, PlanarArmParams};
+use aerolink_sim::rvm::{RotorSettings, RvmActuator};
+use aerolink_sim::SimError;
+
+/// The RVM scenarios.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RvmScenario {
+    /// Stationary arm, random force impulses every 3–5 s.
+    Disturbance,
+    /// The arm moves the bar root up and down.
+    ArmMotion,
+    /// Gravity compensation switched on at 2 s.
+    Sag,
+}
+
+impl RvmScenario {
+    /// All scenarios.
+    pub const ALL: [RvmScenario; 3] = [Self::Disturbance, Self::ArmMotion, Self::Sag];
+
+    /// From the CLI name.
+    pub fn from_name(name: &str) -> Option<Self> {
+        match crate::registry::find(name)?.id {
+            crate::registry::ScenarioId::Rvm(s) => Some(s),
+            _ => None,
+        }
+    }
+
+    /// CLI name.
+    pub fn name(&self) -> &'static str {
+        crate::registry::name_of(crate::registry::ScenarioId::Rvm(*self))
+    }
+
+    /// One-line description (from the registry).
+    pub fn description(&self) -> &'static str {
+        crate::registry::info(crate::registry::ScenarioId::Rvm(*self)).map_or("", |s| s.description)
+    }
+
+    /// Default simulated duration [s].
+    pub fn default_duration(&self) -> f64 {
+        match self {
+            Self::Disturbance => 24.0,
+            Self::ArmMotion => 20.0,
+            Self::Sag => 28.0,
+        }
+    }
+}
+
+/// Options of an RVM run (meaning, unit, default).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RvmOptions {
+    /// RVM control on (feed-forward + LQR) or off (modules ride along as masses), default on.
+    pub rvm: bool,
+    /// Module positions l_k [m], default the paper's det-optimal pair 1.15, 1.95.
+    pub modules: Vec<f64>,
+    /// The bar (default: the paper's bar, models/rvm_paper_bar.toml; module mass and inertia
+    /// from its first module).
+    pub spec: BarSpec,
+    /// Seed of the disturbances and the sensor noise, default 0.
+    pub seed: u64,
+    /// Simulated duration [s] (default: the scenario's).
+    pub duration: Option<f64>,
+    /// Bar segments N, default 20.
+    pub segments: usize,
+    /// Physics step [s], default 0.002.
+    pub dt: f64,
+    /// Control and motion-capture rate [Hz], default 100.
+    pub control_rate: f64,
+    /// Motion-capture noise and filter settings.
+    pub estimator: EstimatorSettings,
+    /// LQR weights.
+    pub weights: LqrWeights,
+    /// Rotor lag and limits.
+    pub rotor: RotorSettings,
+    /// Impulse force range [N], default [10, 20], applied for `impulse_duration`.
+    pub impulse_force: [f64; 2],
+    /// Impulse duration [s], default 0.02.
+    pub impulse_duration: f64,
+    /// Interval between impulses [s]; default (None) the paper's: 3–5 s with the RVMs on,
+    /// 9–10 s with them off ("because the vibration persists for a long time").
+    pub impulse_interval: Option<[f64; 2]>,
+    /// Ground arm.
+    pub arm: PlanarArmParams,
+    /// Arm control gains.
+    pub arm_gains: ComputedTorqueGains,
+    /// Write an MCAP log here.
+    pub mcap: Option<PathBuf>,
+    /// Use the true modal state instead of the estimate (for comparisons), default false.
+    pub true_state_feedback: bool,
+}
+
+impl Default for RvmOptions {
+    fn default() -> Self {
+        let spec = BarSpec::paper_default().unwrap_or_else(|_| BarSpec {
+            bar: aerolink_core::beam::BarParams::rvm_paper(),
+            modes: 2,
+            damping: aerolink_core::beam::Damping::Rayleigh {
+                alpha: 0.05,
+                beta: 0.0,
+            },
+            max_position: 1.95,
+            modules: vec![],
+        });
+        Self {
+            rvm: true,
+            modules: vec![1.15, 1.95],
+            spec,
+            seed: 0,
+            duration: None,
+            segments: 20,
+            dt: 0.002,
+            control_rate: 100.0,
+            estimator: EstimatorSettings::default(),
+            weights: LqrWeights::default(),
+            rotor: RotorSettings::default(),
+            impulse_force: [10.0, 20.0],
+            impulse_duration: 0.02,
+            impulse_interval: None,
+            arm: PlanarArmParams::default(),
+            arm_gains: ComputedTorqueGains::default(),
+            mcap: None,
+            true_state_feedback: false,
+        }
+    }
+}
+
+/// Settling of one impulse.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settling {
+    /// Impulse start [s].
+    pub time: f64,
+    /// 2 % settling time from the impulse start [s].
+    pub settling_time: f64,
+    /// Peak tip deviation after the impulse [m].
+    pub peak: f64,
+    /// True when measured directly, false when extrapolated from the decay rate.
+    pub direct: bool,
+    /// Fitted decay rate σ [1/s] (NaN when measured directly without a fit).
+    pub decay_rate: f64,
+}
+
+/// The summary of an RVM run (the `aerolink sim rvm-… --json` output).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RvmSummary {
+    /// Scenario name.
+    pub scenario: &'static str,
+    /// RVM control on.
+    pub rvm: bool,
+    /// Module positions [m].
+    pub modules: Vec<f64>,
+    /// Seed.
+    pub seed: u64,
+    /// Per-impulse settling.
+    pub settlings: Vec<Settling>,
+    /// Mean 2 % settling time after the impulses [s] (NaN without impulses).
+    pub settling_time: f64,
+    /// RMS of the tip deflection in the clamp frame over the run [m].
+    pub tip_rms: f64,
+    /// RMS of the tip deviation from the initial equilibrium [m].
+    pub tip_vibration_rms: f64,
+    /// rvm-arm-motion: RMS of the tip deflection about its mean from 1 s after the last arm move
+    /// to the end [m] (the residual vibration; NaN for the other scenarios or short runs).
+    pub tip_residual_rms: f64,
+    /// RMS of the rotor thrusts over rotors and time [N].
+    pub thrust_rms: f64,
+    /// RMS of the feedback part λ − λ_ff of the module thrusts [N].
+    pub thrust_feedback_rms: f64,
+    /// Largest |rotor thrust| [N].
+    pub max_rotor_thrust: f64,
+    /// Mean vibration energy per control mode ½(δ̇² + ω²(δ − δ_eq)²) [J].
+    pub modal_energy: Vec<f64>,
+    /// Tip deflection at steady state before the compensation (rvm-sag; else the initial
+    /// equilibrium) [m].
+    pub tip_deflection_before: f64,
+    /// Tip deflection at the end of the run (mean of the last 4 s) [m].
+    pub tip_deflection_after: f64,
+    /// Linear-model tip sag without thrust −Φ(l_f)K⁻¹g_δ [m].
+    pub tip_linear_sag: f64,
+    /// Feed-forward thrusts λ_ff [N].
+    pub feedforward: Vec<f64>,
+    /// RMS of (estimated − true) tip deflection over the run [m] (RVM on).
+    pub estimator_tip_error_rms: f64,
+    /// The model's first three natural frequencies [Hz].
+    pub model_frequencies_hz: Vec<f64>,
+    /// Control updates in which an arm joint torque was clipped.
+    pub arm_saturations: u64,
+    /// Largest |end-effector position error| against the reference [m].
+    pub arm_max_error: f64,
+    /// Simulated time [s].
+    pub sim_time: f64,
+    /// Wall time [s].
+    pub wall_time: f64,
+    /// Tip deflection record (time [s], w(l_f) [m]) every 5 ms (not in the JSON).
+    pub tip_trace: Vec<(f64, f64)>,
+}
+
+impl RvmSummary {
+    /// The summary as JSON.
+    pub fn to_json(&self) -> Value {
+        let nan_null = |v: f64| if v.is_finite() { json!(v) } else { Value::Null };
+        json!({
+            "scenario": self.scenario,
+            "rvm": if self.rvm { "on" } else { "off" },
+            "modules": self.modules,
+            "seed": self.seed,
+            "settling_time": nan_null(self.settling_time),
+            "settling_times": self.settlings.iter().map(|s| nan_null(s.settling_time)).collect::<Vec<_>>(),
+            "settling_methods": self.settlings.iter().map(|s| if s.direct { "direct" } else { "decay-fit" }).collect::<Vec<_>>(),
+            "impulse_times": self.settlings.iter().map(|s| s.time).collect::<Vec<_>>(),
+            "impulse_peaks": self.settlings.iter().map(|s| s.peak).collect::<Vec<_>>(),
+            "tip_rms": self.tip_rms,
+            "tip_vibration_rms": self.tip_vibration_rms,
+            "tip_residual_rms": nan_null(self.tip_residual_rms),
+            "thrust_rms": self.thrust_rms,
+            "thrust_feedback_rms": self.thrust_feedback_rms,
+            "max_rotor_thrust": self.max_rotor_thrust,
+            "modal_energy": self.modal_energy,
+            "tip_deflection_before": self.tip_deflection_before,
+            "tip_deflection_after": self.tip_deflection_after,
+            "tip_linear_sag": self.tip_linear_sag,
+            "feedforward_thrusts": self.feedforward,
+            "estimator_tip_error_rms": nan_null(self.estimator_tip_error_rms),
+            "model_frequencies_hz": self.model_frequencies_hz,
+            "arm_saturations": self.arm_saturations,
+            "arm_max_error": self.arm_max_error,
+            "sim_time": self.sim_time,
+            "wall_time": self.wall_time,
+        })
+    }
+}
+
+/// The module design of eq. (1)–(4) with the analysis crate's default options (computed once).
+pub fn module_design() -> Result<Design, ScenarioError> {
+    static DESIGN: std::sync::OnceLock<Result<Design, AnalysisError>> = std::sync::OnceLock::new();
+    DESIGN
+        .get_or_init(|| optimise_design(&DesignOptions::default()))
+        .clone()
+        .map_err(ScenarioError::from)
+}
+
+/// Minimum-jerk profile s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ on [0, 1].
+fn min_jerk(tau: f64) -> f64 {
+    let t = tau.clamp(0.0, 1.0);
+    t * t * t * (10.0 - 15.0 * t + 6.0 * t * t)
+}
+
+/// End of the last arm move of rvm-arm-motion [s].
+pub const ARM_MOTION_LAST_END: f64 = 15.2;
+
+/// End-effector height offset of the arm-motion scenario at time t [m].
+fn arm_motion_offset(t: f64) -> f64 {
+    // (start, duration, displacement)
+    const MOVES: [(f64, f64, f64); 4] = [
+        (2.0, 1.2, 0.15),
+        (6.0, 1.2, -0.3),
+        (10.0, 1.2, 0.3),
+        (14.0, 1.2, -0.15),
+    ];
+    MOVES
+        .iter()
+        .map(|(s, d, a)| a * min_jerk((t - s) / d))
+        .sum()
+}
+
+/// The arm's reference (q, q̇, q̈) at time t by inverse kinematics of the end-effector
+/// trajectory (central differences for the rates).
+fn arm_reference(
+    arm: &PlanarArmParams,
+    base: &Vector2<f64>,
+    ee0: &Vector2<f64>,
+    scenario: RvmScenario,
+    t: f64,
+    q0: &[f64],
+) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let ik = |t: f64| {
+        let dz = if scenario == RvmScenario::ArmMotion {
+            arm_motion_offset(t)
+        } else {
+            0.0
+        };
+        arm.inverse(base, &(ee0 + Vector2::new(0.0, dz)), 0.0)
+            .unwrap_or_else(|| q0.to_vec())
+    };
+    let h = 1e-3;
+    let (qm, q, qp) = (ik(t - h), ik(t), ik(t + h));
+    let qd = qp
+        .iter()
+        .zip(qm.iter())
+        .map(|(a, b)| (a - b) / (2.0 * h))
+        .collect();
+    let qdd = qp
+        .iter()
+        .zip(q.iter().zip(qm.iter()))
+        .map(|(a, (b, c))| (a - 2.0 * b + c) / (h * h))
+        .collect();
+    (q, qd, qdd)
+}
+
+/// Mass-weighted projection of a deflection field onto the mode shapes:
+/// δ_i = Σ_s m_s φ_i(x_s) w(x_s) + J_s φ_i'(x_s) w'(x_s) + Σ_k m_k φ_i(l_k) w(l_k) + 𝓘_k φ_i'(l_k) w'(l_k)
+/// (eq. 5's inner product, segment centres and modules).
+struct Projector {
+    rows_phi: Vec<Vec<f64>>,
+    rows_dphi: Vec<Vec<f64>>,
+    weights: Vec<(f64, f64)>,
+}
+
+impl Projector {
+    fn project(&self, w: &[f64], slope: &[f64]) -> Vec<f64> {
+        let m = self.rows_phi.first().map(|r| r.len()).unwrap_or(0);
+        let mut d = vec![0.0; m];
+        for (((p, dp), (mass, inertia)), (wi, si)) in self
+            .rows_phi
+            .iter()
+            .zip(self.rows_dphi.iter())
+            .zip(self.weights.iter())
+            .zip(w.iter().zip(slope.iter()))
+        {
+            for i in 0..m {
+                d[i] += mass * p[i] * wi + inertia * dp[i] * si;
+            }
+        }
+        d
+    }
+}
+
+/// Runs one RVM scenario.
+pub fn run_rvm_scenario(
+    scenario: RvmScenario,
+    options: &RvmOptions,
+) -> Result<RvmSummary, ScenarioError> {
+    let start = Instant::now();
+    let duration = options.duration.unwrap_or(scenario.default_duration());
+    crate::error::positive("duration", duration)?;
+    crate::error::positive("control_rate", options.control_rate)?;
+    if options.modules.is_empty() {
+        return Err(ScenarioError::InvalidOption {
+            option: "modules",
+            value: 0.0,
+            requirement: "at least one module",
+        });
+    }
+    let [f_lo, f_hi] = options.impulse_force;
+    crate::error::non_negative("impulse_force min", f_lo)?;
+    crate::error::non_negative("impulse_force max", f_hi)?;
+    if f_lo > f_hi {
+        return Err(ScenarioError::InvalidOption {
+            option: "impulse_force",
+            value: f_lo,
+            requirement: "min <= max",
+        });
+    }
+    crate::error::positive("impulse_duration", options.impulse_duration)?;
+    let length = options.spec.bar.length;
+    let mut spec = options.spec.clone();
+    let modules: Vec<RvmModule> = options
+        .modules
+        .iter()
+        .enumerate()
+        .map(|(i, x)| spec.module_template(i, *x))
+        .collect();
+    spec.modules = modules.clone();
+    let k_count = modules.len();
+    let n = options.segments;
+    let gravity = aerolink_core::beam::feedforward::STANDARD_GRAVITY;
+    let dl = length / n.max(1) as f64;
+    // Points for the mode shapes: modules, tip, segment centres.
+    let mut points: Vec<f64> = options.modules.clone();
+    points.push(length);
+    points.extend((0..n).map(|s| (s as f64 + 0.5) * dl));
+    let modal = ModalDesign::new(&spec, &modules, &points, &options.weights, gravity, 0.0)?;
+    let m = modal.modes();
+    let row = |mat: &nalgebra::DMatrix<f64>, r: usize| -> Vec<f64> {
+        (0..m).map(|i| mat[(r, i)]).collect()
+    };
+    let (seg_mass, seg_inertia) = (
+        spec.bar.mass_per_length() * dl,
+        spec.bar.mass_per_length() * dl * dl * dl / 12.0,
+    );
+    let projector = Projector {
+        rows_phi: (0..k_count)
+            .chain(k_count + 1..k_count + 1 + n)
+            .map(|r| row(&modal.phi, r))
+            .collect(),
+        rows_dphi: (0..k_count)
+            .chain(k_count + 1..k_count + 1 + n)
+            .map(|r| row(&modal.dphi, r))
+            .collect(),
+        weights: modules
+            .iter()
+            .map(|md| (md.mass, md.inertia))
+            .chain((0..n).map(|_| (seg_mass, seg_inertia)))
+            .collect(),
+    };
+    let phi_modules = modal.phi.rows(0, k_count).into_owned();
+    let dphi_modules = modal.dphi.rows(0, k_count).into_owned();
+    let phi_tip: DVector<f64> = modal.phi.row(k_count).transpose();
+    let control_period = 1.0 / options.control_rate;
+    let mut estimator = ModalEstimator::new(
+        &modal.a,
+        &modal.b,
+        &phi_modules,
+        &dphi_modules,
+        &phi_tip,
+        control_period,
+        &options.estimator,
+    )?;
+    let design = module_design()?;
+    let mut actuators: Vec<RvmActuator> = modules
+        .iter()
+        .map(|md| RvmActuator::new(&design, options.rotor, md.thrust_angle))
+        .collect::<Result<_, _>>()?;
+
+    // Initial equilibrium: RVMs on from the start except in rvm-sag.
+    let on_at_start = options.rvm && scenario != RvmScenario::Sag;
+    let initial_thrusts: Vec<f64> = if on_at_start {
+        modal.feedforward.iter().copied().collect()
+    } else {
+        vec![0.0; k_count]
+    };
+    for (a, l) in actuators.iter_mut().zip(initial_thrusts.iter()) {
+        let f = a.allocate(*l);
+        a.set_rotor_thrusts(f);
+    }
+    let produced: Vec<f64> = actuators.iter().map(|a| a.produced_thrust()).collect();
+    let (bar_angles, _) = static_equilibrium(&spec, &modules, n, gravity, 0.0, &produced)?;
+
+    // Arm: base at (0, 1.2) m, q0 = (60°, −120°, 60°): end-effector level at (0.526, 1.2).
+    let arm = options.arm.clone();
+    arm.validate()?;
+    let base = Vector2::new(0.0, 1.2);
+    let q0: Vec<f64> = if arm.links.len() == 3 {
+        vec![60f64.to_radians(), -120f64.to_radians(), 60f64.to_radians()]
+    } else {
+        vec![60f64.to_radians(), -60f64.to_radians()]
+    };
+    let (ee0, _) = arm.forward(&base, &q0);
+    let mut world = BarWorld::new(
+        &spec,
+        &modules,
+        &BarWorldConfig {
+            segments: n,
+            dt: options.dt,
+            gravity,
+            mount: BarMount::Arm {
+                params: arm.clone(),
+                base: [base.x, base.y],
+                q: q0.clone(),
+            },
+        },
+    )?;
+    world.set_configuration(&q0, &bar_angles)?;
+
+    // Payload of the computed-torque model: equivalent point load reproducing the static
+    // force and moment of the bar at the clamp, plus the straight bar's inertia.
+    let payload_for = |world: &BarWorld, thrusts: &[(f64, f64)]| -> Payload {
+        let clamp = world.clamp_pose();
+        let line = world.centre_line();
+        let mut f = Vector2::zeros();
+        let mut moment = 0.0;
+        for s in 0..n {
+            let (Some(a), Some(b)) = (line.get(s), line.get(s + 1)) else {
+                continue;
+            };
+            let p = clamp.to_local(&(0.5 * (a + b)));
+            let g = clamp.to_local(&(clamp.position + Vector2::new(0.0, -seg_mass * gravity)));
+            f += g;
+            moment += cross2(&p, &g);
+        }
+        for (k, md) in modules.iter().enumerate() {
+            if let Some(pose) = world.module_pose(k) {
+                let p = clamp.to_local(&pose.position);
+                let g = clamp.to_local(&(clamp.position + Vector2::new(0.0, -md.mass * gravity)));
+                // Thrust λ at angle θ_t from the module normal, in the clamp frame.
+                let (lambda, theta_t) = thrusts.get(k).copied().unwrap_or((0.0, 0.0));
+                let a = pose.angle - clamp.angle - theta_t;
+                let load = g + Vector2::new(-a.sin(), a.cos()) * lambda;
+                f += load;
+                moment += cross2(&p, &load);
+            }
+        }
+        let total_mass =
+            spec.bar.mass_per_length() * length + modules.iter().map(|m| m.mass).sum::<f64>();
+        Payload {
+            mass: -f.y / gravity,
+            com: [0.0, 0.0],
+            inertia: total_mass * length * length / 12.0,
+            moment,
+        }
+    };
+    let thrust_state = |actuators: &[RvmActuator]| -> Vec<(f64, f64)> {
+        actuators
+            .iter()
+            .map(|a| (a.produced_thrust(), a.thrust_angle))
+            .collect()
+    };
+    let _ = &produced;
+    let payload_sagged = payload_for(&world, &thrust_state(&actuators));
+    // The compensated bar, straight, with the feed-forward thrusts normal to it.
+    let payload_straight = {
+        let mut f_y = 0.0;
+        let mut moment = 0.0;
+        for s in 0..n {
+            let x = (s as f64 + 0.5) * dl;
+            f_y -= seg_mass * gravity;
+            moment -= x * seg_mass * gravity;
+        }
+        for (k, md) in modules.iter().enumerate() {
+            let l = -md.mass * gravity + modal.feedforward.get(k).copied().unwrap_or(0.0);
+            f_y += l;
+            moment += md.position * l;
+        }
+        Payload {
+            mass: -f_y / gravity,
+            moment,
+            ..payload_sagged
+        }
+    };
+    let mut arm_ctrl = ComputedTorque::new(
+        options.arm_gains.clone(),
+        payload_for(&world, &thrust_state(&actuators)),
+        arm.links.len(),
+    );
+
+    let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
+    let mut noise_rng = ChaCha8Rng::seed_from_u64(options.seed ^ 0x9e37_79b9_7f4a_7c15);
+    // Impulse schedule.
+    let mut impulses: Vec<(f64, f64, f64)> = Vec::new(); // (time, x, force z)
+    let interval =
+        options
+            .impulse_interval
+            .unwrap_or(if options.rvm { [3.0, 5.0] } else { [9.0, 10.0] });
+    if !(interval[0] > 0.0 && interval[1] >= interval[0] && interval[1].is_finite()) {
+        return Err(ScenarioError::InvalidOption {
+            option: "impulse_interval",
+            value: interval[0],
+            requirement: "0 < min <= max, finite",
+        });
+    }
+    if scenario == RvmScenario::Disturbance {
+        let mut t = rng.random_range(interval[0]..=interval[1]);
+        while t < duration - 1.0 {
+            let x = rng.random_range(0.2 * length..=length);
+            let f = rng.random_range(options.impulse_force[0]..=options.impulse_force[1]);
+            let sign = if rng.random_bool(0.5) { 1.0 } else { -1.0 };
+            impulses.push((t, x, sign * f));
+            t += rng.random_range(interval[0]..=interval[1]);
+        }
+    }
+    let sag_on_time = 2.0;
+    let ramp = 14.0;
+    let mut sag_trim = 0.0;
+
+    let mut logger = match &options.mcap {
+        Some(path) => {
+            let mut l = McapLogger::create(path, McapLoggerConfig::default())?;
+            l.add_json_channel(
+                RVM_TOPIC,
+                "aerolink.RvmState",
+                "RVM bar: tip deflection [m], estimate, module thrusts [N], arm joints [rad]",
+                &[
+                    "tip",
+                    "tip_estimate",
+                    "thrust",
+                    "lambda_command",
+                    "delta_hat",
+                    "q_arm",
+                ],
+            )?;
+            Some(l)
+        }
+        None => None,
+    };
+
+    let w_eq = world.tip_deflection();
+    let (w0, s0) = world.deflection_profile();
+    // Field values at the modules and the segment centres from the station values (exact on
+    // rigid segments: a point's normal offset and velocity are affine along its segment).
+    let module_stations: Vec<(usize, f64)> = options
+        .modules
+        .iter()
+        .map(|x| {
+            let j = ((x / dl).floor() as usize).min(n - 1);
+            (j, x / dl - j as f64)
+        })
+        .collect();
+    let centre = |w: &[f64], s: &[f64], _world: &BarWorld| -> (Vec<f64>, Vec<f64>) {
+        let at = |v: &[f64], j: usize| v.get(j).copied().unwrap_or(0.0);
+        let mut wv = Vec::with_capacity(k_count + n);
+        let mut sv = Vec::with_capacity(k_count + n);
+        for (j, frac) in &module_stations {
+            wv.push(at(w, *j) * (1.0 - frac) + at(w, j + 1) * frac);
+            sv.push(at(s, *j));
+        }
+        for j in 0..n {
+            wv.push(0.5 * (at(w, j) + at(w, j + 1)));
+            sv.push(at(s, j));
+        }
+        (wv, sv)
+    };
+    let _ = &w0;
+    let (wc0, sc0) = centre(&w0, &s0, &world);
+    let delta_eq = projector.project(&wc0, &sc0);
+
+    let steps = (duration / options.dt).round() as u64;
+    let control_every = ((control_period / options.dt).round() as u64).max(1);
+    let log_every = ((0.02 / options.dt).round() as u64).max(1);
+    let mut lambda_cmd: Vec<f64> = initial_thrusts.clone();
+    let mut times = Vec::new();
+    let mut tips = Vec::new();
+    let energy_eq = world.mechanical_energy();
+    let mut energies = Vec::new();
+    let mut sum_thrust2 = 0.0;
+    let mut n_thrust = 0usize;
+    let mut sum_fb2 = 0.0;
+    let mut n_fb = 0usize;
+    let mut max_rotor: f64 = 0.0;
+    let mut energy = vec![0.0; m];
+    let mut n_energy = 0usize;
+    let mut est_err2 = 0.0;
+    let mut n_est = 0usize;
+    let mut arm_max_error: f64 = 0.0;
+    let mut tip_before_samples = Vec::new();
+    let sample_every = ((0.005 / options.dt).round() as u64).max(1);
+    let mut delta_hat = vec![0.0; m];
+    for step in 0..steps {
+        let t = step as f64 * options.dt;
+        // RVM control at the control rate.
+        let active = options.rvm && (scenario != RvmScenario::Sag || t >= sag_on_time);
+        let ramp_factor = if scenario == RvmScenario::Sag {
+            min_jerk((t - sag_on_time) / ramp)
+        } else {
+            1.0
+        };
+        if step.is_multiple_of(control_every) {
+            let clamp = world.clamp_pose();
+            let mut y = DVector::zeros(2 * k_count + 1);
+            let mut noise = |s: f64| s * noise_rng.sample::<f64, _>(StandardNormal);
+            for k in 0..k_count {
+                if let Some(p) = world.module_pose(k) {
+                    y[k] = clamp.to_local(&p.position).y + noise(options.estimator.position_noise);
+                    y[k_count + k] = p.angle - clamp.angle + noise(options.estimator.angle_noise);
+                }
+            }
+            y[2 * k_count] = world.tip_deflection() + noise(options.estimator.position_noise);
+            // δ_e and λ_ff of the (ramped) feed-forward.
+            let ff = &modal.feedforward * (ramp_factor * (1.0 + sag_trim));
+            let mut delta_e = modal.delta_e.clone();
+            for i in 0..m {
+                let bl: f64 = (0..k_count)
+                    .map(|k| modal.b[(i, k)] * modal.feedforward[k])
+                    .sum();
+                delta_e[i] -=
+                    (1.0 - ramp_factor - sag_trim) * bl / (modal.omega[i] * modal.omega[i]);
+            }
+            let du = DVector::from_iterator(
+                k_count,
+                lambda_cmd.iter().zip(ff.iter()).map(|(a, b)| a - b),
+            );
+            estimator.update(&du, &y, &delta_e);
+            let (mut vh, mut dh) = estimator.state();
+            if options.true_state_feedback {
+                let (w, s) = world.deflection_profile();
+                let (wd, sd) = world.deflection_rates();
+                let (wc, sc) = centre(&w, &s, &world);
+                let (wdc, sdc) = centre(&wd, &sd, &world);
+                let d = projector.project(&wc, &sc);
+                let v = projector.project(&wdc, &sdc);
+                dh = DVector::from_iterator(m, d.iter().zip(delta_e.iter()).map(|(a, b)| a - b));
+                vh = DVector::from_vec(v);
+            }
+            for i in 0..m {
+                delta_hat[i] = dh[i] + delta_e[i];
+            }
+            if active && scenario == RvmScenario::Sag {
+                let engaged = t >= sag_on_time + ramp;
+                if engaged && t >= sag_on_time + ramp + 2.0 {
+                    sag_trim = (sag_trim - SAG_TRIM_GAIN * y[2 * k_count] * control_period)
+                        .clamp(-0.2, 0.2);
+                }
+                let mut u = ff.clone();
+                if engaged {
+                    let mut x = DVector::zeros(2 * m);
+                    x.rows_mut(0, m).copy_from(&vh);
+                    x.rows_mut(m, m).copy_from(&dh);
+                    u -= &modal.gain * x;
+                }
+                lambda_cmd = u
+                    .iter()
+                    .map(|v| if v.is_finite() { *v } else { 0.0 })
+                    .collect();
+                // Thrust vertical in the world: θ_t = ψ_k (measured module angle).
+                for (k, a) in actuators.iter_mut().enumerate() {
+                    if let Some(p) = world.module_pose(k) {
+                        a.thrust_angle = p.angle + noise(options.estimator.angle_noise);
+                    }
+                }
+            } else if active {
+                let mut x = DVector::zeros(2 * m);
+                x.rows_mut(0, m).copy_from(&vh);
+                x.rows_mut(m, m).copy_from(&dh);
+                let u = &ff - &modal.gain * x;
+                lambda_cmd = u
+                    .iter()
+                    .map(|v| if v.is_finite() { *v } else { 0.0 })
+                    .collect();
+                let tip_hat: f64 = (0..m).map(|i| phi_tip[i] * delta_hat[i]).sum();
+                est_err2 += (tip_hat - world.tip_deflection()).powi(2);
+                n_est += 1;
+                for (l, f) in lambda_cmd.iter().zip(ff.iter()) {
+                    sum_fb2 += (l - f).powi(2);
+                    n_fb += 1;
+                }
+            } else {
+                lambda_cmd = vec![0.0; k_count];
+            }
+            for (a, l) in actuators.iter_mut().zip(lambda_cmd.iter()) {
+                a.command(*l);
+            }
+            if let Some(l) = logger.as_mut() {
+                if step.is_multiple_of(log_every.max(control_every)) || step == 0 {
+                    let thrust: Vec<f64> = actuators.iter().map(|a| a.produced_thrust()).collect();
+                    let tip_hat: f64 = (0..m).map(|i| phi_tip[i] * delta_hat[i]).sum();
+                    let (q, _) = world.arm_state();
+                    l.write_json(
+                        RVM_TOPIC,
+                        t,
+                        &json!({"time": t, "tip": world.tip_deflection(), "tip_estimate": tip_hat,
+                                "thrust": thrust, "lambda_command": lambda_cmd, "delta_hat": delta_hat,
+                                "q_arm": q}),
+                    )?;
+                    write_scene(l, t, &world, &actuators)?;
+                }
+            }
+        }
+        // Arm computed torque at the physics rate. In rvm-sag the bar's static load follows the
+        // ramp from the sagged load to that of the compensated straight bar.
+        if scenario == RvmScenario::Sag {
+            let r = if active { ramp_factor } else { 0.0 };
+            arm_ctrl.payload.mass = (1.0 - r) * payload_sagged.mass + r * payload_straight.mass;
+            arm_ctrl.payload.moment =
+                (1.0 - r) * payload_sagged.moment + r * payload_straight.moment;
+        }
+        let (q_ref, qd_ref, qdd_ref) = arm_reference(&arm, &base, &ee0, scenario, t, &q0);
+        let (q, qd) = world.arm_state();
+        let tau = arm_ctrl.torques(
+            &arm, &q_ref, &qd_ref, &qdd_ref, &q, &qd, gravity, options.dt,
+        );
+        let (ee, _) = arm.forward(&base, &q);
+        let (ee_ref, _) = arm.forward(&base, &q_ref);
+        arm_max_error = arm_max_error.max((ee - ee_ref).norm());
+        // Actuators and loads.
+        for a in actuators.iter_mut() {
+            a.advance(options.dt);
+        }
+        let mut loads = BarLoads {
+            module_forces: actuators.iter().map(|a| a.forces()).collect(),
+            point_forces: Vec::new(),
+            arm_torques: tau,
+        };
+        for (ti, x, f) in &impulses {
+            if t >= *ti && t < ti + options.impulse_duration {
+                loads.point_forces.push((*x, Vector2::new(0.0, *f)));
+            }
+        }
+        world.step(&loads);
+        if !world.is_finite() {
+            return Err(ScenarioError::Sim(SimError::Diverged {
+                time: t,
+                what: "RVM bar state became non-finite".into(),
+            }));
+        }
+        if step.is_multiple_of(sample_every) {
+            let tip = world.tip_deflection();
+            times.push(t + options.dt);
+            tips.push(tip);
+            energies.push(world.mechanical_energy() - energy_eq);
+            if scenario == RvmScenario::Sag && t > sag_on_time - 1.0 && t < sag_on_time {
+                tip_before_samples.push(tip);
+            }
+            for a in &actuators {
+                for f in a.rotor_thrusts() {
+                    sum_thrust2 += f * f;
+                    n_thrust += 1;
+                    max_rotor = max_rotor.max(f.abs());
+                }
+            }
+            let (w, s) = world.deflection_profile();
+            let (wd, sd) = world.deflection_rates();
+            let (wc, sc) = centre(&w, &s, &world);
+            let (wdc, sdc) = centre(&wd, &sd, &world);
+            let d = projector.project(&wc, &sc);
+            let v = projector.project(&wdc, &sdc);
+            for i in 0..m {
+                let ref_i = if active {
+                    modal.delta_e[i] * ramp_factor + delta_eq[i] * (1.0 - ramp_factor)
+                } else {
+                    delta_eq[i]
+                };
+                energy[i] += 0.5 * (v[i] * v[i] + modal.omega[i].powi(2) * (d[i] - ref_i).powi(2));
+            }
+            n_energy += 1;
+        }
+    }
+    if let Some(l) = logger.as_mut() {
+        write_scene(l, duration, &world, &actuators)?;
+        l.finish()?;
+    }
+    let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt();
+    let tip_rms = rms(&tips);
+    let dev: Vec<f64> = tips.iter().map(|w| w - w_eq).collect();
+    let tip_vibration_rms = rms(&dev);
+    let last: Vec<f64> = times
+        .iter()
+        .zip(tips.iter())
+        .filter(|(t, _)| **t >= duration - 4.0)
+        .map(|(_, w)| *w)
+        .collect();
+    let tip_after = last.iter().sum::<f64>() / last.len().max(1) as f64;
+    let residual: Vec<f64> = times
+        .iter()
+        .zip(tips.iter())
+        .filter(|(t, _)| **t >= ARM_MOTION_LAST_END + 1.0)
+        .map(|(_, w)| *w)
+        .collect();
+    let tip_residual_rms = if scenario == RvmScenario::ArmMotion && residual.len() > 100 {
+        let mean = residual.iter().sum::<f64>() / residual.len() as f64;
+        (residual.iter().map(|w| (w - mean).powi(2)).sum::<f64>() / residual.len() as f64).sqrt()
+    } else {
+        f64::NAN
+    };
+    let tip_before = if tip_before_samples.is_empty() {
+        w_eq
+    } else {
+        tip_before_samples.iter().sum::<f64>() / tip_before_samples.len() as f64
+    };
+    // Settling per impulse.
+    let mut settlings = Vec::new();
+    for (i, (ti, _, _)) in impulses.iter().enumerate() {
+        let end = impulses.get(i + 1).map(|x| x.0).unwrap_or(duration);
+        settlings.push(settle(
+            &times,
+            &dev,
+            &energies,
+            *ti + options.impulse_duration,
+            *ti,
+            end,
+        ));
+    }
+    let finite: Vec<f64> = settlings
+        .iter()
+        .map(|s| s.settling_time)
+        .filter(|v| v.is_finite())
+        .collect();
+    let settling_time = if finite.is_empty() || finite.len() < settlings.len() {
+        f64::NAN
+    } else {
+        finite.iter().sum::<f64>() / finite.len() as f64
+    };
+    Ok(RvmSummary {
+        scenario: scenario.name(),
+        rvm: options.rvm,
+        modules: options.modules.clone(),
+        seed: options.seed,
+        settlings,
+        settling_time,
+        tip_rms,
+        tip_vibration_rms,
+        tip_residual_rms,
+        thrust_rms: (sum_thrust2 / n_thrust.max(1) as f64).sqrt(),
+        thrust_feedback_rms: (sum_fb2 / n_fb.max(1) as f64).sqrt(),
+        max_rotor_thrust: max_rotor,
+        modal_energy: energy.iter().map(|e| e / n_energy.max(1) as f64).collect(),
+        tip_deflection_before: tip_before,
+        tip_deflection_after: tip_after,
+        tip_linear_sag: modal.tip_linear_before,
+        feedforward: modal.feedforward.iter().copied().collect(),
+        estimator_tip_error_rms: if n_est > 0 {
+            (est_err2 / n_est as f64).sqrt()
+        } else {
+            f64::NAN
+        },
+        model_frequencies_hz: modal.frequencies_hz.clone(),
+        arm_saturations: arm_ctrl.saturated_updates,
+        arm_max_error,
+        sim_time: duration,
+        wall_time: start.elapsed().as_secs_f64(),
+        tip_trace: times.iter().copied().zip(tips.iter().copied()).collect(),
+    })
+}
+
+/// Gain k_i of the rvm-sag feed-forward trim ṡ = −k_i w(l_f) [1/(m s)].
+pub const SAG_TRIM_GAIN: f64 = 0.05;
+
+/// Topic of the RVM state channel in the MCAP log.
+pub const RVM_TOPIC: &str = "/rvm";
+
+/// 2 % settling of the deviation `e` after an impulse that ends at `t0` (started at
+/// `t_impulse`), within [t0, t_end) (see the module documentation).
+pub fn settle(
+    times: &[f64],
+    e: &[f64],
+    energy: &[f64],
+    t0: f64,
+    t_impulse: f64,
+    t_end: f64,
+) -> Settling {
+    let idx: Vec<usize> = (0..times.len())
+        .filter(|&i| times[i] >= t0 && times[i] < t_end)
+        .collect();
+    // Final value: the mean over the last 20 % of the window.
+    let tail: Vec<f64> = idx
+        .iter()
+        .filter(|&&i| times[i] >= t_end - 0.2 * (t_end - t0))
+        .map(|&i| e[i])
+        .collect();
+    let final_value = tail.iter().sum::<f64>() / tail.len().max(1) as f64;
+    let e: Vec<f64> = e.iter().map(|v| v - final_value).collect();
+    let peak_i = idx
+        .iter()
+        .copied()
+        .max_by(|a, b| e[*a].abs().total_cmp(&e[*b].abs()));
+    let Some(peak_i) = peak_i else {
+        return Settling {
+            time: t_impulse,
+            settling_time: f64::NAN,
+            peak: 0.0,
+            direct: false,
+            decay_rate: f64::NAN,
+        };
+    };
+    let peak = e[peak_i].abs();
+    let threshold = 0.02 * peak;
+    let last_out = idx
+        .iter()
+        .copied()
+        .filter(|&i| e[i].abs() > threshold)
+        .max()
+        .unwrap_or(peak_i);
+    let window = t_end - t0;
+    if times[last_out] < t_end - 0.15 * window {
+        return Settling {
+            time: t_impulse,
+            settling_time: times[last_out] - t_impulse,
+            peak,
+            direct: true,
+            decay_rate: f64::NAN,
+        };
+    }
+    // Decay fit from the peak on: vibration energy E − E_eq ∝ e^{−2σt}.
+    let pts: Vec<(f64, f64)> = idx
+        .iter()
+        .filter(|&&i| i >= peak_i && energy[i] > 0.0)
+        .map(|&i| (times[i], energy[i].ln()))
+        .collect();
+    let np = pts.len() as f64;
+    let (sx, sy) = pts.iter().fold((0.0, 0.0), |(a, b), (x, y)| (a + x, b + y));
+    let (mx, my) = (sx / np, sy / np);
+    let (sxy, sxx) = pts.iter().fold((0.0, 0.0), |(a, b), (x, y)| {
+        (a + (x - mx) * (y - my), b + (x - mx) * (x - mx))
+    });
+    let slope = if sxx > 0.0 && np >= 10.0 {
+        sxy / sxx
+    } else {
+        f64::NAN
+    };
+    let sigma = -0.5 * slope;
+    let settling_time = if sigma > 0.0 && sigma.is_finite() {
+        times[peak_i] - t_impulse + 50f64.ln() / sigma
+    } else {
+        f64::NAN
+    };
+    Settling {
+        time: t_impulse,
+        settling_time,
+        peak,
+        direct: false,
+        decay_rate: sigma,
+    }
+}
+
+/// Writes the bar (line strip), the arm (line strip) and the modules (cubes with thrust arrows)
+/// as one `foxglove.SceneUpdate` in the world frame.
+fn write_scene(
+    logger: &mut McapLogger,
+    t: f64,
+    world: &BarWorld,
+    actuators: &[RvmActuator],
+) -> Result<(), ScenarioError> {
+    let ns = (t.max(0.0) * 1e9).round() as u64;
+    let stamp = json!({"sec": ns / 1_000_000_000, "nsec": ns % 1_000_000_000});
+    let pt = |p: &Vector2<f64>| json!({"x": p.x, "y": 0.0, "z": p.y});
+    let identity = json!({"position": {"x": 0.0, "y": 0.0, "z": 0.0}, "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}});
+    let line = |points: Vec<Vector2<f64>>, thickness: f64, color: Value| {
+        json!({"type": 0, "pose": identity, "thickness": thickness, "scale_invariant": false,
+               "points": points.iter().map(pt).collect::<Vec<_>>(), "color": color, "colors": [], "indices": []})
+    };
+    let mut cubes = Vec::new();
+    let mut arrows = Vec::new();
+    for (k, a) in actuators.iter().enumerate() {
+        if let Some(iso) = world.module_isometry(k) {
+            let q = iso.rotation;
+            let p = iso.translation.vector;
+            cubes.push(json!({"pose": {"position": {"x": p.x, "y": p.y, "z": p.z},
+                                        "orientation": {"x": q.i, "y": q.j, "z": q.k, "w": q.w}},
+                              "size": {"x": 0.06, "y": 0.25, "z": 0.04},
+                              "color": {"r": 0.3, "g": 0.3, "b": 0.3, "a": 0.9}}));
+            // Arrow along the module's z axis: rotate the arrow's x axis onto it.
+            let to_z = q * nalgebra::UnitQuaternion::from_axis_angle(
+                &nalgebra::Vector3::y_axis(),
+                -std::f64::consts::FRAC_PI_2,
+            );
+            arrows.push(json!({"pose": {"position": {"x": p.x, "y": p.y, "z": p.z},
+                                         "orientation": {"x": to_z.i, "y": to_z.j, "z": to_z.k, "w": to_z.w}},
+                               "shaft_length": (a.produced_thrust() * 0.03).max(1e-3), "shaft_diameter": 0.012,
+                               "head_length": 0.04, "head_diameter": 0.03,
+                               "color": {"r": 0.95, "g": 0.35, "b": 0.1, "a": 1.0}}));
+        }
+    }
+    let entity = json!({
+        "timestamp": stamp, "frame_id": "world", "id": "rvm_bar",
+        "lifetime": {"sec": 0, "nsec": 0}, "frame_locked": false,
+        "lines": [line(world.centre_line(), 0.01, json!({"r": 0.75, "g": 0.75, "b": 0.8, "a": 1.0})),
+                  line(world.arm_points(), 0.05, json!({"r": 0.95, "g": 0.55, "b": 0.1, "a": 1.0}))],
+        "cubes": cubes, "arrows": arrows,
+    });
+    logger.write_json(
+        aerolink_sim::mcap_log::topics::SCENE,
+        t,
+        &json!({"deletions": [], "entities": [entity]}),
+    )?;
+    Ok(())
+}

@@ -1,0 +1,7 @@
+//! Integration tests of aerolink-scenarios: the paper's experiments, one test binary.
+
+mod flight_scenarios;
+mod grasp_scenarios;
+mod observer_in_sim;
+mod plate_scenarios;
+mod rvm_scenarios;

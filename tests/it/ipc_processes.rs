@@ -1,0 +1,515 @@
+//! Setpoints and state between processes over iceoryx2: `aerolink serve` runs in its own
+//! process; the publishers are this test process (through the library API of
+//! `aerolink_sim::ipc`) or `aerolink send` children.
+//!
+//! Properties pinned here:
+//! * 10,000 setpoints, some malformed on purpose (non-finite, out of limits, stale, repeated
+//!   sequence number): every good one is accepted, in order, none lost; the rejected ones are
+//!   exactly the malformed ones, each under its reason (from the state counters and from
+//!   serve's journal).
+//! * Killing the publisher (SIGKILL) makes serve fall back to hover after the timeout; serve
+//!   survives the dead peer and accepts a new publisher afterwards.
+//! * Two robot names do not see each other's messages.
+//! * A receiver that dies does not block a reliable publisher for good.
+//! * The closed loop with setpoints arriving over IPC flies the `hover` scenario like the
+//!   in-process run (CoG trajectories within 1 mm RMS).
+//!
+//! Robot names contain the process id and the test name so that parallel runs do not collide;
+//! every child is killed when its guard drops (also on a failed assertion).
+
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use aerolink::analysis::model_file::dragon_quad;
+use aerolink::core::messages::{
+    ControllerStatus, MessageHeader, MessageKind, PoseSetpointMsg, StateSample,
+};
+use aerolink::core::multilink::quad::NORMAL_FORM;
+use aerolink::core::multilink::JointAngles;
+use aerolink::ipc::{monotonic_ns, Delivery, IpcNode, SetpointPublisher, StateSubscriber};
+use aerolink::scenarios::flight::{run_scenario, Scenario, ScenarioOptions};
+use aerolink::sim::controller::ControllerOutput;
+use aerolink::sim::sensors::SensorReadings;
+use aerolink::sim::simulation::{SimObserver, Simulation};
+use aerolink::sim::SimError;
+
+const BIN: &str = env!("CARGO_BIN_EXE_aerolink");
+/// Upper bound for any wait of these tests (a hung peer fails the test instead of hanging it).
+const PATIENCE: Duration = Duration::from_secs(60);
+
+/// A child process that is killed when dropped.
+struct ChildGuard(Option<Child>);
+
+impl ChildGuard {
+    fn spawn(args: &[&str]) -> Self {
+        let child = Command::new(BIN)
+            .args(args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("start aerolink");
+        Self(Some(child))
+    }
+
+    fn pid(&self) -> u32 {
+        self.0.as_ref().map(|c| c.id()).unwrap_or(0)
+    }
+
+    fn signal(&self, sig: &str) {
+        let _ = Command::new("kill")
+            .args([sig, &self.pid().to_string()])
+            .status();
+    }
+
+    /// Waits (bounded) for the exit; returns the exit code and standard output.
+    fn finish(mut self) -> (Option<i32>, String, String) {
+        let mut child = self.0.take().expect("child");
+        let start = Instant::now();
+        loop {
+            if let Ok(Some(_)) = child.try_wait() {
+                break;
+            }
+            if start.elapsed() > PATIENCE {
+                let _ = child.kill();
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let out = child.wait_with_output().expect("output");
+        (
+            out.status.code(),
+            String::from_utf8_lossy(&out.stdout).into_owned(),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    }
+}
+
+impl Drop for ChildGuard {
+    fn drop(&mut self) {
+        if let Some(mut c) = self.0.take() {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+}
+
+fn robot(test: &str) -> String {
+    format!("t{}-{test}", std::process::id())
+}
+
+/// Waits for the first state sample of `robot` (serve is up and subscribed).
+fn first_state(states: &StateSubscriber) -> StateSample {
+    states
+        .receive_timeout(PATIENCE)
+        .expect("receive")
+        .expect("serve published no state")
+}
+
+fn setpoint(seq: u64, ts: u64, position: [f64; 3]) -> PoseSetpointMsg {
+    let q = JointAngles::<4>::from_slice(&NORMAL_FORM).unwrap();
+    let mut m = PoseSetpointMsg {
+        header: MessageHeader::new(MessageKind::PoseSetpoint, seq, ts),
+        link_count: 4,
+        position,
+        ..PoseSetpointMsg::default()
+    };
+    m.set_joint_targets(&q).unwrap();
+    m
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Expect {
+    Accepted,
+    Invalid,
+    Stale,
+    Sequence,
+}
+
+#[test]
+fn ten_thousand_setpoints_none_lost_and_exactly_the_malformed_rejected() {
+    let name = robot("burst");
+    let journal = std::env::temp_dir().join(format!("{name}.journal"));
+    let serve = ChildGuard::spawn(&[
+        "serve",
+        "hover",
+        "--name",
+        &name,
+        "--duration",
+        "600",
+        "--wait-for-setpoint",
+        "60",
+        "--journal",
+        journal.to_str().unwrap(),
+    ]);
+    let node = IpcNode::new("test-burst").unwrap();
+    let states = StateSubscriber::new(&node, &name).unwrap();
+    let publisher = SetpointPublisher::new(&node, &name, Delivery::Reliable).unwrap();
+    let hover = first_state(&states).setpoint_position;
+
+    // The plan: sequence numbers 1..=N; some messages malformed on purpose.
+    const N: u64 = 10_000;
+    let mut plan = Vec::new();
+    let mut last_good = 0;
+    for seq in 1..=N {
+        let now = monotonic_ns();
+        let mut m = setpoint(seq, now, hover);
+        let expect = if seq % 97 == 0 {
+            m.position[2] = f64::NAN;
+            Expect::Invalid
+        } else if seq % 89 == 0 {
+            m.joint_yaw[1] = 2.5; // beyond the ±(π/2 + 0.05) joint limit
+            Expect::Invalid
+        } else if seq % 83 == 0 {
+            m.header.timestamp_ns = now.saturating_sub(5_000_000_000); // 5 s old
+            Expect::Stale
+        } else if seq % 79 == 0 && last_good > 0 {
+            m.header.sequence = last_good; // repeats the last accepted number
+            Expect::Sequence
+        } else {
+            Expect::Accepted
+        };
+        if expect == Expect::Accepted {
+            last_good = seq;
+        }
+        plan.push((m.header.sequence, expect));
+        publisher.publish(&m).unwrap();
+    }
+    let count = |e: Expect| plan.iter().filter(|(_, x)| *x == e).count() as u64;
+
+    // Read the state until serve has seen all N; the accepted sequence never goes back.
+    let start = Instant::now();
+    let mut previous = 0;
+    let mut latest = None;
+    let final_state = loop {
+        if start.elapsed() > PATIENCE {
+            serve.signal("-KILL");
+            let (_, out, err) = serve.finish();
+            panic!("serve did not receive all setpoints: last state {latest:?}\n{out}\n{err}");
+        }
+        let Some(s) = states.receive_timeout(Duration::from_secs(1)).unwrap() else {
+            continue;
+        };
+        latest = Some((s.time, s.status, s.counters));
+        assert!(s.counters.last_accepted_sequence >= previous);
+        previous = s.counters.last_accepted_sequence;
+        if s.counters.received == N {
+            break s;
+        }
+    };
+    serve.signal("-INT");
+    let (code, stdout, stderr) = serve.finish();
+    assert_eq!(code, Some(0), "serve failed: {stderr}");
+    let c = final_state.counters;
+    assert_eq!(c.accepted, count(Expect::Accepted));
+    assert_eq!(c.rejected_invalid, count(Expect::Invalid));
+    assert_eq!(c.rejected_stale, count(Expect::Stale));
+    assert_eq!(c.rejected_sequence, count(Expect::Sequence));
+    assert_eq!(c.last_accepted_sequence, last_good);
+    assert!(count(Expect::Invalid) > 100 && count(Expect::Stale) > 50);
+    assert!(count(Expect::Sequence) > 50);
+    let summary: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    assert_eq!(summary["setpoints"]["accepted"], count(Expect::Accepted));
+
+    // The journal: one line per setpoint, in the order sent, with the expected decision.
+    let text = std::fs::read_to_string(&journal).unwrap();
+    let _ = std::fs::remove_file(&journal);
+    let lines: Vec<serde_json::Value> = text
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), plan.len());
+    for (line, (seq, expect)) in lines.iter().zip(plan.iter()) {
+        let decision = match expect {
+            Expect::Accepted => "accepted",
+            Expect::Invalid => "invalid",
+            Expect::Stale => "stale",
+            Expect::Sequence => "sequence",
+        };
+        assert_eq!(line["sequence"], *seq, "{line}");
+        assert_eq!(line["decision"], decision, "{line}");
+    }
+}
+
+#[test]
+fn killing_the_publisher_falls_back_to_hover_within_the_timeout() {
+    let name = robot("kill");
+    let timeout = 0.3;
+    let serve = ChildGuard::spawn(&[
+        "serve",
+        "hover",
+        "--name",
+        &name,
+        "--realtime",
+        "--duration",
+        "60",
+        "--timeout",
+        "0.3",
+    ]);
+    let node = IpcNode::new("test-kill").unwrap();
+    let states = StateSubscriber::new(&node, &name).unwrap();
+    first_state(&states);
+    let sender = ChildGuard::spawn(&[
+        "send",
+        "--name",
+        &name,
+        "--position",
+        "0.25,0.2,1.05",
+        "--repeat",
+        "0",
+        "--interval",
+        "0.02",
+    ]);
+    let start = Instant::now();
+    loop {
+        assert!(start.elapsed() < PATIENCE, "never tracking");
+        let s = first_state(&states);
+        if s.controller_status() == Some(ControllerStatus::Tracking) && s.counters.accepted >= 10 {
+            break;
+        }
+    }
+    sender.signal("-KILL");
+    drop(sender);
+    // The first state after the fall-back: since the last setpoint more than the timeout, by
+    // less than two control periods (25 ms each) plus scheduling slack.
+    let hover = loop {
+        assert!(start.elapsed() < PATIENCE, "never fell back to hover");
+        let s = first_state(&states);
+        if s.controller_status() == Some(ControllerStatus::HoverTimeout) {
+            break s;
+        }
+    };
+    assert!(hover.since_last_setpoint > timeout);
+    assert!(
+        hover.since_last_setpoint < timeout + 0.1,
+        "{}",
+        hover.since_last_setpoint
+    );
+    assert_eq!(hover.counters.timeouts, 1);
+    assert_eq!(hover.setpoint_position, [0.25, 0.2, 1.05]);
+    // Serve survived the dead peer and takes a new publisher.
+    let (code, out, err) =
+        ChildGuard::spawn(&["send", "--name", &name, "--position", "0.25,0.2,1.1"]).finish();
+    assert_eq!(code, Some(0), "{out} {err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!(v["accepted"], true);
+    assert_eq!(v["status"], "tracking");
+    serve.signal("-INT");
+    let (code, _, err) = serve.finish();
+    assert_eq!(code, Some(0), "{err}");
+}
+
+#[test]
+fn two_robot_names_do_not_see_each_other() {
+    let a = robot("iso-a");
+    let b = robot("iso-b");
+    let serve = ChildGuard::spawn(&[
+        "serve",
+        "hover",
+        "--name",
+        &a,
+        "--realtime",
+        "--duration",
+        "60",
+    ]);
+    let node = IpcNode::new("test-iso").unwrap();
+    let states_a = StateSubscriber::new(&node, &a).unwrap();
+    let states_b = StateSubscriber::new(&node, &b).unwrap();
+    let hover = first_state(&states_a).setpoint_position;
+    let to_b = SetpointPublisher::new(&node, &b, Delivery::Latest).unwrap();
+    for seq in 1..=50 {
+        to_b.publish(&setpoint(seq, monotonic_ns(), hover)).unwrap();
+    }
+    // Nothing of a's reaches b's state service.
+    assert_eq!(
+        states_b
+            .receive_timeout(Duration::from_millis(300))
+            .unwrap(),
+        None
+    );
+    let (code, out, err) = ChildGuard::spawn(&[
+        "send",
+        "--name",
+        &a,
+        "--position",
+        &format!("{},{},{}", hover[0], hover[1], hover[2]),
+    ])
+    .finish();
+    assert_eq!(code, Some(0), "{out} {err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    // a received exactly the one setpoint sent to a, none of the 50 sent to b.
+    assert_eq!(v["setpoints"]["received"], 1);
+    assert_eq!(v["setpoints"]["accepted"], 1);
+    // `watch` prints a's state as JSON lines; on b it finds nothing and gives up.
+    let (code, out, err) = ChildGuard::spawn(&["watch", "--name", &a, "--count", "3"]).finish();
+    assert_eq!(code, Some(0), "{err}");
+    let lines: Vec<serde_json::Value> = out
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), 3);
+    assert!(lines.iter().all(|l| l["status"] == "tracking"));
+    assert!(lines.iter().all(|l| l["setpoints"]["accepted"] == 1));
+    let (code, out, _) =
+        ChildGuard::spawn(&["watch", "--name", &b, "--count", "1", "--timeout", "0.5"]).finish();
+    assert_eq!(code, Some(1));
+    assert!(out.is_empty());
+    serve.signal("-INT");
+    let (code, _, err) = serve.finish();
+    assert_eq!(code, Some(0), "{err}");
+}
+
+/// The true CoG at every control update.
+#[derive(Default)]
+struct CogTrace(Vec<(f64, [f64; 3])>);
+
+impl SimObserver<4> for CogTrace {
+    fn on_control(
+        &mut self,
+        sim: &Simulation<4>,
+        _sensors: &SensorReadings<4>,
+        _output: &ControllerOutput<4>,
+    ) -> Result<(), SimError> {
+        let (c, _) = sim.cog();
+        self.0.push((sim.time(), [c.x, c.y, c.z]));
+        Ok(())
+    }
+}
+
+#[test]
+fn closed_loop_over_ipc_flies_hover_like_the_in_process_run() {
+    let duration = 4.0;
+    // In-process: the scenario with its own setpoint and the options `aerolink serve` uses.
+    let mut options = ScenarioOptions {
+        duration: Some(duration),
+        ..ScenarioOptions::default()
+    };
+    options.allocator.singularity_avoidance = true;
+    let mut reference = CogTrace::default();
+    run_scenario(
+        dragon_quad().unwrap(),
+        Scenario::Hover,
+        &options,
+        &mut [&mut reference],
+    )
+    .unwrap();
+
+    // Over IPC: serve waits for the first setpoint; this process streams the hover setpoint.
+    let name = robot("loop");
+    let serve = ChildGuard::spawn(&[
+        "serve",
+        "hover",
+        "--name",
+        &name,
+        "--duration",
+        "4",
+        "--wait-for-setpoint",
+        "60",
+    ]);
+    let node = IpcNode::new("test-loop").unwrap();
+    let states = StateSubscriber::new(&node, &name).unwrap();
+    let publisher = SetpointPublisher::new(&node, &name, Delivery::Latest).unwrap();
+    let first = first_state(&states);
+    assert_eq!(first.controller_status(), Some(ControllerStatus::Waiting));
+    let hover = first.setpoint_position;
+    let mut trace: Vec<(f64, [f64; 3], u32)> = Vec::new();
+    let start = Instant::now();
+    let mut seq = 0;
+    let mut last_send = Instant::now() - Duration::from_secs(1);
+    while start.elapsed() < PATIENCE {
+        if last_send.elapsed() > Duration::from_millis(5) {
+            seq += 1;
+            publisher
+                .publish(&setpoint(seq, monotonic_ns(), hover))
+                .unwrap();
+            last_send = Instant::now();
+        }
+        if let Some(s) = states.receive_timeout(Duration::from_millis(5)).unwrap() {
+            if s.controller_status() != Some(ControllerStatus::Waiting) {
+                trace.push((s.time, s.cog_position, s.status));
+                if s.time >= duration - 0.03 {
+                    break;
+                }
+            }
+        }
+    }
+    let (code, _, err) = serve.finish();
+    assert_eq!(code, Some(0), "{err}");
+    assert!(
+        trace
+            .iter()
+            .all(|(_, _, st)| *st == ControllerStatus::Tracking as u32),
+        "the setpoint stream must not time out"
+    );
+    // Match samples by control period and compare.
+    let mut sum = 0.0;
+    let mut matched = 0;
+    for (t, c, _) in &trace {
+        if let Some((_, r)) = reference.0.iter().find(|(tr, _)| (tr - t).abs() < 1e-9) {
+            sum += (0..3).map(|k| (c[k] - r[k]).powi(2)).sum::<f64>();
+            matched += 1;
+        }
+    }
+    assert!(
+        matched * 10 >= reference.0.len() * 9,
+        "{matched} of {}",
+        reference.0.len()
+    );
+    let rms = (sum / matched as f64).sqrt();
+    eprintln!("CoG RMS difference IPC vs in-process: {rms:e} m over {matched} samples");
+    assert!(rms < 1e-3, "CoG RMS difference {rms} m");
+    // The robot did hover (the comparison is not between two empty runs).
+    let (_, end) = reference.0.last().unwrap();
+    assert!((0..3).all(|k| (end[k] - hover[k]).abs() < 0.05));
+}
+
+#[test]
+fn a_dying_receiver_does_not_take_a_reliable_publisher_down() {
+    let name = robot("die");
+    let serve = ChildGuard::spawn(&[
+        "serve",
+        "hover",
+        "--name",
+        &name,
+        "--realtime",
+        "--duration",
+        "60",
+    ]);
+    let node = IpcNode::new("test-die").unwrap();
+    let states = StateSubscriber::new(&node, &name).unwrap();
+    let hover = first_state(&states).setpoint_position;
+    let (done_tx, done_rx) = std::sync::mpsc::channel();
+    let publisher_name = name.clone();
+    // The publisher blocks on a full buffer (reliable delivery) while serve is killed.
+    let worker = std::thread::spawn(move || {
+        let node = IpcNode::new("test-die-pub").unwrap();
+        let publisher = SetpointPublisher::new(&node, &publisher_name, Delivery::Reliable).unwrap();
+        let mut results = (0, 0);
+        for seq in 1..=5_000 {
+            match publisher.publish(&setpoint(seq, monotonic_ns(), hover)) {
+                Ok(_) => results.0 += 1,
+                Err(_) => results.1 += 1,
+            }
+            if seq == 1_000 {
+                done_tx.send(()).unwrap();
+            }
+        }
+        node.cleanup_dead_nodes();
+        results
+    });
+    done_rx.recv_timeout(PATIENCE).unwrap();
+    serve.signal("-KILL");
+    drop(serve);
+    let start = Instant::now();
+    while !worker.is_finished() {
+        assert!(
+            start.elapsed() < PATIENCE,
+            "publisher hangs on a dead receiver"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let (ok, failed) = worker.join().unwrap();
+    assert_eq!(ok + failed, 5_000);
+    // Every publish returned (delivered, or reported as undeliverable: which one depends on
+    // whether some node has already cleaned up the dead receiver's port).
+    assert!(ok >= 1_000, "{ok} delivered, {failed} failed");
+}
