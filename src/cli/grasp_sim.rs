@@ -4,9 +4,6 @@
 use aerolink::analysis::model_file::dragon_quad;
 use aerolink::scenarios::grasp::{run_grasp_scenario, GraspOptions, GraspScenario};
 
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
-
 use aerolink::sim::{McapLogger, McapLoggerConfig, SimConfig};
 
 use super::sim::{reject_unused, ControllerArg, SimArgs};
@@ -50,15 +47,6 @@ pub fn manipulation_config(args: &SimArgs, config: &mut SimConfig) -> Result<(),
         .map_err(|e| CliError::input(format!("simulator settings: {e}")))
 }
 
-/// A stop flag that Ctrl-C raises (the run then ends with outcome "interrupted"; failing to
-/// install the handler is not fatal).
-pub fn ctrl_c_flag() -> Arc<AtomicBool> {
-    let stop = Arc::new(AtomicBool::new(false));
-    let handler_flag = stop.clone();
-    let _ = ctrlc::set_handler(move || handler_flag.store(true, Ordering::Relaxed));
-    stop
-}
-
 /// The MCAP logger of `--mcap`, if given.
 pub fn mcap_logger(args: &SimArgs) -> Result<Option<McapLogger>, CliError> {
     args.mcap
@@ -84,7 +72,7 @@ pub fn options(args: &SimArgs) -> Result<GraspOptions, CliError> {
 /// Runs one grasp scenario (with an MCAP log if `--mcap`) and prints its summary.
 pub fn run(scenario: GraspScenario, args: &SimArgs) -> Result<(), CliError> {
     let mut options = options(args)?;
-    options.stop_flag = Some(ctrl_c_flag());
+    options.stop_flag = Some(super::stop_flag());
     let model = dragon_quad().map_err(CliError::failure)?;
     let mut logger = mcap_logger(args)?;
     let summary = run_grasp_scenario(model, scenario, &options, logger.as_mut())

@@ -4,8 +4,7 @@
 //! Services of robot `R`: `aerolink/R/setpoint` (setpoints in) and `aerolink/R/state` (state
 //! out, one sample per control period), see `aerolink_ipc`.
 
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
 use aerolink::analysis::model_file::dragon_quad;
@@ -153,9 +152,7 @@ pub fn run_serve(args: ServeArgs) -> Result<(), CliError> {
         journal: args.journal.clone(),
     };
     let model = dragon_quad().map_err(CliError::failure)?;
-    let stop = Arc::new(AtomicBool::new(false));
-    let handler_flag = stop.clone();
-    let _ = ctrlc::set_handler(move || handler_flag.store(true, Ordering::Relaxed));
+    let stop = super::stop_flag();
     let report = serve::serve(model, scenario, &options, config, Some(stop))
         .map_err(|e| CliError::failure(format!("serve: {e}")))?;
     let c = report.counters;
@@ -373,9 +370,7 @@ pub fn run_watch(args: WatchArgs) -> Result<(), CliError> {
     robot_name(&args.name)?;
     let timeout = seconds("timeout", args.timeout, false)?;
     let fail = |e: ipc::IpcError| CliError::failure(format!("iceoryx2: {e}"));
-    let stop = Arc::new(AtomicBool::new(false));
-    let handler_flag = stop.clone();
-    let _ = ctrlc::set_handler(move || handler_flag.store(true, Ordering::Relaxed));
+    let stop = super::stop_flag();
     let node = IpcNode::new("watch").map_err(fail)?;
     let state = StateSubscriber::new(&node, &args.name).map_err(fail)?;
     let mut printed = 0u64;

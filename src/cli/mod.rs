@@ -16,6 +16,22 @@ macro_rules! outln {
     }};
 }
 
+/// The stop flag of this process: raised by Ctrl-C (SIGINT) and SIGTERM, which end a run
+/// cleanly (logs finished) instead of killing it. Installed once; a failure to install the
+/// handler is not fatal (a second signal is then left to the default handler).
+pub fn stop_flag() -> std::sync::Arc<std::sync::atomic::AtomicBool> {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::{Arc, OnceLock};
+    static FLAG: OnceLock<Arc<AtomicBool>> = OnceLock::new();
+    FLAG.get_or_init(|| {
+        let stop = Arc::new(AtomicBool::new(false));
+        let handler_flag = stop.clone();
+        let _ = ctrlc::set_handler(move || handler_flag.store(true, Ordering::Relaxed));
+        stop
+    })
+    .clone()
+}
+
 pub mod demo;
 pub mod dragon;
 pub mod grasp_sim;

@@ -5,7 +5,7 @@
 use aerolink::analysis::model_file::dragon_quad;
 use aerolink::scenarios::plate::{run_plate_scenario, PlateOptions, PlateScenario};
 
-use super::grasp_sim::{ctrl_c_flag, manipulation_config, manipulation_duration, mcap_logger};
+use super::grasp_sim::{manipulation_config, manipulation_duration, mcap_logger};
 use super::sim::SimArgs;
 use super::{print_json, CliError};
 
@@ -22,7 +22,7 @@ pub fn options(args: &SimArgs) -> Result<PlateOptions, CliError> {
 /// Runs one plate scenario (with an MCAP log if `--mcap`) and prints its summary.
 pub fn run(scenario: PlateScenario, args: &SimArgs) -> Result<(), CliError> {
     let mut options = options(args)?;
-    options.stop_flag = Some(ctrl_c_flag());
+    options.stop_flag = Some(super::stop_flag());
     let model = dragon_quad().map_err(CliError::failure)?;
     let mut logger = mcap_logger(args)?;
     let summary = run_plate_scenario(model, scenario, &options, logger.as_mut())

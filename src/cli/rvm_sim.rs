@@ -87,7 +87,8 @@ pub fn options(args: &SimArgs) -> Result<RvmOptions, CliError> {
 
 /// Runs one RVM scenario and prints its summary.
 pub fn run(scenario: RvmScenario, args: &SimArgs) -> Result<(), CliError> {
-    let options = options(args)?;
+    let mut options = options(args)?;
+    options.stop_flag = Some(super::stop_flag());
     if let Some(path) = options.mcap.as_ref() {
         // Fail on an unwritable path before the run, naming the argument (the run creates the
         // log itself after its set-up).

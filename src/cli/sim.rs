@@ -2,8 +2,6 @@
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 
 use aerolink::analysis::model_file::dragon_quad;
 use aerolink::core::control::ControlMethod;
@@ -227,10 +225,7 @@ pub fn run(args: SimArgs) -> Result<(), CliError> {
         ))
     })?;
     let mut options = options(&args, scenario)?;
-    let stop = Arc::new(AtomicBool::new(false));
-    let handler_flag = stop.clone();
-    // A second Ctrl-C is left to the default handler; failure to install one is not fatal.
-    let _ = ctrlc::set_handler(move || handler_flag.store(true, Ordering::Relaxed));
+    let stop = super::stop_flag();
     options.stop_flag = Some(stop);
     let summary = run_one(
         scenario,

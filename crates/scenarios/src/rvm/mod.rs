@@ -37,6 +37,7 @@
 
 pub mod estimator;
 pub mod modal;
+mod run;
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -48,7 +49,7 @@ use aerolink_core::beam::RvmModule;
 use nalgebra::{DVector, Vector2};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rand_distr::StandardNormal;
+
 use serde_json::{json, Value};
 
 use self::estimator::{EstimatorSettings, ModalEstimator};
@@ -58,7 +59,7 @@ use aerolink_sim::mcap_log::{McapLogger, McapLoggerConfig};
 use aerolink_sim::rvm::{cross2, static_equilibrium, BarLoads, BarMount, BarWorld, BarWorldConfig};
 use aerolink_sim::rvm::{ComputedTorque, ComputedTorqueGains, Payload, PlanarArmParams};
 use aerolink_sim::rvm::{RotorSettings, RvmActuator};
-use aerolink_sim::SimError;
+use aerolink_sim::{run_loop, RunOutcome, SimError};
 
 /// The RVM scenarios.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -104,7 +105,7 @@ impl RvmScenario {
 }
 
 /// Options of an RVM run (meaning, unit, default).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct RvmOptions {
     /// RVM control on (feed-forward + LQR) or off (modules ride along as masses), default on.
     pub rvm: bool,
@@ -144,6 +145,8 @@ pub struct RvmOptions {
     pub mcap: Option<PathBuf>,
     /// Use the true modal state instead of the estimate (for comparisons), default false.
     pub true_state_feedback: bool,
+    /// Raised (Ctrl-C, SIGTERM) to end the run early; the log is finished, default none.
+    pub stop_flag: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
 }
 
 impl Default for RvmOptions {
@@ -177,6 +180,7 @@ impl Default for RvmOptions {
             arm_gains: ComputedTorqueGains::default(),
             mcap: None,
             true_state_feedback: false,
+            stop_flag: None,
         }
     }
 }
@@ -353,34 +357,6 @@ fn arm_reference(
     (q, qd, qdd)
 }
 
-/// Mass-weighted projection of a deflection field onto the mode shapes:
-/// δ_i = Σ_s m_s φ_i(x_s) w(x_s) + J_s φ_i'(x_s) w'(x_s) + Σ_k m_k φ_i(l_k) w(l_k) + 𝓘_k φ_i'(l_k) w'(l_k)
-/// (eq. 5's inner product, segment centres and modules).
-struct Projector {
-    rows_phi: Vec<Vec<f64>>,
-    rows_dphi: Vec<Vec<f64>>,
-    weights: Vec<(f64, f64)>,
-}
-
-impl Projector {
-    fn project(&self, w: &[f64], slope: &[f64]) -> Vec<f64> {
-        let m = self.rows_phi.first().map(|r| r.len()).unwrap_or(0);
-        let mut d = vec![0.0; m];
-        for (((p, dp), (mass, inertia)), (wi, si)) in self
-            .rows_phi
-            .iter()
-            .zip(self.rows_dphi.iter())
-            .zip(self.weights.iter())
-            .zip(w.iter().zip(slope.iter()))
-        {
-            for i in 0..m {
-                d[i] += mass * p[i] * wi + inertia * dp[i] * si;
-            }
-        }
-        d
-    }
-}
-
 /// Runs one RVM scenario.
 pub fn run_rvm_scenario(
     scenario: RvmScenario,
@@ -434,7 +410,7 @@ pub fn run_rvm_scenario(
         spec.bar.mass_per_length() * dl,
         spec.bar.mass_per_length() * dl * dl * dl / 12.0,
     );
-    let projector = Projector {
+    let projector = run::Projector {
         rows_phi: (0..k_count)
             .chain(k_count + 1..k_count + 1 + n)
             .map(|r| row(&modal.phi, r))
@@ -453,7 +429,7 @@ pub fn run_rvm_scenario(
     let dphi_modules = modal.dphi.rows(0, k_count).into_owned();
     let phi_tip: DVector<f64> = modal.phi.row(k_count).transpose();
     let control_period = 1.0 / options.control_rate;
-    let mut estimator = ModalEstimator::new(
+    let estimator = ModalEstimator::new(
         &modal.a,
         &modal.b,
         &phi_modules,
@@ -573,14 +549,14 @@ pub fn run_rvm_scenario(
             ..payload_sagged
         }
     };
-    let mut arm_ctrl = ComputedTorque::new(
+    let arm_ctrl = ComputedTorque::new(
         options.arm_gains.clone(),
         payload_for(&world, &thrust_state(&actuators)),
         arm.links.len(),
     );
 
     let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
-    let mut noise_rng = ChaCha8Rng::seed_from_u64(options.seed ^ 0x9e37_79b9_7f4a_7c15);
+    let noise_rng = ChaCha8Rng::seed_from_u64(options.seed ^ 0x9e37_79b9_7f4a_7c15);
     // Impulse schedule.
     let mut impulses: Vec<(f64, f64, f64)> = Vec::new(); // (time, x, force z)
     let interval =
@@ -606,9 +582,8 @@ pub fn run_rvm_scenario(
     }
     let sag_on_time = 2.0;
     let ramp = 14.0;
-    let mut sag_trim = 0.0;
 
-    let mut logger = match &options.mcap {
+    let logger = match &options.mcap {
         Some(path) => {
             let mut l = McapLogger::create(path, McapLoggerConfig::default())?;
             l.add_json_channel(
@@ -631,238 +606,103 @@ pub fn run_rvm_scenario(
 
     let w_eq = world.tip_deflection();
     let (w0, s0) = world.deflection_profile();
-    // Field values at the modules and the segment centres from the station values (exact on
-    // rigid segments: a point's normal offset and velocity are affine along its segment).
-    let module_stations: Vec<(usize, f64)> = options
-        .modules
-        .iter()
-        .map(|x| {
-            let j = ((x / dl).floor() as usize).min(n - 1);
-            (j, x / dl - j as f64)
-        })
-        .collect();
-    let centre = |w: &[f64], s: &[f64], _world: &BarWorld| -> (Vec<f64>, Vec<f64>) {
-        let at = |v: &[f64], j: usize| v.get(j).copied().unwrap_or(0.0);
-        let mut wv = Vec::with_capacity(k_count + n);
-        let mut sv = Vec::with_capacity(k_count + n);
-        for (j, frac) in &module_stations {
-            wv.push(at(w, *j) * (1.0 - frac) + at(w, j + 1) * frac);
-            sv.push(at(s, *j));
-        }
-        for j in 0..n {
-            wv.push(0.5 * (at(w, j) + at(w, j + 1)));
-            sv.push(at(s, j));
-        }
-        (wv, sv)
+    let stations = run::Stations {
+        modules: options
+            .modules
+            .iter()
+            .map(|x| {
+                let j = ((x / dl).floor() as usize).min(n - 1);
+                (j, x / dl - j as f64)
+            })
+            .collect(),
+        segments: n,
     };
-    let _ = &w0;
-    let (wc0, sc0) = centre(&w0, &s0, &world);
+    let (wc0, sc0) = stations.centre(&w0, &s0);
     let delta_eq = projector.project(&wc0, &sc0);
 
     let steps = (duration / options.dt).round() as u64;
     let control_every = ((control_period / options.dt).round() as u64).max(1);
-    let log_every = ((0.02 / options.dt).round() as u64).max(1);
-    let mut lambda_cmd: Vec<f64> = initial_thrusts.clone();
-    let mut times = Vec::new();
-    let mut tips = Vec::new();
     let energy_eq = world.mechanical_energy();
-    let mut energies = Vec::new();
-    let mut sum_thrust2 = 0.0;
-    let mut n_thrust = 0usize;
-    let mut sum_fb2 = 0.0;
-    let mut n_fb = 0usize;
-    let mut max_rotor: f64 = 0.0;
-    let mut energy = vec![0.0; m];
-    let mut n_energy = 0usize;
-    let mut est_err2 = 0.0;
-    let mut n_est = 0usize;
-    let mut arm_max_error: f64 = 0.0;
-    let mut tip_before_samples = Vec::new();
-    let sample_every = ((0.005 / options.dt).round() as u64).max(1);
-    let mut delta_hat = vec![0.0; m];
-    for step in 0..steps {
-        let t = step as f64 * options.dt;
-        // RVM control at the control rate.
-        let active = options.rvm && (scenario != RvmScenario::Sag || t >= sag_on_time);
-        let ramp_factor = if scenario == RvmScenario::Sag {
-            min_jerk((t - sag_on_time) / ramp)
-        } else {
-            1.0
-        };
-        if step.is_multiple_of(control_every) {
-            let clamp = world.clamp_pose();
-            let mut y = DVector::zeros(2 * k_count + 1);
-            let mut noise = |s: f64| s * noise_rng.sample::<f64, _>(StandardNormal);
-            for k in 0..k_count {
-                if let Some(p) = world.module_pose(k) {
-                    y[k] = clamp.to_local(&p.position).y + noise(options.estimator.position_noise);
-                    y[k_count + k] = p.angle - clamp.angle + noise(options.estimator.angle_noise);
-                }
-            }
-            y[2 * k_count] = world.tip_deflection() + noise(options.estimator.position_noise);
-            // δ_e and λ_ff of the (ramped) feed-forward.
-            let ff = &modal.feedforward * (ramp_factor * (1.0 + sag_trim));
-            let mut delta_e = modal.delta_e.clone();
-            for i in 0..m {
-                let bl: f64 = (0..k_count)
-                    .map(|k| modal.b[(i, k)] * modal.feedforward[k])
-                    .sum();
-                delta_e[i] -=
-                    (1.0 - ramp_factor - sag_trim) * bl / (modal.omega[i] * modal.omega[i]);
-            }
-            let du = DVector::from_iterator(
-                k_count,
-                lambda_cmd.iter().zip(ff.iter()).map(|(a, b)| a - b),
-            );
-            estimator.update(&du, &y, &delta_e);
-            let (mut vh, mut dh) = estimator.state();
-            if options.true_state_feedback {
-                let (w, s) = world.deflection_profile();
-                let (wd, sd) = world.deflection_rates();
-                let (wc, sc) = centre(&w, &s, &world);
-                let (wdc, sdc) = centre(&wd, &sd, &world);
-                let d = projector.project(&wc, &sc);
-                let v = projector.project(&wdc, &sdc);
-                dh = DVector::from_iterator(m, d.iter().zip(delta_e.iter()).map(|(a, b)| a - b));
-                vh = DVector::from_vec(v);
-            }
-            for i in 0..m {
-                delta_hat[i] = dh[i] + delta_e[i];
-            }
-            if active && scenario == RvmScenario::Sag {
-                let engaged = t >= sag_on_time + ramp;
-                if engaged && t >= sag_on_time + ramp + 2.0 {
-                    sag_trim = (sag_trim - SAG_TRIM_GAIN * y[2 * k_count] * control_period)
-                        .clamp(-0.2, 0.2);
-                }
-                let mut u = ff.clone();
-                if engaged {
-                    let mut x = DVector::zeros(2 * m);
-                    x.rows_mut(0, m).copy_from(&vh);
-                    x.rows_mut(m, m).copy_from(&dh);
-                    u -= &modal.gain * x;
-                }
-                lambda_cmd = u
-                    .iter()
-                    .map(|v| if v.is_finite() { *v } else { 0.0 })
-                    .collect();
-                // Thrust vertical in the world: θ_t = ψ_k (measured module angle).
-                for (k, a) in actuators.iter_mut().enumerate() {
-                    if let Some(p) = world.module_pose(k) {
-                        a.thrust_angle = p.angle + noise(options.estimator.angle_noise);
-                    }
-                }
-            } else if active {
-                let mut x = DVector::zeros(2 * m);
-                x.rows_mut(0, m).copy_from(&vh);
-                x.rows_mut(m, m).copy_from(&dh);
-                let u = &ff - &modal.gain * x;
-                lambda_cmd = u
-                    .iter()
-                    .map(|v| if v.is_finite() { *v } else { 0.0 })
-                    .collect();
-                let tip_hat: f64 = (0..m).map(|i| phi_tip[i] * delta_hat[i]).sum();
-                est_err2 += (tip_hat - world.tip_deflection()).powi(2);
-                n_est += 1;
-                for (l, f) in lambda_cmd.iter().zip(ff.iter()) {
-                    sum_fb2 += (l - f).powi(2);
-                    n_fb += 1;
-                }
-            } else {
-                lambda_cmd = vec![0.0; k_count];
-            }
-            for (a, l) in actuators.iter_mut().zip(lambda_cmd.iter()) {
-                a.command(*l);
-            }
-            if let Some(l) = logger.as_mut() {
-                if step.is_multiple_of(log_every.max(control_every)) || step == 0 {
-                    let thrust: Vec<f64> = actuators.iter().map(|a| a.produced_thrust()).collect();
-                    let tip_hat: f64 = (0..m).map(|i| phi_tip[i] * delta_hat[i]).sum();
-                    let (q, _) = world.arm_state();
-                    l.write_json(
-                        RVM_TOPIC,
-                        t,
-                        &json!({"time": t, "tip": world.tip_deflection(), "tip_estimate": tip_hat,
-                                "thrust": thrust, "lambda_command": lambda_cmd, "delta_hat": delta_hat,
-                                "q_arm": q}),
-                    )?;
-                    write_scene(l, t, &world, &actuators)?;
-                }
-            }
-        }
-        // Arm computed torque at the physics rate. In rvm-sag the bar's static load follows the
-        // ramp from the sagged load to that of the compensated straight bar.
-        if scenario == RvmScenario::Sag {
-            let r = if active { ramp_factor } else { 0.0 };
-            arm_ctrl.payload.mass = (1.0 - r) * payload_sagged.mass + r * payload_straight.mass;
-            arm_ctrl.payload.moment =
-                (1.0 - r) * payload_sagged.moment + r * payload_straight.moment;
-        }
-        let (q_ref, qd_ref, qdd_ref) = arm_reference(&arm, &base, &ee0, scenario, t, &q0);
-        let (q, qd) = world.arm_state();
-        let tau = arm_ctrl.torques(
-            &arm, &q_ref, &qd_ref, &qdd_ref, &q, &qd, gravity, options.dt,
-        );
-        let (ee, _) = arm.forward(&base, &q);
-        let (ee_ref, _) = arm.forward(&base, &q_ref);
-        arm_max_error = arm_max_error.max((ee - ee_ref).norm());
-        // Actuators and loads.
-        for a in actuators.iter_mut() {
-            a.advance(options.dt);
-        }
-        let mut loads = BarLoads {
-            module_forces: actuators.iter().map(|a| a.forces()).collect(),
+    let mut plant = run::BarPlant {
+        world,
+        actuators,
+        loads: BarLoads {
+            module_forces: Vec::new(),
             point_forces: Vec::new(),
-            arm_torques: tau,
-        };
-        for (ti, x, f) in &impulses {
-            if t >= *ti && t < ti + options.impulse_duration {
-                loads.point_forces.push((*x, Vector2::new(0.0, *f)));
-            }
-        }
-        world.step(&loads);
-        if !world.is_finite() {
-            return Err(ScenarioError::Sim(SimError::Diverged {
-                time: t,
-                what: "RVM bar state became non-finite".into(),
-            }));
-        }
-        if step.is_multiple_of(sample_every) {
-            let tip = world.tip_deflection();
-            times.push(t + options.dt);
-            tips.push(tip);
-            energies.push(world.mechanical_energy() - energy_eq);
-            if scenario == RvmScenario::Sag && t > sag_on_time - 1.0 && t < sag_on_time {
-                tip_before_samples.push(tip);
-            }
-            for a in &actuators {
-                for f in a.rotor_thrusts() {
-                    sum_thrust2 += f * f;
-                    n_thrust += 1;
-                    max_rotor = max_rotor.max(f.abs());
-                }
-            }
-            let (w, s) = world.deflection_profile();
-            let (wd, sd) = world.deflection_rates();
-            let (wc, sc) = centre(&w, &s, &world);
-            let (wdc, sdc) = centre(&wd, &sd, &world);
-            let d = projector.project(&wc, &sc);
-            let v = projector.project(&wdc, &sdc);
-            for i in 0..m {
-                let ref_i = if active {
-                    modal.delta_e[i] * ramp_factor + delta_eq[i] * (1.0 - ramp_factor)
-                } else {
-                    delta_eq[i]
-                };
-                energy[i] += 0.5 * (v[i] * v[i] + modal.omega[i].powi(2) * (d[i] - ref_i).powi(2));
-            }
-            n_energy += 1;
-        }
+            arm_torques: Vec::new(),
+        },
+        dt: options.dt,
+        steps: 0,
+        control_every,
+    };
+    let mut hooks = run::RvmRun {
+        scenario,
+        options,
+        modal,
+        estimator,
+        projector,
+        stations,
+        phi_tip,
+        noise_rng,
+        arm: run::ArmSetup {
+            params: arm,
+            base,
+            ee0,
+            q0,
+            control: arm_ctrl,
+            payload_sagged,
+            payload_straight,
+        },
+        gravity,
+        impulses,
+        sag_on_time,
+        ramp,
+        sag_trim: 0.0,
+        control_period,
+        log_every: ((0.02 / options.dt).round() as u64).max(1),
+        sample_every: ((0.005 / options.dt).round() as u64).max(1),
+        lambda_cmd: initial_thrusts,
+        delta_hat: vec![0.0; m],
+        delta_eq,
+        energy_eq,
+        metrics: run::RvmMetrics {
+            energy: vec![0.0; m],
+            ..run::RvmMetrics::default()
+        },
+        logger,
+        duration,
+    };
+    let report = run_loop(&mut plant, steps, &mut hooks, options.stop_flag.as_deref())?;
+    if let RunOutcome::Diverged { what } = report.outcome {
+        return Err(ScenarioError::Sim(SimError::Diverged {
+            time: report.end_time,
+            what,
+        }));
     }
-    if let Some(l) = logger.as_mut() {
-        write_scene(l, duration, &world, &actuators)?;
-        l.finish()?;
-    }
+    let run::RvmRun {
+        metrics,
+        modal,
+        arm,
+        impulses,
+        ..
+    } = hooks;
+    let run::RvmMetrics {
+        times,
+        tips,
+        energies,
+        sum_thrust2,
+        n_thrust,
+        sum_fb2,
+        n_fb,
+        max_rotor,
+        energy,
+        n_energy,
+        est_err2,
+        n_est,
+        arm_max_error,
+        tip_before_samples,
+    } = metrics;
+    let arm_ctrl = arm.control;
     let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt();
     let tip_rms = rms(&tips);
     let dev: Vec<f64> = tips.iter().map(|w| w - w_eq).collect();
