@@ -16,7 +16,7 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use aerolink::core::messages::{MessageHeader, MessageKind, PoseSetpointMsg};
-use aerolink::sim::ipc::{monotonic_ns, Delivery, IpcNode, SetpointPublisher, SetpointSubscriber};
+use aerolink::ipc::{monotonic_ns, Delivery, IpcNode, SetpointPublisher, SetpointSubscriber};
 
 const ROLE: &str = "AEROLINK_IPC_BENCH_ROLE";
 const INTERVAL: Duration = Duration::from_micros(200);

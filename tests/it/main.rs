@@ -1,5 +1,5 @@
-//! Integration tests of the root crate (the CLI, IPC between processes, the demo), one test
-//! binary; `common` holds the helper that runs the binary.
+//! Integration tests of the root crate (the CLI, IPC between processes, the demo, the paper
+//! map of the docs), one test binary; `common` holds the helper that runs the binary.
 
 mod cli_bad_input;
 mod cli_dragon;
@@ -8,4 +8,5 @@ mod cli_plate;
 mod common;
 mod demo_flights;
 mod ipc_processes;
+mod paper_map;
 mod rvm_cli;
