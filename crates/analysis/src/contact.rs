@@ -554,3 +554,96 @@ fn solve_cone_program(
         multipliers,
     })
 }
+
+/// The planned joint-torque relief of DRAGON Sec. 5.4.2 at one pose: eq. 90–97 with and without
+/// the thrust, contacts at the link tips.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GraspRelief<const N: usize, const J: usize> {
+    /// The statics the relief was computed from (contacts at the tips, gimbals at zero).
+    pub statics: GraspStatics,
+    /// Joint torques of the joint-only grasp, `τ_q = −b = −f_c (J_c1 − J_c2)ᵀ n_c` (eq. 90,
+    /// 95 with F_in = 0) \[N m\], paper order `[pitch_1, yaw_1, …]`.
+    pub joint_only: nalgebra::SVector<f64, J>,
+    /// The closed form of eq. 93 (internal forces \[N\], remaining joint torques \[N m\]).
+    pub with_thrust: aerolink_core::control::grasp::GraspSolution<N, J>,
+}
+
+impl<const N: usize, const J: usize> GraspRelief<N, J> {
+    /// `1 − |τ_q,thrust| / |τ_q,joint only|` of joint `index` (0 when the joint-only torque is
+    /// zero or the index is out of range): the share of the joint's load the thrust takes over.
+    pub fn relief(&self, index: usize) -> f64 {
+        match (
+            self.joint_only.get(index),
+            self.with_thrust.joint_torque.get(index),
+        ) {
+            (Some(a), Some(b)) if a.abs() > 1e-12 => 1.0 - b.abs() / a.abs(),
+            _ => 0.0,
+        }
+    }
+}
+
+/// Eq. 93 on given statics (rotor positions and Jacobians of [`GraspStatics`]) and a given
+/// contact joint torque `b` (eq. 95) \[N m\]: for example the paper's printed joint-only
+/// torques, `b = −τ_q,joint only`. `M = 3N`, `J` the joint count of the statics.
+pub fn internal_wrench_for_statics<const N: usize, const M: usize, const J: usize>(
+    statics: &GraspStatics,
+    b: &nalgebra::SVector<f64, J>,
+    weights: &aerolink_core::control::grasp::GraspWeights<M, J>,
+) -> Result<aerolink_core::control::grasp::GraspSolution<N, J>, ManipulationError> {
+    use nalgebra::SMatrix;
+    if statics.rotor_positions.len() != N
+        || statics.rotor_jacobians.len() != N
+        || statics
+            .rotor_jacobians
+            .iter()
+            .any(|j| j.nrows() != 3 || j.ncols() != J)
+    {
+        return Err(ManipulationError::input(format!(
+            "statics: need {N} rotors with 3 × {J} Jacobians"
+        )));
+    }
+    let p: [Vector3<f64>; N] = core::array::from_fn(|i| statics.rotor_positions[i]);
+    let jr: [SMatrix<f64, 3, J>; N] = core::array::from_fn(|i| {
+        SMatrix::<f64, 3, J>::from_fn(|r, c| statics.rotor_jacobians[i][(r, c)])
+    });
+    aerolink_core::control::grasp::internal_wrench::<N, M, J>(&p, &jr, b, weights)
+        .map_err(|e| ManipulationError::failure(format!("eq. 93: {e}")))
+}
+
+/// Planned relief (eq. 90–97) for `model` at joint angles `q` (gimbals at zero), contacts
+/// `tip_offset` \[m\] beyond the link tips ([`contacts_at_tips`]; 0.03 m, the sponge-ball
+/// centres of the grasp scenarios), desired contact force `force` \[N\] (‖f_c^ref‖, eq. 91) and
+/// the weights of eq. 92. `M = 3N`, `J = 2(N − 1)`.
+pub fn planned_relief<const N: usize, const M: usize, const J: usize>(
+    model: &RobotModel<N>,
+    q: &JointAngles<N>,
+    tip_offset: f64,
+    force: f64,
+    weights: &aerolink_core::control::grasp::GraspWeights<M, J>,
+) -> Result<GraspRelief<N, J>, ManipulationError> {
+    if M != 3 * N || J != 2 * N.saturating_sub(1) {
+        return Err(ManipulationError::input(format!(
+            "planned_relief: M = {M}, J = {J} for N = {N} (need 3N, 2(N-1))"
+        )));
+    }
+    let kin = model
+        .kinematics(q, &[0.0; N], &[0.0; N])
+        .map_err(|e| ManipulationError::input(format!("joint angles: {e}")))?;
+    let contacts = contacts_at_tips(model.params(), &kin, tip_offset)?;
+    let statics = GraspStatics::new(model.params(), &kin, contacts);
+    // b = f_c (J_c1 − J_c2)ᵀ n_c (eq. 91, 95).
+    let b = nalgebra::SVector::<f64, J>::from_fn(|k, _| {
+        statics.contact_torque.get(k).copied().unwrap_or(0.0) * force
+    });
+    if !(force.is_finite() && force >= 0.0) {
+        return Err(ManipulationError::input(format!(
+            "contact force must be a non-negative number, got {force}"
+        )));
+    }
+    let with_thrust = internal_wrench_for_statics::<N, M, J>(&statics, &b, weights)?;
+    Ok(GraspRelief {
+        statics,
+        joint_only: -b,
+        with_thrust,
+    })
+}
