@@ -316,6 +316,39 @@ pub fn f_min_fixed_phi_with_up<const N: usize>(
     .0)
 }
 
+/// f'_min(φ) of eq. 77 with eq. 79 read literally, as the paper-era DRAGON controller computes
+/// it (`calcFeasibleControlFxyDists`): the generator of rotor i is the normalised projection of
+/// its roll frame's z axis `R_{CoG,G_i}(φ_i) e_z` (the thrust direction at θ_i = 0) on the plane
+/// ⟂ `up` — for a vertical link the same line as [`f_min_fixed_phi_with_up`]'s u_θi, for a
+/// tilted link (Fig. 6(c): 45°) not. A rotor whose thrust is (nearly) parallel to `up`
+/// contributes its projection's direction however small the projection is; an exactly parallel
+/// one contributes nothing. Used to compare with the paper's Fig. 7–8 numbers
+/// (`docs/src/fidelity.md`, item 5). Errors if `up` is zero or not finite.
+pub fn f_min_fixed_phi_thrust_projection<const N: usize>(
+    kin: &Kinematics<N>,
+    up: &Vector3<f64>,
+) -> Result<f64, Error> {
+    let up = unit_up(up)?;
+    let seed = if up.x.abs() < 0.9 {
+        Vector3::x()
+    } else {
+        Vector3::y()
+    };
+    let t1 = up.cross(&seed).normalize();
+    let t2 = up.cross(&t1);
+    Ok(inradius_2d_by(N, |i| {
+        let z = kin.gimbal_rotations.get(i)?.column(2).into_owned();
+        let v = Vector2::new(z.dot(&t1), z.dot(&t2));
+        let len = v.norm();
+        Some(if len.is_finite() && len > ZERO_TOLERANCE {
+            v / len
+        } else {
+            Vector2::zeros()
+        })
+    })
+    .0)
+}
+
 fn unit_up(up: &Vector3<f64>) -> Result<Vector3<f64>, Error> {
     crate::error::check_finite("up direction", up.as_slice())?;
     let len = up.norm();
