@@ -555,16 +555,16 @@ fn solve_cone_program(
     })
 }
 
-/// The planned joint-torque relief of DRAGON Sec. 5.4.2 at one pose: eq. 90–97 with and without
+/// The planned joint-torque relief of Sec. 5.4.2 at one pose: DRAGON (90)–(97) with and without
 /// the thrust, contacts at the link tips.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GraspRelief<const N: usize, const J: usize> {
     /// The statics the relief was computed from (contacts at the tips, gimbals at zero).
     pub statics: GraspStatics,
-    /// Joint torques of the joint-only grasp, `τ_q = −b = −f_c (J_c1 − J_c2)ᵀ n_c` (eq. 90,
+    /// Joint torques of the joint-only grasp, `τ_q = −b = −f_c (J_c1 − J_c2)ᵀ n_c` (DRAGON (90),
     /// 95 with F_in = 0) \[N m\], paper order `[pitch_1, yaw_1, …]`.
     pub joint_only: nalgebra::SVector<f64, J>,
-    /// The closed form of eq. 93 (internal forces \[N\], remaining joint torques \[N m\]).
+    /// The closed form of DRAGON (93) (internal forces \[N\], remaining joint torques \[N m\]).
     pub with_thrust: aerolink_core::control::grasp::GraspSolution<N, J>,
 }
 
@@ -583,7 +583,7 @@ impl<const N: usize, const J: usize> GraspRelief<N, J> {
 }
 
 /// Eq. 93 on given statics (rotor positions and Jacobians of [`GraspStatics`]) and a given
-/// contact joint torque `b` (eq. 95) \[N m\]: for example the paper's printed joint-only
+/// contact joint torque `b` (DRAGON (95)) \[N m\]: for example the paper's printed joint-only
 /// torques, `b = −τ_q,joint only`. `M = 3N`, `J` the joint count of the statics.
 pub fn internal_wrench_for_statics<const N: usize, const M: usize, const J: usize>(
     statics: &GraspStatics,
@@ -610,10 +610,10 @@ pub fn internal_wrench_for_statics<const N: usize, const M: usize, const J: usiz
         .map_err(|e| ManipulationError::failure(format!("eq. 93: {e}")))
 }
 
-/// Planned relief (eq. 90–97) for `model` at joint angles `q` (gimbals at zero), contacts
+/// Planned relief (DRAGON (90)–(97)) for `model` at joint angles `q` (gimbals at zero), contacts
 /// `tip_offset` \[m\] beyond the link tips ([`contacts_at_tips`]; 0.03 m, the sponge-ball
-/// centres of the grasp scenarios), desired contact force `force` \[N\] (‖f_c^ref‖, eq. 91) and
-/// the weights of eq. 92. `M = 3N`, `J = 2(N − 1)`.
+/// centres of the grasp scenarios), desired contact force `force` \[N\] (‖f_c^ref‖, DRAGON (91)) and
+/// the weights of DRAGON (92). `M = 3N`, `J = 2(N − 1)`.
 pub fn planned_relief<const N: usize, const M: usize, const J: usize>(
     model: &RobotModel<N>,
     q: &JointAngles<N>,

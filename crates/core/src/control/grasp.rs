@@ -24,20 +24,20 @@ use crate::error::check_finite;
 use crate::math::{skew, solve_symmetric};
 use crate::Error;
 
-/// Diagonal weights of eq. 92 (`min Fᵀ W1 F + τ_qᵀ W2 τ_q`), the grasp minimiser's option.
+/// Diagonal weights of DRAGON (92) (`min Fᵀ W1 F + τ_qᵀ W2 τ_q`), the grasp minimiser's option.
 ///
 /// Only the ratio W2/W1 (per entry) matters for the solution: scaling both by the same factor
-/// leaves eq. 93 unchanged, scaling b (eq. 95) scales F and τ_q alike (the relief in per cent
-/// does not change), and expressing the Jacobians of eq. 96 in other length units (A1 → s A1)
+/// leaves DRAGON (93) unchanged, scaling b (DRAGON (95)) scales F and τ_q alike (the relief in per cent
+/// does not change), and expressing the Jacobians of DRAGON (96) in other length units (A1 → s A1)
 /// acts as W2/W1 → s² W2/W1. Two readings of DRAGON Table 2 / Sec. 4.2.1 are provided by
 /// [`GraspWeightReading`]; see `docs/src/fidelity.md` (item 1) for which reproduces the paper's
 /// Sec. 5.4.2 relief.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GraspWeights<const M: usize, const J: usize> {
-    /// Diagonal of W1 on the stacked internal forces F_in (eq. 92) \[1/N², relative\];
+    /// Diagonal of W1 on the stacked internal forces F_in (DRAGON (92)) \[1/N², relative\];
     /// default 4 (W1 = 4 E₁₂ for the quad, DRAGON Table 2 as printed). Must be > 0 and finite.
     pub thrust: SVector<f64, M>,
-    /// Diagonal of W2 on the joint torques τ_q (eq. 92) \[1/(N m)², relative\]; default 1
+    /// Diagonal of W2 on the joint torques τ_q (DRAGON (92)) \[1/(N m)², relative\]; default 1
     /// (W2 = E₆, DRAGON Table 2 as printed). Must be ≥ 0 and finite.
     pub joint_torque: SVector<f64, J>,
 }
@@ -49,7 +49,7 @@ impl<const M: usize, const J: usize> Default for GraspWeights<M, J> {
     }
 }
 
-/// Which of DRAGON Table 2's grasp weights (4 and 1, eq. 92) goes on which term.
+/// Which of DRAGON Table 2's grasp weights (4 and 1, DRAGON (92)) goes on which term.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum GraspWeightReading {
     /// As printed (Table 2 and Sec. 4.2.1: "W1 > W2 … to avoid the saturation of thrust
@@ -58,7 +58,7 @@ pub enum GraspWeightReading {
     Table2,
     /// Roles exchanged, W1/W2 = 1/4: W1 = E on F_in, W2 = 4 E on τ_q. This is the reading whose
     /// relief matches the printed Sec. 5.4.2 torques ([4.22, 5.83, 1.4] → [2.95, 3.26, 0.78]
-    /// N m, eq. 93) and the sense (torque weighted more than force) of the original
+    /// N m, DRAGON (93)) and the sense (torque weighted more than force) of the original
     /// implementation's defaults.
     Exchanged,
 }
@@ -67,7 +67,7 @@ impl GraspWeightReading {
     /// Both readings, in the order above.
     pub const ALL: [GraspWeightReading; 2] = [Self::Table2, Self::Exchanged];
 
-    /// `(w1, w2)`: the uniform diagonal values of W1 (on F_in) and W2 (on τ_q), eq. 92.
+    /// `(w1, w2)`: the uniform diagonal values of W1 (on F_in) and W2 (on τ_q), DRAGON (92).
     pub fn values(self) -> (f64, f64) {
         match self {
             Self::Table2 => (4.0, 1.0),
@@ -85,7 +85,7 @@ impl GraspWeightReading {
 }
 
 impl<const M: usize, const J: usize> GraspWeights<M, J> {
-    /// Uniform weights: W1 = `thrust` E on F_in, W2 = `joint_torque` E on τ_q (eq. 92).
+    /// Uniform weights: W1 = `thrust` E on F_in, W2 = `joint_torque` E on τ_q (DRAGON (92)).
     /// Not validated here; [`internal_wrench`] rejects W1 ≤ 0 or W2 < 0.
     pub fn uniform(thrust: f64, joint_torque: f64) -> Self {
         Self {
@@ -94,7 +94,7 @@ impl<const M: usize, const J: usize> GraspWeights<M, J> {
         }
     }
 
-    /// The weights of one reading of DRAGON Table 2 (eq. 92).
+    /// The weights of one reading of DRAGON Table 2 (DRAGON (92)).
     pub fn reading(reading: GraspWeightReading) -> Self {
         let (w1, w2) = reading.values();
         Self::uniform(w1, w2)

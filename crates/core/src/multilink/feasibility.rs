@@ -316,7 +316,7 @@ pub fn f_min_fixed_phi_with_up<const N: usize>(
     .0)
 }
 
-/// f'_min(φ) of eq. 77 with eq. 79 read literally, as the paper-era DRAGON controller computes
+/// f'_min(φ) of DRAGON (77) with DRAGON (79) read literally, as the paper-era DRAGON controller computes
 /// it (`calcFeasibleControlFxyDists`): the generator of rotor i is the normalised projection of
 /// its roll frame's z axis `R_{CoG,G_i}(φ_i) e_z` (the thrust direction at θ_i = 0) on the plane
 /// ⟂ `up` — for a vertical link the same line as [`f_min_fixed_phi_with_up`]'s u_θi, for a
