@@ -5,6 +5,7 @@ mod common;
 
 mod allocation;
 mod feasibility_brute_force;
+mod fidelity_fig7_singularity;
 mod jacobians;
 mod kinematics_cross_check;
 mod manipulation;
