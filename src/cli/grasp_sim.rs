@@ -76,7 +76,7 @@ pub fn run(scenario: GraspScenario, args: &SimArgs) -> Result<(), CliError> {
     let model = dragon_quad().map_err(CliError::failure)?;
     let mut logger = mcap_logger(args)?;
     let summary = run_grasp_scenario(model, scenario, &options, logger.as_mut())
-        .map_err(|e| CliError::failure(format!("simulation failed: {e}")))?;
+        .map_err(|e| CliError::from_error("simulation failed", e))?;
     if args.json {
         print_json(&summary.to_json());
     } else {

@@ -154,7 +154,7 @@ pub fn run_serve(args: ServeArgs) -> Result<(), CliError> {
     let model = dragon_quad().map_err(CliError::failure)?;
     let stop = super::stop_flag();
     let report = serve::serve(model, scenario, &options, config, Some(stop))
-        .map_err(|e| CliError::failure(format!("serve: {e}")))?;
+        .map_err(|e| CliError::from_error("serve", e))?;
     let c = report.counters;
     let mut summary = report.summary.to_json();
     summary["robot"] = json!(args.name);
@@ -265,7 +265,7 @@ pub fn run_send(args: SendArgs) -> Result<(), CliError> {
     if !(args.age.is_finite() && args.age >= 0.0) {
         return Err(CliError::input("--age: must be ≥ 0"));
     }
-    let fail = |e: ipc::IpcError| CliError::failure(format!("iceoryx2: {e}"));
+    let fail = |e: ipc::IpcError| CliError::from_error("iceoryx2", e);
     let node = IpcNode::new("send").map_err(fail)?;
     let state = StateSubscriber::new(&node, &args.name).map_err(fail)?;
     let publisher = SetpointPublisher::new(&node, &args.name, Delivery::Latest).map_err(fail)?;
@@ -369,7 +369,7 @@ pub fn run_watch(args: WatchArgs) -> Result<(), CliError> {
     quiet_iceoryx();
     robot_name(&args.name)?;
     let timeout = seconds("timeout", args.timeout, false)?;
-    let fail = |e: ipc::IpcError| CliError::failure(format!("iceoryx2: {e}"));
+    let fail = |e: ipc::IpcError| CliError::from_error("iceoryx2", e);
     let stop = super::stop_flag();
     let node = IpcNode::new("watch").map_err(fail)?;
     let state = StateSubscriber::new(&node, &args.name).map_err(fail)?;

@@ -99,6 +99,54 @@ impl CliError {
     }
 }
 
+/// A library error as the CLI sees it: its message and whether the user's input was at fault.
+/// The one place where the crates' typed errors become exit codes (2 bad input, 1 failure).
+pub trait LibraryError: std::fmt::Display {
+    /// True when the input was at fault.
+    fn bad_input(&self) -> bool;
+}
+
+impl LibraryError for aerolink::scenarios::ScenarioError {
+    fn bad_input(&self) -> bool {
+        aerolink::scenarios::ScenarioError::bad_input(self)
+    }
+}
+
+impl LibraryError for aerolink::sim::SimError {
+    fn bad_input(&self) -> bool {
+        aerolink::sim::SimError::bad_input(self)
+    }
+}
+
+impl LibraryError for aerolink::core::Error {
+    fn bad_input(&self) -> bool {
+        use aerolink::core::Error as E;
+        matches!(
+            self,
+            E::NonFinite { .. }
+                | E::InvalidParameter { .. }
+                | E::WrongLength { .. }
+                | E::OutOfLimits { .. }
+        )
+    }
+}
+
+impl LibraryError for aerolink::ipc::IpcError {
+    fn bad_input(&self) -> bool {
+        matches!(self, aerolink::ipc::IpcError::RobotName { .. })
+    }
+}
+
+impl CliError {
+    /// `context: error`, with exit code 2 when the error says the input was at fault, else 1.
+    pub fn from_error(context: &str, e: impl LibraryError) -> Self {
+        Self {
+            message: format!("{context}: {e}"),
+            code: if e.bad_input() { 2 } else { 1 },
+        }
+    }
+}
+
 /// Parses a comma-separated list of numbers given to `--{arg}`; names the argument on error.
 pub fn parse_list(arg: &str, text: &str) -> Result<Vec<f64>, CliError> {
     text.split(',')

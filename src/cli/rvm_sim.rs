@@ -96,7 +96,7 @@ pub fn run(scenario: RvmScenario, args: &SimArgs) -> Result<(), CliError> {
             .map_err(|e| CliError::input(format!("--mcap {}: {e}", path.display())))?;
     }
     let summary = run_rvm_scenario(scenario, &options)
-        .map_err(|e| CliError::failure(format!("simulation failed: {e}")))?;
+        .map_err(|e| CliError::from_error("simulation failed", e))?;
     if args.json {
         print_json(&summary.to_json());
     } else {

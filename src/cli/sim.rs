@@ -186,7 +186,7 @@ pub fn run_one(
         extra.push(l);
     }
     let summary = run_scenario(model, scenario, options, &mut extra)
-        .map_err(|e| CliError::failure(format!("simulation failed: {e}")))?;
+        .map_err(|e| CliError::from_error("simulation failed", e))?;
     progress.bar.finish_and_clear();
     Ok(summary)
 }

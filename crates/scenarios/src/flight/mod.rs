@@ -18,6 +18,7 @@ use aerolink_core::control::{ControlMethod, FlightController as CoreController};
 use aerolink_core::multilink::quad::{fig6c_attitude, NORMAL_FORM};
 use aerolink_core::multilink::{JointAngles, RobotModel};
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+use serde::Serialize;
 use serde_json::{json, Value};
 
 use crate::error::ScenarioError;
@@ -477,28 +478,59 @@ impl ScenarioSummary {
         self.sim_time / self.wall_time.max(1e-9)
     }
 
-    /// The summary as JSON.
+    /// The summary as JSON (its [`Serialize`] form).
     pub fn to_json(&self) -> Value {
-        json!({
-            "scenario": self.scenario,
-            "controller": self.controller,
-            "rms_e_r": self.rms_e_r,
-            "rms_e_R": self.rms_e_rot,
-            "gimbal_rate_rms": self.gimbal_rate_rms,
-            "gyro_band_power": self.gyro_band_power,
-            "gyro_bands_hz": GYRO_BANDS.iter().map(|(a, b)| [*a, *b]).collect::<Vec<_>>(),
-            "max_thrust": self.max_thrust,
-            "saturation_time": self.saturation_time,
-            "max_position_error": self.max_position_error,
-            "final_position_error": self.final_error.0,
-            "final_attitude_error": self.final_error.1,
-            "diverged": self.diverged.is_some(),
-            "diverged_at": self.diverged,
-            "outcome": self.outcome,
-            "sim_time": self.sim_time,
-            "wall_time": self.wall_time,
-            "real_time_factor": self.real_time_factor(),
-        })
+        serde_json::to_value(self).unwrap_or_default()
+    }
+}
+
+/// The JSON form of a [`ScenarioSummary`] (the `--json` output and Python's `sim.run`).
+#[derive(Serialize)]
+struct ScenarioSummaryJson<'a> {
+    scenario: &'a str,
+    controller: &'a str,
+    rms_e_r: [f64; 3],
+    #[serde(rename = "rms_e_R")]
+    rms_e_rot: [f64; 3],
+    gimbal_rate_rms: f64,
+    gyro_band_power: &'a [f64],
+    gyro_bands_hz: [[f64; 2]; GYRO_BANDS.len()],
+    max_thrust: f64,
+    saturation_time: f64,
+    max_position_error: f64,
+    final_position_error: f64,
+    final_attitude_error: f64,
+    diverged: bool,
+    diverged_at: Option<f64>,
+    outcome: &'a str,
+    sim_time: f64,
+    wall_time: f64,
+    real_time_factor: f64,
+}
+
+impl Serialize for ScenarioSummary {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        ScenarioSummaryJson {
+            scenario: self.scenario,
+            controller: self.controller,
+            rms_e_r: self.rms_e_r,
+            rms_e_rot: self.rms_e_rot,
+            gimbal_rate_rms: self.gimbal_rate_rms,
+            gyro_band_power: &self.gyro_band_power,
+            gyro_bands_hz: GYRO_BANDS.map(|(a, b)| [a, b]),
+            max_thrust: self.max_thrust,
+            saturation_time: self.saturation_time,
+            max_position_error: self.max_position_error,
+            final_position_error: self.final_error.0,
+            final_attitude_error: self.final_error.1,
+            diverged: self.diverged.is_some(),
+            diverged_at: self.diverged,
+            outcome: &self.outcome,
+            sim_time: self.sim_time,
+            wall_time: self.wall_time,
+            real_time_factor: self.real_time_factor(),
+        }
+        .serialize(serializer)
     }
 }
 

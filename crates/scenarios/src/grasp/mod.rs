@@ -56,7 +56,7 @@ use nalgebra::{
     Isometry3, Matrix3, SMatrix, SVector, Translation3, UnitQuaternion, Vector3, Vector6,
 };
 use serde::Serialize;
-use serde_json::{json, Value};
+use serde_json::Value;
 
 use crate::error::ScenarioError;
 use crate::flight::{method_name, CoreFlightController};
@@ -352,36 +352,73 @@ impl GraspSummary {
     /// `mass_estimate_error` and `recovery_time` are null when the run ended before the
     /// hand-over (or, for the mass, when no estimate was made).
     pub fn to_json(&self) -> Value {
+        serde_json::to_value(self).unwrap_or_default()
+    }
+}
+
+impl serde::Serialize for GraspSummary {
+    /// The JSON form (the `--json` output and Python's summary dict).
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct as _;
         let estimate =
             (self.release_time.is_some() && self.mass_estimate > 0.0).then_some(self.mass_estimate);
-        json!({
-            "scenario": self.scenario,
-            "controller": self.controller,
-            "thrust_grasping": self.thrust_grasping,
-            "object_mass": self.object_mass,
-            "mass_estimate": estimate,
-            "mass_estimate_error": estimate.map(|m| m - self.object_mass),
-            "contact_time": self.contact_time,
-            "release_time": self.release_time,
-            "contact_joints": self.contact_joints,
-            "recovery_time": self.release_time.map(|_| self.recovery_time),
-            "max_attitude_error_after_release": self.max_attitude_error_after_release,
-            "max_position_error_after_release": self.max_position_error_after_release,
-            "joint_torque_mean": self.joint_torque_mean,
-            "planned_joint_torque_thrust": self.planned_joint_torque.0,
-            "planned_joint_torque_joint_only": self.planned_joint_torque.1,
-            "contact_force_mean": self.contact_force_mean,
-            "object_slipped": self.object_slipped,
-            "object_drift": self.object_drift,
-            "final_orientation_error": self.final_orientation_error,
-            "final_position_error": self.final_position_error,
-            "model_total_mass": self.model_update.map(|u| u.total_mass),
-            "model_cog_shift": self.model_update.map(|u| [u.cog_shift.x, u.cog_shift.y, u.cog_shift.z]),
-            "outcome": self.outcome,
-            "diverged": self.outcome.starts_with("diverged") || self.outcome.starts_with("controller"),
-            "sim_time": self.sim_time,
-            "wall_time": self.wall_time,
-        })
+        let mut out = serializer.serialize_struct("GraspSummary", 26)?;
+        out.serialize_field("scenario", &(self.scenario))?;
+        out.serialize_field("controller", &(self.controller))?;
+        out.serialize_field("thrust_grasping", &(self.thrust_grasping))?;
+        out.serialize_field("object_mass", &(self.object_mass))?;
+        out.serialize_field("mass_estimate", &(estimate))?;
+        out.serialize_field(
+            "mass_estimate_error",
+            &(estimate.map(|m| m - self.object_mass)),
+        )?;
+        out.serialize_field("contact_time", &(self.contact_time))?;
+        out.serialize_field("release_time", &(self.release_time))?;
+        out.serialize_field("contact_joints", &(self.contact_joints))?;
+        out.serialize_field(
+            "recovery_time",
+            &(self.release_time.map(|_| self.recovery_time)),
+        )?;
+        out.serialize_field(
+            "max_attitude_error_after_release",
+            &(self.max_attitude_error_after_release),
+        )?;
+        out.serialize_field(
+            "max_position_error_after_release",
+            &(self.max_position_error_after_release),
+        )?;
+        out.serialize_field("joint_torque_mean", &(self.joint_torque_mean))?;
+        out.serialize_field(
+            "planned_joint_torque_thrust",
+            &(self.planned_joint_torque.0),
+        )?;
+        out.serialize_field(
+            "planned_joint_torque_joint_only",
+            &(self.planned_joint_torque.1),
+        )?;
+        out.serialize_field("contact_force_mean", &(self.contact_force_mean))?;
+        out.serialize_field("object_slipped", &(self.object_slipped))?;
+        out.serialize_field("object_drift", &(self.object_drift))?;
+        out.serialize_field("final_orientation_error", &(self.final_orientation_error))?;
+        out.serialize_field("final_position_error", &(self.final_position_error))?;
+        out.serialize_field(
+            "model_total_mass",
+            &(self.model_update.map(|u| u.total_mass)),
+        )?;
+        out.serialize_field(
+            "model_cog_shift",
+            &(self
+                .model_update
+                .map(|u| [u.cog_shift.x, u.cog_shift.y, u.cog_shift.z])),
+        )?;
+        out.serialize_field("outcome", &(self.outcome))?;
+        out.serialize_field(
+            "diverged",
+            &(self.outcome.starts_with("diverged") || self.outcome.starts_with("controller")),
+        )?;
+        out.serialize_field("sim_time", &(self.sim_time))?;
+        out.serialize_field("wall_time", &(self.wall_time))?;
+        out.end()
     }
 }
 

@@ -72,7 +72,7 @@ use aerolink_core::control::ControlMethod;
 use aerolink_core::math::rot_z;
 use aerolink_core::multilink::{JointAngles, RobotModel};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
-use serde_json::{json, Value};
+use serde_json::Value;
 
 use crate::error::ScenarioError;
 use crate::flight::{method_name, CoreFlightController};
@@ -319,38 +319,49 @@ impl PlateSummary {
     /// The summary as JSON (the `aerolink sim push-plate-… --json` output); the grasp-only
     /// metrics `mass_estimate` and `recovery_time` are null.
     pub fn to_json(&self) -> Value {
-        json!({
-            "scenario": self.scenario,
-            "controller": self.controller,
-            "object_mass": PLATE_MASS,
-            "friction_force": FRICTION_FORCE,
-            "friction_feedforward": self.friction_feedforward,
-            "goal_position": self.goal.0,
-            "goal_yaw": self.goal.1,
-            "start_position": self.start,
-            "final_object_position": self.final_pose.0,
-            "final_object_yaw": self.final_pose.1,
-            "displacement_along_n1": self.displacement_along_n1,
-            "final_position_error": self.final_position_error,
-            "final_planar_error": self.final_planar_error,
-            "final_orientation_error": self.final_orientation_error,
-            "max_orientation_error": self.max_orientation_error,
-            "goal_time": self.goal_time,
-            "push_force_mean": self.push_force_mean,
-            "support_force_mean": self.support_force_mean,
-            "mass_estimate": Value::Null,
-            "recovery_time": Value::Null,
-            "joint_torque_mean": self.joint_torque_mean,
-            "object_slipped": self.object_slipped,
-            "contact_lost_fraction": self.contact_lost_fraction,
-            "max_plate_tilt": self.max_plate_tilt,
-            "max_robot_attitude_error": self.max_robot_attitude_error,
-            "planner_failures": self.planner_failures,
-            "outcome": self.outcome,
-            "diverged": self.outcome.starts_with("diverged") || self.outcome.starts_with("controller"),
-            "sim_time": self.sim_time,
-            "wall_time": self.wall_time,
-        })
+        serde_json::to_value(self).unwrap_or_default()
+    }
+}
+
+impl serde::Serialize for PlateSummary {
+    /// The JSON form (the `--json` output and Python's summary dict).
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct as _;
+        let mut out = serializer.serialize_struct("PlateSummary", 30)?;
+        out.serialize_field("scenario", &(self.scenario))?;
+        out.serialize_field("controller", &(self.controller))?;
+        out.serialize_field("object_mass", &(PLATE_MASS))?;
+        out.serialize_field("friction_force", &(FRICTION_FORCE))?;
+        out.serialize_field("friction_feedforward", &(self.friction_feedforward))?;
+        out.serialize_field("goal_position", &(self.goal.0))?;
+        out.serialize_field("goal_yaw", &(self.goal.1))?;
+        out.serialize_field("start_position", &(self.start))?;
+        out.serialize_field("final_object_position", &(self.final_pose.0))?;
+        out.serialize_field("final_object_yaw", &(self.final_pose.1))?;
+        out.serialize_field("displacement_along_n1", &(self.displacement_along_n1))?;
+        out.serialize_field("final_position_error", &(self.final_position_error))?;
+        out.serialize_field("final_planar_error", &(self.final_planar_error))?;
+        out.serialize_field("final_orientation_error", &(self.final_orientation_error))?;
+        out.serialize_field("max_orientation_error", &(self.max_orientation_error))?;
+        out.serialize_field("goal_time", &(self.goal_time))?;
+        out.serialize_field("push_force_mean", &(self.push_force_mean))?;
+        out.serialize_field("support_force_mean", &(self.support_force_mean))?;
+        out.serialize_field("mass_estimate", &(None::<f64>))?;
+        out.serialize_field("recovery_time", &(None::<f64>))?;
+        out.serialize_field("joint_torque_mean", &(self.joint_torque_mean))?;
+        out.serialize_field("object_slipped", &(self.object_slipped))?;
+        out.serialize_field("contact_lost_fraction", &(self.contact_lost_fraction))?;
+        out.serialize_field("max_plate_tilt", &(self.max_plate_tilt))?;
+        out.serialize_field("max_robot_attitude_error", &(self.max_robot_attitude_error))?;
+        out.serialize_field("planner_failures", &(self.planner_failures))?;
+        out.serialize_field("outcome", &(self.outcome))?;
+        out.serialize_field(
+            "diverged",
+            &(self.outcome.starts_with("diverged") || self.outcome.starts_with("controller")),
+        )?;
+        out.serialize_field("sim_time", &(self.sim_time))?;
+        out.serialize_field("wall_time", &(self.wall_time))?;
+        out.end()
     }
 }
 

@@ -265,35 +265,66 @@ pub struct RvmSummary {
 impl RvmSummary {
     /// The summary as JSON.
     pub fn to_json(&self) -> Value {
-        let nan_null = |v: f64| if v.is_finite() { json!(v) } else { Value::Null };
-        json!({
-            "scenario": self.scenario,
-            "rvm": if self.rvm { "on" } else { "off" },
-            "modules": self.modules,
-            "seed": self.seed,
-            "settling_time": nan_null(self.settling_time),
-            "settling_times": self.settlings.iter().map(|s| nan_null(s.settling_time)).collect::<Vec<_>>(),
-            "settling_methods": self.settlings.iter().map(|s| if s.direct { "direct" } else { "decay-fit" }).collect::<Vec<_>>(),
-            "impulse_times": self.settlings.iter().map(|s| s.time).collect::<Vec<_>>(),
-            "impulse_peaks": self.settlings.iter().map(|s| s.peak).collect::<Vec<_>>(),
-            "tip_rms": self.tip_rms,
-            "tip_vibration_rms": self.tip_vibration_rms,
-            "tip_residual_rms": nan_null(self.tip_residual_rms),
-            "thrust_rms": self.thrust_rms,
-            "thrust_feedback_rms": self.thrust_feedback_rms,
-            "max_rotor_thrust": self.max_rotor_thrust,
-            "modal_energy": self.modal_energy,
-            "tip_deflection_before": self.tip_deflection_before,
-            "tip_deflection_after": self.tip_deflection_after,
-            "tip_linear_sag": self.tip_linear_sag,
-            "feedforward_thrusts": self.feedforward,
-            "estimator_tip_error_rms": nan_null(self.estimator_tip_error_rms),
-            "model_frequencies_hz": self.model_frequencies_hz,
-            "arm_saturations": self.arm_saturations,
-            "arm_max_error": self.arm_max_error,
-            "sim_time": self.sim_time,
-            "wall_time": self.wall_time,
-        })
+        serde_json::to_value(self).unwrap_or_default()
+    }
+}
+
+impl serde::Serialize for RvmSummary {
+    /// The JSON form (the `--json` output and Python's summary dict).
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct as _;
+        let nan_null = |v: f64| v.is_finite().then_some(v);
+        let mut out = serializer.serialize_struct("RvmSummary", 26)?;
+        out.serialize_field("scenario", &(self.scenario))?;
+        out.serialize_field("rvm", &(if self.rvm { "on" } else { "off" }))?;
+        out.serialize_field("modules", &(self.modules))?;
+        out.serialize_field("seed", &(self.seed))?;
+        out.serialize_field("settling_time", &(nan_null(self.settling_time)))?;
+        out.serialize_field(
+            "settling_times",
+            &(self
+                .settlings
+                .iter()
+                .map(|s| nan_null(s.settling_time))
+                .collect::<Vec<_>>()),
+        )?;
+        out.serialize_field(
+            "settling_methods",
+            &(self
+                .settlings
+                .iter()
+                .map(|s| if s.direct { "direct" } else { "decay-fit" })
+                .collect::<Vec<_>>()),
+        )?;
+        out.serialize_field(
+            "impulse_times",
+            &(self.settlings.iter().map(|s| s.time).collect::<Vec<_>>()),
+        )?;
+        out.serialize_field(
+            "impulse_peaks",
+            &(self.settlings.iter().map(|s| s.peak).collect::<Vec<_>>()),
+        )?;
+        out.serialize_field("tip_rms", &(self.tip_rms))?;
+        out.serialize_field("tip_vibration_rms", &(self.tip_vibration_rms))?;
+        out.serialize_field("tip_residual_rms", &(nan_null(self.tip_residual_rms)))?;
+        out.serialize_field("thrust_rms", &(self.thrust_rms))?;
+        out.serialize_field("thrust_feedback_rms", &(self.thrust_feedback_rms))?;
+        out.serialize_field("max_rotor_thrust", &(self.max_rotor_thrust))?;
+        out.serialize_field("modal_energy", &(self.modal_energy))?;
+        out.serialize_field("tip_deflection_before", &(self.tip_deflection_before))?;
+        out.serialize_field("tip_deflection_after", &(self.tip_deflection_after))?;
+        out.serialize_field("tip_linear_sag", &(self.tip_linear_sag))?;
+        out.serialize_field("feedforward_thrusts", &(self.feedforward))?;
+        out.serialize_field(
+            "estimator_tip_error_rms",
+            &(nan_null(self.estimator_tip_error_rms)),
+        )?;
+        out.serialize_field("model_frequencies_hz", &(self.model_frequencies_hz))?;
+        out.serialize_field("arm_saturations", &(self.arm_saturations))?;
+        out.serialize_field("arm_max_error", &(self.arm_max_error))?;
+        out.serialize_field("sim_time", &(self.sim_time))?;
+        out.serialize_field("wall_time", &(self.wall_time))?;
+        out.end()
     }
 }
 
