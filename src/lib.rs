@@ -10,3 +10,8 @@ pub use aerolink_core as core;
 pub use aerolink_ipc as ipc;
 pub use aerolink_scenarios as scenarios;
 pub use aerolink_sim as sim;
+
+/// The README's Rust example, compiled and run as a doctest.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;

@@ -13,12 +13,14 @@
 
 mod arm;
 mod bar;
+mod equilibrium;
 mod module;
 mod planar;
 mod spectrum;
 
 pub use arm::{ArmLink, ComputedTorque, ComputedTorqueGains, Payload, PlanarArmParams};
-pub use bar::{static_equilibrium, BarLoads, BarMount, BarWorld, BarWorldConfig};
+pub use bar::{BarLoads, BarMount, BarWorld, BarWorldConfig};
+pub use equilibrium::static_equilibrium;
 pub use module::{RotorSettings, RvmActuator};
 pub use planar::{cross2, planar_rotation, PlanarPose};
 pub use spectrum::{dft_magnitude, spectral_peaks};
