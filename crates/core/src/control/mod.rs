@@ -8,6 +8,8 @@ pub mod manipulation;
 pub mod observer;
 pub mod oscillation;
 pub mod pose;
+pub mod probe;
 pub mod step;
 
+pub use probe::StageMark;
 pub use step::{ControlMethod, FlightController, Payload, RobotEstimate, StepOutput};

@@ -13,6 +13,7 @@ use nalgebra::{Matrix3, Vector3};
 use super::allocation::{
     AllocationMethod, AllocationReport, AllocationRequest, Allocator, AllocatorConfig, Command,
 };
+use super::probe::StageMark;
 use super::pose::{
     ControlMode, DesiredWrench, PoseController, PoseGains, PoseSetpoint, RigidState,
 };
@@ -189,10 +190,24 @@ impl<const N: usize> FlightController<N> {
         internal_forces: &[Vector3<f64>; N],
         dt: f64,
     ) -> Result<StepOutput<N>, Error> {
+        self.step_probed(estimate, setpoint, internal_forces, dt, &mut |_| {})
+    }
+
+    /// [`Self::step`], calling `probe` each time a stage has finished (see [`StageMark`]; used by
+    /// the firmware to count instructions per stage). The result is the same as `step`'s.
+    pub fn step_probed<P: FnMut(StageMark)>(
+        &mut self,
+        estimate: &RobotEstimate<N>,
+        setpoint: &PoseSetpoint,
+        internal_forces: &[Vector3<f64>; N],
+        dt: f64,
+        probe: &mut P,
+    ) -> Result<StepOutput<N>, Error> {
         let kin = self
             .model
             .kinematics(&estimate.q, &estimate.phi, &estimate.theta)?;
         let state = estimate.cog_state(&kin);
+        probe(StageMark::Kinematics);
         let (mass, inertia, setpoint, payload_weight_cog) = match &self.payload {
             None => (kin.total_mass, kin.inertia, *setpoint, Vector3::zeros()),
             Some(p) => {
@@ -211,6 +226,7 @@ impl<const N: usize> FlightController<N> {
         let desired =
             self.pose
                 .update(mass, &inertia, self.model.gravity(), &state, &setpoint, dt)?;
+        probe(StageMark::PoseControl);
         let request = AllocationRequest {
             full: desired.full,
             truncated: desired.truncated,
@@ -223,7 +239,7 @@ impl<const N: usize> FlightController<N> {
         let mut command = Command::default();
         let report = self
             .allocator
-            .allocate(&self.model, &kin, &request, &mut command)?;
+            .allocate_probed(&self.model, &kin, &request, &mut command, probe)?;
         Ok(StepOutput {
             command,
             desired,

@@ -22,6 +22,7 @@ pub mod solver;
 
 use nalgebra::{Vector3, Vector6};
 
+use super::probe::StageMark;
 use crate::multilink::kinematics::Kinematics;
 use crate::multilink::model::RobotModel;
 use crate::multilink::wrench::{achieved_wrench, stack};
@@ -252,6 +253,19 @@ impl<const N: usize> Allocator<N> {
         request: &AllocationRequest<N>,
         command: &mut Command<N>,
     ) -> Result<AllocationReport, Error> {
+        self.allocate_probed(model, kin, request, command, &mut |_| {})
+    }
+
+    /// [`Self::allocate`], calling `probe` after stage 1, the singularity avoidance, stage 2 and
+    /// the output (see [`StageMark`]). The result is the same as `allocate`'s.
+    pub fn allocate_probed<P: FnMut(StageMark)>(
+        &mut self,
+        model: &RobotModel<N>,
+        kin: &Kinematics<N>,
+        request: &AllocationRequest<N>,
+        command: &mut Command<N>,
+        probe: &mut P,
+    ) -> Result<AllocationReport, Error> {
         request.check()?;
         let params = model.params();
         let cog_reference = kin.cog_in_root;
@@ -291,6 +305,7 @@ impl<const N: usize> Allocator<N> {
             &settings,
             &mut forces,
         )?;
+        probe(StageMark::Stage1);
         let mut singularity = singularity::SingularityOutcome::inactive(&work);
         if method != AllocationMethod::Conventional && self.config.singularity_avoidance {
             singularity = singularity::avoid(
@@ -306,6 +321,7 @@ impl<const N: usize> Allocator<N> {
                 &mut self.avoidance,
             )?;
         }
+        probe(StageMark::SingularityAvoidance);
         let stage1_lambda = thrusts_of(&forces);
         let stage1_forces = forces;
         let stage1_kin = work;
@@ -354,6 +370,7 @@ impl<const N: usize> Allocator<N> {
                 }
             }
         }
+        probe(StageMark::Stage2);
         // Final command, limits, residual.
         let mut lambda = thrusts_of(&forces);
         let mut phi = work.phi;
@@ -410,6 +427,7 @@ impl<const N: usize> Allocator<N> {
         self.warm_start = Some((phi, theta));
         let feasibility_now =
             singularity::fixed_phi_feasibility(&work, &singularity::up_of(&request.truncated));
+        probe(StageMark::Output);
         Ok(AllocationReport {
             status,
             stage1,
