@@ -12,7 +12,9 @@
 #[cfg(target_os = "none")]
 mod m7 {
     use aerolink_core::control::StageMark;
-    use aerolink_m7::{command_bits, Case, Runner, CASES, TIMED_STEPS, VALUES_PER_STEP, WARMUP_STEPS};
+    use aerolink_m7::{
+        command_bits, Case, Runner, CASES, TIMED_STEPS, VALUES_PER_STEP, WARMUP_STEPS,
+    };
     use cortex_m::peripheral::syst::SystClkSource;
     use cortex_m::peripheral::SYST;
     use cortex_m_rt::entry;
@@ -100,7 +102,10 @@ mod m7 {
     }
 
     #[inline(never)]
-    fn run_case(case: &Case, commands: &mut [[u64; VALUES_PER_STEP]; WARMUP_STEPS + TIMED_STEPS]) -> CaseResult {
+    fn run_case(
+        case: &Case,
+        commands: &mut [[u64; VALUES_PER_STEP]; WARMUP_STEPS + TIMED_STEPS],
+    ) -> CaseResult {
         let mut result = CaseResult {
             total: [0; TIMED_STEPS],
             stages: [0; 6],
@@ -153,7 +158,9 @@ mod m7 {
     fn main() -> ! {
         let Some(peripherals) = cortex_m::Peripherals::take() else {
             debug::exit(debug::EXIT_FAILURE);
-            loop {}
+            loop {
+                cortex_m::asm::wfi();
+            }
         };
         let mut syst = peripherals.SYST;
         syst.set_clock_source(SystClkSource::Core);
