@@ -1,7 +1,10 @@
 //! Criterion benches of the hot path (DESIGN.md): one full control step (kinematics + splitted
 //! control + two-stage allocation), the allocation alone, conventional vs two-stage, and the
 //! growth with the number of links N = 2, 4, 6, 8. Inputs are fixed poses with a slowly varying
-//! error, so every iteration does the same kind of work as in flight.
+//! error, so every iteration does the same kind of work as in flight. The unit of cost is
+//! `min_norm_cholesky_6x12`: one minimum-norm solve `x = Aᵀ (A Aᵀ)⁻¹ b` of the quad's 6×12
+//! vectored-force map A = Q̃ (DRAGON (49)–(50)) by a Cholesky factorisation of the 6×6 normal
+//! matrix; docs/src/firmware.md reports every step as a multiple of it.
 
 use std::hint::black_box;
 
@@ -11,9 +14,10 @@ use aerolink::core::control::allocation::{
 use aerolink::core::control::pose::PoseSetpoint;
 use aerolink::core::control::{ControlMethod, FlightController, RobotEstimate};
 use aerolink::core::multilink::quad::{fig6c_attitude, NORMAL_FORM};
+use aerolink::core::multilink::wrench::vectored_force_block;
 use aerolink::core::multilink::{JointAngles, RobotModel, RobotParams, DRAGON_QUAD};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use nalgebra::{Matrix3, Vector3, Vector6};
+use nalgebra::{Cholesky, Matrix3, SMatrix, Vector3, Vector6};
 
 fn estimate<const N: usize>(q: JointAngles<N>, attitude: Matrix3<f64>) -> RobotEstimate<N> {
     RobotEstimate {
@@ -126,6 +130,28 @@ fn allocation(c: &mut Criterion) {
     group.finish();
 }
 
+/// One 6×12 minimum-norm solve by Cholesky of the 6×6 normal matrix (the unit of cost).
+fn min_norm_cholesky(c: &mut Criterion) {
+    let model = RobotModel::new(DRAGON_QUAD).expect("quad");
+    let q = JointAngles::from_slice(&NORMAL_FORM).expect("q");
+    let kin = model.kinematics(&q, &[0.0; 4], &[0.0; 4]).expect("kin");
+    let mut a = SMatrix::<f64, 6, 12>::zeros();
+    for i in 0..4 {
+        let block = vectored_force_block(&kin, i).expect("block");
+        a.fixed_view_mut::<6, 3>(0, 3 * i).copy_from(&block);
+    }
+    let b = model.gravity_wrench(&Matrix3::identity())
+        + Vector6::new(0.3, -0.2, 0.5, 0.05, -0.04, 0.02);
+    c.bench_function("min_norm_cholesky_6x12", |bench| {
+        bench.iter(|| {
+            let a = black_box(&a);
+            let chol = Cholesky::new(a * a.transpose()).expect("positive definite");
+            let x = a.transpose() * chol.solve(black_box(&b));
+            black_box(x)
+        })
+    });
+}
+
 fn links(c: &mut Criterion) {
     let mut group = c.benchmark_group("control_step_links");
     macro_rules! n {
@@ -148,5 +174,5 @@ fn links(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, control_step, allocation, links);
+criterion_group!(benches, min_norm_cholesky, control_step, allocation, links);
 criterion_main!(benches);

@@ -117,7 +117,46 @@ where
     Some((max, sum))
 }
 
+/// Generator counts up to this are evaluated once into a stack array before the facet search
+/// (which reads every generator O(count²) times); 2N for N ≤ 8.
+const GENERATOR_CACHE: usize = 16;
+
+/// `generator(0..count)` evaluated once, or `None` when `count` exceeds the cache.
+fn cache_generators<V: Copy, F>(count: usize, generator: &F) -> Option<[Option<V>; GENERATOR_CACHE]>
+where
+    F: Fn(usize) -> Option<V>,
+{
+    if count > GENERATOR_CACHE {
+        return None;
+    }
+    let mut cache = [None; GENERATOR_CACHE];
+    for (k, slot) in cache.iter_mut().enumerate().take(count) {
+        *slot = generator(k);
+    }
+    Some(cache)
+}
+
 fn inradius_2d_by<F>(count: usize, generator: F) -> (f64, Option<Vector2<f64>>)
+where
+    F: Fn(usize) -> Option<Vector2<f64>>,
+{
+    match cache_generators(count, &generator) {
+        Some(cache) => inradius_2d_of(count, |k| cache.get(k).copied().flatten()),
+        None => inradius_2d_of(count, generator),
+    }
+}
+
+fn inradius_3d_by<F>(count: usize, generator: F) -> (f64, Option<Vector3<f64>>)
+where
+    F: Fn(usize) -> Option<Vector3<f64>>,
+{
+    match cache_generators(count, &generator) {
+        Some(cache) => inradius_3d_of(count, |k| cache.get(k).copied().flatten()),
+        None => inradius_3d_of(count, generator),
+    }
+}
+
+fn inradius_2d_of<F>(count: usize, generator: F) -> (f64, Option<Vector2<f64>>)
 where
     F: Fn(usize) -> Option<Vector2<f64>>,
 {
@@ -150,7 +189,7 @@ where
     finish(best, sum_norm)
 }
 
-fn inradius_3d_by<F>(count: usize, generator: F) -> (f64, Option<Vector3<f64>>)
+fn inradius_3d_of<F>(count: usize, generator: F) -> (f64, Option<Vector3<f64>>)
 where
     F: Fn(usize) -> Option<Vector3<f64>>,
 {

@@ -306,7 +306,13 @@ impl<const N: usize> Allocator<N> {
             &mut forces,
         )?;
         probe(StageMark::Stage1);
-        let mut singularity = singularity::SingularityOutcome::inactive(&work);
+        // Only `engaged` and `roll_offset` of the outcome enter the report (its τ'_min is
+        // recomputed for the final command), so no τ'_min is computed when avoidance is off.
+        let mut singularity = singularity::SingularityOutcome {
+            engaged: false,
+            roll_offset: 0.0,
+            tau_min_fixed_phi: f64::NAN,
+        };
         if method != AllocationMethod::Conventional && self.config.singularity_avoidance {
             singularity = singularity::avoid(
                 &self.config,
