@@ -197,12 +197,35 @@ impl<const N: usize> Kinematics<N> {
     }
 
     /// Recomputes every gimbal-dependent quantity for new `phi`, `theta` at the same q
-    /// (the allocation iterations call this; the q-dependent part is reused).
+    /// (the q-dependent part is reused), including the composite inertia I_Σ (eq. 127).
     pub fn update_gimbals(
         &mut self,
         params: &RobotParams<N>,
         phi: &[f64; N],
         theta: &[f64; N],
+    ) -> Result<(), Error> {
+        self.update(params, phi, theta, true)
+    }
+
+    /// [`Self::update_gimbals`] without the composite inertia: the CoG, rotations, rotor
+    /// positions, u_i, v_i (eq. 1–2) and the derivatives of eq. 56–59 are updated, `inertia`
+    /// keeps its previous value. The allocation iterations call this: they need the geometry
+    /// of every trial (φ, θ) but never I_Σ.
+    pub fn update_gimbal_geometry(
+        &mut self,
+        params: &RobotParams<N>,
+        phi: &[f64; N],
+        theta: &[f64; N],
+    ) -> Result<(), Error> {
+        self.update(params, phi, theta, false)
+    }
+
+    fn update(
+        &mut self,
+        params: &RobotParams<N>,
+        phi: &[f64; N],
+        theta: &[f64; N],
+        with_inertia: bool,
     ) -> Result<(), Error> {
         crate::error::check_finite("gimbal roll angles phi", phi)?;
         crate::error::check_finite("gimbal pitch angles theta", theta)?;
@@ -228,6 +251,13 @@ impl<const N: usize> Kinematics<N> {
             let g = &link.gimbal;
             mass_moment +=
                 pose.roll_cog * g.roll_module.mass + pose.pitch_cog * g.pitch_module.mass;
+            *slot = Some(pose);
+            if !with_inertia {
+                continue;
+            }
+            let Some(pose) = slot.as_ref() else {
+                continue;
+            };
             second_moment += pose.roll_rotation
                 * g.roll_module.inertia_matrix()
                 * pose.roll_rotation.transpose()
@@ -236,14 +266,15 @@ impl<const N: usize> Kinematics<N> {
                     * g.pitch_module.inertia_matrix()
                     * pose.rotor_rotation.transpose()
                 + point_inertia(g.pitch_module.mass, &pose.pitch_cog);
-            *slot = Some(pose);
         }
         let cog = mass_moment / total_mass;
         let rb = self.cog_rotation_in_root;
         let rbt = rb.transpose();
-        let inertia_root = second_moment - point_inertia(total_mass, &cog);
         self.cog_in_root = cog;
-        self.inertia = rbt * inertia_root * rb;
+        if with_inertia {
+            let inertia_root = second_moment - point_inertia(total_mass, &cog);
+            self.inertia = rbt * inertia_root * rb;
+        }
         self.phi = *phi;
         self.theta = *theta;
         for i in 0..N {

@@ -60,7 +60,12 @@ pub fn limit_thrust_jump<const N: usize>(
     }
     let d_term = full - truncated;
     let stage1_lambda = super::thrusts_of(stage1_forces);
-    let inertia_inverse = kin.inertia.try_inverse().ok_or(Error::Singular {
+    // The allocation updates only the geometry of its working kinematics: I_Σ (eq. 127) of
+    // the stage-1 pose is computed here.
+    let mut at_stage1 = *kin;
+    let (phi0, theta0) = (kin.phi, kin.theta);
+    at_stage1.update_gimbals(params, &phi0, &theta0)?;
+    let inertia_inverse = at_stage1.inertia.try_inverse().ok_or(Error::Singular {
         what: "composite inertia I_Σ",
     })?;
     let mass = kin.total_mass;
@@ -89,7 +94,7 @@ pub fn limit_thrust_jump<const N: usize>(
             }
         }
         let mut k = base;
-        k.update_gimbals(params, &phi, &theta)?;
+        k.update_gimbal_geometry(params, &phi, &theta)?;
         let e = full - achieved_wrench(&k, &lambda);
         let ef = e.fixed_rows::<3>(0) / mass;
         let et = inertia_inverse * e.fixed_rows::<3>(3);

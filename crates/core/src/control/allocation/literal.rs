@@ -79,7 +79,7 @@ pub fn literal_newton<const N: usize>(
                 }
             }
         }
-        kin.update_gimbals(params, &phi, &theta)?;
+        kin.update_gimbal_geometry(params, &phi, &theta)?;
         info.iterations += 1;
     }
     Ok(info)

@@ -271,7 +271,7 @@ impl<const N: usize> Allocator<N> {
         let cog_reference = kin.cog_in_root;
         let mut work = *kin;
         if let Some((phi, theta)) = self.warm_start {
-            work.update_gimbals(params, &phi, &theta)?;
+            work.update_gimbal_geometry(params, &phi, &theta)?;
         }
         let mut reference = [Vector3::zeros(); N];
         for ((r, f), rot) in reference
@@ -402,7 +402,7 @@ impl<const N: usize> Allocator<N> {
             }
         }
         if gimbal_clamped {
-            work.update_gimbals(params, &phi, &theta)?;
+            work.update_gimbal_geometry(params, &phi, &theta)?;
         }
         let shift = work.cog_rotation_in_root.transpose() * (work.cog_in_root - cog_reference);
         let target = request.full + stack(&Vector3::zeros(), &shift.cross(&request.external_force));

@@ -121,7 +121,7 @@ pub fn avoid<const N: usize>(
             *p = fixed_phi;
         }
         let theta = trial_kin.theta;
-        trial_kin.update_gimbals(params, &phi, &theta)?;
+        trial_kin.update_gimbal_geometry(params, &phi, &theta)?;
         let mut freedom = [RotorFreedom::Free; N];
         if let Some(f) = freedom.get_mut(pivot) {
             *f = RotorFreedom::FixedRoll(fixed_phi);

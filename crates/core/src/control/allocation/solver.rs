@@ -113,7 +113,7 @@ fn apply<const N: usize>(
             }
         }
     }
-    kin.update_gimbals(params, &phi, &theta)?;
+    kin.update_gimbal_geometry(params, &phi, &theta)?;
     Ok(lambda)
 }
 
@@ -239,7 +239,8 @@ fn kkt_residual<const N: usize>(
 /// `kin` enters with the geometry of the previous solution (warm start; its gimbal angles are
 /// overwritten with the solution's), `forces` receives the vectored forces (link frames),
 /// `reference` is F_ref (the internal wrench, eq. 74, or zero), `cog_reference` the CoG (root
-/// frame) at which `target` was computed.
+/// frame) at which `target` was computed. Only the geometry of `kin` is updated
+/// ([`Kinematics::update_gimbal_geometry`]); its `inertia` keeps the incoming value.
 #[allow(clippy::too_many_arguments)]
 pub fn solve_min_norm<const N: usize>(
     params: &RobotParams<N>,
