@@ -80,53 +80,96 @@ pub const PINV_RELATIVE_TOLERANCE: f64 = 1e-12;
 ///
 /// Uses a Cholesky factorisation when `A` is positive definite; otherwise the minimum-norm
 /// least-squares solution from a symmetric eigendecomposition, dropping eigenvalues below
-/// [`PINV_RELATIVE_TOLERANCE`] times the largest. Returns `(x, full_rank)`.
+/// [`PINV_RELATIVE_TOLERANCE`] times the largest. Returns `(x, full_rank)`. Several right-hand
+/// sides with the same `A`: [`SymmetricFactor`].
 pub fn solve_symmetric(a: &Matrix6<f64>, b: &Vector6<f64>) -> Result<(Vector6<f64>, bool), Error> {
-    const D: usize = 6;
-    if !a.iter().all(|v| v.is_finite()) || !b.iter().all(|v| v.is_finite()) {
-        return Err(Error::NumericalFailure {
+    check_solve_input(b)?;
+    SymmetricFactor::new(a)?.solve(b)
+}
+
+fn check_solve_input(v: &Vector6<f64>) -> Result<(), Error> {
+    if v.iter().all(|x| x.is_finite()) {
+        Ok(())
+    } else {
+        Err(Error::NumericalFailure {
             what: "symmetric solve input",
-        });
+        })
     }
-    let scale = a.diagonal().iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-    if scale <= 0.0 {
-        return Err(Error::Singular {
-            what: "Gram matrix (all zero)",
-        });
-    }
-    if let Some(chol) = Cholesky::new(*a) {
+}
+
+/// A symmetric positive semi-definite 6×6 matrix factorised once for several solves, e.g. the
+/// 6×6 normal matrix `Q̃ Q̃ᵀ` of the minimum-norm allocation (DRAGON (50)). [`Self::solve`] gives
+/// exactly what [`solve_symmetric`] gives for the same matrix and right-hand side.
+#[derive(Debug, Clone)]
+pub struct SymmetricFactor {
+    matrix: Matrix6<f64>,
+    /// The Cholesky factor when `matrix` is well conditioned (smallest pivot² > 1e-10 · scale).
+    cholesky: Option<Cholesky<f64, nalgebra::U6>>,
+}
+
+impl SymmetricFactor {
+    /// Factorises `a`; errors if it is not finite or all zero.
+    pub fn new(a: &Matrix6<f64>) -> Result<Self, Error> {
+        const D: usize = 6;
+        if !a.iter().all(|v| v.is_finite()) {
+            return Err(Error::NumericalFailure {
+                what: "symmetric solve input",
+            });
+        }
+        let scale = a.diagonal().iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        if scale <= 0.0 {
+            return Err(Error::Singular {
+                what: "Gram matrix (all zero)",
+            });
+        }
         // Reject Cholesky on nearly singular matrices: check the smallest pivot.
-        let l = chol.l_dirty();
-        let min_pivot = (0..D).fold(f64::INFINITY, |m, i| m.min(l[(i, i)] * l[(i, i)]));
-        if min_pivot > scale * 1e-10 {
+        let cholesky = Cholesky::new(*a).filter(|chol| {
+            let l = chol.l_dirty();
+            let min_pivot = (0..D).fold(f64::INFINITY, |m, i| {
+                let p = l.get((i, i)).copied().unwrap_or(0.0);
+                m.min(p * p)
+            });
+            min_pivot > scale * 1e-10
+        });
+        Ok(Self {
+            matrix: *a,
+            cholesky,
+        })
+    }
+
+    /// `x` with `A x = b` (Cholesky) or the minimum-norm least-squares `x` (eigenvalues below
+    /// [`PINV_RELATIVE_TOLERANCE`] times the largest dropped), and whether `A` had full rank.
+    pub fn solve(&self, b: &Vector6<f64>) -> Result<(Vector6<f64>, bool), Error> {
+        check_solve_input(b)?;
+        if let Some(chol) = &self.cholesky {
             let x = chol.solve(b);
             if x.iter().all(|v| v.is_finite()) {
                 return Ok((x, true));
             }
         }
-    }
-    let eig = SymmetricEigen::new(*a);
-    let max_ev = eig.eigenvalues.iter().fold(0.0_f64, |m, v| m.max(*v));
-    let floor = max_ev * PINV_RELATIVE_TOLERANCE;
-    let coords = eig.eigenvectors.transpose() * b;
-    let mut scaled = Vector6::<f64>::zeros();
-    let mut full_rank = true;
-    for (i, (c, ev)) in coords.iter().zip(eig.eigenvalues.iter()).enumerate() {
-        if *ev > floor {
-            if let Some(s) = scaled.get_mut(i) {
-                *s = c / ev;
+        let eig = SymmetricEigen::new(self.matrix);
+        let max_ev = eig.eigenvalues.iter().fold(0.0_f64, |m, v| m.max(*v));
+        let floor = max_ev * PINV_RELATIVE_TOLERANCE;
+        let coords = eig.eigenvectors.transpose() * b;
+        let mut scaled = Vector6::<f64>::zeros();
+        let mut full_rank = true;
+        for (i, (c, ev)) in coords.iter().zip(eig.eigenvalues.iter()).enumerate() {
+            if *ev > floor {
+                if let Some(s) = scaled.get_mut(i) {
+                    *s = c / ev;
+                }
+            } else {
+                full_rank = false;
             }
-        } else {
-            full_rank = false;
         }
-    }
-    let x = eig.eigenvectors * scaled;
-    if x.iter().all(|v| v.is_finite()) {
-        Ok((x, full_rank))
-    } else {
-        Err(Error::NumericalFailure {
-            what: "symmetric pseudo-inverse",
-        })
+        let x = eig.eigenvectors * scaled;
+        if x.iter().all(|v| v.is_finite()) {
+            Ok((x, full_rank))
+        } else {
+            Err(Error::NumericalFailure {
+                what: "symmetric pseudo-inverse",
+            })
+        }
     }
 }
 

@@ -271,7 +271,11 @@ impl<const N: usize> Allocator<N> {
         let cog_reference = kin.cog_in_root;
         let mut work = *kin;
         if let Some((phi, theta)) = self.warm_start {
-            work.update_gimbal_geometry(params, &phi, &theta)?;
+            // The encoders usually read the last command back: then `kin` is already at the
+            // warm-start geometry and recomputing it would give the same numbers.
+            if !same_bits(&phi, &kin.phi) || !same_bits(&theta, &kin.theta) {
+                work.update_gimbal_geometry(params, &phi, &theta)?;
+            }
         }
         let mut reference = [Vector3::zeros(); N];
         for ((r, f), rot) in reference
@@ -512,6 +516,11 @@ fn run_stage<const N: usize>(
     info.iterations += 1;
     *forces = literal::forces_of(work, &lambda);
     Ok(info)
+}
+
+/// Whether two angle arrays are bit for bit the same (so that ±0 count as different).
+fn same_bits<const N: usize>(a: &[f64; N], b: &[f64; N]) -> bool {
+    a.iter().zip(b.iter()).all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
 /// λ_i = ‖f_i‖ (eq. 51).

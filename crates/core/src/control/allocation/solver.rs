@@ -17,7 +17,7 @@
 
 use nalgebra::{Matrix3, Matrix6, Matrix6x3, Vector3, Vector6};
 
-use crate::math::{rot_x, solve_symmetric};
+use crate::math::{rot_x, SymmetricFactor};
 use crate::multilink::kinematics::Kinematics;
 use crate::multilink::params::RobotParams;
 use crate::multilink::wrench::{
@@ -190,21 +190,30 @@ pub(crate) fn geometric_blocks<const N: usize>(
     Some(blocks)
 }
 
-/// One minimum-norm step: `F⁺ = F_ref + Aᵀ (A Aᵀ)⁻¹ rhs` with `rhs = ε + A (F − F_ref)`.
-/// Returns whether `A Aᵀ` had full rank.
+/// The Gram matrix `A Aᵀ = Σ_i A_i A_iᵀ` of per-rotor blocks (the 6×6 normal matrix of the
+/// minimum-norm problem, DRAGON (50)).
+fn gram_of<const N: usize>(blocks: &[Matrix6x3<f64>; N]) -> Matrix6<f64> {
+    let mut gram = Matrix6::zeros();
+    for b in blocks.iter() {
+        gram += b * b.transpose();
+    }
+    gram
+}
+
+/// One minimum-norm step: `F⁺ = F_ref + Aᵀ (A Aᵀ)⁻¹ rhs` with `rhs = ε + A (F − F_ref)`,
+/// `factor` the factorisation of `A Aᵀ`. Returns whether `A Aᵀ` had full rank.
 fn min_norm_step<const N: usize>(
+    factor: &SymmetricFactor,
     blocks: &[Matrix6x3<f64>; N],
     forces: &mut [Vector3<f64>; N],
     reference: &[Vector3<f64>; N],
     residual: &Vector6<f64>,
 ) -> Result<bool, Error> {
-    let mut gram = Matrix6::zeros();
     let mut rhs = *residual;
     for ((b, f), r) in blocks.iter().zip(forces.iter()).zip(reference.iter()) {
-        gram += b * b.transpose();
         rhs += b * (f - r);
     }
-    let (mu, full_rank) = solve_symmetric(&gram, &rhs)?;
+    let (mu, full_rank) = factor.solve(&rhs)?;
     for ((b, f), r) in blocks.iter().zip(forces.iter_mut()).zip(reference.iter()) {
         *f = r + b.transpose() * mu;
     }
@@ -212,21 +221,20 @@ fn min_norm_step<const N: usize>(
 }
 
 /// KKT stationarity of `min ‖F − F_ref‖²` s.t. `c(F) = w`: ‖(F − F_ref) − Aᵀμ‖ with the
-/// least-squares multiplier μ, relative to max(‖F‖, 1).
+/// least-squares multiplier μ, relative to max(‖F‖, 1); `factor` factorises `A Aᵀ`.
 fn kkt_residual<const N: usize>(
+    factor: &SymmetricFactor,
     blocks: &[Matrix6x3<f64>; N],
     forces: &[Vector3<f64>; N],
     reference: &[Vector3<f64>; N],
 ) -> Result<f64, Error> {
-    let mut gram = Matrix6::zeros();
     let mut rhs = Vector6::zeros();
     let mut norm_sq = 0.0;
     for ((b, f), r) in blocks.iter().zip(forces.iter()).zip(reference.iter()) {
-        gram += b * b.transpose();
         rhs += b * (f - r);
         norm_sq += f.norm_squared();
     }
-    let (mu, _) = solve_symmetric(&gram, &rhs)?;
+    let (mu, _) = factor.solve(&rhs)?;
     let mut s = 0.0;
     for ((b, f), r) in blocks.iter().zip(forces.iter()).zip(reference.iter()) {
         s += ((f - r) - b.transpose() * mu).norm_squared();
@@ -264,7 +272,9 @@ pub fn solve_min_norm<const N: usize>(
         start_residual -= b * r;
     }
     *forces = *reference;
-    let mut rank_deficient = !min_norm_step(&blocks, forces, reference, &start_residual)?;
+    let factor = SymmetricFactor::new(&gram_of(&blocks))?;
+    let mut rank_deficient =
+        !min_norm_step(&factor, &blocks, forces, reference, &start_residual)?;
     let mut lambda = apply(params, kin, forces, freedom)?;
     let mut info = SolveInfo {
         iterations: 1,
@@ -283,7 +293,9 @@ pub fn solve_min_norm<const N: usize>(
             info.kkt_residual = f64::INFINITY;
             break;
         };
-        info.kkt_residual = kkt_residual(&blocks, forces, reference)?;
+        // One factorisation of A Aᵀ serves the KKT test and the step.
+        let factor = SymmetricFactor::new(&gram_of(&blocks))?;
+        info.kkt_residual = kkt_residual(&factor, &blocks, forces, reference)?;
         if info.residual <= settings.residual_tolerance
             && info.kkt_residual <= settings.kkt_tolerance
         {
@@ -303,7 +315,7 @@ pub fn solve_min_norm<const N: usize>(
         previous = (info.residual, info.kkt_residual);
         let previous_forces = *forces;
         let previous_kin = *kin;
-        rank_deficient |= !min_norm_step(&blocks, forces, reference, &epsilon)?;
+        rank_deficient |= !min_norm_step(&factor, &blocks, forces, reference, &epsilon)?;
         info.rank_deficient = rank_deficient;
         let full_step = *forces;
         lambda = apply(params, kin, forces, freedom)?;
