@@ -39,8 +39,8 @@ impl SingularityOutcome {
     }
 }
 
-/// One tried roll offset: (offset, τ'_min, kinematics, forces, stage-1 info).
-type Attempt<const N: usize> = (f64, f64, Kinematics<N>, [Vector3<f64>; N], SolveInfo);
+/// One tried roll offset: (offset, τ'_min, kinematics, forces, stage-1 info, f'_min).
+type Attempt<const N: usize> = (f64, f64, Kinematics<N>, [Vector3<f64>; N], SolveInfo, f64);
 
 /// `(f'_min(φ), τ'_min(φ))` for the φ in `kin` (eq. 77–78). The force polygon lies in the plane
 /// normal to `up`, the direction of the desired force (gravity compensation in hover); a zero
@@ -143,8 +143,8 @@ pub fn avoid<const N: usize>(
             &config.solve,
             &mut trial_forces,
         )?;
-        let (_, t1) = fixed_phi_feasibility(&trial_kin, &up);
-        Ok((offset, t1, trial_kin, trial_forces, info))
+        let (f1, t1) = fixed_phi_feasibility(&trial_kin, &up);
+        Ok((offset, t1, trial_kin, trial_forces, info, f1))
     };
     // The offset wanted this cycle: none, or the first of Δφ, 2Δφ, … that meets the bounds
     // (the best one when none does), away from the vertical roll ν (eq. 84–86).
@@ -162,7 +162,7 @@ pub fn avoid<const N: usize>(
         };
         for attempt in 1..=config.roll_offset_attempts.max(1) {
             let trial = solve_with(sign * config.roll_offset * attempt as f64)?;
-            let (f1, t1) = fixed_phi_feasibility(&trial.2, &up);
+            let (f1, t1) = (trial.5, trial.1);
             let better = wanted.as_ref().is_none_or(|b| trial.1 > b.1);
             let done = t1 >= config.tau_min_threshold && f1 >= config.f_min_threshold;
             if better {
@@ -189,7 +189,7 @@ pub fn avoid<const N: usize>(
         Some(w) if (w.0 - state.applied_offset).abs() < 1e-12 => w,
         _ => solve_with(state.applied_offset)?,
     };
-    let (offset, t1, k, f, info) = chosen;
+    let (offset, t1, k, f, info, _) = chosen;
     *kin = k;
     *forces = f;
     *stage1 = info;
