@@ -11,7 +11,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::joints::JointAngles;
 use super::params::RobotParams;
-use crate::math::{axis_rotation, rot_x, rot_y};
+use crate::math::axis_rotation;
 use crate::Error;
 
 /// Everything the controller and the allocator need to know about one pose (q, φ, θ).
@@ -165,6 +165,11 @@ impl<const N: usize> Kinematics<N> {
             .get(params.base_link)
             .copied()
             .unwrap_or_else(Matrix3::identity);
+        // `{CoG}R_{L_i}` depends on q only: computed here, not in every gimbal update.
+        let rbt = kin.cog_rotation_in_root.transpose();
+        for (r, rl) in kin.link_rotations.iter_mut().zip(root_link_rotations.iter()) {
+            *r = rbt * rl;
+        }
         kin.update_gimbals(params, phi, theta)?;
         Ok(kin)
     }
@@ -180,8 +185,8 @@ impl<const N: usize> Kinematics<N> {
         let rl = self.root_link_rotations.get(i)?;
         let ol = self.root_link_origins.get(i)?;
         let g = &link.gimbal;
-        let roll_rotation = rl * rot_x(phi);
-        let rotor_rotation = roll_rotation * rot_y(theta);
+        let roll_rotation = times_rot_x(rl, phi);
+        let rotor_rotation = times_rot_y(&roll_rotation, theta);
         let roll_origin = ol + rl * v3(&g.roll_origin);
         let rotor_origin = roll_origin + roll_rotation * Vector3::new(0.0, 0.0, g.pitch_offset);
         Some(GimbalPose {
@@ -277,19 +282,8 @@ impl<const N: usize> Kinematics<N> {
         }
         self.phi = *phi;
         self.theta = *theta;
-        for i in 0..N {
-            let (Some(rl), Some(ol)) = (
-                self.root_link_rotations.get(i),
-                self.root_link_origins.get(i),
-            ) else {
-                continue;
-            };
-            if let Some(r) = self.link_rotations.get_mut(i) {
-                *r = rbt * rl;
-            }
-            if let Some(o) = self.link_origins.get_mut(i) {
-                *o = rbt * (ol - cog);
-            }
+        for (o, ol) in self.link_origins.iter_mut().zip(self.root_link_origins.iter()) {
+            *o = rbt * (ol - cog);
         }
         for (i, pose) in poses.iter().enumerate() {
             let (Some(pose), Some(link)) = (pose, params.links.get(i)) else {
@@ -385,6 +379,21 @@ impl<const N: usize> Kinematics<N> {
     pub fn cog_attitude_in_world(&self, root_rotation: &Matrix3<f64>) -> Matrix3<f64> {
         root_rotation * self.cog_rotation_in_root
     }
+}
+
+/// `r Rx(angle)` column by column (the first column is r's own; the products with Rx's zeros
+/// are not formed).
+fn times_rot_x(r: &Matrix3<f64>, angle: f64) -> Matrix3<f64> {
+    let (s, c) = crate::math::libm_sincos(angle);
+    let (c1, c2) = (r.column(1), r.column(2));
+    Matrix3::from_columns(&[r.column(0).into_owned(), c1 * c + c2 * s, c1 * (-s) + c2 * c])
+}
+
+/// `r Ry(angle)` column by column (the second column is r's own).
+fn times_rot_y(r: &Matrix3<f64>, angle: f64) -> Matrix3<f64> {
+    let (s, c) = crate::math::libm_sincos(angle);
+    let (c0, c2) = (r.column(0), r.column(2));
+    Matrix3::from_columns(&[c0 * c + c2 * (-s), r.column(1).into_owned(), c0 * s + c2 * c])
 }
 
 fn set<T: Copy, const N: usize>(array: &mut [T; N], i: usize, value: T) {

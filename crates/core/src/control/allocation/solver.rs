@@ -192,10 +192,38 @@ pub(crate) fn geometric_blocks<const N: usize>(
 
 /// The Gram matrix `A Aᵀ = Σ_i A_i A_iᵀ` of per-rotor blocks (the 6×6 normal matrix of the
 /// minimum-norm problem, DRAGON (50)).
+/// Only the upper triangle is formed and mirrored: each entry is the same sum, in the same
+/// order, as in `Σ_i A_i A_iᵀ`.
 fn gram_of<const N: usize>(blocks: &[Matrix6x3<f64>; N]) -> Matrix6<f64> {
     let mut gram = Matrix6::zeros();
     for b in blocks.iter() {
-        gram += b * b.transpose();
+        for r in 0..6 {
+            for c in r..6 {
+                let (Some(x0), Some(x1), Some(x2), Some(y0), Some(y1), Some(y2)) = (
+                    b.get((r, 0)),
+                    b.get((r, 1)),
+                    b.get((r, 2)),
+                    b.get((c, 0)),
+                    b.get((c, 1)),
+                    b.get((c, 2)),
+                ) else {
+                    continue;
+                };
+                let v = x0 * y0 + x1 * y1 + x2 * y2;
+                if let Some(g) = gram.get_mut((r, c)) {
+                    *g += v;
+                }
+            }
+        }
+    }
+    for r in 0..6 {
+        for c in 0..r {
+            if let Some(v) = gram.get((c, r)).copied() {
+                if let Some(g) = gram.get_mut((r, c)) {
+                    *g = v;
+                }
+            }
+        }
     }
     gram
 }
