@@ -515,6 +515,11 @@ fn check_inertia(inertia: &Matrix3<f64>) -> Result<(), Error> {
             value: asymmetry,
         });
     }
+    // Positive definite ⇔ a Cholesky factor exists: the cheap test first, the eigenvalues
+    // (for the error's value, and for matrices at the edge) only when it fails.
+    if nalgebra::Cholesky::new(*inertia).is_some() {
+        return Ok(());
+    }
     let eig = SymmetricEigen::new(*inertia);
     let min_ev = eig.eigenvalues.iter().fold(f64::INFINITY, |m, v| m.min(*v));
     if min_ev.is_nan() || min_ev <= 0.0 {
