@@ -13,10 +13,10 @@ use nalgebra::{Matrix3, Vector3};
 use super::allocation::{
     AllocationMethod, AllocationReport, AllocationRequest, Allocator, AllocatorConfig, Command,
 };
-use super::probe::StageMark;
 use super::pose::{
     ControlMode, DesiredWrench, PoseController, PoseGains, PoseSetpoint, RigidState,
 };
+use super::probe::StageMark;
 use crate::multilink::{JointAngles, Kinematics, RobotModel};
 use crate::Error;
 
@@ -237,9 +237,9 @@ impl<const N: usize> FlightController<N> {
             internal_forces: *internal_forces,
         };
         let mut command = Command::default();
-        let report = self
-            .allocator
-            .allocate_probed(&self.model, &kin, &request, &mut command, probe)?;
+        let report =
+            self.allocator
+                .allocate_probed(&self.model, &kin, &request, &mut command, probe)?;
         Ok(StepOutput {
             command,
             desired,

@@ -167,7 +167,11 @@ impl<const N: usize> Kinematics<N> {
             .unwrap_or_else(Matrix3::identity);
         // `{CoG}R_{L_i}` depends on q only: computed here, not in every gimbal update.
         let rbt = kin.cog_rotation_in_root.transpose();
-        for (r, rl) in kin.link_rotations.iter_mut().zip(root_link_rotations.iter()) {
+        for (r, rl) in kin
+            .link_rotations
+            .iter_mut()
+            .zip(root_link_rotations.iter())
+        {
             *r = rbt * rl;
         }
         kin.update_gimbals(params, phi, theta)?;
@@ -282,7 +286,11 @@ impl<const N: usize> Kinematics<N> {
         }
         self.phi = *phi;
         self.theta = *theta;
-        for (o, ol) in self.link_origins.iter_mut().zip(self.root_link_origins.iter()) {
+        for (o, ol) in self
+            .link_origins
+            .iter_mut()
+            .zip(self.root_link_origins.iter())
+        {
             *o = rbt * (ol - cog);
         }
         for (i, pose) in poses.iter().enumerate() {
@@ -386,14 +394,22 @@ impl<const N: usize> Kinematics<N> {
 fn times_rot_x(r: &Matrix3<f64>, angle: f64) -> Matrix3<f64> {
     let (s, c) = crate::math::libm_sincos(angle);
     let (c1, c2) = (r.column(1), r.column(2));
-    Matrix3::from_columns(&[r.column(0).into_owned(), c1 * c + c2 * s, c1 * (-s) + c2 * c])
+    Matrix3::from_columns(&[
+        r.column(0).into_owned(),
+        c1 * c + c2 * s,
+        c1 * (-s) + c2 * c,
+    ])
 }
 
 /// `r Ry(angle)` column by column (the second column is r's own).
 fn times_rot_y(r: &Matrix3<f64>, angle: f64) -> Matrix3<f64> {
     let (s, c) = crate::math::libm_sincos(angle);
     let (c0, c2) = (r.column(0), r.column(2));
-    Matrix3::from_columns(&[c0 * c + c2 * (-s), r.column(1).into_owned(), c0 * s + c2 * c])
+    Matrix3::from_columns(&[
+        c0 * c + c2 * (-s),
+        r.column(1).into_owned(),
+        c0 * s + c2 * c,
+    ])
 }
 
 fn set<T: Copy, const N: usize>(array: &mut [T; N], i: usize, value: T) {

@@ -520,7 +520,9 @@ fn run_stage<const N: usize>(
 
 /// Whether two angle arrays are bit for bit the same (so that ±0 count as different).
 fn same_bits<const N: usize>(a: &[f64; N], b: &[f64; N]) -> bool {
-    a.iter().zip(b.iter()).all(|(x, y)| x.to_bits() == y.to_bits())
+    a.iter()
+        .zip(b.iter())
+        .all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
 /// λ_i = ‖f_i‖ (eq. 51).

@@ -301,8 +301,7 @@ pub fn solve_min_norm<const N: usize>(
     }
     *forces = *reference;
     let factor = SymmetricFactor::new(&gram_of(&blocks))?;
-    let mut rank_deficient =
-        !min_norm_step(&factor, &blocks, forces, reference, &start_residual)?;
+    let mut rank_deficient = !min_norm_step(&factor, &blocks, forces, reference, &start_residual)?;
     let mut lambda = apply(params, kin, forces, freedom)?;
     let mut info = SolveInfo {
         iterations: 1,
