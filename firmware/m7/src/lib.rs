@@ -9,6 +9,7 @@
 //! x position varies slowly with the step count `k` (`0.01 · (k mod 100) / 100` m) and whose
 //! gimbal angles are the previous command's.
 #![no_std]
+#![warn(missing_docs)]
 
 use aerolink_core::control::allocation::Command;
 use aerolink_core::control::pose::PoseSetpoint;
