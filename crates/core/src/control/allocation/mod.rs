@@ -22,6 +22,7 @@ pub mod solver;
 
 use nalgebra::{Vector3, Vector6};
 
+use super::probe::StageMark;
 use crate::multilink::kinematics::Kinematics;
 use crate::multilink::model::RobotModel;
 use crate::multilink::wrench::{achieved_wrench, stack};
@@ -252,12 +253,29 @@ impl<const N: usize> Allocator<N> {
         request: &AllocationRequest<N>,
         command: &mut Command<N>,
     ) -> Result<AllocationReport, Error> {
+        self.allocate_probed(model, kin, request, command, &mut |_| {})
+    }
+
+    /// [`Self::allocate`], calling `probe` after stage 1, the singularity avoidance, stage 2 and
+    /// the output (see [`StageMark`]). The result is the same as `allocate`'s.
+    pub fn allocate_probed<P: FnMut(StageMark)>(
+        &mut self,
+        model: &RobotModel<N>,
+        kin: &Kinematics<N>,
+        request: &AllocationRequest<N>,
+        command: &mut Command<N>,
+        probe: &mut P,
+    ) -> Result<AllocationReport, Error> {
         request.check()?;
         let params = model.params();
         let cog_reference = kin.cog_in_root;
         let mut work = *kin;
         if let Some((phi, theta)) = self.warm_start {
-            work.update_gimbals(params, &phi, &theta)?;
+            // The encoders usually read the last command back: then `kin` is already at the
+            // warm-start geometry and recomputing it would give the same numbers.
+            if !same_bits(&phi, &kin.phi) || !same_bits(&theta, &kin.theta) {
+                work.update_gimbal_geometry(params, &phi, &theta)?;
+            }
         }
         let mut reference = [Vector3::zeros(); N];
         for ((r, f), rot) in reference
@@ -291,7 +309,14 @@ impl<const N: usize> Allocator<N> {
             &settings,
             &mut forces,
         )?;
-        let mut singularity = singularity::SingularityOutcome::inactive(&work);
+        probe(StageMark::Stage1);
+        // Only `engaged` and `roll_offset` of the outcome enter the report (its τ'_min is
+        // recomputed for the final command), so no τ'_min is computed when avoidance is off.
+        let mut singularity = singularity::SingularityOutcome {
+            engaged: false,
+            roll_offset: 0.0,
+            tau_min_fixed_phi: f64::NAN,
+        };
         if method != AllocationMethod::Conventional && self.config.singularity_avoidance {
             singularity = singularity::avoid(
                 &self.config,
@@ -306,6 +331,7 @@ impl<const N: usize> Allocator<N> {
                 &mut self.avoidance,
             )?;
         }
+        probe(StageMark::SingularityAvoidance);
         let stage1_lambda = thrusts_of(&forces);
         let stage1_forces = forces;
         let stage1_kin = work;
@@ -354,6 +380,7 @@ impl<const N: usize> Allocator<N> {
                 }
             }
         }
+        probe(StageMark::Stage2);
         // Final command, limits, residual.
         let mut lambda = thrusts_of(&forces);
         let mut phi = work.phi;
@@ -379,7 +406,7 @@ impl<const N: usize> Allocator<N> {
             }
         }
         if gimbal_clamped {
-            work.update_gimbals(params, &phi, &theta)?;
+            work.update_gimbal_geometry(params, &phi, &theta)?;
         }
         let shift = work.cog_rotation_in_root.transpose() * (work.cog_in_root - cog_reference);
         let target = request.full + stack(&Vector3::zeros(), &shift.cross(&request.external_force));
@@ -410,6 +437,7 @@ impl<const N: usize> Allocator<N> {
         self.warm_start = Some((phi, theta));
         let feasibility_now =
             singularity::fixed_phi_feasibility(&work, &singularity::up_of(&request.truncated));
+        probe(StageMark::Output);
         Ok(AllocationReport {
             status,
             stage1,
@@ -488,6 +516,13 @@ fn run_stage<const N: usize>(
     info.iterations += 1;
     *forces = literal::forces_of(work, &lambda);
     Ok(info)
+}
+
+/// Whether two angle arrays are bit for bit the same (so that ±0 count as different).
+fn same_bits<const N: usize>(a: &[f64; N], b: &[f64; N]) -> bool {
+    a.iter()
+        .zip(b.iter())
+        .all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
 /// λ_i = ‖f_i‖ (eq. 51).
