@@ -509,7 +509,10 @@ fn solve_cone_program(
         ..DefaultSettings::default()
     };
     let mut solver = DefaultSolver::new(&p, &c, &to_csc(&a), b.as_slice(), &cones, settings)
-        .map_err(|e| ManipulationError::failure(format!("Clarabel setup: {e:?}")))?;
+        .map_err(|e| ManipulationError::Solver {
+            problem: "Clarabel setup",
+            reason: format!("{e:?}"),
+        })?;
     solver.solve();
     let sol = &solver.solution;
     let status = sol.status;
@@ -522,9 +525,10 @@ fn solve_cone_program(
         } else {
             ""
         };
-        return Err(ManipulationError::failure(format!(
-            "maximum contact force SOCP: Clarabel status {status:?}{hint}"
-        )));
+        return Err(ManipulationError::Solver {
+            problem: "maximum contact force SOCP",
+            reason: format!("Clarabel status {status:?}{hint}"),
+        });
     }
     let x = &sol.x;
     if !x.iter().all(|v| v.is_finite()) {

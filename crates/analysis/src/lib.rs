@@ -1,7 +1,7 @@
 //! # aerolink-analysis
 //!
 //! Offline and planning maths of aerolink that needs the heap or a solver: robot and bar
-//! description files, Lyapunov and Riccati equations, placement search, optimisation, the grasp
+//! description files (TOML; URDF import and URDF/MJCF export in [`urdf`]), Lyapunov and Riccati equations, placement search, optimisation, the grasp
 //! contact-force SOCP ([`contact`]) and the whole-body planner QP ([`planner`]).
 #![warn(missing_docs)]
 
@@ -10,5 +10,6 @@ pub mod error;
 pub mod model_file;
 pub mod planner;
 pub mod rvm;
+pub mod urdf;
 
 pub use error::AnalysisError;

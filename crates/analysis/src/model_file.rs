@@ -13,7 +13,9 @@
 //! inertia = [ixx, iyy, izz, ixy, ixz, iyz]
 //! ```
 //!
-//! Every number is validated by [`RobotModel::new`]; errors name the file, the link and the key.
+//! Every number is validated by [`RobotModel::new`]; errors ([`RobotFileError`]) name the file,
+//! the link and the key. [`load_robot`] reads a `.urdf` file through the URDF importer
+//! ([`crate::urdf`]) instead, with the mapping file beside it.
 
 use std::path::Path;
 
@@ -24,6 +26,67 @@ use serde::Deserialize;
 
 /// The built-in quad description, the same numbers as the core's `DRAGON_QUAD`.
 pub const DRAGON_QUAD_TOML: &str = include_str!("../../../models/dragon_quad.toml");
+
+/// A robot file (TOML or URDF) that was refused; every variant names the file.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RobotFileError {
+    /// The file cannot be read.
+    #[error("{path}: cannot read robot file: {reason}")]
+    Read {
+        /// The file.
+        path: String,
+        /// The operating system's message.
+        reason: String,
+    },
+    /// The TOML does not match the schema (names the key).
+    #[error("{origin}: malformed robot file: {reason}")]
+    Malformed {
+        /// The file.
+        origin: String,
+        /// The TOML parser's message (line, key).
+        reason: String,
+    },
+    /// A link without a gimbal and no default `[gimbal]`.
+    #[error("{origin}: link {link}: no [link.gimbal] and no default [gimbal]")]
+    MissingGimbal {
+        /// The file.
+        origin: String,
+        /// 0-based link index.
+        link: usize,
+    },
+    /// A link without a joint and no default `[joint]`.
+    #[error("{origin}: link {link}: no [link.joint] and no default [joint]")]
+    MissingJoint {
+        /// The file.
+        origin: String,
+        /// 0-based link index.
+        link: usize,
+    },
+    /// Fewer than 2 or more than 8 `[[link]]` entries.
+    #[error("{origin}: {count} [[link]] entries; aerolink supports 2 to 8 links")]
+    LinkCount {
+        /// The file.
+        origin: String,
+        /// Entries found.
+        count: usize,
+    },
+    /// A value refused by the core's validation.
+    #[error("{origin}: {source}")]
+    Invalid {
+        /// The file.
+        origin: String,
+        /// The core's verdict (names the parameter and the link index).
+        source: aerolink_core::Error,
+    },
+    /// A URDF refused by the importer (names the link or joint).
+    #[error("{origin}: {source}")]
+    Urdf {
+        /// The file.
+        origin: String,
+        /// The importer's verdict.
+        source: crate::urdf::UrdfError,
+    },
+}
 
 /// A body in a file: mass [kg], CoG [m], inertia `[ixx, iyy, izz, ixy, ixz, iyz]` [kg m²].
 #[derive(Debug, Clone, Deserialize)]
@@ -168,14 +231,20 @@ macro_rules! with_robot {
     };
 }
 
-fn params_of<const N: usize>(file: &RobotFile) -> Result<RobotParams<N>, String> {
+fn params_of<const N: usize>(
+    file: &RobotFile,
+    origin: &str,
+) -> Result<RobotParams<N>, RobotFileError> {
     let mut links = [RobotParams::<N>::dragon_like().links[0]; N];
     for (i, (slot, link)) in links.iter_mut().zip(file.link.iter()).enumerate() {
         let gimbal = link
             .gimbal
             .as_ref()
             .or(file.gimbal.as_ref())
-            .ok_or_else(|| format!("link {i}: no [link.gimbal] and no default [gimbal]"))?;
+            .ok_or_else(|| RobotFileError::MissingGimbal {
+                origin: origin.to_string(),
+                link: i,
+            })?;
         let joint = match link.joint.as_ref().or(file.joint.as_ref()) {
             Some(j) => JointParams {
                 pitch_origin: j.pitch_origin,
@@ -190,7 +259,12 @@ fn params_of<const N: usize>(file: &RobotFile) -> Result<RobotParams<N>, String>
             },
             // The last link has no joint after it: any value is ignored.
             None if i + 1 == N => aerolink_core::multilink::quad::JOINT,
-            None => return Err(format!("link {i}: no [link.joint] and no default [joint]")),
+            None => {
+                return Err(RobotFileError::MissingJoint {
+                    origin: origin.to_string(),
+                    link: i,
+                })
+            }
         };
         *slot = LinkParams {
             body: RigidBodyParams::from(&BodyFile {
@@ -222,15 +296,20 @@ fn params_of<const N: usize>(file: &RobotFile) -> Result<RobotParams<N>, String>
     })
 }
 
-fn build<const N: usize>(file: &RobotFile, origin: &str) -> Result<RobotModel<N>, String> {
-    let params = params_of::<N>(file).map_err(|e| format!("{origin}: {e}"))?;
-    RobotModel::new(params).map_err(|e| format!("{origin}: {e}"))
+fn build<const N: usize>(file: &RobotFile, origin: &str) -> Result<RobotModel<N>, RobotFileError> {
+    let params = params_of::<N>(file, origin)?;
+    RobotModel::new(params).map_err(|source| RobotFileError::Invalid {
+        origin: origin.to_string(),
+        source,
+    })
 }
 
 /// Parses a robot description from TOML text; `origin` names it in errors.
-pub fn parse_robot(text: &str, origin: &str) -> Result<AnyRobot, String> {
-    let file: RobotFile =
-        toml::from_str(text).map_err(|e| format!("{origin}: malformed robot file: {e}"))?;
+pub fn parse_robot(text: &str, origin: &str) -> Result<AnyRobot, RobotFileError> {
+    let file: RobotFile = toml::from_str(text).map_err(|e| RobotFileError::Malformed {
+        origin: origin.to_string(),
+        reason: e.to_string(),
+    })?;
     Ok(match file.link.len() {
         2 => AnyRobot::L2(build(&file, origin)?),
         3 => AnyRobot::L3(build(&file, origin)?),
@@ -240,25 +319,59 @@ pub fn parse_robot(text: &str, origin: &str) -> Result<AnyRobot, String> {
         7 => AnyRobot::L7(build(&file, origin)?),
         8 => AnyRobot::L8(build(&file, origin)?),
         n => {
-            return Err(format!(
-                "{origin}: {n} [[link]] entries; aerolink supports 2 to 8 links"
-            ))
+            return Err(RobotFileError::LinkCount {
+                origin: origin.to_string(),
+                count: n,
+            })
         }
     })
 }
 
-/// Reads a robot description file.
-pub fn load_robot(path: &Path) -> Result<AnyRobot, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("{}: cannot read robot file: {e}", path.display()))?;
-    parse_robot(&text, &path.display().to_string())
+/// Reads a robot description file: TOML, or URDF when the name ends in `.urdf` (with the
+/// mapping file `ROBOT.mapping.toml` beside it, if any). The importer's warnings (data fixes,
+/// defaults, links left out) are printed to standard error, each naming the element; use
+/// [`load_robot_reporting`] to get them instead.
+pub fn load_robot(path: &Path) -> Result<AnyRobot, RobotFileError> {
+    let (robot, warnings) = load_robot_reporting(path)?;
+    for w in warnings {
+        eprintln!("warning: {}: {w}", path.display());
+    }
+    Ok(robot)
+}
+
+/// As [`load_robot`], returning the URDF importer's warnings (none for TOML files).
+pub fn load_robot_reporting(
+    path: &Path,
+) -> Result<(AnyRobot, Vec<crate::urdf::UrdfWarning>), RobotFileError> {
+    let origin = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| RobotFileError::Read {
+        path: origin.clone(),
+        reason: e.to_string(),
+    })?;
+    let is_urdf = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("urdf"));
+    if !is_urdf {
+        return Ok((parse_robot(&text, &origin)?, Vec::new()));
+    }
+    let urdf = |source| RobotFileError::Urdf {
+        origin: origin.clone(),
+        source,
+    };
+    let options = crate::urdf::options_for(path).map_err(urdf)?;
+    let imported = crate::urdf::parse_urdf(&text, &options).map_err(urdf)?;
+    let robot = imported.into_any().map_err(urdf)?;
+    Ok((robot, imported.warnings))
 }
 
 /// The built-in quad DRAGON (from [`DRAGON_QUAD_TOML`]).
-pub fn dragon_quad() -> Result<RobotModel<4>, String> {
+pub fn dragon_quad() -> Result<RobotModel<4>, RobotFileError> {
     match parse_robot(DRAGON_QUAD_TOML, "models/dragon_quad.toml")? {
         AnyRobot::L4(m) => Ok(m),
-        _ => Err("models/dragon_quad.toml: expected 4 links".into()),
+        other => Err(RobotFileError::LinkCount {
+            origin: "models/dragon_quad.toml".into(),
+            count: with_robot!(&other, m => m.params().links.len()),
+        }),
     }
 }
 
@@ -340,12 +453,12 @@ mod tests {
 
     #[test]
     fn malformed_files_give_errors_naming_the_problem() {
-        let err = parse_robot("link = 3", "x.toml").unwrap_err();
+        let err = parse_robot("link = 3", "x.toml").unwrap_err().to_string();
         assert!(err.contains("x.toml") && err.contains("malformed"), "{err}");
         let one_link = DRAGON_QUAD_TOML.replacen("[[link]]", "[[ignored]]", 3);
         assert!(parse_robot(&one_link, "y.toml").is_err());
         let negative = DRAGON_QUAD_TOML.replacen("mass = 0.7408", "mass = -0.7408", 1);
-        let err = parse_robot(&negative, "z.toml").unwrap_err();
+        let err = parse_robot(&negative, "z.toml").unwrap_err().to_string();
         assert!(err.contains("mass"), "{err}");
     }
 }

@@ -454,17 +454,23 @@ pub fn plan_step<const N: usize>(
     let cones = [SupportedConeT::NonnegativeConeT(m)];
     let p_csc: CscMatrix<f64> = to_csc(&p_upper);
     let mut solver = DefaultSolver::new(&p_csc, c.as_slice(), &to_csc(&a), &b, &cones, settings)
-        .map_err(|e| ManipulationError::failure(format!("Clarabel setup: {e:?}")))?;
+        .map_err(|e| ManipulationError::Solver {
+            problem: "Clarabel setup",
+            reason: format!("{e:?}"),
+        })?;
     solver.solve();
     let sol = &solver.solution;
     if !matches!(
         sol.status,
         SolverStatus::Solved | SolverStatus::AlmostSolved
     ) {
-        return Err(ManipulationError::failure(format!(
-            "planner QP: Clarabel status {:?} (limits already violated at ξ(t)?)",
-            sol.status
-        )));
+        return Err(ManipulationError::Solver {
+            problem: "planner QP",
+            reason: format!(
+                "Clarabel status {:?} (limits already violated at ξ(t)?)",
+                sol.status
+            ),
+        });
     }
     let delta = DVector::from_column_slice(&sol.x);
     if !delta.iter().all(|v| v.is_finite()) {

@@ -82,13 +82,22 @@ struct FileModule {
     thrust_angle: Option<f64>,
 }
 
+/// A [`RvmError::BadFile`] for the bar file `source`.
+fn bad_file(source: &str, reason: String) -> RvmError {
+    RvmError::BadFile {
+        path: source.to_string(),
+        reason,
+    }
+}
+
 fn positive(source: &str, key: &str, value: f64) -> Result<f64, RvmError> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
-        Err(RvmError::input(format!(
-            "{source}: [bar] {key} must be a finite number > 0, got {value}"
-        )))
+        Err(bad_file(
+            source,
+            format!("[bar] {key} must be a finite number > 0, got {value}"),
+        ))
     }
 }
 
@@ -96,7 +105,7 @@ impl BarSpec {
     /// Parses and validates a bar description; `source` names it in error messages.
     pub fn from_toml_str(text: &str, source: &str) -> Result<Self, RvmError> {
         let root: FileRoot = toml::from_str(text)
-            .map_err(|e| RvmError::input(format!("{source}: malformed bar file: {e}")))?;
+            .map_err(|e| bad_file(source, format!("malformed bar file: {e}")))?;
         let b = root.bar;
         let length = positive(source, "length", b.length)?;
         let youngs_modulus = positive(source, "youngs_modulus", b.youngs_modulus)?;
@@ -112,16 +121,18 @@ impl BarSpec {
                 positive(source, "area", a)?,
             ),
             _ => {
-                return Err(RvmError::input(format!(
-                    "{source}: [bar] needs either width and thickness, or second_moment and area"
-                )))
+                return Err(bad_file(
+                    source,
+                    format!("[bar] needs either width and thickness, or second_moment and area"),
+                ))
             }
         };
         let modes = b.modes.unwrap_or(4);
         if !(1..=MAX_MODES as i64).contains(&modes) {
-            return Err(RvmError::input(format!(
-                "{source}: [bar] modes must be 1..={MAX_MODES}, got {modes}"
-            )));
+            return Err(bad_file(
+                source,
+                format!("[bar] modes must be 1..={MAX_MODES}, got {modes}"),
+            ));
         }
         let damping = match (b.damping_ratio, b.rayleigh_alpha, b.rayleigh_beta) {
             (Some(z), None, None) => Damping::Ratio(z),
@@ -131,25 +142,30 @@ impl BarSpec {
             },
             (None, None, None) => Damping::Ratio(0.01),
             _ => {
-                return Err(RvmError::input(format!(
-                    "{source}: [bar] give damping_ratio or rayleigh_alpha/rayleigh_beta, not both"
-                )))
+                return Err(bad_file(
+                    source,
+                    format!("[bar] give damping_ratio or rayleigh_alpha/rayleigh_beta, not both"),
+                ))
             }
         };
         damping
             .validate()
-            .map_err(|e| RvmError::input(format!("{source}: [bar] damping: {e}")))?;
+            .map_err(|e| bad_file(source, format!("[bar] damping: {e}")))?;
         let max_position = b.max_position.unwrap_or(length);
         if !(max_position.is_finite() && max_position > 0.0 && max_position <= length) {
-            return Err(RvmError::input(format!(
-                "{source}: [bar] max_position must be in (0, length = {length}], got {max_position}"
-            )));
+            return Err(bad_file(
+                source,
+                format!("[bar] max_position must be in (0, length = {length}], got {max_position}"),
+            ));
         }
         if root.module.len() > MAX_MODULES {
-            return Err(RvmError::input(format!(
-                "{source}: at most {MAX_MODULES} [[module]] entries, got {}",
-                root.module.len()
-            )));
+            return Err(bad_file(
+                source,
+                format!(
+                    "at most {MAX_MODULES} [[module]] entries, got {}",
+                    root.module.len()
+                ),
+            ));
         }
         let bar = BarParams {
             youngs_modulus,
@@ -168,7 +184,7 @@ impl BarSpec {
             };
             module
                 .validate(j, max_position)
-                .map_err(|e| RvmError::input(format!("{source}: [[module]] {}: {e}", j + 1)))?;
+                .map_err(|e| bad_file(source, format!("[[module]] {}: {e}", j + 1)))?;
             modules.push(module);
         }
         Ok(Self {
@@ -182,8 +198,10 @@ impl BarSpec {
 
     /// Reads and validates a bar file.
     pub fn from_file(path: &Path) -> Result<Self, RvmError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| RvmError::input(format!("{}: cannot read: {e}", path.display())))?;
+        let text = std::fs::read_to_string(path).map_err(|e| RvmError::BadFile {
+            path: path.display().to_string(),
+            reason: format!("cannot read: {e}"),
+        })?;
         Self::from_toml_str(&text, &path.display().to_string())
     }
 
@@ -264,9 +282,13 @@ mod tests {
         ];
         for (text, needle) in cases {
             let e = BarSpec::from_toml_str(text, "test.toml").unwrap_err();
-            assert!(e.bad_input, "{}", e.message);
-            assert!(e.message.contains(needle), "{} lacks {needle}", e.message);
-            assert!(e.message.contains("test.toml"));
+            assert!(e.bad_input(), "{}", e.to_string());
+            assert!(
+                e.to_string().contains(needle),
+                "{} lacks {needle}",
+                e.to_string()
+            );
+            assert!(e.to_string().contains("test.toml"));
         }
     }
 }

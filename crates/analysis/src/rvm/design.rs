@@ -543,6 +543,6 @@ mod tests {
             d_aero: 0.5,
             ..DesignOptions::default()
         };
-        assert!(optimise_design(&o).unwrap_err().bad_input);
+        assert!(optimise_design(&o).unwrap_err().bad_input());
     }
 }

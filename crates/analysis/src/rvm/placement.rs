@@ -518,7 +518,7 @@ mod tests {
             },
         ];
         for o in bad {
-            assert!(place(&spec, &o).unwrap_err().bad_input);
+            assert!(place(&spec, &o).unwrap_err().bad_input());
         }
         let mut undamped = coarse_spec();
         undamped.damping = Damping::Ratio(0.0);
@@ -530,7 +530,7 @@ mod tests {
             },
         )
         .unwrap_err();
-        assert!(e.message.contains("damping"), "{}", e.message);
+        assert!(e.to_string().contains("damping"), "{}", e.to_string());
     }
 
     /// Reproduction study of Fig. 4 (run: `cargo test -p aerolink-analysis study -- --ignored

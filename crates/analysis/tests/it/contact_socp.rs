@@ -6,12 +6,6 @@
 //! joint-only optimum equals the closed-form bound `τ_max / max_j |(J_cᵀ n_c)_j|` derived for it
 //! (eq. 98 with F_in = 0 is one linear equation per joint); with f̄ = 0 the thrust case falls back
 //! to the joint-only value.
-#![allow(
-    clippy::unwrap_used,
-    clippy::expect_used,
-    clippy::indexing_slicing,
-    clippy::panic
-)]
 
 use aerolink_analysis::contact::{
     contacts_at_tips, joint_axes, max_contact_force, point_jacobian, solve_max_contact_force,
@@ -325,28 +319,24 @@ fn bad_input_is_refused_with_a_message() {
     let q = JointAngles::<4>::from_slice(&PAPER_Q).unwrap();
     let l = ContactLimits::default();
     let e = max_contact_force(&model, &q, 0.005, &l).unwrap_err();
-    assert!(e.bad_input && e.message.contains("width"), "{e}");
+    assert!(e.bad_input() && e.to_string().contains("width"), "{e}");
     assert!(max_contact_force(&model, &q, f64::NAN, &l).is_err());
     let bad = ContactLimits {
         torque_max: -1.0,
         ..l
     };
-    assert!(
-        max_contact_force(&model, &q, 0.1, &bad)
-            .unwrap_err()
-            .bad_input
-    );
+    assert!(max_contact_force(&model, &q, 0.1, &bad)
+        .unwrap_err()
+        .bad_input());
     let bad = ContactLimits {
         thrust_lateral_max: f64::NAN,
         ..l
     };
     assert!(max_contact_force(&model, &q, 0.1, &bad).is_err());
     let far = JointAngles::<4>::from_slice(&[0.0, 3.0, 0.0, 0.0, 0.0, 0.0]).unwrap();
-    assert!(
-        max_contact_force(&model, &far, 0.1, &l)
-            .unwrap_err()
-            .bad_input
-    );
+    assert!(max_contact_force(&model, &far, 0.1, &l)
+        .unwrap_err()
+        .bad_input());
     // Statics with a NaN.
     let mut st = paper_case(&l).statics;
     st.contact_torque[1] = f64::NAN;

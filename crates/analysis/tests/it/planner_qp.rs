@@ -5,12 +5,6 @@
 //! joint-torque bound or a joint limit in the way, the step respects them (the linearised loads
 //! exactly, the loads recomputed at the new configuration to the linearisation error) while the
 //! unconstrained step would not; iterating it reaches a reachable end-effector target.
-#![allow(
-    clippy::unwrap_used,
-    clippy::expect_used,
-    clippy::indexing_slicing,
-    clippy::panic
-)]
 
 use aerolink_analysis::planner::{
     apply_step, end_effector_jacobian, plan_step, static_loads, EndEffector, PlannerConfig,
@@ -21,9 +15,7 @@ use aerolink_core::multilink::quad::NORMAL_FORM;
 use aerolink_core::multilink::{JointAngles, RobotModel, DRAGON_QUAD};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
-fn model() -> RobotModel<4> {
-    RobotModel::new(DRAGON_QUAD).unwrap()
-}
+use crate::common::quad_model as model;
 
 fn hover_state(q: &[f64; 6]) -> RobotConfiguration<4> {
     RobotConfiguration {
@@ -214,18 +206,14 @@ fn bad_input_is_refused() {
         link: 4,
         point: Vector3::zeros(),
     };
-    assert!(
-        plan_step(&m, &c, &s, &bad_ee, &Vector3::x(), &z)
-            .unwrap_err()
-            .bad_input
-    );
+    assert!(plan_step(&m, &c, &s, &bad_ee, &Vector3::x(), &z)
+        .unwrap_err()
+        .bad_input());
     let mut far = s;
     far.q.yaw[0] = 3.0;
-    assert!(
-        plan_step(&m, &c, &far, &ee, &Vector3::x(), &z)
-            .unwrap_err()
-            .bad_input
-    );
+    assert!(plan_step(&m, &c, &far, &ee, &Vector3::x(), &z)
+        .unwrap_err()
+        .bad_input());
     let bad = PlannerConfig {
         step_weight: -1.0,
         ..PlannerConfig::default()

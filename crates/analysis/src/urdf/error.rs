@@ -1,0 +1,278 @@
+//! Typed errors and warnings of the URDF importer; each names the URDF element (link or joint)
+//! and, where it helps, the field.
+
+/// A URDF that cannot be read into a DRAGON-type robot model.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum UrdfError {
+    /// The XML is not a URDF that `urdf-rs` can read (syntax, a missing attribute, an unknown
+    /// joint type, a number that is not a number).
+    #[error("not a readable URDF: {reason}")]
+    Parse {
+        /// The parser's message.
+        reason: String,
+    },
+    /// The mapping file beside the URDF is malformed.
+    #[error("mapping file {path}: {reason}")]
+    Mapping {
+        /// The mapping file.
+        path: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// Two `<link>`s share a name.
+    #[error("link {link}: defined twice")]
+    DuplicateLink {
+        /// The link's name.
+        link: String,
+    },
+    /// Two `<joint>`s share a name.
+    #[error("joint {joint}: defined twice")]
+    DuplicateJoint {
+        /// The joint's name.
+        joint: String,
+    },
+    /// A joint names a link that does not exist.
+    #[error("joint {joint}: its {role} link {link} does not exist")]
+    MissingLink {
+        /// The joint.
+        joint: String,
+        /// `"parent"` or `"child"`.
+        role: &'static str,
+        /// The missing link's name.
+        link: String,
+    },
+    /// A link of the chain (by the naming convention) is missing.
+    #[error("link {link}: missing (expected link {index} of the chain; at least 2 links needed)")]
+    MissingChainLink {
+        /// The expected name.
+        link: String,
+        /// 1-based index in the chain.
+        index: usize,
+    },
+    /// A joint of the chain (by the naming convention) is missing.
+    #[error("joint {joint}: missing (expected the {role} of link {index})")]
+    MissingJoint {
+        /// The expected name.
+        joint: String,
+        /// Its role (`"gimbal roll joint"`, …).
+        role: &'static str,
+        /// 1-based link index.
+        index: usize,
+    },
+    /// A link is the child of two joints.
+    #[error("link {link}: child of two joints ({first}, {second})")]
+    TwoParents {
+        /// The link.
+        link: String,
+        /// First joint naming it as child.
+        first: String,
+        /// Second joint naming it as child.
+        second: String,
+    },
+    /// The joints form a cycle.
+    #[error("link {link}: its joints form a cycle")]
+    Cycle {
+        /// A link on the cycle.
+        link: String,
+    },
+    /// The URDF is not one tree (two links without a parent joint).
+    #[error("links {first} and {second}: both have no parent joint; the URDF is not one tree")]
+    TwoRoots {
+        /// First root.
+        first: String,
+        /// Second root.
+        second: String,
+    },
+    /// A chain body has two moving child joints where the chain allows one.
+    #[error("link {link}: two moving children ({first}, {second}) where a chain is expected")]
+    TwoChildren {
+        /// The body.
+        link: String,
+        /// The joint of the naming convention.
+        first: String,
+        /// The extra moving joint.
+        second: String,
+    },
+    /// A moving joint outside the naming convention (a module must be bolted on with a fixed
+    /// joint to be lumped).
+    #[error("joint {joint}: a moving joint outside the naming convention (parent {parent}); make it fixed to lump its child, or map its name")]
+    UnexpectedJoint {
+        /// The joint.
+        joint: String,
+        /// Its parent link.
+        parent: String,
+    },
+    /// A chain joint connects the wrong links.
+    #[error("joint {joint}: {field} is {found}, expected {expected}")]
+    WrongConnection {
+        /// The joint.
+        joint: String,
+        /// `"parent"` or `"child"`.
+        field: &'static str,
+        /// The link it names.
+        found: String,
+        /// What the chain needs there.
+        expected: String,
+    },
+    /// A joint of the wrong type for its role.
+    #[error("joint {joint}: type {found} where {expected} is expected")]
+    WrongJointType {
+        /// The joint.
+        joint: String,
+        /// Its type.
+        found: String,
+        /// The type(s) its role needs.
+        expected: &'static str,
+    },
+    /// A joint type the model cannot represent (prismatic, floating, planar, spherical).
+    #[error("joint {joint}: type {found} is not supported")]
+    UnsupportedJointType {
+        /// The joint.
+        joint: String,
+        /// Its type.
+        found: String,
+    },
+    /// A number is NaN or infinite.
+    #[error("{element}: {field} is not finite ({value})")]
+    NonFinite {
+        /// `link NAME` or `joint NAME`.
+        element: String,
+        /// The field (`inertia ixx`, `origin xyz`, `limit lower`, …).
+        field: &'static str,
+        /// The value read.
+        value: f64,
+    },
+    /// A negative mass.
+    #[error("link {link}: mass {mass} is negative")]
+    NegativeMass {
+        /// The link.
+        link: String,
+        /// Its mass [kg].
+        mass: f64,
+    },
+    /// An inertia tensor that is not symmetric positive definite.
+    #[error("link {link}: inertia is not positive definite (smallest eigenvalue {min_eigenvalue:e} kg m²)")]
+    NotPositiveDefinite {
+        /// The link.
+        link: String,
+        /// Smallest eigenvalue [kg m²].
+        min_eigenvalue: f64,
+    },
+    /// A chain body that is invalid after lumping (zero mass, principal moments that violate the
+    /// triangle inequality, …), as the core's validation says.
+    #[error("link {link}: {source}")]
+    InvalidBody {
+        /// The chain body (URDF link name).
+        link: String,
+        /// The core's verdict.
+        source: aerolink_core::Error,
+    },
+    /// A joint axis of zero length.
+    #[error("joint {joint}: axis is the zero vector")]
+    ZeroAxis {
+        /// The joint.
+        joint: String,
+    },
+    /// Limits with lower > upper, or thrust limits that are not 0 ≤ lower < upper.
+    #[error("joint {joint}: limits [{lower}, {upper}] are not an interval{hint}")]
+    BadLimits {
+        /// The joint.
+        joint: String,
+        /// Lower limit.
+        lower: f64,
+        /// Upper limit.
+        upper: f64,
+        /// Extra explanation (for thrust limits).
+        hint: &'static str,
+    },
+    /// A joint effort or velocity limit that is not > 0.
+    #[error("joint {joint}: limit {field} must be > 0, got {value}")]
+    NonPositiveLimit {
+        /// The joint.
+        joint: String,
+        /// `effort` or `velocity`.
+        field: &'static str,
+        /// The value.
+        value: f64,
+    },
+    /// A geometry the DRAGON model cannot represent (a gimbal roll axis that is not the link's
+    /// x axis, a thrust frame off the gimbal pitch frame, …).
+    #[error("joint {joint}: {what}")]
+    UnsupportedGeometry {
+        /// The joint.
+        joint: String,
+        /// What is not representable.
+        what: String,
+    },
+    /// Fewer than 2 or more than 8 links.
+    #[error("{count} links named like {template}: aerolink supports 2 to 8")]
+    LinkCount {
+        /// Links found.
+        count: usize,
+        /// The link name template.
+        template: String,
+    },
+    /// An import option out of range.
+    #[error("import option {option}: {reason}")]
+    BadOption {
+        /// The option.
+        option: &'static str,
+        /// What is wrong.
+        reason: String,
+    },
+    /// The assembled model was refused by the core (joint axes, limits, base link).
+    #[error("{element}: {source}")]
+    Invalid {
+        /// The element, e.g. `joint joint2_pitch` or `robot`.
+        element: String,
+        /// The core's verdict.
+        source: aerolink_core::Error,
+    },
+}
+
+/// Something the importer changed or assumed, naming the element; never silent.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum UrdfWarning {
+    /// The roll-module inertia violated the triangle inequality (dragon_quad.json caveat);
+    /// `diag(0, d, d)` (roll axes) was moved from the link to the module: the pair's kinetic
+    /// energy and I_Σ are unchanged.
+    #[error("link {module}: inertia violates the triangle inequality; moved diag(0, {added:e}, {added:e}) kg m² from link {link} (dynamics unchanged)")]
+    RollInertiaFixed {
+        /// The roll module.
+        module: String,
+        /// Its link.
+        link: String,
+        /// d [kg m²].
+        added: f64,
+    },
+    /// A joint limit at ±π/2 puts the normal form on the limit; widened by the margin.
+    #[error(
+        "joint {joint}: limit {limit} puts the normal form on the limit; widened by {margin} rad"
+    )]
+    JointLimitWidened {
+        /// The joint.
+        joint: String,
+        /// The limit read [rad].
+        limit: f64,
+        /// The margin added [rad].
+        margin: f64,
+    },
+    /// A URDF carries no rotor mass/arm for I_φ (DRAGON (15)); the built-in quad's were used.
+    #[error("rotors: the URDF has no rotor mass/arm for I_phi (DRAGON (15)); using {rotor_mass} kg, {rotor_arm} m (set rotor_mass, rotor_arm in the mapping file)")]
+    RotorDefaults {
+        /// m_rotor used [kg].
+        rotor_mass: f64,
+        /// l used [m].
+        rotor_arm: f64,
+    },
+    /// A light lumped link was left out (import option `leave_out_below`).
+    #[error("link {link}: left out ({mass} kg, below {threshold} kg)")]
+    LeftOut {
+        /// The link.
+        link: String,
+        /// Its mass [kg].
+        mass: f64,
+        /// The threshold [kg].
+        threshold: f64,
+    },
+}

@@ -1,0 +1,12 @@
+//! The analysis crate's integration tests, one binary (one link step on a 2-core machine).
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::indexing_slicing,
+    clippy::panic
+)]
+
+mod common;
+mod contact_socp;
+mod planner_qp;
+mod urdf;
