@@ -48,7 +48,7 @@ fn fmt_list(v: &[f64]) -> String {
 
 /// Runs the demo.
 pub fn run(args: DemoArgs) -> Result<(), CliError> {
-    let model = dragon_quad().map_err(CliError::failure)?;
+    let model = dragon_quad().map_err(|e| CliError::failure(e.to_string()))?;
     let q = JointAngles::from_slice(&NORMAL_FORM).map_err(|e| CliError::failure(e.to_string()))?;
     let poses = [
         ("normal form (level)", nalgebra::Matrix3::identity()),

@@ -211,7 +211,9 @@ fn print_human(v: &Value) {
 pub fn load_file(path: Option<&PathBuf>) -> Result<AnyRobot, CliError> {
     match path {
         Some(path) => load_robot(path).map_err(|e| CliError::input(format!("--robot: {e}"))),
-        None => dragon_quad().map(AnyRobot::L4).map_err(CliError::failure),
+        None => dragon_quad()
+            .map(AnyRobot::L4)
+            .map_err(|e| CliError::failure(e.to_string())),
     }
 }
 
@@ -531,7 +533,7 @@ fn max_contact<const N: usize>(
         torque_max: a.torque_max,
     };
     let r = max_contact_force(model, &q, a.width, &limits).map_err(|e| {
-        if e.bad_input {
+        if e.bad_input() {
             CliError::input(format!("--width: {e}"))
         } else {
             CliError::failure(e.to_string())

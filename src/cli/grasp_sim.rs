@@ -93,7 +93,7 @@ pub fn options(args: &SimArgs) -> Result<GraspOptions, CliError> {
 pub fn run(scenario: GraspScenario, args: &SimArgs) -> Result<(), CliError> {
     let mut options = options(args)?;
     options.stop_flag = Some(ctrl_c_flag());
-    let model = dragon_quad().map_err(CliError::failure)?;
+    let model = dragon_quad().map_err(|e| CliError::failure(e.to_string()))?;
     let mut logger = mcap_logger(args)?;
     let summary = run_grasp_scenario(model, scenario, &options, logger.as_mut())
         .map_err(|e| CliError::failure(format!("simulation failed: {e}")))?;

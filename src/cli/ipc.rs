@@ -153,7 +153,7 @@ pub fn run_serve(args: ServeArgs) -> Result<(), CliError> {
         wait_for_setpoint,
         journal: args.journal.clone(),
     };
-    let model = dragon_quad().map_err(CliError::failure)?;
+    let model = dragon_quad().map_err(|e| CliError::failure(e.to_string()))?;
     let stop = Arc::new(AtomicBool::new(false));
     let handler_flag = stop.clone();
     let _ = ctrlc::set_handler(move || handler_flag.store(true, Ordering::Relaxed));

@@ -31,7 +31,7 @@ pub fn options(args: &SimArgs) -> Result<PlateOptions, CliError> {
 pub fn run(scenario: PlateScenario, args: &SimArgs) -> Result<(), CliError> {
     let mut options = options(args)?;
     options.stop_flag = Some(ctrl_c_flag());
-    let model = dragon_quad().map_err(CliError::failure)?;
+    let model = dragon_quad().map_err(|e| CliError::failure(e.to_string()))?;
     let mut logger = mcap_logger(args)?;
     let summary = run_plate_scenario(model, scenario, &options, logger.as_mut())
         .map_err(|e| CliError::failure(format!("simulation failed: {e}")))?;

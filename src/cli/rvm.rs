@@ -175,10 +175,10 @@ pub enum CoordinatesArg {
 }
 
 fn rvm_error(e: RvmError) -> CliError {
-    if e.bad_input {
-        CliError::input(e.message)
+    if e.bad_input() {
+        CliError::input(e.to_string())
     } else {
-        CliError::failure(e.message)
+        CliError::failure(e.to_string())
     }
 }
 

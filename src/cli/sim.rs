@@ -165,7 +165,7 @@ pub fn run_one(
     mcap: Option<&PathBuf>,
     show_progress: bool,
 ) -> Result<ScenarioSummary, CliError> {
-    let model = dragon_quad().map_err(CliError::failure)?;
+    let model = dragon_quad().map_err(|e| CliError::failure(e.to_string()))?;
     let duration = options.duration.unwrap_or(scenario.default_duration());
     let mut progress = Progress {
         bar: if show_progress {

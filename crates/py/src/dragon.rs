@@ -381,7 +381,7 @@ impl Robot {
     #[staticmethod]
     fn quad() -> PyResult<Self> {
         Ok(Self {
-            robot: AnyRobot::L4(dragon_quad().map_err(PyRuntimeError::new_err)?),
+            robot: AnyRobot::L4(dragon_quad().map_err(|e| PyRuntimeError::new_err(e.to_string()))?),
         })
     }
 
@@ -389,7 +389,7 @@ impl Robot {
     #[staticmethod]
     fn from_file(path: std::path::PathBuf) -> PyResult<Self> {
         Ok(Self {
-            robot: load_robot(&path).map_err(PyValueError::new_err)?,
+            robot: load_robot(&path).map_err(|e| PyValueError::new_err(e.to_string()))?,
         })
     }
 
@@ -397,7 +397,8 @@ impl Robot {
     #[staticmethod]
     fn from_toml(text: &str) -> PyResult<Self> {
         Ok(Self {
-            robot: parse_robot(text, "<string>").map_err(PyValueError::new_err)?,
+            robot: parse_robot(text, "<string>")
+                .map_err(|e| PyValueError::new_err(e.to_string()))?,
         })
     }
 
@@ -595,7 +596,7 @@ fn max_contact_n<const N: usize>(
     let r = py
         .detach(|| max_contact_force(model, &q, width, limits))
         .map_err(|e| {
-            if e.bad_input {
+            if e.bad_input() {
                 PyValueError::new_err(format!("max_contact_force: {e}"))
             } else {
                 PyRuntimeError::new_err(format!("max_contact_force: {e}"))

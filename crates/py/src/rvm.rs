@@ -22,10 +22,10 @@ use crate::arrays::{array1, array2_data, array2_rows, choice, real_array, scalar
 /// `ValueError` for bad input, `RuntimeError` for a numerical failure, with the analysis
 /// crate's message.
 pub fn rvm_error(e: RvmError) -> PyErr {
-    if e.bad_input {
-        PyValueError::new_err(e.message)
+    if e.bad_input() {
+        PyValueError::new_err(e.to_string())
     } else {
-        PyRuntimeError::new_err(e.message)
+        PyRuntimeError::new_err(e.to_string())
     }
 }
 

@@ -204,7 +204,7 @@ fn run(
         .config
         .validate()
         .map_err(|e| PyValueError::new_err(format!("simulator settings: {e}")))?;
-    let model = dragon_quad().map_err(PyRuntimeError::new_err)?;
+    let model = dragon_quad().map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     let mut logger = mcap_logger(mcap.as_deref())?;
     let mut recorder = Recorder::default();
     let summary = py
@@ -282,7 +282,7 @@ fn run_manipulation(
                 .join(", ")
         )));
     }
-    let model = dragon_quad().map_err(PyRuntimeError::new_err)?;
+    let model = dragon_quad().map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     let mut logger = mcap_logger(mcap.as_deref())?;
     let json = py
         .detach(|| match (grasp, plate) {

@@ -123,7 +123,7 @@ impl BarSpec {
             _ => {
                 return Err(bad_file(
                     source,
-                    format!("[bar] needs either width and thickness, or second_moment and area"),
+                    "[bar] needs either width and thickness, or second_moment and area".to_string(),
                 ))
             }
         };
@@ -144,7 +144,8 @@ impl BarSpec {
             _ => {
                 return Err(bad_file(
                     source,
-                    format!("[bar] give damping_ratio or rayleigh_alpha/rayleigh_beta, not both"),
+                    "[bar] give damping_ratio or rayleigh_alpha/rayleigh_beta, not both"
+                        .to_string(),
                 ))
             }
         };
@@ -282,12 +283,8 @@ mod tests {
         ];
         for (text, needle) in cases {
             let e = BarSpec::from_toml_str(text, "test.toml").unwrap_err();
-            assert!(e.bad_input(), "{}", e.to_string());
-            assert!(
-                e.to_string().contains(needle),
-                "{} lacks {needle}",
-                e.to_string()
-            );
+            assert!(e.bad_input(), "{e}");
+            assert!(e.to_string().contains(needle), "{e} lacks {needle}");
             assert!(e.to_string().contains("test.toml"));
         }
     }

@@ -284,7 +284,7 @@ mod tests {
     fn undamped_gramian_is_refused_with_a_clear_error() {
         let model = modal_summary(&spec(Damping::Ratio(0.0)), &modules()).unwrap();
         let e = gramian_exact(&model, Coordinates::State).unwrap_err();
-        assert!(e.to_string().contains("damping > 0"), "{}", e.to_string());
+        assert!(e.to_string().contains("damping > 0"), "{e}");
         assert!(model.theorem2.is_none());
     }
 }

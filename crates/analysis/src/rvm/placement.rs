@@ -530,7 +530,7 @@ mod tests {
             },
         )
         .unwrap_err();
-        assert!(e.to_string().contains("damping"), "{}", e.to_string());
+        assert!(e.to_string().contains("damping"), "{e}");
     }
 
     /// Reproduction study of Fig. 4 (run: `cargo test -p aerolink-analysis study -- --ignored

@@ -135,10 +135,53 @@ impl ImportedRobot {
 
 /// Parses URDF text with `urdf-rs` and imports it (see [`import_urdf`]).
 pub fn parse_urdf(text: &str, options: &ImportOptions) -> Result<ImportedRobot, UrdfError> {
-    let robot = urdf_rs::read_from_string(text).map_err(|e| UrdfError::Parse {
-        reason: e.to_string(),
+    let robot = urdf_rs::read_from_string(text).map_err(|e| {
+        // urdf-rs does not say which joint has a type it does not know: find it (xml-rs
+        // events, no parsing of our own) so that the error names the element.
+        match unknown_joint_type(text) {
+            Some((joint, found)) => UrdfError::UnsupportedJointType { joint, found },
+            None => UrdfError::Parse {
+                reason: e.to_string(),
+            },
+        }
     })?;
     import_urdf(&robot, options)
+}
+
+/// The first `<joint name=… type=…>` whose type URDF does not define.
+fn unknown_joint_type(text: &str) -> Option<(String, String)> {
+    const KNOWN: [&str; 7] = [
+        "revolute",
+        "continuous",
+        "prismatic",
+        "fixed",
+        "floating",
+        "planar",
+        "spherical",
+    ];
+    for event in xml::reader::EventReader::from_str(text) {
+        let Ok(xml::reader::XmlEvent::StartElement {
+            name, attributes, ..
+        }) = event
+        else {
+            continue;
+        };
+        if name.local_name != "joint" {
+            continue;
+        }
+        let attr = |key: &str| {
+            attributes
+                .iter()
+                .find(|a| a.name.local_name == key)
+                .map(|a| a.value.clone())
+        };
+        if let (Some(joint), Some(kind)) = (attr("name"), attr("type")) {
+            if !KNOWN.contains(&kind.as_str()) {
+                return Some((joint, kind));
+            }
+        }
+    }
+    None
 }
 
 fn type_name(t: &JointType) -> String {

@@ -552,7 +552,7 @@ pub fn malformed_variants() -> Vec<(&'static str, String, &'static str)> {
                 "type=\"revolute\"",
                 "type=\"hinge\"",
             ),
-            "hinge",
+            "joint1_yaw",
         ),
     ]
 }
@@ -567,7 +567,6 @@ fn malformed_variants_are_refused_naming_the_element() {
             Ok(_) => panic!("{what}: accepted"),
             Err(e) => {
                 let msg = e.to_string();
-                println!("{what}: {msg}");
                 assert!(
                     msg.contains(needle),
                     "{what}: {msg:?} does not name {needle}"
