@@ -341,3 +341,124 @@ fn max_contact_force_reports_the_paper_case_and_its_checks() {
     );
     assert!((a - b).abs() < 1e-5 * b, "{a} vs {b}");
 }
+
+/// The shared data's URDF of the 2021 quad (beside the repository).
+fn quad_urdf() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/dragon_quad_2021.urdf")
+}
+
+fn hover_lambda(robot: Option<&str>) -> Vec<f64> {
+    let mut args = vec!["dragon", "hover", "--joints", TRANSFORMED, "--json"];
+    if let Some(r) = robot {
+        args.extend(["--robot", r]);
+    }
+    floats(&json_of(&aerolink(&args))["lambda"])
+}
+
+#[test]
+fn a_urdf_robot_hovers_like_the_built_in_quad_and_exports_round_trip() {
+    // The URDF with its 0.5 g of dummy links lumped in: thrusts within 0.01 N of the built-in.
+    let built_in = hover_lambda(None);
+    let urdf = quad_urdf();
+    let from_urdf = hover_lambda(Some(urdf.to_str().unwrap()));
+    for (a, b) in from_urdf.iter().zip(built_in.iter()) {
+        assert!((a - b).abs() < 0.01, "{from_urdf:?} vs {built_in:?}");
+    }
+    // Export the built-in quad as URDF (+ mapping) and fly the export: the same thrusts.
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let out = dir.join("exported_quad.urdf");
+    let status = aerolink(&[
+        "dragon",
+        "export",
+        "--format",
+        "urdf",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    assert!(dir.join("exported_quad.mapping.toml").exists());
+    let exported = hover_lambda(Some(out.to_str().unwrap()));
+    for (a, b) in exported.iter().zip(built_in.iter()) {
+        assert!((a - b).abs() < 1e-9, "{exported:?} vs {built_in:?}");
+    }
+    let mjcf = dir.join("exported_quad.xml");
+    let status = aerolink(&[
+        "dragon",
+        "export",
+        "--format",
+        "mjcf",
+        "-o",
+        mjcf.to_str().unwrap(),
+    ]);
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    let xml = std::fs::read_to_string(&mjcf).unwrap();
+    assert!(xml.contains("<freejoint") && xml.contains("site=\"thrust4\""));
+}
+
+#[test]
+fn malformed_urdf_files_exit_with_code_2_and_name_the_element() {
+    let text = std::fs::read_to_string(quad_urdf()).expect("shared URDF");
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"));
+    // (edit, the element the message must name); the full table is in aerolink-analysis's tests.
+    let cases = [
+        (
+            text.replace("<link name=\"link3\">", "<link name=\"link3x\">"),
+            "link3",
+        ),
+        (text.replace("ixx=\"0.0015\"", "ixx=\"-0.0015\""), "link3"),
+        (
+            text.replace("name=\"gimbal4_roll\"", "name=\"gimbal4_r\""),
+            "gimbal4_roll",
+        ),
+        (
+            text.replace("<mass value=\"0.7383\"/>", "<mass value=\"NaN\"/>"),
+            "link4",
+        ),
+        (
+            text.replace("</robot>", "<link name=\"orphan\"/></robot>"),
+            "orphan",
+        ),
+        (
+            text.replacen("type=\"fixed\"", "type=\"planar\"", 1),
+            "edf1_left_mount",
+        ),
+        (text.replace("</robot>", ""), "not a readable URDF"),
+    ];
+    for (k, (variant, needle)) in cases.iter().enumerate() {
+        let path = dir.join(format!("malformed_{k}.urdf"));
+        std::fs::write(&path, variant).unwrap();
+        let p = path.to_str().unwrap();
+        assert_bad_input(
+            &[
+                "dragon",
+                "hover",
+                "--joints",
+                "0,1.57,0,1.57,0,1.57",
+                "--robot",
+                p,
+            ],
+            needle,
+        );
+        assert_bad_input(
+            &[
+                "dragon",
+                "export",
+                "--format",
+                "mjcf",
+                "--robot",
+                p,
+                "-o",
+                "/dev/null",
+            ],
+            needle,
+        );
+    }
+}

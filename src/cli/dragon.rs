@@ -1,5 +1,5 @@
 //! `aerolink dragon …`: allocation, feasibility, hover, oscillation and the maximum grasp
-//! contact force of a DRAGON-type robot.
+//! contact force of a DRAGON-type robot, and the export of its model (MJCF, URDF).
 //!
 //! Wrenches are `[fx, fy, fz, tx, ty, tz]` in the CoG frame (origin at the composite CoG, axes of
 //! the base link, by default the root link 1), torques about the CoG. Angles in radians.
@@ -37,6 +37,69 @@ pub enum DragonCommand {
     /// Maximum contact force of a two-ended grasp with thrust and with joint torque alone, an
     /// SOCP (eq. 98–102 with eq. 70–71); default: the paper's case of Sec. 5.4.1.
     MaxContactForce(MaxContactArgs),
+    /// Write the robot model as MuJoCo MJCF or as a clean URDF (with its mapping file).
+    #[command(
+        after_help = "MJCF: a free root body (link1), the chain as hinge joints, the gimbal \
+roll/pitch bodies with position servos (eq. 13 with I_phi of eq. 15), one thrust actuator per rotor \
+at {F_i} along its z axis (ctrlrange = thrust limits), the model's inertials exactly, no contacts. \
+URDF: the default naming convention (link{i}, joint{i}_pitch/yaw, gimbal{i}_roll/pitch, rotor{i}), \
+no origin rotations; the rotor mass/arm, base link and gravity, which a URDF cannot hold, go to \
+FILE's mapping file (robot.urdf -> robot.mapping.toml), which --robot reads back."
+    )]
+    Export(ExportArgs),
+}
+
+/// Formats of `dragon export`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ExportFormat {
+    /// MuJoCo MJCF XML.
+    Mjcf,
+    /// URDF (plus `FILE.mapping.toml` beside it).
+    Urdf,
+}
+
+/// `dragon export`.
+#[derive(Debug, Args)]
+pub struct ExportArgs {
+    /// Output format.
+    #[arg(long, value_enum)]
+    format: ExportFormat,
+    /// Robot description file (TOML or URDF); default: the built-in quad.
+    #[arg(long, value_name = "FILE")]
+    robot: Option<PathBuf>,
+    /// Output file.
+    #[arg(short = 'o', long = "output", value_name = "FILE")]
+    output: PathBuf,
+}
+
+fn export(a: &ExportArgs) -> Result<(), CliError> {
+    use aerolink::analysis::urdf::{mapping_path, to_mjcf, to_urdf, MjcfOptions};
+    let robot = load_file(a.robot.as_ref())?;
+    let name = a
+        .output
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("robot")
+        .to_string();
+    let write = |path: &std::path::Path, text: &str| {
+        std::fs::write(path, text)
+            .map_err(|e| CliError::input(format!("-o {}: cannot write: {e}", path.display())))
+    };
+    let failed = |e: aerolink::analysis::urdf::UrdfError| CliError::failure(e.to_string());
+    match a.format {
+        ExportFormat::Mjcf => {
+            let xml = with_robot!(&robot, m => to_mjcf(m.params(), &name, &MjcfOptions::default()))
+                .map_err(failed)?;
+            write(&a.output, &xml)?;
+        }
+        ExportFormat::Urdf => {
+            let (xml, mapping) =
+                with_robot!(&robot, m => to_urdf(m.params(), &name)).map_err(failed)?;
+            write(&a.output, &xml)?;
+            write(&mapping_path(&a.output), &mapping)?;
+        }
+    }
+    Ok(())
 }
 
 /// `dragon max-contact-force`.
@@ -59,7 +122,7 @@ pub struct MaxContactArgs {
     /// Lower joint torque bound [N m] (eq. 102: 0; e.g. −7 for a symmetric bound).
     #[arg(long, allow_hyphen_values = true, default_value_t = 0.0)]
     torque_min: f64,
-    /// Robot description file (TOML); default: the built-in quad.
+    /// Robot description file (TOML, or URDF by its `.urdf` name); default: the built-in quad.
     #[arg(long, value_name = "FILE")]
     robot: Option<PathBuf>,
     /// Print JSON.
@@ -97,7 +160,8 @@ pub struct RobotArgs {
     /// Joint angles q = [pitch_1, yaw_1, …] [rad], comma-separated (2(N−1) values).
     #[arg(long, allow_hyphen_values = true, value_name = "Q1,Q2,…")]
     pub joints: String,
-    /// Robot description file (TOML, see models/dragon_quad.toml); default: the built-in quad.
+    /// Robot description file (TOML, see models/dragon_quad.toml, or URDF by its `.urdf` name,
+    /// with ROBOT.mapping.toml beside it if the names differ); default: the built-in quad.
     #[arg(long, value_name = "FILE")]
     pub robot: Option<PathBuf>,
     /// Print JSON.
@@ -177,6 +241,7 @@ pub struct HoverArgs {
 /// Runs a DRAGON subcommand.
 pub fn run(cmd: DragonCommand) -> Result<(), CliError> {
     let (robot_file, json_out) = match &cmd {
+        DragonCommand::Export(a) => return export(a),
         DragonCommand::Allocate(a) => (&a.robot.robot, a.robot.json),
         DragonCommand::Feasibility(a) => (&a.robot.robot, a.robot.json),
         DragonCommand::Hover(a) => (&a.robot.robot, a.robot.json),
@@ -190,6 +255,7 @@ pub fn run(cmd: DragonCommand) -> Result<(), CliError> {
         DragonCommand::Hover(a) => hover(model, a)?,
         DragonCommand::Oscillation(a) => oscillation(model, a)?,
         DragonCommand::MaxContactForce(a) => max_contact(model, a)?,
+        DragonCommand::Export(_) => Value::Null,
     });
     if json_out {
         print_json(&out);

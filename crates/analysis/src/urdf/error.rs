@@ -246,14 +246,12 @@ pub enum UrdfWarning {
         added: f64,
     },
     /// A joint limit at ±π/2 puts the normal form on the limit; widened by the margin.
-    #[error(
-        "joint {joint}: limit {limit} puts the normal form on the limit; widened by {margin} rad"
-    )]
+    #[error("joint {joint}: limits {limits:?} put the normal form on a limit; widened by {margin} rad (dragon_quad.json caveat)")]
     JointLimitWidened {
         /// The joint.
         joint: String,
-        /// The limit read [rad].
-        limit: f64,
+        /// The limits read `[lower, upper]` [rad].
+        limits: [f64; 2],
         /// The margin added [rad].
         margin: f64,
     },

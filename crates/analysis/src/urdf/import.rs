@@ -897,16 +897,21 @@ fn apply_fixes(
                 (&mut j.pitch_limits, &joints[k][0]),
                 (&mut j.yaw_limits, &joints[k][1]),
             ] {
+                let read = *limits;
+                let mut widened = false;
                 for (side, sign) in [(0, -1.0), (1, 1.0)] {
                     let l: f64 = limits[side];
                     if (l * sign - core::f64::consts::FRAC_PI_2).abs() < NORMAL_FORM_LIMIT_TOL {
                         limits[side] = l + sign * JOINT_LIMIT_MARGIN;
-                        warnings.push(UrdfWarning::JointLimitWidened {
-                            joint: name.clone(),
-                            limit: l,
-                            margin: JOINT_LIMIT_MARGIN,
-                        });
+                        widened = true;
                     }
+                }
+                if widened {
+                    warnings.push(UrdfWarning::JointLimitWidened {
+                        joint: name.clone(),
+                        limits: read,
+                        margin: JOINT_LIMIT_MARGIN,
+                    });
                 }
             }
         }

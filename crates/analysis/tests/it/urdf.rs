@@ -75,7 +75,7 @@ fn the_data_caveats_are_fixed_and_warned_naming_the_element() {
                     |w| matches!(w, UrdfWarning::JointLimitWidened { joint, .. } if *joint == name),
                 )
                 .count();
-            assert_eq!(n, 2, "{name}: {w:?}");
+            assert_eq!(n, 1, "{name}: {w:?}");
         }
     }
     assert!(w
