@@ -88,13 +88,13 @@ pub enum RobotFileError {
     },
 }
 
-/// A body in a file: mass [kg], CoG [m], inertia `[ixx, iyy, izz, ixy, ixz, iyz]` [kg m²].
+/// A body in a file: mass \[kg\], CoG \[m\], inertia `[ixx, iyy, izz, ixy, ixz, iyz]` [kg m²].
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BodyFile {
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass: f64,
-    /// CoG in the body's frame [m].
+    /// CoG in the body's frame \[m\].
     pub cog: [f64; 3],
     /// `[ixx, iyy, izz, ixy, ixz, iyz]` about the CoG [kg m²].
     pub inertia: [f64; 6],
@@ -115,23 +115,23 @@ impl From<&BodyFile> for RigidBodyParams {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GimbalFile {
-    /// Roll axis origin in the link frame [m].
+    /// Roll axis origin in the link frame \[m\].
     pub roll_origin: [f64; 3],
-    /// {G}→{F} offset along the roll frame's z [m].
+    /// {G}→{F} offset along the roll frame's z \[m\].
     pub pitch_offset: f64,
     /// Roll module (roll frame).
     pub roll_module: BodyFile,
     /// Pitch module with rotors (thrust frame).
     pub pitch_module: BodyFile,
-    /// Thrust limits [N].
+    /// Thrust limits \[N\].
     pub thrust_limits: [f64; 2],
-    /// Roll limits [rad].
+    /// Roll limits \[rad\].
     pub roll_limits: [f64; 2],
-    /// Pitch limits [rad].
+    /// Pitch limits \[rad\].
     pub pitch_limits: [f64; 2],
-    /// One rotor's mass [kg] (eq. 15).
+    /// One rotor's mass \[kg\] (eq. 15).
     pub rotor_mass: f64,
-    /// Rotor distance from the roll axis [m] (eq. 15).
+    /// Rotor distance from the roll axis \[m\] (eq. 15).
     pub rotor_arm: f64,
 }
 
@@ -139,19 +139,19 @@ pub struct GimbalFile {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct JointFile {
-    /// Pitch axis origin in the link frame [m].
+    /// Pitch axis origin in the link frame \[m\].
     pub pitch_origin: [f64; 3],
     /// Pitch axis (unit).
     pub pitch_axis: [f64; 3],
-    /// Yaw axis origin in the inter-joint frame [m].
+    /// Yaw axis origin in the inter-joint frame \[m\].
     pub yaw_origin: [f64; 3],
     /// Yaw axis (unit).
     pub yaw_axis: [f64; 3],
     /// Inter-joint module (inter-joint frame).
     pub inter_joint: BodyFile,
-    /// Pitch limits [rad].
+    /// Pitch limits \[rad\].
     pub pitch_limits: [f64; 2],
-    /// Yaw limits [rad].
+    /// Yaw limits \[rad\].
     pub yaw_limits: [f64; 2],
     /// Torque limit [N m].
     pub max_torque: f64,
@@ -163,9 +163,9 @@ pub struct JointFile {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LinkFile {
-    /// Link mass [kg].
+    /// Link mass \[kg\].
     pub mass: f64,
-    /// Link CoG [m].
+    /// Link CoG \[m\].
     pub cog: [f64; 3],
     /// Link inertia `[ixx, iyy, izz, ixy, ixz, iyz]`.
     pub inertia: [f64; 6],

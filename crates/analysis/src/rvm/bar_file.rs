@@ -42,7 +42,7 @@ pub struct BarSpec {
     pub modes: usize,
     /// Modal damping.
     pub damping: Damping,
-    /// Modules stay in (0, max_position] [m]; default l_f.
+    /// Modules stay in (0, max_position] \[m\]; default l_f.
     pub max_position: f64,
     /// The modules (0 ..= [`MAX_MODULES`]).
     pub modules: Vec<RvmModule>,

@@ -17,11 +17,11 @@ use super::RvmError;
 /// Design problem data and solver settings.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DesignOptions {
-    /// r_max [m], paper: 0.15.
+    /// r_max \[m\], paper: 0.15.
     pub r_max: f64,
-    /// γ [m]: rotor drag-moment to thrust ratio (assumed 0.016 m; the paper gives no value).
+    /// γ \[m\]: rotor drag-moment to thrust ratio (assumed 0.016 m; the paper gives no value).
     pub gamma: f64,
-    /// d_aero [m]: minimum distance between the airflow axes (assumed 0.13 m, about the
+    /// d_aero \[m\]: minimum distance between the airflow axes (assumed 0.13 m, about the
     /// diameter of a 5-inch propeller; the paper gives no value).
     pub d_aero: f64,
     /// Number of random starts.
@@ -53,13 +53,13 @@ impl Default for DesignOptions {
 pub struct DesignResiduals {
     /// | |u_i| − 1 |.
     pub unit_direction: [f64; 2],
-    /// |(r_i × u_i + γ u_i)·e_x| [m].
+    /// |(r_i × u_i + γ u_i)·e_x| \[m\].
     pub torsion_balance: [f64; 2],
-    /// |((r₁ + r₂) × e_z)_x|, |((r₁ + r₂) × e_z)_y| [m].
+    /// |((r₁ + r₂) × e_z)_x|, |((r₁ + r₂) × e_z)_y| \[m\].
     pub weight_balance: [f64; 2],
-    /// max(0, |r_i| − r_max) [m].
+    /// max(0, |r_i| − r_max) \[m\].
     pub radius_excess: [f64; 2],
-    /// max(0, d_aero − distance) [m].
+    /// max(0, d_aero − distance) \[m\].
     pub airflow_shortfall: f64,
 }
 
@@ -79,13 +79,13 @@ impl DesignResiduals {
 /// The optimised design.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Design {
-    /// Rotor positions r_i [m] in 𝓑.
+    /// Rotor positions r_i \[m\] in 𝓑.
     pub r: [[f64; 3]; 2],
     /// Thrust directions u_i (unit) in 𝓑.
     pub u: [[f64; 3]; 2],
     /// Objective (u₁ × u₂)ᵀ e_y, eq. (1).
     pub objective: f64,
-    /// Distance between the airflow axes [m], the left side of eq. (4).
+    /// Distance between the airflow axes \[m\], the left side of eq. (4).
     pub airflow_distance: f64,
     /// Constraint residuals.
     pub residuals: DesignResiduals,

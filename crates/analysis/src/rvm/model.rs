@@ -106,7 +106,7 @@ impl ModalSummary {
     pub fn controllable(&self) -> bool {
         self.rank == 2 * self.modes()
     }
-    /// Natural frequencies [Hz].
+    /// Natural frequencies \[Hz\].
     pub fn frequencies_hz(&self) -> Vec<f64> {
         self.omega
             .iter()
@@ -162,13 +162,13 @@ pub fn modal_summary(spec: &BarSpec, modules: &[RvmModule]) -> Result<ModalSumma
 /// The gravity feed-forward of Sec. IV-A, sizes fixed at run time.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FeedforwardSummary {
-    /// Thrusts λ_m [N] per module.
+    /// Thrusts λ_m \[N\] per module.
     pub thrusts: Vec<f64>,
     /// Equilibrium modal deflection δ_e.
     pub delta_e: Vec<f64>,
-    /// Tip deflection without thrust [m] (linear modal model).
+    /// Tip deflection without thrust \[m\] (linear modal model).
     pub tip_before: f64,
-    /// Tip deflection with the feed-forward [m].
+    /// Tip deflection with the feed-forward \[m\].
     pub tip_after: f64,
 }
 
@@ -188,7 +188,7 @@ fn feedforward_sized<const M: usize, const K: usize, const S: usize>(
     })
 }
 
-/// Sec. IV-A feed-forward thrusts and equilibrium for the bar at `bar_angle` [rad].
+/// Sec. IV-A feed-forward thrusts and equilibrium for the bar at `bar_angle` \[rad\].
 pub fn feedforward(
     spec: &BarSpec,
     modules: &[RvmModule],

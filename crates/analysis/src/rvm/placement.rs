@@ -36,7 +36,7 @@ pub struct PlacementOptions {
     /// Number of modules K (1..=4); their mass, inertia and thrust angle come from the bar
     /// file's modules (module j, or the first).
     pub count: usize,
-    /// Grid step [m], default 0.005; positions are step, 2·step, … ≤ max_position.
+    /// Grid step \[m\], default 0.005; positions are step, 2·step, … ≤ max_position.
     pub step: f64,
     /// Exact or Theorem 2 gramian.
     pub gramian: GramianKind,
@@ -65,7 +65,7 @@ impl Default for PlacementOptions {
 /// One grid point of the map.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MapPoint {
-    /// Module positions [m], ascending.
+    /// Module positions \[m\], ascending.
     pub positions: Vec<f64>,
     /// det W_c (NaN where the model failed).
     pub det: f64,
@@ -76,11 +76,11 @@ pub struct MapPoint {
 /// The optimum of one metric.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlacementOptimum {
-    /// Refined positions [m].
+    /// Refined positions \[m\].
     pub positions: Vec<f64>,
     /// Metric at the refined positions.
     pub value: f64,
-    /// Best grid positions [m].
+    /// Best grid positions \[m\].
     pub grid_positions: Vec<f64>,
     /// Metric at the best grid point.
     pub grid_value: f64,

@@ -11,6 +11,12 @@ pub enum UrdfError {
         /// The parser's message.
         reason: String,
     },
+    /// The URDF writer (`urdf-rs`) failed on an exported model.
+    #[error("URDF writer: {reason}")]
+    Write {
+        /// The writer's message.
+        reason: String,
+    },
     /// The mapping file beside the URDF is malformed.
     #[error("mapping file {path}: {reason}")]
     Mapping {
@@ -147,7 +153,7 @@ pub enum UrdfError {
     NegativeMass {
         /// The link.
         link: String,
-        /// Its mass [kg].
+        /// Its mass \[kg\].
         mass: f64,
     },
     /// An inertia tensor that is not symmetric positive definite.
@@ -250,17 +256,17 @@ pub enum UrdfWarning {
     JointLimitWidened {
         /// The joint.
         joint: String,
-        /// The limits read `[lower, upper]` [rad].
+        /// The limits read `[lower, upper]` \[rad\].
         limits: [f64; 2],
-        /// The margin added [rad].
+        /// The margin added \[rad\].
         margin: f64,
     },
     /// A URDF carries no rotor mass/arm for I_φ (DRAGON (15)); the built-in quad's were used.
     #[error("rotors: the URDF has no rotor mass/arm for I_phi (DRAGON (15)); using {rotor_mass} kg, {rotor_arm} m (set rotor_mass, rotor_arm in the mapping file)")]
     RotorDefaults {
-        /// m_rotor used [kg].
+        /// m_rotor used \[kg\].
         rotor_mass: f64,
-        /// l used [m].
+        /// l used \[m\].
         rotor_arm: f64,
     },
     /// A light lumped link was left out (import option `leave_out_below`).
@@ -268,9 +274,9 @@ pub enum UrdfWarning {
     LeftOut {
         /// The link.
         link: String,
-        /// Its mass [kg].
+        /// Its mass \[kg\].
         mass: f64,
-        /// The threshold [kg].
+        /// The threshold \[kg\].
         threshold: f64,
     },
 }

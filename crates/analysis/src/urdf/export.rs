@@ -82,7 +82,7 @@ fn urdf_joint(
 /// Writes `params` as a URDF with the default naming convention ([`NameMap`]) and no origin
 /// rotations (the core's frames). Bodies: `link{i}`, `inter_joint{i}`, `gimbal{i}_roll_module`,
 /// `gimbal{i}_pitch_module`, massless `thrust{i}`; the rotor joint's limits are the thrust
-/// limits [N]; joint efforts/velocities are the model's max torque/speed (gimbals: 0, the model
+/// limits \[N\]; joint efforts/velocities are the model's max torque/speed (gimbals: 0, the model
 /// has none). The parameters a URDF cannot hold (rotor mass and arm of DRAGON (15), base link,
 /// gravity) go into the mapping file text returned second (write it beside the URDF as
 /// `ROBOT.mapping.toml`).
@@ -169,8 +169,8 @@ pub fn to_urdf<const N: usize>(
         joints,
         materials: Vec::new(),
     };
-    let xml = urdf_rs::write_to_string(&robot).map_err(|e| UrdfError::Parse {
-        reason: format!("URDF writer: {e}"),
+    let xml = urdf_rs::write_to_string(&robot).map_err(|e| UrdfError::Write {
+        reason: e.to_string(),
     })?;
     let g0 = params.links.first().map(|l| l.gimbal);
     let (m, a) = g0
@@ -192,7 +192,7 @@ pub fn to_urdf<const N: usize>(
 /// Options of the MJCF export.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MjcfOptions {
-    /// Physics time step [s], default 1e-3 (the simulator's 1 ms).
+    /// Physics time step \[s\], default 1e-3 (the simulator's 1 ms).
     pub timestep: f64,
     /// Gimbal servo gains of DRAGON (13) (k_φ,p [1/s²], k_φ,d [1/s]); written out as MuJoCo
     /// position actuators with `kp = k_p I_φ`, `kv = k_d I_φ` on each gimbal hinge, I_φ of
@@ -204,7 +204,7 @@ pub struct MjcfOptions {
     pub joint_kp: f64,
     /// See `joint_kp`.
     pub joint_kd: f64,
-    /// Height of the root link's origin at the start [m] (default 1).
+    /// Height of the root link's origin at the start \[m\] (default 1).
     pub start_height: f64,
 }
 
@@ -246,7 +246,7 @@ fn inertial(b: &RigidBodyParams, indent: &str) -> String {
 /// the model's (`fullinertia`), no geoms and so no contacts. Actuators: position servos on the
 /// gimbals (DRAGON (13) written out, see [`MjcfOptions::servo`]) and on the joints, and one
 /// thrust actuator `thrust{i}` per rotor (a force along the site's z, `ctrlrange` = thrust
-/// limits [N]). Gravity is −z.
+/// limits \[N\]). Gravity is −z.
 pub fn to_mjcf<const N: usize>(
     params: &RobotParams<N>,
     name: &str,

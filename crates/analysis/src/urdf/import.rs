@@ -51,7 +51,7 @@ impl ImportedRobot {
         self.links.len()
     }
 
-    /// Total mass [kg].
+    /// Total mass \[kg\].
     pub fn total_mass(&self) -> f64 {
         let n = self.links.len();
         self.links

@@ -47,13 +47,13 @@ impl Pose {
     }
 }
 
-/// Mass properties of a body: mass [kg], CoG [m] and the inertia tensor about the CoG
+/// Mass properties of a body: mass \[kg\], CoG \[m\] and the inertia tensor about the CoG
 /// [kg m²], both in one frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MassProperties {
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass: f64,
-    /// Centre of gravity [m].
+    /// Centre of gravity \[m\].
     pub cog: Vector3<f64>,
     /// Inertia about the CoG, in the frame's axes [kg m²].
     pub inertia: Matrix3<f64>,

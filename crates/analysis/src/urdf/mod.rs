@@ -11,7 +11,7 @@
 //! add by the parallel-axis theorem with each child's origin rotation applied to its tensor
 //! (DRAGON (127)). Joint limits, axes and origins (rpy) are taken as given; an origin rotation
 //! is carried into the child's data (the core's frames have none). The rotor joint's
-//! `lower`/`upper` limits are the thrust limits [N]. The data caveats of dragon_quad.json are
+//! `lower`/`upper` limits are the thrust limits \[N\]. The data caveats of dragon_quad.json are
 //! fixed as in the built-in model, each with a [`UrdfWarning`] naming the element.
 //!
 //! **Errors.** Every problem is a [`UrdfError`] naming the link or joint (and the field).

@@ -32,7 +32,7 @@ pub struct NameMap {
     /// `gimbal{i}_pitch`.
     pub gimbal_pitch: String,
     /// Rotor joint of link i (parent: the pitch module, child: the thrust frame; its
-    /// `lower`/`upper` limits are the thrust limits [N]), `rotor{i}`.
+    /// `lower`/`upper` limits are the thrust limits \[N\]), `rotor{i}`.
     pub rotor: String,
 }
 
@@ -60,17 +60,17 @@ pub(crate) fn fill(template: &str, i: usize) -> String {
 pub struct ImportOptions {
     /// Naming convention of the chain.
     pub names: NameMap,
-    /// Leave out the lumped links (fixed or thrust-frame children) lighter than this [kg];
+    /// Leave out the lumped links (fixed or thrust-frame children) lighter than this \[kg\];
     /// `None` (default) lumps every link in. Each one left out is reported as a warning.
     pub leave_out_below: Option<f64>,
     /// Apply the data fixes of the built-in model (default true): a gimbal-roll module whose
     /// inertia violates the triangle inequality gets `diag(0, d, d)` (roll axes) moved from its
     /// link, and joint limits at ±π/2 get a margin; each fix is warned with the element's name.
     pub apply_fixes: bool,
-    /// One rotor's mass m_rotor [kg] for I_φ = 2 m_rotor l² (DRAGON (15)); a URDF has no such
+    /// One rotor's mass m_rotor \[kg\] for I_φ = 2 m_rotor l² (DRAGON (15)); a URDF has no such
     /// field. Default: the built-in quad's 0.193 kg, with a warning.
     pub rotor_mass: Option<f64>,
-    /// Rotor distance l from the roll axis [m] (DRAGON (15)). Default: the built-in quad's
+    /// Rotor distance l from the roll axis \[m\] (DRAGON (15)). Default: the built-in quad's
     /// 0.1115 m, with a warning.
     pub rotor_arm: Option<f64>,
     /// Link whose axes the CoG frame takes (0-based, default 0 = the root link).
