@@ -385,7 +385,9 @@ impl Robot {
         })
     }
 
-    /// A robot from a description file (TOML, see `models/dragon_quad.toml`).
+    /// A robot from a description file: TOML (see `models/dragon_quad.toml`), or URDF when the
+    /// name ends in `.urdf` (with `ROBOT.mapping.toml` beside it, if any; the importer's
+    /// warnings go to standard error).
     #[staticmethod]
     fn from_file(path: std::path::PathBuf) -> PyResult<Self> {
         Ok(Self {
@@ -400,6 +402,24 @@ impl Robot {
             robot: parse_robot(text, "<string>")
                 .map_err(|e| PyValueError::new_err(e.to_string()))?,
         })
+    }
+
+    /// The model as MuJoCo MJCF text (`aerolink dragon export --format mjcf`): free root body,
+    /// hinge chain, gimbal position servos (eq. 13), one thrust actuator per rotor at {F_i}, the
+    /// model's inertials, no contacts, 1 ms time step.
+    #[pyo3(signature = (name="robot"))]
+    fn to_mjcf(&self, name: &str) -> PyResult<String> {
+        use aerolink_analysis::urdf::{to_mjcf, MjcfOptions};
+        with_robot!(&self.robot, model => to_mjcf(model.params(), name, &MjcfOptions::default()))
+            .map_err(|e| PyValueError::new_err(e.to_string()))
+    }
+
+    /// The model as `(urdf_text, mapping_toml_text)` (`aerolink dragon export --format urdf`).
+    #[pyo3(signature = (name="robot"))]
+    fn to_urdf(&self, name: &str) -> PyResult<(String, String)> {
+        use aerolink_analysis::urdf::to_urdf;
+        with_robot!(&self.robot, model => to_urdf(model.params(), name))
+            .map_err(|e| PyValueError::new_err(e.to_string()))
     }
 
     /// Number of links N.

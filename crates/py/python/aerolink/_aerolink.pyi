@@ -117,9 +117,13 @@ class Robot:
         """The quad DRAGON of the paper."""
     @staticmethod
     def from_file(path: _Path) -> Robot:
-        """A robot from a TOML description file (see models/dragon_quad.toml)."""
+        """A robot from a TOML description file (see models/dragon_quad.toml) or a URDF (.urdf)."""
     @staticmethod
     def from_toml(text: str) -> Robot: ...
+    def to_mjcf(self, name: str = "robot") -> str:
+        """The model as MuJoCo MJCF text."""
+    def to_urdf(self, name: str = "robot") -> tuple[str, str]:
+        """The model as (URDF text, mapping TOML text)."""
     @property
     def links(self) -> int: ...
     @property
