@@ -1,8 +1,10 @@
 """MuJoCo as a second physics engine for the MJCF that ``aerolink dragon export --format mjcf``
 writes (optional extra: ``pip install ./crates/py[mujoco]``).
 
-This first part checks the exported model and flies it open loop; the closed-loop scenarios with
-the core's ``FlightController`` (issue 14, item 3) are not written yet.
+:func:`closed_loop` flies the exported model in MuJoCo with the core's controller (the wheel's
+``aerolink.dragon.FlightController``) at the control rate with a zero-order hold, on the true
+state (no sensor noise, no latency: *not* ``aerolink.sim``'s sensor model), holding the start CoG
+position and an attitude, and returns the summary keys of ``aerolink.sim.run`` it can compute.
 
 :func:`load` reads an exported MJCF; :func:`mass_properties` gives the total mass, the CoG in
 the root-link frame and the composite inertia about the CoG in root-link axes at a configuration
@@ -114,4 +116,124 @@ def open_loop_hover(model, q, thrust, phi=None, theta=None, duration=0.5, root_a
     }
 
 
-__all__ = ["load", "mass_properties", "open_loop_hover"]
+def _attitude_error(r, r_des):
+    """e_R = (R_des^T R - R^T R_des)^vee / 2 (the core's ``attitude_error``) [rad]."""
+    m = r_des.T @ r - r.T @ r_des
+    return 0.5 * _np.array([m[2, 1], m[0, 2], m[1, 0]])
+
+
+def closed_loop(model, controller, q, attitude=None, duration=5.0, rate=40.0, settle_time=2.0,
+                max_distance=100.0, max_angular_rate=100.0):
+    """Flies ``model`` (an exported MJCF) with ``controller`` (``aerolink.dragon.FlightController``)
+    in the joint pose ``q``, holding the start CoG position and the CoG attitude ``attitude``
+    {W}R_{CoG} (3, 3; default level; the root link starts in it, the CoG frame having the root
+    link's axes). The controller runs every ``1/rate`` s on the true state, its thrusts and gimbal
+    angles held until the next update (the joints hold ``q``). Divergence: the root farther than
+    ``max_distance`` [m] from its start or an angular rate above ``max_angular_rate`` [rad/s]
+    (``aerolink.sim``'s defaults). Returns a dict: ``outcome`` (``completed`` or
+    ``diverged: …``), ``diverged`` (time or None), ``rms_e_r`` and ``rms_e_R`` per axis after
+    ``settle_time`` [m, rad], ``gimbal_rate_rms`` [rad/s], ``steps``, ``steps_per_second``.
+    """
+    data = _mujoco.MjData(model)
+    n = _links(model)
+    attitude = _np.eye(3) if attitude is None else _np.asarray(attitude, dtype=float)
+    values = _set_configuration(model, data, q, None, None)
+    quat = _np.zeros(4)
+    _mujoco.mju_mat2Quat(quat, attitude.reshape(9))
+    data.qpos[3:7] = quat
+    act = {_mujoco.mj_id2name(model, _mujoco.mjtObj.mjOBJ_ACTUATOR, a): a for a in range(model.nu)}
+    for name, v in values.items():
+        data.ctrl[act[name]] = v
+    _mujoco.mj_forward(model, data)
+
+    def joint_values(prefix, count):
+        out = _np.zeros(count)
+        for i in range(count):
+            j = _mujoco.mj_name2id(model, _mujoco.mjtObj.mjOBJ_JOINT, prefix(i))
+            out[i] = data.qpos[model.jnt_qposadr[j]]
+        return out
+
+    def joint_rates(prefix, count):
+        out = _np.zeros(count)
+        for i in range(count):
+            j = _mujoco.mj_name2id(model, _mujoco.mjtObj.mjOBJ_JOINT, prefix(i))
+            out[i] = data.qvel[model.jnt_dofadr[j]]
+        return out
+
+    def q_now():
+        out = _np.zeros(2 * (n - 1))
+        out[0::2] = joint_values(lambda i: f"joint{i + 1}_pitch", n - 1)
+        out[1::2] = joint_values(lambda i: f"joint{i + 1}_yaw", n - 1)
+        return out
+
+    def root_state():
+        r = _np.zeros(9)
+        _mujoco.mju_quat2Mat(r, data.qpos[3:7])
+        return data.qpos[:3].copy(), data.qvel[:3].copy(), r.reshape(3, 3), data.qvel[3:6].copy()
+
+    dt = model.opt.timestep
+    period = 1.0 / rate
+    every = max(1, int(round(period / dt)))
+    steps = int(round(duration / dt))
+    start = data.qpos[:3].copy()
+    cog_des = None
+    sum_e_r = _np.zeros(3)
+    sum_e_rot = _np.zeros(3)
+    samples = 0
+    sum_rate = 0.0
+    rate_samples = 0
+    outcome, diverged = "completed", None
+    t0 = _time.perf_counter()
+    done = 0
+    for k in range(steps):
+        t = k * dt
+        if k % every == 0:
+            p, v, r, w = root_state()
+            phi = joint_values(lambda i: f"gimbal{i + 1}_roll", n)
+            theta = joint_values(lambda i: f"gimbal{i + 1}_pitch", n)
+            if cog_des is None:
+                probe = controller.step(p, v, r, w, q_now(), phi, theta, period, attitude_des=attitude)
+                cog_des = _np.asarray(probe.cog_position, dtype=float)
+                controller.reset()
+            out = controller.step(p, v, r, w, q_now(), phi, theta, period,
+                                  position_des=cog_des, attitude_des=attitude)
+            for i in range(n):
+                data.ctrl[act[f"thrust{i + 1}"]] = out.lambda_[i]
+                data.ctrl[act[f"gimbal{i + 1}_roll"]] = out.phi[i]
+                data.ctrl[act[f"gimbal{i + 1}_pitch"]] = out.theta[i]
+            if t >= settle_time:
+                e = _np.asarray(out.cog_position, dtype=float) - cog_des
+                sum_e_r += e * e
+                e_rot = _attitude_error(r, attitude)
+                sum_e_rot += e_rot * e_rot
+                samples += 1
+        _mujoco.mj_step(model, data)
+        done += 1
+        if t >= settle_time:
+            rates = joint_rates(lambda i: f"gimbal{i + 1}_roll", n)
+            sum_rate += float(rates @ rates)
+            rate_samples += n
+        w = _np.linalg.norm(data.qvel[3:6])
+        if not _np.all(_np.isfinite(data.qpos)) or not _np.isfinite(w):
+            outcome, diverged = "diverged: non-finite state", t
+            break
+        if _np.linalg.norm(data.qpos[:3] - start) > max_distance:
+            outcome, diverged = f"diverged: root beyond {max_distance} m", t
+            break
+        if w > max_angular_rate:
+            outcome, diverged = f"diverged: angular rate beyond {max_angular_rate} rad/s", t
+            break
+    wall = _time.perf_counter() - t0
+    m = max(samples, 1)
+    return {
+        "outcome": outcome,
+        "diverged": diverged,
+        "rms_e_r": _np.sqrt(sum_e_r / m),
+        "rms_e_R": _np.sqrt(sum_e_rot / m),
+        "gimbal_rate_rms": (sum_rate / max(rate_samples, 1)) ** 0.5,
+        "steps": done,
+        "steps_per_second": done / wall if wall > 0 else float("inf"),
+    }
+
+
+__all__ = ["closed_loop", "load", "mass_properties", "open_loop_hover"]
