@@ -130,8 +130,8 @@ def closed_loop(model, controller, q, attitude=None, duration=5.0, rate=40.0, se
     link's axes). The controller runs every ``1/rate`` s on the true state, its thrusts and gimbal
     angles held until the next update (the joints hold ``q``). Divergence: the root farther than
     ``max_distance`` [m] from its start or an angular rate above ``max_angular_rate`` [rad/s]
-    (``aerolink.sim``'s defaults). Returns a dict: ``outcome`` (``completed`` or
-    ``diverged: …``), ``diverged`` (time or None), ``rms_e_r`` and ``rms_e_R`` per axis after
+    (``aerolink.sim``'s defaults). Returns a dict: ``outcome`` (``completed``,
+    ``diverged: …`` or ``controller failed: …``), ``diverged`` (time or None), ``rms_e_r`` and ``rms_e_R`` per axis after
     ``settle_time`` [m, rad], ``gimbal_rate_rms`` [rad/s], ``steps``, ``steps_per_second``.
     """
     data = _mujoco.MjData(model)
@@ -195,8 +195,12 @@ def closed_loop(model, controller, q, attitude=None, duration=5.0, rate=40.0, se
                 probe = controller.step(p, v, r, w, q_now(), phi, theta, period, attitude_des=attitude)
                 cog_des = _np.asarray(probe.cog_position, dtype=float)
                 controller.reset()
-            out = controller.step(p, v, r, w, q_now(), phi, theta, period,
-                                  position_des=cog_des, attitude_des=attitude)
+            try:
+                out = controller.step(p, v, r, w, q_now(), phi, theta, period,
+                                      position_des=cog_des, attitude_des=attitude)
+            except ValueError as e:  # refused state (e.g. a joint beyond its limit)
+                outcome, diverged = f"controller failed: {e}", t
+                break
             for i in range(n):
                 data.ctrl[act[f"thrust{i + 1}"]] = out.lambda_[i]
                 data.ctrl[act[f"gimbal{i + 1}_roll"]] = out.phi[i]
