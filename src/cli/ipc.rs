@@ -151,7 +151,7 @@ pub fn run_serve(args: ServeArgs) -> Result<(), CliError> {
         wait_for_setpoint,
         journal: args.journal.clone(),
     };
-    let model = dragon_quad().map_err(CliError::failure)?;
+    let model = dragon_quad().map_err(|e| CliError::failure(e.to_string()))?;
     let stop = super::stop_flag();
     let report = serve::serve(model, scenario, &options, config, Some(stop))
         .map_err(|e| CliError::from_error("serve", e))?;

@@ -23,7 +23,7 @@ pub fn options(args: &SimArgs) -> Result<PlateOptions, CliError> {
 pub fn run(scenario: PlateScenario, args: &SimArgs) -> Result<(), CliError> {
     let mut options = options(args)?;
     options.stop_flag = Some(super::stop_flag());
-    let model = dragon_quad().map_err(CliError::failure)?;
+    let model = dragon_quad().map_err(|e| CliError::failure(e.to_string()))?;
     let mut logger = mcap_logger(args)?;
     let summary = run_plate_scenario(model, scenario, &options, logger.as_mut())
         .map_err(|e| CliError::from_error("simulation failed", e))?;

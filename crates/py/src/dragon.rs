@@ -381,15 +381,17 @@ impl Robot {
     #[staticmethod]
     fn quad() -> PyResult<Self> {
         Ok(Self {
-            robot: AnyRobot::L4(dragon_quad().map_err(PyRuntimeError::new_err)?),
+            robot: AnyRobot::L4(dragon_quad().map_err(|e| PyRuntimeError::new_err(e.to_string()))?),
         })
     }
 
-    /// A robot from a description file (TOML, see `models/dragon_quad.toml`).
+    /// A robot from a description file: TOML (see `models/dragon_quad.toml`), or URDF when the
+    /// name ends in `.urdf` (with `ROBOT.mapping.toml` beside it, if any; the importer's
+    /// warnings go to standard error).
     #[staticmethod]
     fn from_file(path: std::path::PathBuf) -> PyResult<Self> {
         Ok(Self {
-            robot: load_robot(&path).map_err(PyValueError::new_err)?,
+            robot: load_robot(&path).map_err(|e| PyValueError::new_err(e.to_string()))?,
         })
     }
 
@@ -397,8 +399,27 @@ impl Robot {
     #[staticmethod]
     fn from_toml(text: &str) -> PyResult<Self> {
         Ok(Self {
-            robot: parse_robot(text, "<string>").map_err(PyValueError::new_err)?,
+            robot: parse_robot(text, "<string>")
+                .map_err(|e| PyValueError::new_err(e.to_string()))?,
         })
+    }
+
+    /// The model as MuJoCo MJCF text (`aerolink dragon export --format mjcf`): free root body,
+    /// hinge chain, gimbal position servos (eq. 13), one thrust actuator per rotor at {F_i}, the
+    /// model's inertials, no contacts, 1 ms time step.
+    #[pyo3(signature = (name="robot"))]
+    fn to_mjcf(&self, name: &str) -> PyResult<String> {
+        use aerolink_analysis::urdf::{to_mjcf, MjcfOptions};
+        with_robot!(&self.robot, model => to_mjcf(model.params(), name, &MjcfOptions::default()))
+            .map_err(|e| PyValueError::new_err(e.to_string()))
+    }
+
+    /// The model as `(urdf_text, mapping_toml_text)` (`aerolink dragon export --format urdf`).
+    #[pyo3(signature = (name="robot"))]
+    fn to_urdf(&self, name: &str) -> PyResult<(String, String)> {
+        use aerolink_analysis::urdf::to_urdf;
+        with_robot!(&self.robot, model => to_urdf(model.params(), name))
+            .map_err(|e| PyValueError::new_err(e.to_string()))
     }
 
     /// Number of links N.
@@ -595,7 +616,7 @@ fn max_contact_n<const N: usize>(
     let r = py
         .detach(|| max_contact_force(model, &q, width, limits))
         .map_err(|e| {
-            if e.bad_input {
+            if e.bad_input() {
                 PyValueError::new_err(format!("max_contact_force: {e}"))
             } else {
                 PyRuntimeError::new_err(format!("max_contact_force: {e}"))

@@ -63,7 +63,7 @@ impl ScenarioError {
                     | aerolink_core::Error::WrongLength { .. }
                     | aerolink_core::Error::OutOfLimits { .. }
             ),
-            ScenarioError::Analysis(e) => e.bad_input,
+            ScenarioError::Analysis(e) => e.bad_input(),
             #[cfg(feature = "serve")]
             ScenarioError::Ipc(IpcError::RobotName { .. }) => true,
             #[cfg(feature = "serve")]

@@ -74,7 +74,7 @@ impl SimError {
                     | aerolink_core::Error::WrongLength { .. }
                     | aerolink_core::Error::OutOfLimits { .. }
             ),
-            SimError::Analysis(e) => e.bad_input,
+            SimError::Analysis(e) => e.bad_input(),
             _ => false,
         }
     }

@@ -14,7 +14,7 @@
     clippy::needless_range_loop
 )]
 
-#[path = "../examples/common/servo_model.rs"]
+#[path = "../../examples/common/servo_model.rs"]
 mod servo_model;
 
 use aerolink_core::control::oscillation::analyse_pose;
