@@ -216,7 +216,13 @@ fn flights(args: &DemoArgs) -> Result<Vec<Value>, CliError> {
                 method_name(method),
                 if servo.is_some() { "-fast-servo" } else { "" }
             ));
-            let summary = super::sim::run_one(scenario, &options, Some(&file), false)?;
+            let summary = super::sim::run_one(
+                super::quad_model(None)?,
+                scenario,
+                &options,
+                Some(&file),
+                false,
+            )?;
             let mut j = summary.to_json();
             if let Value::Object(map) = &mut j {
                 map.insert("servo".into(), json!(servo_name));

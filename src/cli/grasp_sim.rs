@@ -1,7 +1,6 @@
 //! `aerolink sim grasp-…`: the grasping scenarios of the DRAGON paper (Sec. 5.4.2) in the
 //! rapier simulator — hand-over, thrust grasp, Alg. 2, transport.
 
-use aerolink::analysis::model_file::dragon_quad;
 use aerolink::scenarios::grasp::{run_grasp_scenario, GraspOptions, GraspScenario};
 
 use aerolink::sim::{McapLogger, McapLoggerConfig, SimConfig};
@@ -73,7 +72,7 @@ pub fn options(args: &SimArgs) -> Result<GraspOptions, CliError> {
 pub fn run(scenario: GraspScenario, args: &SimArgs) -> Result<(), CliError> {
     let mut options = options(args)?;
     options.stop_flag = Some(super::stop_flag());
-    let model = dragon_quad().map_err(|e| CliError::failure(e.to_string()))?;
+    let model = super::quad_model(args.robot.as_ref())?;
     let mut logger = mcap_logger(args)?;
     let summary = run_grasp_scenario(model, scenario, &options, logger.as_mut())
         .map_err(|e| CliError::from_error("simulation failed", e))?;

@@ -7,7 +7,6 @@
 use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
-use aerolink::analysis::model_file::dragon_quad;
 use aerolink::core::control::GateConfig;
 use aerolink::core::messages::{MessageHeader, MessageKind, PoseSetpointMsg, StateSample};
 use aerolink::core::multilink::JointAngles;
@@ -91,6 +90,9 @@ pub struct ServeArgs {
     /// Write one JSON line per received setpoint (sequence, decision, reason) to FILE.
     #[arg(long, value_name = "FILE")]
     pub journal: Option<std::path::PathBuf>,
+    /// The robot, a 4-link TOML or URDF file (default the built-in quad).
+    #[arg(long, value_name = "FILE")]
+    pub robot: Option<std::path::PathBuf>,
     /// Controller.
     #[arg(long, value_enum, default_value = "proposed")]
     pub controller: ControllerArg,
@@ -151,7 +153,7 @@ pub fn run_serve(args: ServeArgs) -> Result<(), CliError> {
         wait_for_setpoint,
         journal: args.journal.clone(),
     };
-    let model = dragon_quad().map_err(|e| CliError::failure(e.to_string()))?;
+    let model = super::quad_model(args.robot.as_ref())?;
     let stop = super::stop_flag();
     let report = serve::serve(model, scenario, &options, config, Some(stop))
         .map_err(|e| CliError::from_error("serve", e))?;

@@ -99,6 +99,22 @@ impl CliError {
     }
 }
 
+/// The 4-link robot the scenarios fly: `--robot FILE` (TOML or URDF, see `dragon --help`) or,
+/// with `None`, the built-in quad. A file with another number of links is refused.
+pub fn quad_model(
+    path: Option<&std::path::PathBuf>,
+) -> Result<aerolink::core::multilink::RobotModel<4>, CliError> {
+    use aerolink::analysis::model_file::AnyRobot;
+    match dragon::load_file(path)? {
+        AnyRobot::L4(model) => Ok(model),
+        other => Err(CliError::input(format!(
+            "--robot: the scenarios fly a 4-link robot (the quad of the paper); {} has {} links",
+            path.map_or_else(|| "the model".into(), |p| p.display().to_string()),
+            aerolink::analysis::with_robot!(&other, m => m.params().links.len())
+        ))),
+    }
+}
+
 /// A library error as the CLI sees it: its message and whether the user's input was at fault.
 /// The one place where the crates' typed errors become exit codes (2 bad input, 1 failure).
 pub trait LibraryError: std::fmt::Display {

@@ -2,7 +2,6 @@
 //! (Sec. 5.3, App. E) in the rapier simulator — end-effector feedback (eq. 169–172), the
 //! whole-body planner (eq. 173–176) and the reaction-force feed-forward (eq. 177).
 
-use aerolink::analysis::model_file::dragon_quad;
 use aerolink::scenarios::plate::{run_plate_scenario, PlateOptions, PlateScenario};
 
 use super::grasp_sim::{manipulation_config, manipulation_duration, mcap_logger};
@@ -23,7 +22,7 @@ pub fn options(args: &SimArgs) -> Result<PlateOptions, CliError> {
 pub fn run(scenario: PlateScenario, args: &SimArgs) -> Result<(), CliError> {
     let mut options = options(args)?;
     options.stop_flag = Some(super::stop_flag());
-    let model = dragon_quad().map_err(|e| CliError::failure(e.to_string()))?;
+    let model = super::quad_model(args.robot.as_ref())?;
     let mut logger = mcap_logger(args)?;
     let summary = run_plate_scenario(model, scenario, &options, logger.as_mut())
         .map_err(|e| CliError::from_error("simulation failed", e))?;

@@ -24,6 +24,7 @@ pub fn options(args: &SimArgs) -> Result<RvmOptions, CliError> {
             ("servo-kp", args.servo_kp.is_some()),
             ("servo-kd", args.servo_kd.is_some()),
             ("large-thrust-avoidance", args.large_thrust_avoidance),
+            ("robot", args.robot.is_some()),
         ],
     )?;
     let mut options = RvmOptions {

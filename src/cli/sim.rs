@@ -3,7 +3,6 @@
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
-use aerolink::analysis::model_file::dragon_quad;
 use aerolink::core::control::ControlMethod;
 use aerolink::scenarios::flight::{run_scenario, Scenario, ScenarioOptions, ScenarioSummary};
 use aerolink::scenarios::registry::ScenarioFamily;
@@ -85,6 +84,10 @@ pub struct SimArgs {
     /// rvm-* scenarios: number of rigid bar segments (default 20).
     #[arg(long)]
     pub segments: Option<usize>,
+    /// Flight, grasp and plate scenarios: the robot, a 4-link TOML or URDF file (default the
+    /// built-in quad; see `aerolink dragon --help` for the formats).
+    #[arg(long, value_name = "FILE")]
+    pub robot: Option<PathBuf>,
 }
 
 /// Shows a progress bar on a terminal.
@@ -160,12 +163,12 @@ pub fn options(args: &SimArgs, scenario: Scenario) -> Result<ScenarioOptions, Cl
 
 /// Runs one scenario with an optional MCAP log and a progress bar on a terminal.
 pub fn run_one(
+    model: aerolink::core::multilink::RobotModel<4>,
     scenario: Scenario,
     options: &ScenarioOptions,
     mcap: Option<&PathBuf>,
     show_progress: bool,
 ) -> Result<ScenarioSummary, CliError> {
-    let model = dragon_quad().map_err(|e| CliError::failure(e.to_string()))?;
     let duration = options.duration.unwrap_or(scenario.default_duration());
     let mut progress = Progress {
         bar: if show_progress {
@@ -228,6 +231,7 @@ pub fn run(args: SimArgs) -> Result<(), CliError> {
     let stop = super::stop_flag();
     options.stop_flag = Some(stop);
     let summary = run_one(
+        super::quad_model(args.robot.as_ref())?,
         scenario,
         &options,
         args.mcap.as_ref(),

@@ -20,11 +20,17 @@
 //! [`to_mjcf`] a MuJoCo model (free root body, hinge chain, gimbal position servos, one thrust
 //! actuator per rotor at `{F_i}` along its z axis, the model's inertials, no contacts).
 
+mod chain;
+mod checks;
+mod clusters;
+mod convert;
 mod error;
 mod export;
+mod fixes;
 mod import;
 mod lump;
 mod naming;
+mod tree;
 
 pub use error::{UrdfError, UrdfWarning};
 pub use export::{to_mjcf, to_urdf, MjcfOptions};
