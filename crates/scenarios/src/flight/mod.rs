@@ -455,6 +455,13 @@ pub struct ScenarioSummary {
     pub gyro_band_power: Vec<f64>,
     /// Largest thrust [N].
     pub max_thrust: f64,
+    /// Largest ‖λ − λ_tr‖∞ of one control cycle [N]: the refined thrusts against the rough
+    /// ones of stage 1, the gap DRAGON Alg. 1 bounds by Δλ (Sec. 3.6.1).
+    pub max_thrust_gap: f64,
+    /// Largest change of a commanded thrust between consecutive control cycles [N].
+    pub max_thrust_step: f64,
+    /// Control cycles in which Alg. 1 engaged, and all control cycles.
+    pub large_thrust_cycles: (u64, u64),
     /// Time with a thrust at a limit [s].
     pub saturation_time: f64,
     /// Largest ‖e_r‖ after the settle time [m].
@@ -488,6 +495,10 @@ impl ScenarioSummary {
             "gyro_band_power": self.gyro_band_power,
             "gyro_bands_hz": GYRO_BANDS.iter().map(|(a, b)| [*a, *b]).collect::<Vec<_>>(),
             "max_thrust": self.max_thrust,
+            "max_thrust_gap": self.max_thrust_gap,
+            "max_thrust_step": self.max_thrust_step,
+            "large_thrust_cycles": self.large_thrust_cycles.0,
+            "control_cycles": self.large_thrust_cycles.1,
             "saturation_time": self.saturation_time,
             "max_position_error": self.max_position_error,
             "final_position_error": self.final_error.0,
@@ -523,10 +534,27 @@ pub trait SetpointSource<const N: usize> {
     ) -> Result<(), ControllerError>;
 }
 
-/// The scenario's controller with its setpoints taken from a [`SetpointSource`].
+/// The scenario's controller with its setpoints taken from a [`SetpointSource`], and the
+/// thrust metrics of Alg. 1 (DRAGON Sec. 3.6.1) from the allocator's report.
 struct SourcedController<'c, 's, const N: usize> {
     controller: &'c mut CoreFlightController<N>,
     source: Option<&'s mut dyn SetpointSource<N>>,
+    thrust: ThrustJumpMetrics<N>,
+}
+
+/// What Alg. 1 (DRAGON Sec. 3.6.1, eq. 75–76) bounds, measured at every control update.
+#[derive(Debug, Clone, Copy, Default)]
+struct ThrustJumpMetrics<const N: usize> {
+    /// Largest ‖λ − λ_tr‖∞ of a control cycle [N] (the refined thrusts against the rough ones
+    /// of the same cycle; Alg. 1 keeps it ≤ Δλ).
+    max_gap: f64,
+    /// Largest ‖λ(k) − λ(k − 1)‖∞ between consecutive control cycles [N].
+    max_step: f64,
+    /// Control cycles in which Alg. 1 engaged.
+    engaged: u64,
+    /// Control cycles.
+    cycles: u64,
+    last: Option<[f64; N]>,
 }
 
 impl<const N: usize> FlightController<N> for SourcedController<'_, '_, N> {
@@ -538,7 +566,23 @@ impl<const N: usize> FlightController<N> for SourcedController<'_, '_, N> {
         if let Some(source) = self.source.as_mut() {
             source.before_control(time, self.controller)?;
         }
-        self.controller.update(time, sensors)
+        let out = self.controller.update(time, sensors)?;
+        let m = &mut self.thrust;
+        if let Some(step) = self.controller.last.as_ref() {
+            m.max_gap = m.max_gap.max(step.report.thrust_gap);
+            m.engaged += u64::from(step.report.sr_damping.is_some());
+        }
+        let lambda = out.command.lambda;
+        if let Some(last) = m.last {
+            let jump = lambda
+                .iter()
+                .zip(last.iter())
+                .fold(0.0_f64, |j, (a, b)| j.max((a - b).abs()));
+            m.max_step = m.max_step.max(jump);
+        }
+        m.last = Some(lambda);
+        m.cycles += 1;
+        Ok(out)
     }
 }
 
@@ -620,6 +664,7 @@ pub fn run_scenario_with_source(
     let mut metrics = FlightMetrics::new(options.settle_time, cog, attitude);
     let duration = options.duration.unwrap_or(scenario.default_duration());
     let started = Instant::now();
+    let thrust;
     let report = {
         let mut observers: Vec<&mut dyn SimObserver<4>> = vec![&mut metrics];
         for o in extra.iter_mut() {
@@ -628,8 +673,11 @@ pub fn run_scenario_with_source(
         let mut sourced = SourcedController {
             controller: &mut controller,
             source,
+            thrust: ThrustJumpMetrics::default(),
         };
-        sim.run(duration, &mut sourced, &mut observers)?
+        let report = sim.run(duration, &mut sourced, &mut observers)?;
+        thrust = sourced.thrust;
+        report
     };
     let wall_time = started.elapsed().as_secs_f64();
     let diverged = match &report.outcome {
@@ -645,6 +693,9 @@ pub fn run_scenario_with_source(
         gimbal_rate_rms: metrics.gimbal_rate_rms(),
         gyro_band_power: metrics.gyro_band_power(),
         max_thrust: metrics.max_thrust,
+        max_thrust_gap: thrust.max_gap,
+        max_thrust_step: thrust.max_step,
+        large_thrust_cycles: (thrust.engaged, thrust.cycles),
         saturation_time: metrics.saturation_time,
         max_position_error: metrics.max_position_error,
         final_error: metrics.final_error,

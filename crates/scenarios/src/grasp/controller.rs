@@ -20,12 +20,14 @@ pub(super) fn ball_centres(kin: &Kinematics<N>, ee: &EndEffectors) -> [Vector3<f
     ]
 }
 
-/// Eq. 90–97 at `kin`: contact Jacobians at the ball centres, normal from ball 2 to ball 1.
+/// DRAGON (90)–(97) at `kin`: contact Jacobians at the ball centres, normal from ball 2 to
+/// ball 1, the weights of DRAGON (92) in the reading `reading`.
 pub(super) fn grasp_statics(
     model: &RobotModel<N>,
     kin: &Kinematics<N>,
     ee: &EndEffectors,
     force: f64,
+    reading: GraspWeightReading,
 ) -> Result<GraspStatics, ScenarioError> {
     let axes = JointAxes::new(model.params(), kin);
     let [p1, p2] = ball_centres(kin, ee);
@@ -37,7 +39,7 @@ pub(super) fn grasp_statics(
     let b = contact_joint_torque(&jc, &normal, force)?;
     let jr: [SMatrix<f64, 3, J>; N] =
         core::array::from_fn(|i| axes.point_jacobian::<J>(i, &kin.rotor_positions[i]));
-    let weights = GraspWeights::<M, J>::default();
+    let weights = GraspWeights::<M, J>::reading(reading);
     let solution = internal_wrench::<N, M, J>(&kin.rotor_positions, &jr, &b, &weights)?;
     Ok(GraspStatics {
         solution,
@@ -165,7 +167,13 @@ impl GraspController {
                     self.contact_time = Some(time);
                     self.contact_q = sensors.joints;
                     let statics =
-                        grasp_statics(&self.model, &kin, &self.ee, self.options.contact_force)?;
+                        grasp_statics(
+                &self.model,
+                &kin,
+                &self.ee,
+                self.options.contact_force,
+                self.options.weight_reading,
+            )?;
                     self.squeeze = if self.options.thrust_grasping {
                         statics.solution.joint_torque
                     } else {
@@ -210,7 +218,13 @@ impl GraspController {
                     .clamp(lo + LIMIT_MARGIN, hi - LIMIT_MARGIN);
             }
             self.inner.set_joint_goal(time, goal);
-            let statics = grasp_statics(&self.model, &kin, &self.ee, self.options.contact_force)?;
+            let statics = grasp_statics(
+                &self.model,
+                &kin,
+                &self.ee,
+                self.options.contact_force,
+                self.options.weight_reading,
+            )?;
             if self.options.thrust_grasping {
                 internal = statics.solution.internal_forces.map(|f| f * ramp);
             }
@@ -222,7 +236,7 @@ impl GraspController {
         self.inner.set_internal_forces(internal);
         if let Some(t_r) = self.release_time {
             if self.options.estimate_mass {
-                // Mean of the last MASS_SMOOTHING samples of ŵ_ex,z: the running maximum of
+                // Mean of the last `mass_smoothing_samples` samples of ŵ_ex,z: the running maximum of
                 // Alg. 2 would otherwise pick the motion-capture noise's peaks.
                 // Eq. 105 relative to the pre-release baseline, plus the object mass already
                 // in the observer's model (the observer shifts ŵ_ex,z by each model update).
@@ -232,7 +246,7 @@ impl GraspController {
                 let g = self.model.gravity();
                 self.recent_mass_samples
                     .push(-(wrench_fz - self.baseline_fz) / g + self.mass_estimate);
-                if self.recent_mass_samples.len() > MASS_SMOOTHING {
+                if self.recent_mass_samples.len() > self.options.mass_smoothing_samples {
                     self.recent_mass_samples.remove(0);
                 }
                 let m = self.recent_mass_samples.iter().sum::<f64>()
@@ -240,7 +254,13 @@ impl GraspController {
                 let final_mass = self.estimator.update(time, -m * g, 0.0)?;
                 self.mass_estimate = final_mass.unwrap_or(self.estimator.running_max());
             }
-            let centre = grasp_statics(&self.model, &kin, &self.ee, self.options.contact_force)
+            let centre = grasp_statics(
+                &self.model,
+                &kin,
+                &self.ee,
+                self.options.contact_force,
+                self.options.weight_reading,
+            )
                 .map(|s| s.centre)
                 .unwrap_or_else(|_| Vector3::zeros());
             if self.mass_estimate > 0.0 {
@@ -292,10 +312,10 @@ pub(super) struct ObjectObserver {
 }
 
 impl ObjectObserver {
-    pub(super) fn new(model: RobotModel<N>) -> Result<Self, ScenarioError> {
+    pub(super) fn new(model: RobotModel<N>, config: ObserverConfig) -> Result<Self, ScenarioError> {
         Ok(Self {
             model,
-            observer: ExternalWrenchObserver::new(ObserverConfig::default())?,
+            observer: ExternalWrenchObserver::new(config)?,
             thrust_sum: [0.0; N],
             thrust_samples: 0,
             last_time: None,

@@ -13,7 +13,9 @@
 //!
 //! * squeezes with q1 yaw and q3 yaw current-limited at the planned joint torques τ_q of eq. 90
 //!   (targets 0.15 rad beyond the contact), q2 yaw and the pitch joints hold;
-//! * feeds the internal forces f_in of eq. 93 (‖f_c^ref‖ = 10 N, W1 = 4, W2 = 1), recomputed at
+//! * feeds the internal forces f_in of eq. 93 (‖f_c^ref‖ = 10 N; Table 2's weights in the
+//!   exchanged reading, W1 = 1 on F_in, W2 = 4 on τ_q, [`GraspOptions::weight_reading`], the one
+//!   that reproduces the paper's Sec. 5.4.2 joint torques), recomputed at
 //!   every control update from the measured joint and gimbal angles, to the allocator (eq. 73–74);
 //!   with [`GraspOptions::thrust_grasping`] off, f_in = 0 and the joints squeeze alone
 //!   (τ_q = −b, eq. 95);
@@ -41,7 +43,7 @@ use std::time::Instant;
 
 use aerolink_core::control::allocation::AllocatorConfig;
 use aerolink_core::control::grasp::{
-    contact_joint_torque, internal_wrench, GraspSolution, GraspWeights,
+    contact_joint_torque, internal_wrench, GraspSolution, GraspWeightReading, GraspWeights,
 };
 use aerolink_core::control::observer::{
     add_point_mass, ExternalWrenchObserver, MassEstimator, MassEstimatorConfig, ObjectModelUpdate,
@@ -198,6 +200,13 @@ pub struct GraspOptions {
     pub thrust_grasping: bool,
     /// Desired contact force ‖f_c^ref‖ [N], default 10.
     pub contact_force: f64,
+    /// Which term of DRAGON (92) gets Table 2's weight 4 and which 1, default
+    /// [`GraspWeightReading::Exchanged`] (W1 = E on F_in, W2 = 4 E on τ_q): the reading that
+    /// reproduces the paper's Sec. 5.4.2 joint torques ([4.22, 5.83, 1.4] → [2.95, 3.26, 0.78]
+    /// N m from DRAGON (93) with the paper's b; Table 2 as printed gives [4.09, 5.56, 1.33],
+    /// 3–5 % relief; `docs/src/fidelity.md`, item 1). [`GraspWeightReading::Table2`] is the
+    /// text's reading.
+    pub weight_reading: GraspWeightReading,
     /// Run Alg. 2 and compensate the object, default true.
     pub estimate_mass: bool,
     /// Do the transport manoeuvres (up/down, move, turn) after the grasp, default true.
@@ -205,6 +214,13 @@ pub struct GraspOptions {
     /// How long the hand takes to give the object's weight to the robot [s]: its support falls
     /// linearly to zero, then it lets go; default [`HAND_RELEASE_TIME`]. 0 = lets go at once.
     pub hand_release_time: f64,
+    /// Observer samples averaged before Alg. 2's running maximum (DRAGON Alg. 2, eq. 105),
+    /// default [`MASS_SMOOTHING`] (2: 0.05 s at 40 Hz); 1 = the plain running maximum of
+    /// Alg. 2. Must be ≥ 1.
+    pub mass_smoothing_samples: usize,
+    /// Gain K_w of the momentum observer of DRAGON (104), default Table 2's
+    /// diag(5, 5, 5, 2.5, 2.5, 2.5) \[1/s\] (time constant 1/K_w = 0.2 s on the force).
+    pub observer: ObserverConfig,
     /// Stop flag (Ctrl-C).
     pub stop_flag: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
 }
@@ -224,9 +240,12 @@ impl Default for GraspOptions {
             },
             thrust_grasping: true,
             contact_force: CONTACT_FORCE,
+            weight_reading: GraspWeightReading::Exchanged,
             estimate_mass: true,
             manoeuvres: true,
             hand_release_time: HAND_RELEASE_TIME,
+            mass_smoothing_samples: MASS_SMOOTHING,
+            observer: ObserverConfig::default(),
             stop_flag: None,
         }
     }
@@ -275,7 +294,7 @@ pub const GRASP_SPONGE_LATERAL_HALF_SPREAD: f64 = 0.01;
 /// price of a delay. Measured, seeds 0–3: 1 sample (the plain maximum) overestimates the box by
 /// 7–11 % (0.342–0.355 kg); 2 samples: box −0.3 to +5.3 %, cylinder −3 to −6 %, cylinder recovery
 /// 1.30–1.325 s; 4 samples (0.1 s, before 2026-12-14): similar estimates, recovery 1.325–1.375 s.
-const MASS_SMOOTHING: usize = 2;
+pub const MASS_SMOOTHING: usize = 2;
 /// The yaw joints (0-based joint index) that squeeze with their planned torque: q1 yaw and q3
 /// yaw. q2 yaw holds its angle: with three torque-controlled yaw joints the chain around a
 /// round object is a mechanism and walks around it.
@@ -316,6 +335,16 @@ pub struct GraspSummary {
     pub recovery_time: f64,
     /// Largest ‖e_R‖ after the release, before the manoeuvres [rad].
     pub max_attitude_error_after_release: f64,
+    /// Where the recovery time goes: first time ‖e_R‖ ≥ 0.05 rad after the start of the
+    /// hand-over [s] (None: it never left).
+    pub attitude_error_onset: Option<f64>,
+    /// When the largest ‖e_R‖ after the hand-over occurred, from its start [s].
+    pub peak_attitude_error_time: f64,
+    /// When Alg. 2's estimate first reached 90 % of the true object mass, from the start of
+    /// the hand-over [s] (None: never, or estimation off).
+    pub mass_estimate_rise_time: Option<f64>,
+    /// The reading of DRAGON (92)'s weights used ([`GraspOptions::weight_reading`]).
+    pub weight_reading: GraspWeightReading,
     /// Largest CoG position error after the release, before the manoeuvres [m].
     pub max_position_error_after_release: f64,
     /// Mean |τ| of the yaw joints (servo model, true state) while holding the object after the
@@ -366,6 +395,10 @@ impl GraspSummary {
             "contact_joints": self.contact_joints,
             "recovery_time": self.release_time.map(|_| self.recovery_time),
             "max_attitude_error_after_release": self.max_attitude_error_after_release,
+            "attitude_error_onset": self.attitude_error_onset,
+            "peak_attitude_error_time": self.peak_attitude_error_time,
+            "mass_estimate_rise_time": self.mass_estimate_rise_time,
+            "weight_reading": self.weight_reading.name(),
             "max_position_error_after_release": self.max_position_error_after_release,
             "joint_torque_mean": self.joint_torque_mean,
             "planned_joint_torque_thrust": self.planned_joint_torque.0,
@@ -395,6 +428,14 @@ pub fn run_grasp_scenario(
 ) -> Result<GraspSummary, ScenarioError> {
     options.contact.validate()?;
     aerolink_sim::config::non_negative("hand_release_time", options.hand_release_time)?;
+    if options.mass_smoothing_samples == 0 {
+        return Err(ScenarioError::InvalidOption {
+            option: "mass_smoothing_samples",
+            value: 0.0,
+            requirement: "at least 1",
+        });
+    }
+    options.observer.validate()?;
     let q0 = JointAngles::<N>::from_slice(&OPEN_FORM)?;
     let attitude = Matrix3::identity();
     let initial =
@@ -439,7 +480,7 @@ pub fn run_grasp_scenario(
         recent_mass_samples: Vec::new(),
         payload_position: Vector3::zeros(),
     };
-    let object_observer = ObjectObserver::new(model)?;
+    let object_observer = ObjectObserver::new(model, options.observer)?;
     if let Some(l) = logger.as_deref_mut() {
         extra_channels(l)?;
     }
@@ -494,6 +535,13 @@ pub fn run_grasp_scenario(
         contact_joints,
         recovery_time: metrics.recovery_time(&controller),
         max_attitude_error_after_release: metrics.max_attitude_error,
+        attitude_error_onset: metrics.onset(&controller),
+        peak_attitude_error_time: metrics.peak_time(&controller),
+        mass_estimate_rise_time: metrics
+            .mass_rise_time
+            .zip(controller.release_time)
+            .map(|(t, t_r)| t - t_r),
+        weight_reading: options.weight_reading,
         max_position_error_after_release: metrics.max_position_error,
         joint_torque_mean: metrics.torque_sum.map(|s| s / hold),
         planned_joint_torque: planned,

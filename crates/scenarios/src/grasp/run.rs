@@ -292,6 +292,12 @@ impl RunHooks<Simulation<N>> for GraspRun<'_> {
 pub(super) struct GraspMetrics {
     /// Last time ‖e_R‖ ≥ 0.05 rad after the release, before the manoeuvres.
     pub(super) last_unrecovered: Option<f64>,
+    /// First time ‖e_R‖ ≥ 0.05 rad after the release, before the manoeuvres.
+    pub(super) first_unrecovered: Option<f64>,
+    /// When `max_attitude_error` occurred.
+    pub(super) max_attitude_error_at: Option<f64>,
+    /// First time the mass estimate reached 90 % of the true mass.
+    pub(super) mass_rise_time: Option<f64>,
     pub(super) max_attitude_error: f64,
     pub(super) max_position_error: f64,
     pub(super) torque_sum: [f64; 3],
@@ -334,11 +340,20 @@ impl GraspMetrics {
         if let (Some(t_r), Some(object)) = (controller.release_time, object) {
             let time = sim.time();
             if time < t_r + HOLD_AFTER_RELEASE {
-                self.max_attitude_error = self.max_attitude_error.max(e_rot);
+                if e_rot > self.max_attitude_error {
+                    self.max_attitude_error = e_rot;
+                    self.max_attitude_error_at = Some(time);
+                }
                 self.max_position_error = self.max_position_error.max(e_pos);
                 if e_rot >= RECOVERED_ATTITUDE {
                     self.last_unrecovered = Some(time);
+                    self.first_unrecovered.get_or_insert(time);
                 }
+            }
+            if self.mass_rise_time.is_none()
+                && controller.mass_estimate >= 0.9 * sim.world().object_mass(object)
+            {
+                self.mass_rise_time = Some(time);
             }
             // Relative to the grasp centre, from SAG_SETTLE after the release (once the
             // sponges have taken the weight).
@@ -383,6 +398,22 @@ impl GraspMetrics {
 
     pub(super) fn recovery_time(&self, controller: &GraspController) -> f64 {
         match (controller.release_time, self.last_unrecovered) {
+            (Some(t_r), Some(t)) => t - t_r,
+            _ => 0.0,
+        }
+    }
+
+    /// First time ‖e_R‖ ≥ 0.05 rad, from the start of the hand-over [s].
+    pub(super) fn onset(&self, controller: &GraspController) -> Option<f64> {
+        controller
+            .release_time
+            .zip(self.first_unrecovered)
+            .map(|(t_r, t)| t - t_r)
+    }
+
+    /// When the largest ‖e_R‖ occurred, from the start of the hand-over [s] (0 if none).
+    pub(super) fn peak_time(&self, controller: &GraspController) -> f64 {
+        match (controller.release_time, self.max_attitude_error_at) {
             (Some(t_r), Some(t)) => t - t_r,
             _ => 0.0,
         }

@@ -81,3 +81,38 @@ fn a_push_on_the_last_link_is_rejected_by_both_controllers() {
         );
     }
 }
+
+/// Measurement harness for Alg. 1 (not an acceptance): transform and vertical-rhombus with and
+/// without large-thrust avoidance. `cargo test -p aerolink-scenarios --test it
+/// flight_scenarios::alg1_budget -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn alg1_budget() {
+    let handles = [Scenario::Transform, Scenario::VerticalRhombus].map(|scenario| {
+        std::thread::spawn(move || {
+            let mut lines = Vec::new();
+            for on in [false, true] {
+                let mut options = ScenarioOptions::default();
+                options.allocator.large_thrust_avoidance = on;
+                let s = run_scenario(model(), scenario, &options, &mut []).expect("run");
+                lines.push(format!(
+                    "{scenario:?} alg1={on} | {} | rms e_r {:.3?} e_R {:.3?} | max λ {:.2} gap {:.2} step {:.2} | engaged {:?} | sat {:.2}",
+                    s.outcome,
+                    s.rms_e_r,
+                    s.rms_e_rot,
+                    s.max_thrust,
+                    s.max_thrust_gap,
+                    s.max_thrust_step,
+                    s.large_thrust_cycles,
+                    s.saturation_time
+                ));
+            }
+            lines
+        })
+    });
+    for h in handles {
+        for l in h.join().unwrap() {
+            println!("{l}");
+        }
+    }
+}

@@ -191,3 +191,58 @@ fn bad_options_are_refused_with_their_names() {
         .to_string();
     assert!(e.contains("contact radius"), "{e}");
 }
+
+/// Measurement harness for the recovery budget (not an acceptance): prints, per seed, where
+/// the recovery time goes. `cargo test --release -p aerolink-scenarios --test it
+/// grasp_scenarios::recovery_budget -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn recovery_budget() {
+    type Variant = (&'static str, fn(&mut GraspOptions));
+    let variants: [Variant; 4] = [
+        ("release 0 s", |o| o.hand_release_time = 0.0),
+        ("release 0.25 s", |o| o.hand_release_time = 0.25),
+        ("smoothing 1", |o| o.mass_smoothing_samples = 1),
+        ("K_w x2", |o| o.observer.gain *= 2.0),
+    ];
+    for scenario in [GraspScenario::Box, GraspScenario::Cylinder] {
+        for (name, f) in variants {
+            for pair in [[0u64, 1]] {
+                let handles = pair.map(|seed| {
+                    std::thread::spawn(move || {
+                        let model = RobotModel::new(DRAGON_QUAD).unwrap();
+                        let mut options = GraspOptions {
+                            duration: Some(match scenario {
+                                GraspScenario::Box => 11.0,
+                                GraspScenario::Cylinder => 12.0,
+                            }),
+                            ..GraspOptions::default()
+                        };
+                        options.config.seed = seed;
+                        f(&mut options);
+                        (seed, run_grasp_scenario(model, scenario, &options, None).unwrap())
+                    })
+                });
+                for h in handles {
+                    let (seed, s) = h.join().unwrap();
+                    println!(
+                        "{:?} | {name} | {seed} | rec {:.3} | onset {:?} | peak {:.3} at {:.3} | m {:.3} rise {:?} | drift {:.3} slip {} | tau {:.2?} | planned {:.2?} / {:.2?} | f {:.1?}",
+                        scenario,
+                        s.recovery_time,
+                        s.attitude_error_onset,
+                        s.max_attitude_error_after_release,
+                        s.peak_attitude_error_time,
+                        s.mass_estimate,
+                        s.mass_estimate_rise_time,
+                        s.object_drift,
+                        s.object_slipped,
+                        s.joint_torque_mean,
+                        s.planned_joint_torque.0,
+                        s.planned_joint_torque.1,
+                        s.contact_force_mean,
+                    );
+                }
+            }
+        }
+    }
+}

@@ -204,6 +204,10 @@ pub struct AllocationReport {
     pub iterations: usize,
     /// ε_sr chosen by Alg. 1 when it engaged.
     pub sr_damping: Option<f64>,
+    /// ‖λ − λ_tr‖∞ [N]: how far the refined thrusts (after Alg. 1 when it engaged, before the
+    /// thrust limits) lie from the rough ones of stage 1, the gap DRAGON Alg. 1 bounds by Δλ
+    /// (Sec. 3.6.1); 0 for the conventional method.
+    pub thrust_gap: f64,
     /// Whether singularity avoidance moved φ this cycle.
     pub singularity_avoidance: bool,
     /// Roll offset applied to the pivot rotor [rad] (0 when off).
@@ -356,6 +360,7 @@ impl<const N: usize> Allocator<N> {
         }
         // Final command, limits, residual.
         let mut lambda = thrusts_of(&forces);
+        let thrust_gap = max_gap(&lambda, &stage1_lambda);
         let mut phi = work.phi;
         let mut theta = work.theta;
         let mut thrust_clamped = false;
@@ -423,6 +428,7 @@ impl<const N: usize> Allocator<N> {
                     stage2.iterations
                 },
             sr_damping,
+            thrust_gap,
             singularity_avoidance: singularity.engaged,
             roll_offset: singularity.roll_offset,
             tau_min_fixed_phi: feasibility_now.1,
