@@ -166,14 +166,13 @@ impl GraspController {
                     self.phase = Phase::Grasping;
                     self.contact_time = Some(time);
                     self.contact_q = sensors.joints;
-                    let statics =
-                        grasp_statics(
-                &self.model,
-                &kin,
-                &self.ee,
-                self.options.contact_force,
-                self.options.weight_reading,
-            )?;
+                    let statics = grasp_statics(
+                        &self.model,
+                        &kin,
+                        &self.ee,
+                        self.options.contact_force,
+                        self.options.weight_reading,
+                    )?;
                     self.squeeze = if self.options.thrust_grasping {
                         statics.solution.joint_torque
                     } else {
@@ -261,8 +260,8 @@ impl GraspController {
                 self.options.contact_force,
                 self.options.weight_reading,
             )
-                .map(|s| s.centre)
-                .unwrap_or_else(|_| Vector3::zeros());
+            .map(|s| s.centre)
+            .unwrap_or_else(|_| Vector3::zeros());
             if self.mass_estimate > 0.0 {
                 // Alg. 2: every new running maximum updates the model (m_Σ, I_Σ, and the
                 // weight moment that stands for the shifted p_Fi, eq. 19, 20, 29, 49).

@@ -13,9 +13,9 @@
 //!
 //! * squeezes with q1 yaw and q3 yaw current-limited at the planned joint torques τ_q of eq. 90
 //!   (targets 0.15 rad beyond the contact), q2 yaw and the pitch joints hold;
-//! * feeds the internal forces f_in of eq. 93 (‖f_c^ref‖ = 10 N; Table 2's weights in the
-//!   exchanged reading, W1 = 1 on F_in, W2 = 4 on τ_q, [`GraspOptions::weight_reading`], the one
-//!   that reproduces the paper's Sec. 5.4.2 joint torques), recomputed at
+//! * feeds the internal forces f_in of eq. 93 (‖f_c^ref‖ = 10 N; Table 2's weights as printed,
+//!   W1 = 4 on F_in, W2 = 1 on τ_q, or exchanged, the reading that reproduces the paper's
+//!   Sec. 5.4.2 joint torques: [`GraspOptions::weight_reading`]), recomputed at
 //!   every control update from the measured joint and gimbal angles, to the allocator (eq. 73–74);
 //!   with [`GraspOptions::thrust_grasping`] off, f_in = 0 and the joints squeeze alone
 //!   (τ_q = −b, eq. 95);
@@ -201,11 +201,15 @@ pub struct GraspOptions {
     /// Desired contact force ‖f_c^ref‖ [N], default 10.
     pub contact_force: f64,
     /// Which term of DRAGON (92) gets Table 2's weight 4 and which 1, default
-    /// [`GraspWeightReading::Exchanged`] (W1 = E on F_in, W2 = 4 E on τ_q): the reading that
-    /// reproduces the paper's Sec. 5.4.2 joint torques ([4.22, 5.83, 1.4] → [2.95, 3.26, 0.78]
-    /// N m from DRAGON (93) with the paper's b; Table 2 as printed gives [4.09, 5.56, 1.33],
-    /// 3–5 % relief; `docs/src/fidelity.md`, item 1). [`GraspWeightReading::Table2`] is the
-    /// text's reading.
+    /// [`GraspWeightReading::Table2`] (W1 = 4 E on F_in, W2 = E on τ_q, as printed).
+    /// [`GraspWeightReading::Exchanged`] (W1 = E, W2 = 4 E) is the reading that reproduces the
+    /// paper's Sec. 5.4.2 joint torques (DRAGON (93) with the paper's b: [2.92, 3.25, 0.71] vs
+    /// the printed [2.95, 3.26, 0.78] N m; `docs/src/fidelity.md`, item 1), and in the
+    /// simulator it relieves the yaw joints by 44 % (box) / 46 % (cylinder) in sum instead of
+    /// 5 %. It is not the default because, measured 2026-12-17 (seeds 0–1), it leaves the
+    /// box's hold at ‖e_R‖ ≈ 0.05–0.07 rad already before the hand-over, so the box's
+    /// attitude is back within 0.05 rad only 1.9–2.2 s after it (the acceptance is 1.5 s);
+    /// the cylinder passes (recovery 1.325–1.35 s, seeds 0–3).
     pub weight_reading: GraspWeightReading,
     /// Run Alg. 2 and compensate the object, default true.
     pub estimate_mass: bool,
@@ -240,7 +244,7 @@ impl Default for GraspOptions {
             },
             thrust_grasping: true,
             contact_force: CONTACT_FORCE,
-            weight_reading: GraspWeightReading::Exchanged,
+            weight_reading: GraspWeightReading::Table2,
             estimate_mass: true,
             manoeuvres: true,
             hand_release_time: HAND_RELEASE_TIME,

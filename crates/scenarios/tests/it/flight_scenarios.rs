@@ -82,37 +82,41 @@ fn a_push_on_the_last_link_is_rejected_by_both_controllers() {
     }
 }
 
-/// Measurement harness for Alg. 1 (not an acceptance): transform and vertical-rhombus with and
-/// without large-thrust avoidance. `cargo test -p aerolink-scenarios --test it
-/// flight_scenarios::alg1_budget -- --ignored --nocapture`.
+/// Alg. 1 (large-thrust avoidance, DRAGON Sec. 3.6.1, eq. 75–76) in flight: with it on, the
+/// aerial transformation of Fig. 12 and the Fig. 6(c) hover complete, and in every control
+/// cycle the refined thrusts stay within Δλ = 1.5 N (Table 2) of the rough ones of stage 1,
+/// ‖λ − λ_tr‖∞ ≤ Δλ. In the transformation Alg. 1 must have engaged (without it the gap
+/// reaches 12.65 N and one rotor its 30 N limit, measured 2026-12-17, seed 0).
 #[test]
-#[ignore]
-fn alg1_budget() {
+fn large_thrust_avoidance_keeps_the_thrust_gap_within_delta_lambda_in_flight() {
     let handles = [Scenario::Transform, Scenario::VerticalRhombus].map(|scenario| {
         std::thread::spawn(move || {
-            let mut lines = Vec::new();
-            for on in [false, true] {
-                let mut options = ScenarioOptions::default();
-                options.allocator.large_thrust_avoidance = on;
-                let s = run_scenario(model(), scenario, &options, &mut []).expect("run");
-                lines.push(format!(
-                    "{scenario:?} alg1={on} | {} | rms e_r {:.3?} e_R {:.3?} | max λ {:.2} gap {:.2} step {:.2} | engaged {:?} | sat {:.2}",
-                    s.outcome,
-                    s.rms_e_r,
-                    s.rms_e_rot,
-                    s.max_thrust,
-                    s.max_thrust_gap,
-                    s.max_thrust_step,
-                    s.large_thrust_cycles,
-                    s.saturation_time
-                ));
-            }
-            lines
+            let mut options = ScenarioOptions::default();
+            options.allocator.large_thrust_avoidance = true;
+            let s = run_scenario(model(), scenario, &options, &mut []).expect("run");
+            (scenario, options.allocator.thrust_gap_threshold, s)
         })
     });
     for h in handles {
-        for l in h.join().unwrap() {
-            println!("{l}");
+        let (scenario, delta_lambda, s) = h.join().expect("thread");
+        println!(
+            "{scenario:?}: {} | rms e_r {:.3?} e_R {:.3?} | max λ {:.2} gap {:.2} step {:.2} | engaged {:?}",
+            s.outcome,
+            s.rms_e_r,
+            s.rms_e_rot,
+            s.max_thrust,
+            s.max_thrust_gap,
+            s.max_thrust_step,
+            s.large_thrust_cycles
+        );
+        assert!(s.diverged.is_none(), "{scenario:?}: {}", s.outcome);
+        assert!(
+            s.max_thrust_gap <= delta_lambda + 1e-6,
+            "{scenario:?}: gap {} N",
+            s.max_thrust_gap
+        );
+        if scenario == Scenario::Transform {
+            assert!(s.large_thrust_cycles.0 > 0, "Alg. 1 never engaged");
         }
     }
 }

@@ -24,6 +24,8 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
 
 use aerolink_scenarios::grasp::{run_grasp_scenario, GraspOptions, GraspScenario, GraspSummary};
+use aerolink_sim::core::control::grasp::GraspWeightReading;
+use aerolink_sim::core::control::pose::PoseGains;
 use aerolink_sim::core::multilink::{RobotModel, DRAGON_QUAD};
 
 fn run(scenario: GraspScenario, thrust_grasping: bool, duration: f64) -> GraspSummary {
@@ -65,6 +67,27 @@ fn check_acceptance(s: &GraspSummary) {
         s.recovery_time < 1.5,
         "attitude recovered after {} s",
         s.recovery_time
+    );
+    // Sec. 5.4.2: "recovery from this divergence (less than 1 s)" after the object "was
+    // released by human hand": counted from when our hand has let go (the end of its
+    // `hand_release_time` ramp, during which the robot already carries part of the weight).
+    let after_let_go = s.recovery_time - GraspOptions::default().hand_release_time;
+    assert!(
+        after_let_go < 1.0,
+        "recovered {after_let_go} s after the hand let go"
+    );
+    // Where the rest goes: from the peak of ‖e_R‖ (when Alg. 2 has caught up with the weight)
+    // the attitude PID of DRAGON (26) with Table 2's gains decays like e^(−ζ ω_n t),
+    // ζ ω_n = K_T,d / 2 (ω_n² = K_T,p, 2 ζ ω_n = K_T,d), to the 0.05 rad bound.
+    let decay_rate = PoseGains::default().ktau_d.x / 2.0;
+    let predicted = s.peak_attitude_error_time
+        + (s.max_attitude_error_after_release / 0.05).ln().max(0.0) / decay_rate;
+    assert!(
+        (s.recovery_time - predicted).abs() < 0.15,
+        "recovery {} s, peak {} rad at {} s: predicted {predicted} s",
+        s.recovery_time,
+        s.max_attitude_error_after_release,
+        s.peak_attitude_error_time
     );
 }
 
@@ -158,6 +181,53 @@ fn cylinder_is_held_weighed_within_ten_percent_and_attitude_recovers_within_1_5_
     check_seeds_0_to_3(GraspScenario::Cylinder, 28.0);
 }
 
+/// Item 1 of issue 15: with DRAGON (92)'s weights exchanged (W1 = E on F_in, W2 = 4 E on τ_q,
+/// the reading that reproduces Sec. 5.4.2's planned torques) the thrust takes 30–55 % of the
+/// box's yaw joint load (paper, planned: 30 / 44 / 44 %, sum 44 %), measured on the servos
+/// while holding, against the joint-torque-only grasp of the same object.
+#[test]
+fn exchanged_weights_relieve_the_yaw_joints_by_30_to_55_percent() {
+    let model = RobotModel::new(DRAGON_QUAD).unwrap();
+    let run_with = |thrust_grasping: bool| {
+        let options = GraspOptions {
+            duration: Some(11.0),
+            thrust_grasping,
+            weight_reading: GraspWeightReading::Exchanged,
+            ..GraspOptions::default()
+        };
+        run_grasp_scenario(model, GraspScenario::Box, &options, None).unwrap()
+    };
+    let (thrust, joints) = std::thread::scope(|scope| {
+        let t = scope.spawn(|| run_with(true));
+        let j = run_with(false);
+        (t.join().unwrap(), j)
+    });
+    println!("{}", serde_json::to_string(&thrust.to_json()).unwrap());
+    println!("{}", serde_json::to_string(&joints.to_json()).unwrap());
+    for s in [&thrust, &joints] {
+        assert_eq!(s.outcome, "completed");
+        assert!(!s.object_slipped, "{} m", s.object_drift);
+    }
+    let relief = |k: usize| 1.0 - thrust.joint_torque_mean[k] / joints.joint_torque_mean[k];
+    for k in 0..3 {
+        assert!(
+            (0.3..0.55).contains(&relief(k)),
+            "joint {k}: relief {} ({:?} vs {:?})",
+            relief(k),
+            thrust.joint_torque_mean,
+            joints.joint_torque_mean
+        );
+    }
+    let sum = |t: [f64; 3]| t.iter().sum::<f64>();
+    let total = 1.0 - sum(thrust.joint_torque_mean) / sum(joints.joint_torque_mean);
+    assert!((0.3..0.55).contains(&total), "sum relief {total}");
+    // The contact forces stay at the planned squeeze: the thrust carries what the joints no
+    // longer do.
+    for f in thrust.contact_force_mean {
+        assert!((8.0..12.0).contains(&f), "contact force {f} N");
+    }
+}
+
 #[test]
 fn cylinder_thrust_grasp_needs_less_yaw_joint_torque_than_joint_torque_alone() {
     // Up to 3.5 s after the hand-over (no manoeuvres needed for the comparison).
@@ -220,7 +290,10 @@ fn recovery_budget() {
                         };
                         options.config.seed = seed;
                         f(&mut options);
-                        (seed, run_grasp_scenario(model, scenario, &options, None).unwrap())
+                        (
+                            seed,
+                            run_grasp_scenario(model, scenario, &options, None).unwrap(),
+                        )
                     })
                 });
                 for h in handles {
