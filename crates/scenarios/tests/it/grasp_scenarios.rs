@@ -21,6 +21,12 @@
 //! 9.3–9.5 / 9.1–9.2 N; seeds 4–7 (README) hold too. Yaw torques, seed 0, thrust vs joints
 //! alone: box [4.70, 6.44, 2.54] vs [4.89, 6.83, 2.65] N m, cylinder [4.67, 5.51, 1.30] vs
 //! [4.84, 5.87, 1.41] N m.
+//!
+//! Since 2026-12-17 the acceptance also checks Sec. 5.4.2's "recovery less than 1 s" counted
+//! from when the hand has let go (box 0.475–0.55 s, cylinder 0.80–0.825 s), and that the
+//! recovery is the time of the ‖e_R‖ peak plus the decay of the attitude PID with Table 2's
+//! gains to 0.05 rad (within 0.15 s); `exchanged_weights_relieve_the_yaw_joints_by_30_to_55_percent`
+//! pins the relief of DRAGON (92)'s exchanged weight reading (docs/src/fidelity.md, items 1, 4).
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
 
 use aerolink_scenarios::grasp::{run_grasp_scenario, GraspOptions, GraspScenario, GraspSummary};
@@ -277,8 +283,8 @@ fn recovery_budget() {
     ];
     for scenario in [GraspScenario::Box, GraspScenario::Cylinder] {
         for (name, f) in variants {
-            for pair in [[0u64, 1]] {
-                let handles = pair.map(|seed| {
+            {
+                let handles = [0u64, 1].map(|seed| {
                     std::thread::spawn(move || {
                         let model = RobotModel::new(DRAGON_QUAD).unwrap();
                         let mut options = GraspOptions {
