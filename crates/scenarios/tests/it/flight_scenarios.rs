@@ -120,3 +120,32 @@ fn large_thrust_avoidance_keeps_the_thrust_gap_within_delta_lambda_in_flight() {
         }
     }
 }
+
+/// Measurement harness (not an acceptance): Alg. 1 on in the transformation for seeds 1 and 2.
+/// `cargo test -p aerolink-scenarios --test it flight_scenarios::alg1_seeds -- --ignored
+/// --nocapture`.
+#[test]
+#[ignore]
+fn alg1_seeds() {
+    let handles = [1u64, 2].map(|seed| {
+        std::thread::spawn(move || {
+            let mut options = ScenarioOptions::default();
+            options.allocator.large_thrust_avoidance = true;
+            options.config.seed = seed;
+            let s = run_scenario(model(), Scenario::Transform, &options, &mut []).expect("run");
+            format!(
+                "seed {seed}: {} | rms e_r {:.3?} e_R {:.3?} | max λ {:.2} gap {:.2} step {:.2} | engaged {:?}",
+                s.outcome,
+                s.rms_e_r,
+                s.rms_e_rot,
+                s.max_thrust,
+                s.max_thrust_gap,
+                s.max_thrust_step,
+                s.large_thrust_cycles
+            )
+        })
+    });
+    for h in handles {
+        println!("{}", h.join().expect("thread"));
+    }
+}
