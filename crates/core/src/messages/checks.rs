@@ -1,6 +1,5 @@
 //! Field checks shared by the messages' `validate()`: norms, counts, unit quaternions, and the conversions between quaternions and rotation matrices.
 
-#[allow(unused_imports)]
 use super::*;
 
 pub(super) fn norm(v: &[f64]) -> f64 {

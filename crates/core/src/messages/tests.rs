@@ -1,3 +1,4 @@
+//! Compiled only under #[cfg(test)] (declared `#[cfg(test)] mod tests;` in the parent module).
 //! Each check of `validate()` is triggered by exactly the field it names, and the
 //! conversions to and from the core's setpoint agree with an independent rotation.
 #![allow(

@@ -1,6 +1,5 @@
 //! The grasp controller: the phases of the hand-over, the statics of DRAGON (90)–(97) at the contact, the object's wrench observer and Alg. 2.
 
-#[allow(unused_imports)]
 use super::*;
 
 /// Grasp geometry and statics at one measured configuration (CoG frame).

@@ -1,6 +1,5 @@
 //! The grasp scenario's hooks on the one loop: the hand that brings and releases the object, metrics from the true state, log channels.
 
-#[allow(unused_imports)]
 use super::*;
 
 pub(super) fn yaw3(v: &SVector<f64, J>) -> [f64; 3] {

@@ -1,6 +1,5 @@
 //! The plate controller: end-effector feedback DRAGON (169)–(172), the whole-body planner DRAGON (173)–(176) and the reaction-force feed-forward DRAGON (177), on the core's flight controller.
 
-#[allow(unused_imports)]
 use super::*;
 
 /// Phase of the manipulation.

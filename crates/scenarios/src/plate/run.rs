@@ -1,6 +1,5 @@
 //! The plate scenario's hooks on the one loop: the wrench observer, the controller, metrics from the true state, log channels.
 
-#[allow(unused_imports)]
 use super::*;
 
 /// Metrics from the true state.

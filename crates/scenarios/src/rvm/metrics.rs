@@ -1,6 +1,5 @@
 //! Settling of the tip after an impulse (the RVM paper's 2 % criterion), and the Foxglove scene of the bar.
 
-#[allow(unused_imports)]
 use super::*;
 
 /// 2 % settling of the deviation `e` after an impulse that ends at `t0` (started at

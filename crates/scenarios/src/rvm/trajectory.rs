@@ -1,6 +1,5 @@
 //! The ground arm's motion: the rvm-arm-motion root trajectory (minimum jerk) and its inverse kinematics.
 
-#[allow(unused_imports)]
 use super::*;
 
 /// Minimum-jerk profile s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ on [0, 1].

@@ -1,6 +1,5 @@
 //! Building the multibody of the robot from the model: bodies with the model's mass properties, revolute joints, the initial pose.
 
-#[allow(unused_imports)]
 use super::*;
 
 /// Integration and environment settings of a [`RobotWorld`].

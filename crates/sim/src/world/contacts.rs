@@ -1,6 +1,5 @@
 //! Contacts: the sponge-ball end-effectors, free objects held by a hand, supports with friction, and the forces between them (DRAGON Sec. 5.1).
 
-#[allow(unused_imports)]
 use super::*;
 
 /// Collision group of the end-effector balls (they touch only [`OBJECT_GROUP`] bodies).

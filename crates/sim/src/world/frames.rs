@@ -1,6 +1,5 @@
 //! Conversions between the model's f64 nalgebra frames and rapier's f32 glam types, and the model frames of every body at a pose.
 
-#[allow(unused_imports)]
 use super::*;
 
 /// `f64` nalgebra vector → rapier (`f32` glam) vector.

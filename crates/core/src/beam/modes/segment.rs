@@ -1,6 +1,5 @@
 //! One uniform Euler–Bernoulli segment: its basis functions, end displacements and dynamic stiffness (RVM (2)–(4)), and the Wittrick–Williams counts that check no root is skipped.
 
-#[allow(unused_imports)]
 use super::*;
 
 /// Derivatives 0..=3 (rows) of the four basis functions (columns) at ξ on a segment of length

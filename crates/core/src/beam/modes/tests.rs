@@ -1,3 +1,4 @@
+//! Compiled only under #[cfg(test)] (declared `#[cfg(test)] mod tests;` in the parent module).
 //! Frequencies against closed-form and published cantilever values (REFERENCES.md), the
 //! orthogonality of eq. (5) by an independent panel quadrature, and input validation.
 #![allow(

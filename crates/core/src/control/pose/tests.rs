@@ -1,3 +1,4 @@
+//! Compiled only under #[cfg(test)] (declared `#[cfg(test)] mod tests;` in the parent module).
 //! Each test pins one property of eq. 23–30 / 40–44 against an independent computation: the
 //! hover wrench written out by hand, Lee's e_R against a quaternion formula, the D terms
 //! computed by hand, the anti-windup bound, and a closed-loop rigid-body simulation.
