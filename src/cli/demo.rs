@@ -32,7 +32,7 @@ pub struct DemoArgs {
     /// Skip the simulated flights (allocation tables only).
     #[arg(long)]
     pub no_sim: bool,
-    /// Simulated duration of each flight [s] (default: each scenario's own).
+    /// Simulated duration of each flight \[s\] (default: each scenario's own).
     #[arg(long)]
     pub duration: Option<f64>,
 }

@@ -105,15 +105,15 @@ fn export(a: &ExportArgs) -> Result<(), CliError> {
 /// `dragon max-contact-force`.
 #[derive(Debug, Args)]
 pub struct MaxContactArgs {
-    /// Joint angles q = [pitch_1, yaw_1, …] [rad]; default the paper's grasp
+    /// Joint angles q = [pitch_1, yaw_1, …] \[rad\]; default the paper's grasp
     /// `0,1.53,0,π/2,0,1.36` (quad only).
     #[arg(long, allow_hyphen_values = true, value_name = "Q1,Q2,…")]
     joints: Option<String>,
-    /// Object width [m]: the contacts are placed on the axes of the end links, beyond their tips
+    /// Object width \[m\]: the contacts are placed on the axes of the end links, beyond their tips
     /// by the same length, this far apart.
     #[arg(long, allow_hyphen_values = true, default_value_t = 0.1)]
     width: f64,
-    /// f̄: bound of each rotor's lateral internal force [N] (eq. 101); paper Sec. 5.4.1: 10.
+    /// f̄: bound of each rotor's lateral internal force \[N\] (eq. 101); paper Sec. 5.4.1: 10.
     #[arg(long, allow_hyphen_values = true, default_value_t = 10.0)]
     thrust_max: f64,
     /// τ_max: joint torque bound [N m] (eq. 102).
@@ -135,7 +135,7 @@ pub struct MaxContactArgs {
 pub struct OscillationArgs {
     #[command(flatten)]
     robot: RobotArgs,
-    /// Attitude {W}R_{CoG} as roll,pitch,yaw [rad] (Z-Y-X), or `fig6c` (Rx(π/2) Rz(π/4)); default level.
+    /// Attitude {W}R_{CoG} as roll,pitch,yaw \[rad\] (Z-Y-X), or `fig6c` (Rx(π/2) Rz(π/4)); default level.
     #[arg(long, allow_hyphen_values = true, value_name = "R,P,Y")]
     attitude: Option<String>,
     /// Gimbal servo P gain k_φ,p [1/s²] (eq. 13); default 625 (assumed, see README).
@@ -157,7 +157,7 @@ pub struct OscillationArgs {
 /// Options shared by the DRAGON commands.
 #[derive(Debug, Args)]
 pub struct RobotArgs {
-    /// Joint angles q = [pitch_1, yaw_1, …] [rad], comma-separated (2(N−1) values).
+    /// Joint angles q = [pitch_1, yaw_1, …] \[rad\], comma-separated (2(N−1) values).
     #[arg(long, allow_hyphen_values = true, value_name = "Q1,Q2,…")]
     pub joints: String,
     /// Robot description file (TOML, see models/dragon_quad.toml, or URDF by its `.urdf` name,
@@ -217,10 +217,10 @@ pub struct AllocateArgs {
 pub struct FeasibilityArgs {
     #[command(flatten)]
     robot: RobotArgs,
-    /// Fixed roll angles φ [rad] for f'_min, τ'_min; default: the hover allocation's φ.
+    /// Fixed roll angles φ \[rad\] for f'_min, τ'_min; default: the hover allocation's φ.
     #[arg(long, allow_hyphen_values = true, value_name = "PHI1,…")]
     phi: Option<String>,
-    /// Attitude {W}R_{CoG} as roll,pitch,yaw [rad] (Z-Y-X) or `fig6c`, for gravity and "up"; default level.
+    /// Attitude {W}R_{CoG} as roll,pitch,yaw \[rad\] (Z-Y-X) or `fig6c`, for gravity and "up"; default level.
     #[arg(long, allow_hyphen_values = true, value_name = "R,P,Y")]
     attitude: Option<String>,
 }
@@ -230,7 +230,7 @@ pub struct FeasibilityArgs {
 pub struct HoverArgs {
     #[command(flatten)]
     robot: RobotArgs,
-    /// Attitude {W}R_{CoG} as roll,pitch,yaw [rad] (Z-Y-X), or `fig6c` (Rx(π/2) Rz(π/4)); default level.
+    /// Attitude {W}R_{CoG} as roll,pitch,yaw \[rad\] (Z-Y-X), or `fig6c` (Rx(π/2) Rz(π/4)); default level.
     #[arg(long, allow_hyphen_values = true, value_name = "R,P,Y")]
     attitude: Option<String>,
     /// Allocation method.

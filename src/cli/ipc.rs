@@ -74,7 +74,7 @@ pub struct ServeArgs {
     /// Pace the simulation at X simulated seconds per wall second (default: as fast as it runs).
     #[arg(long, value_name = "X", allow_hyphen_values = true)]
     pub rate: Option<f64>,
-    /// Simulated duration [s] (default: the scenario's).
+    /// Simulated duration \[s\] (default: the scenario's).
     #[arg(long, allow_hyphen_values = true)]
     pub duration: Option<f64>,
     /// Hold the last valid pose when no setpoint was accepted for this long [s, wall clock].
@@ -83,7 +83,7 @@ pub struct ServeArgs {
     /// Reject setpoints older than this at receipt [s, monotonic clock].
     #[arg(long, default_value_t = 0.5, allow_hyphen_values = true)]
     pub max_age: f64,
-    /// Before starting the simulation, wait up to this long [s] for a first valid setpoint
+    /// Before starting the simulation, wait up to this long \[s\] for a first valid setpoint
     /// (publishing `waiting` states meanwhile).
     #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
     pub wait_for_setpoint: Option<f64>,
@@ -99,7 +99,7 @@ pub struct ServeArgs {
     /// Seed of the sensor noise.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Control rate [Hz] (default 40).
+    /// Control rate \[Hz\] (default 40).
     #[arg(long, allow_hyphen_values = true)]
     pub control_rate: Option<f64>,
 }
@@ -189,28 +189,28 @@ pub struct SendArgs {
     /// Robot name of the services.
     #[arg(long, default_value = DEFAULT_ROBOT)]
     pub name: String,
-    /// Desired CoG position x,y,z in the world frame [m].
+    /// Desired CoG position x,y,z in the world frame \[m\].
     #[arg(long, allow_hyphen_values = true)]
     pub position: String,
-    /// Desired yaw of the CoG frame about world z [rad] (roll = pitch = 0).
+    /// Desired yaw of the CoG frame about world z \[rad\] (roll = pitch = 0).
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub yaw: f64,
     /// Desired CoG velocity x,y,z [m/s].
     #[arg(long, allow_hyphen_values = true)]
     pub velocity: Option<String>,
-    /// Joint targets pitch_1,yaw_1,…,pitch_3,yaw_3 [rad] (6 values for the quad).
+    /// Joint targets pitch_1,yaw_1,…,pitch_3,yaw_3 \[rad\] (6 values for the quad).
     #[arg(long, allow_hyphen_values = true)]
     pub joints: Option<String>,
     /// Sequence number (default: the monotonic clock in ns, which always increases).
     #[arg(long)]
     pub seq: Option<u64>,
-    /// Stamp the setpoint this many seconds in the past (to try the max-age rule) [s].
+    /// Stamp the setpoint this many seconds in the past (to try the max-age rule) \[s\].
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub age: f64,
     /// Number of setpoints to send (0 = until killed).
     #[arg(long, default_value_t = 1)]
     pub repeat: u64,
-    /// Interval between repeated setpoints [s].
+    /// Interval between repeated setpoints \[s\].
     #[arg(long, default_value_t = 0.02, allow_hyphen_values = true)]
     pub interval: f64,
     /// Seconds to wait for the robot (subscriber, then verdict); 0 = send without waiting.
@@ -361,7 +361,7 @@ pub struct WatchArgs {
     /// Stop after K samples (0 = until Ctrl-C or --timeout).
     #[arg(long, default_value_t = 0)]
     pub count: u64,
-    /// Give up when no sample arrives for this long [s] (exit code 1).
+    /// Give up when no sample arrives for this long \[s\] (exit code 1).
     #[arg(long, default_value_t = 10.0, allow_hyphen_values = true)]
     pub timeout: f64,
 }

@@ -3,8 +3,8 @@
 //!
 //! The bar comes from `--bar FILE` (TOML, see `models/rvm_paper_bar.toml`) or the built-in
 //! default (the paper's 2 m aluminium bar with two modules of assumed mass and inertia).
-//! `--modules x:m:I[:θ],…` replaces the file's modules (position [m], mass [kg], inertia
-//! [kg m²], optional thrust angle [rad]).
+//! `--modules x:m:I[:θ],…` replaces the file's modules (position \[m\], mass \[kg\], inertia
+//! [kg m²], optional thrust angle \[rad\]).
 
 use std::path::PathBuf;
 
@@ -78,7 +78,7 @@ pub struct PlaceArgs {
     /// Metric to report.
     #[arg(long, value_enum, default_value_t = MetricArg::Det)]
     metric: MetricArg,
-    /// Grid step [m].
+    /// Grid step \[m\].
     #[arg(long, default_value_t = 0.005, allow_hyphen_values = true)]
     step: f64,
     /// Gramian used by the metric.
@@ -87,7 +87,7 @@ pub struct PlaceArgs {
     /// State coordinates of the gramian.
     #[arg(long, value_enum, default_value_t = CoordinatesArg::State)]
     coordinates: CoordinatesArg,
-    /// Upper end of the admissible range [m] (replaces the file's max_position).
+    /// Upper end of the admissible range \[m\] (replaces the file's max_position).
     #[arg(long)]
     max_position: Option<f64>,
     /// Write the whole map (l1,…,lK,det,trace) as CSV to FILE (.json for JSON).
@@ -103,7 +103,7 @@ pub struct PlaceArgs {
 pub struct FeedforwardArgs {
     #[command(flatten)]
     bar: BarArgs,
-    /// Bar angle above the horizontal [rad].
+    /// Bar angle above the horizontal \[rad\].
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     angle: f64,
     /// Gravity [m/s²].
@@ -127,13 +127,13 @@ pub struct LqrArgs {
 /// `rvm design`.
 #[derive(Debug, Args)]
 pub struct DesignArgs {
-    /// Maximum rotor distance r_max [m] (paper: 0.15).
+    /// Maximum rotor distance r_max \[m\] (paper: 0.15).
     #[arg(long, default_value_t = DesignOptions::default().r_max)]
     r_max: f64,
-    /// Rotor moment-to-thrust ratio γ [m] (assumed; the paper gives no value).
+    /// Rotor moment-to-thrust ratio γ \[m\] (assumed; the paper gives no value).
     #[arg(long, default_value_t = DesignOptions::default().gamma, allow_hyphen_values = true)]
     gamma: f64,
-    /// Minimum airflow-axis distance d_aero [m] (assumed).
+    /// Minimum airflow-axis distance d_aero \[m\] (assumed).
     #[arg(long, default_value_t = DesignOptions::default().d_aero)]
     d_aero: f64,
     /// Multi-start count.

@@ -48,7 +48,7 @@ pub struct SimArgs {
     /// scenarios always use proposed, the rvm-* scenarios have their own).
     #[arg(long, value_enum)]
     pub controller: Option<ControllerArg>,
-    /// Simulated duration [s] (default: the scenario's).
+    /// Simulated duration \[s\] (default: the scenario's).
     #[arg(long, allow_hyphen_values = true)]
     pub duration: Option<f64>,
     /// Seed of the sensor noise.
@@ -63,10 +63,10 @@ pub struct SimArgs {
     /// Gimbal roll servo D gain k_φ,d [1/s] (eq. 13).
     #[arg(long, allow_hyphen_values = true)]
     pub servo_kd: Option<f64>,
-    /// Control rate [Hz] (default 40).
+    /// Control rate \[Hz\] (default 40).
     #[arg(long, allow_hyphen_values = true)]
     pub rate: Option<f64>,
-    /// Physics step [s] (default 0.001).
+    /// Physics step \[s\] (default 0.001).
     #[arg(long, allow_hyphen_values = true)]
     pub dt: Option<f64>,
     /// Enable Alg. 1 (large-thrust avoidance).
@@ -78,7 +78,7 @@ pub struct SimArgs {
     /// rvm-* scenarios: RVM control on (feed-forward + LQR) or off (default on).
     #[arg(long, value_enum)]
     pub rvm: Option<super::rvm_sim::RvmSwitch>,
-    /// rvm-* scenarios: module positions along the bar [m], comma-separated (default 1.15,1.95).
+    /// rvm-* scenarios: module positions along the bar \[m\], comma-separated (default 1.15,1.95).
     #[arg(long, value_name = "X1,X2,...")]
     pub modules: Option<String>,
     /// rvm-* scenarios: number of rigid bar segments (default 20).

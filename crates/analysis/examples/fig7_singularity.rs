@@ -93,7 +93,7 @@ fn stage1(model: &RobotModel<4>) -> Res<(Kinematics<4>, [f64; 4])> {
 }
 
 /// Eq. 87–89 generalised: the rolls of the rotors in `fixes` (0-based index, signed offset
-/// from φ_des [rad]) fixed, the others re-allocated by the public stage-1 solver.
+/// from φ_des \[rad\]) fixed, the others re-allocated by the public stage-1 solver.
 fn avoid_fixed(model: &RobotModel<4>, fixes: &[(usize, f64)]) -> Res<(f64, f64, [f64; 4], f64)> {
     let params = model.params();
     let (mut kin, _) = stage1(model)?;

@@ -11,9 +11,9 @@ use aerolink_core::multilink::{JointAngles, RobotModel, DRAGON_QUAD};
 const N: usize = 4;
 const M: usize = 12;
 const J: usize = 6;
-/// ‖f_c^ref‖ of Sec. 5.4.2 [N].
+/// ‖f_c^ref‖ of Sec. 5.4.2 \[N\].
 const FORCE: f64 = 10.0;
-/// Sponge-ball centres beyond the link tips (grasp scenarios) [m].
+/// Sponge-ball centres beyond the link tips (grasp scenarios) \[m\].
 const TIP: f64 = 0.03;
 /// Paper, Sec. 5.4.2: yaw torques joint-only and with the thrust [N m].
 const PAPER_JOINT_ONLY: [f64; 3] = [4.22, 5.83, 1.4];

@@ -430,7 +430,7 @@ pub fn beta_estimate(total_mass: f64, gravity: f64, link_length: f64) -> Result<
 }
 
 /// The bound of eq. 168, `c I_φ ≤ I_φ N_r / (m_Σ g L)` (= `I_φ N_r β` with β of eq. 167)
-/// [s²]. Errors on non-positive mass, gravity, link length, a negative `i_phi` or no rotors.
+/// \[s²\]. Errors on non-positive mass, gravity, link length, a negative `i_phi` or no rotors.
 pub fn c_i_phi_bound(
     i_phi: f64,
     rotor_count: usize,
@@ -487,7 +487,7 @@ pub struct StabilityReport {
     /// Damping margin `k_φd − k'` of G(s) (eq. 38) [1/s]; the conventional actuator loop is
     /// stable iff it is positive (with k_φp > 0).
     pub margin: f64,
-    /// The coupling c I_φ used for eq. 162–163 [s²].
+    /// The coupling c I_φ used for eq. 162–163 \[s²\].
     pub c_i_phi: f64,
     /// G(s) of eq. 38 (conventional method, actuator with D term through φ) is stable.
     pub conventional_actuator_stable: bool,

@@ -100,7 +100,7 @@ impl SetpointSender {
     }
 
     /// Sends a CoG setpoint: `position` (world, m), `attitude` {W}R_{CoG}^des (3, 3, default
-    /// level), `velocity` [m/s], `angular_velocity` [rad/s], joint targets `joints` (6,) [rad].
+    /// level), `velocity` [m/s], `angular_velocity` [rad/s], joint targets `joints` (6,) \[rad\].
     /// Returns the number of receivers it reached.
     #[pyo3(signature = (position, attitude=None, *, velocity=None, angular_velocity=None, joints=None))]
     fn publish(
@@ -170,7 +170,7 @@ impl SetpointReceiver {
         })
     }
 
-    /// The next setpoint within `timeout` [s] as a dict (`sequence`, `timestamp_ns`,
+    /// The next setpoint within `timeout` \[s\] as a dict (`sequence`, `timestamp_ns`,
     /// `position`, `velocity`, `attitude_wxyz`, `angular_velocity`, `joints` or None), or
     /// None when nothing arrived.
     #[pyo3(signature = (timeout=1.0))]

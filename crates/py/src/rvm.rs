@@ -76,7 +76,7 @@ pub struct Bar {
 pub struct Modes {
     /// Natural frequencies ω_i [rad/s], shape (m,).
     pub omega: Py<PyArray1<f64>>,
-    /// Natural frequencies ω_i / 2π [Hz], shape (m,).
+    /// Natural frequencies ω_i / 2π \[Hz\], shape (m,).
     pub frequencies_hz: Py<PyArray1<f64>>,
     /// Dimensionless roots β_i l_f, shape (m,) (bare cantilever: 1.8751, 4.6941, 7.8548, …).
     pub beta_l: Py<PyArray1<f64>>,
@@ -118,24 +118,24 @@ pub struct Lqr {
 /// Gravity feed-forward of Sec. IV-A.
 #[pyclass(module = "aerolink.rvm", frozen, get_all)]
 pub struct Feedforward {
-    /// Thrusts λ_m per module [N], shape (K,).
+    /// Thrusts λ_m per module \[N\], shape (K,).
     pub thrusts: Py<PyArray1<f64>>,
     /// Equilibrium modal deflection δ_e, shape (m,).
     pub delta_e: Py<PyArray1<f64>>,
-    /// Tip deflection without thrust [m] (linear modal model).
+    /// Tip deflection without thrust \[m\] (linear modal model).
     pub tip_before: f64,
-    /// Tip deflection with the feed-forward [m].
+    /// Tip deflection with the feed-forward \[m\].
     pub tip_after: f64,
 }
 
 /// Optimal placement (grid search then pattern-search refinement).
 #[pyclass(module = "aerolink.rvm", frozen, get_all)]
 pub struct Placement {
-    /// Refined optimal positions [m], shape (count,).
+    /// Refined optimal positions \[m\], shape (count,).
     pub positions: Py<PyArray1<f64>>,
     /// Metric at the refined optimum.
     pub value: f64,
-    /// Best grid positions [m], shape (count,).
+    /// Best grid positions \[m\], shape (count,).
     pub grid_positions: Py<PyArray1<f64>>,
     /// Metric at the best grid point.
     pub grid_value: f64,
@@ -148,13 +148,13 @@ pub struct Placement {
 /// An RVM design (eq. 1–4): rotor positions r_i and thrust directions u_i in the module frame.
 #[pyclass(module = "aerolink.rvm", frozen, get_all)]
 pub struct ModuleDesign {
-    /// Rotor positions r_1, r_2 [m], shape (2, 3).
+    /// Rotor positions r_1, r_2 \[m\], shape (2, 3).
     pub r: Py<PyArray2<f64>>,
     /// Unit thrust directions u_1, u_2, shape (2, 3).
     pub u: Py<PyArray2<f64>>,
     /// Objective (u₁ × u₂) · e_y (eq. 1).
     pub objective: f64,
-    /// Distance between the airflow axes [m].
+    /// Distance between the airflow axes \[m\].
     pub airflow_distance: f64,
     /// Largest constraint residual (eq. 2–4).
     pub max_residual: f64,
@@ -224,9 +224,9 @@ impl Bar {
 #[pymethods]
 impl Bar {
     /// A bar of rectangular section (bending across `thickness`) clamped at x = 0, with
-    /// `modules` as rows (position [m], mass [kg], rotary inertia [kg m²][, thrust angle
-    /// [rad]]). Damping: `damping_ratio` ζ for every mode, or Rayleigh `rayleigh_alpha` [1/s]
-    /// and `rayleigh_beta` [s] (default α = 0.05, β = 0 as the built-in bar). Defaults: the
+    /// `modules` as rows (position \[m\], mass \[kg\], rotary inertia [kg m²][, thrust angle
+    /// \[rad\]]). Damping: `damping_ratio` ζ for every mode, or Rayleigh `rayleigh_alpha` [1/s]
+    /// and `rayleigh_beta` \[s\] (default α = 0.05, β = 0 as the built-in bar). Defaults: the
     /// paper's 2 m aluminium bar (Sec. V).
     #[new]
     #[pyo3(signature = (length=2.0, youngs_modulus=70e9, density=2700.0, width=0.040, thickness=0.003, *, modes=2, damping_ratio=None, rayleigh_alpha=None, rayleigh_beta=None, max_position=None, modules=None))]
@@ -320,7 +320,7 @@ impl Bar {
         Ok(Self { spec })
     }
 
-    /// Length l_f [m].
+    /// Length l_f \[m\].
     #[getter]
     fn length(&self) -> f64 {
         self.spec.bar.length
@@ -344,7 +344,7 @@ impl Bar {
         self.spec.modes
     }
 
-    /// Upper end of the admissible module range [m].
+    /// Upper end of the admissible module range \[m\].
     #[getter]
     fn max_position(&self) -> f64 {
         self.spec.max_position
@@ -439,7 +439,7 @@ impl Bar {
         Ok(mat_array(py, &w))
     }
 
-    /// Grid positions l = step, 2·step, … ≤ max_position [m] of the placement map's axes.
+    /// Grid positions l = step, 2·step, … ≤ max_position \[m\] of the placement map's axes.
     #[pyo3(signature = (step=0.005, max_position=None))]
     fn placement_grid(
         &self,
@@ -593,7 +593,7 @@ impl Bar {
     }
 
     /// Gravity feed-forward (Sec. IV-A): module thrusts that cancel the static deflection of
-    /// the bar at `angle` above the horizontal [rad], gravity [m/s²].
+    /// the bar at `angle` above the horizontal \[rad\], gravity [m/s²].
     #[pyo3(signature = (angle=0.0, gravity=aerolink_core::beam::feedforward::STANDARD_GRAVITY))]
     fn feedforward(&self, py: Python<'_>, angle: f64, gravity: f64) -> PyResult<Feedforward> {
         if self.spec.modules.is_empty() {

@@ -72,45 +72,45 @@ pub struct SimResult {
     pub controller: String,
     /// `completed`, `diverged: …`, `controller failed: …` or `interrupted`.
     pub outcome: String,
-    /// Time of the divergence or controller failure [s], None when it completed.
+    /// Time of the divergence or controller failure \[s\], None when it completed.
     pub diverged: Option<f64>,
-    /// RMS position error e_r per axis [m], shape (3,).
+    /// RMS position error e_r per axis \[m\], shape (3,).
     pub rms_e_r: Py<PyArray1<f64>>,
-    /// RMS attitude error e_R per axis [rad], shape (3,).
+    /// RMS attitude error e_R per axis \[rad\], shape (3,).
     pub rms_e_rot: Py<PyArray1<f64>>,
     /// RMS gimbal roll rate φ̇ [rad/s].
     pub gimbal_rate_rms: f64,
     /// Gyro power in the bands 0–1, 1–5, 5–10, 10–20, 20–50 Hz [(rad/s)²].
     pub gyro_band_power: Py<PyArray1<f64>>,
-    /// Largest thrust [N].
+    /// Largest thrust \[N\].
     pub max_thrust: f64,
-    /// Time with a thrust at a limit [s].
+    /// Time with a thrust at a limit \[s\].
     pub saturation_time: f64,
-    /// Largest ‖e_r‖ after the settle time [m].
+    /// Largest ‖e_r‖ after the settle time \[m\].
     pub max_position_error: f64,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub sim_time: f64,
-    /// Wall-clock time [s].
+    /// Wall-clock time \[s\].
     pub wall_time: f64,
-    /// Time of each controller update [s], shape (T,).
+    /// Time of each controller update \[s\], shape (T,).
     pub time: Py<PyArray1<f64>>,
     /// Gyro reading (root link, own axes, with noise) [rad/s], shape (T, 3).
     pub gyro: Py<PyArray2<f64>>,
     /// True root-link angular velocity [rad/s], shape (T, 3).
     pub angular_velocity: Py<PyArray2<f64>>,
-    /// True gimbal roll angles φ [rad], shape (T, 4).
+    /// True gimbal roll angles φ \[rad\], shape (T, 4).
     pub phi: Py<PyArray2<f64>>,
-    /// True gimbal pitch angles θ [rad], shape (T, 4).
+    /// True gimbal pitch angles θ \[rad\], shape (T, 4).
     pub theta: Py<PyArray2<f64>>,
-    /// Commanded φ [rad], shape (T, 4).
+    /// Commanded φ \[rad\], shape (T, 4).
     pub phi_command: Py<PyArray2<f64>>,
-    /// Commanded θ [rad], shape (T, 4).
+    /// Commanded θ \[rad\], shape (T, 4).
     pub theta_command: Py<PyArray2<f64>>,
-    /// Commanded thrusts λ [N], shape (T, 4).
+    /// Commanded thrusts λ \[N\], shape (T, 4).
     pub thrust: Py<PyArray2<f64>>,
-    /// True joint angles q [rad], shape (T, 6).
+    /// True joint angles q \[rad\], shape (T, 6).
     pub joints: Py<PyArray2<f64>>,
-    /// True CoG position (world) [m], shape (T, 3).
+    /// True CoG position (world) \[m\], shape (T, 3).
     pub cog_position: Py<PyArray2<f64>>,
     /// The metrics as a dict (the same keys as `aerolink sim --json`).
     pub metrics: Py<PyDict>,
@@ -145,9 +145,9 @@ fn json_dict(py: Python<'_>, json_text: String) -> PyResult<Py<PyDict>> {
 
 /// Runs `scenario` (`"hover"`, `"transform"` (Fig. 12), `"vertical-rhombus"` (Fig. 6(c)/15)
 /// or `"disturbance"`) with `controller` (`"proposed"`, `"conventional"`, `"paper"`) for
-/// `duration` [s] (default the scenario's) with noise `seed`; optional MCAP log `mcap`
+/// `duration` \[s\] (default the scenario's) with noise `seed`; optional MCAP log `mcap`
 /// (Foxglove), gimbal roll servo gains `servo_kp` [1/s²], `servo_kd` [1/s] (eq. 13), control
-/// `rate` [Hz]. The GIL is released during the run.
+/// `rate` \[Hz\]. The GIL is released during the run.
 #[pyfunction]
 #[pyo3(signature = (scenario, controller="proposed", duration=None, seed=0, *, mcap=None, servo_kp=None, servo_kd=None, rate=None, large_thrust_avoidance=false))]
 #[allow(clippy::too_many_arguments)] // reason: Python keyword arguments
@@ -250,7 +250,7 @@ fn run(
 
 /// Runs a manipulation scenario of the DRAGON paper (Sec. 5.3–5.4): `"grasp-box"`,
 /// `"grasp-cylinder"` (thrust grasp, Alg. 2, transport) or `"push-plate-side"`,
-/// `"push-plate-bottom"` (eq. 169–177 with the planner of eq. 173–176) for `duration` [s]
+/// `"push-plate-bottom"` (eq. 169–177 with the planner of eq. 173–176) for `duration` \[s\]
 /// (default the scenario's) with noise `seed`, optional MCAP log `mcap`. Returns the summary as
 /// a dict, the same keys as `aerolink sim <scenario> --json` (`mass_estimate`,
 /// `recovery_time`, `joint_torque_mean`, `object_slipped`, `final_orientation_error`,

@@ -18,7 +18,7 @@ pub const SIM_P: f64 = 50.0;
 pub const SIM_D: f64 = 0.0;
 /// URDF joint damping of gimbal{i}_roll (`gazebo_damping`) [N m s/rad].
 pub const URDF_DAMPING: f64 = 0.1;
-/// The paper-era controller's rate (the whole attitude loop and the servo commands) [Hz].
+/// The paper-era controller's rate (the whole attitude loop and the servo commands) \[Hz\].
 pub const CONTROL_RATE: f64 = 40.0;
 
 /// Inertia of everything distal to gimbal{i}_roll about its axis (x of the roll frame), from
@@ -147,7 +147,7 @@ pub struct AttitudeLoop {
     pub k_tau_i: f64,
     /// Attitude D gain k_τd [1/s].
     pub k_tau_d: f64,
-    /// c I_φ [s²] (eq. 157, 168): roll inertia coupling, c = Σ γ_i β_i [rad/(N m)].
+    /// c I_φ \[s²\] (eq. 157, 168): roll inertia coupling, c = Σ γ_i β_i [rad/(N m)].
     pub c_i_phi: f64,
 }
 

@@ -3,19 +3,19 @@
 //!
 //! ```toml
 //! [bar]
-//! length = 2.0            # l_f [m]
-//! youngs_modulus = 70e9   # E [Pa]
+//! length = 2.0            # l_f \[m\]
+//! youngs_modulus = 70e9   # E \[Pa\]
 //! density = 2700.0        # ρ [kg/m³]
-//! width = 0.040           # [m] (or second_moment [m⁴] and area [m²])
-//! thickness = 0.003       # [m]
+//! width = 0.040           # \[m\] (or second_moment \[m⁴\] and area \[m²\])
+//! thickness = 0.003       # \[m\]
 //! modes = 4
-//! damping_ratio = 0.01    # or rayleigh_alpha [1/s] and rayleigh_beta [s]
+//! damping_ratio = 0.01    # or rayleigh_alpha [1/s] and rayleigh_beta \[s\]
 //! max_position = 2.0      # modules stay in (0, max_position], default length
 //! [[module]]
-//! position = 1.15         # [m]
-//! mass = 0.25             # [kg]
+//! position = 1.15         # \[m\]
+//! mass = 0.25             # \[kg\]
 //! inertia = 2e-3          # [kg m²]
-//! thrust_angle = 0.0      # [rad], default 0 = normal to the bar
+//! thrust_angle = 0.0      # \[rad\], default 0 = normal to the bar
 //! ```
 
 use std::path::Path;

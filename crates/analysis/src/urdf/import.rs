@@ -17,9 +17,9 @@ use super::naming::ImportOptions;
 use super::tree::Tree;
 use crate::model_file::AnyRobot;
 
-/// Built-in quad's rotor mass [kg] (DRAGON (15); INFERRED in dragon_quad.json).
+/// Built-in quad's rotor mass \[kg\] (DRAGON (15); INFERRED in dragon_quad.json).
 const DEFAULT_ROTOR_MASS: f64 = 0.193;
-/// Built-in quad's rotor arm [m] (DRAGON (15)).
+/// Built-in quad's rotor arm \[m\] (DRAGON (15)).
 const DEFAULT_ROTOR_ARM: f64 = 0.1115;
 
 /// A URDF read into the core's parameters, with what the importer did.

@@ -11,7 +11,7 @@ use nalgebra::{Matrix3, Vector3};
 pub(crate) struct Pose {
     /// Rotation.
     pub r: Matrix3<f64>,
-    /// Translation [m].
+    /// Translation \[m\].
     pub p: Vector3<f64>,
 }
 

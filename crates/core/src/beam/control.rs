@@ -11,7 +11,7 @@ use crate::Error;
 pub struct VibrationController<const M: usize, const K: usize, const S: usize> {
     /// LQR gain K_lqr for u = −K_lqr x̃ in the state x = [δ̇; δ] of eq. (10).
     pub gain: SMatrix<f64, K, S>,
-    /// Feed-forward thrusts λ_ff [N] (Sec. IV-A).
+    /// Feed-forward thrusts λ_ff \[N\] (Sec. IV-A).
     pub feedforward: SVector<f64, K>,
     /// Equilibrium modal deflection δ_e.
     pub delta_e: SVector<f64, M>,
@@ -40,7 +40,7 @@ impl<const M: usize, const K: usize, const S: usize> VibrationController<M, K, S
         })
     }
 
-    /// Thrusts λ_m = λ_ff − K_lqr [δ̇; δ − δ_e] [N] for the measured modal state.
+    /// Thrusts λ_m = λ_ff − K_lqr [δ̇; δ − δ_e] \[N\] for the measured modal state.
     pub fn thrusts(
         &self,
         delta_dot: &SVector<f64, M>,

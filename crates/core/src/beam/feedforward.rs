@@ -14,19 +14,19 @@ pub const STANDARD_GRAVITY: f64 = 9.80665;
 /// The feed-forward solution for a bar at a given angle.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GravityFeedforward<const M: usize, const K: usize> {
-    /// Thrusts λ_m [N] of the modules (minimum 2-norm among all that zero the tip deflection).
+    /// Thrusts λ_m \[N\] of the modules (minimum 2-norm among all that zero the tip deflection).
     pub thrusts: SVector<f64, K>,
     /// Equilibrium modal deflection δ_e [√kg·m].
     pub delta_e: SVector<f64, M>,
     /// Modal gravity force g_δ [N/√kg… per mode] (eq. 7, on the left-hand side).
     pub gravity_force: SVector<f64, M>,
-    /// Tip deflection of the linear modal model without thrust, −Φ(l_f) K⁻¹ g_δ [m].
+    /// Tip deflection of the linear modal model without thrust, −Φ(l_f) K⁻¹ g_δ \[m\].
     pub tip_before: f64,
-    /// Tip deflection with the feed-forward thrusts, Φ(l_f) δ_e [m] (0 up to rounding).
+    /// Tip deflection with the feed-forward thrusts, Φ(l_f) δ_e \[m\] (0 up to rounding).
     pub tip_after: f64,
 }
 
-/// Sec. IV-A feed-forward for the bar pitched by `bar_angle` [rad] above the horizontal, under
+/// Sec. IV-A feed-forward for the bar pitched by `bar_angle` \[rad\] above the horizontal, under
 /// `gravity` [m/s²]: g_δ = g cos(angle) (ρA ∫ Φᵀ dx + Σ m_k Φ(l_k)ᵀ).
 pub fn gravity_feedforward<const M: usize, const K: usize>(
     beam: &ModalBeam<M, K>,

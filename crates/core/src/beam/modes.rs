@@ -90,7 +90,7 @@ pub struct ModalBeam<const M: usize, const K: usize> {
     tip: Node,
     wavenumber: [f64; M],
     omega: [f64; M],
-    /// Segment coefficients per mode: `segments[i][s]` for segments ending at inner node s.
+    /// Segment coefficients per mode: `segments[i]\[s\]` for segments ending at inner node s.
     segments: [[Vector4<f64>; K]; M],
     /// Coefficients of the last segment (ending at l_f) per mode.
     last_segment: [Vector4<f64>; M],
@@ -618,7 +618,7 @@ impl<const M: usize, const K: usize> ModalBeam<M, K> {
         SVector::from_column_slice(&self.omega)
     }
 
-    /// Natural frequencies f_i = ω_i / 2π [Hz].
+    /// Natural frequencies f_i = ω_i / 2π \[Hz\].
     pub fn frequencies_hz(&self) -> SVector<f64, M> {
         self.omega() / (2.0 * core::f64::consts::PI)
     }

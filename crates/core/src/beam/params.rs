@@ -6,15 +6,15 @@ use crate::Error;
 /// A uniform Euler–Bernoulli bar clamped at x = 0 (the arm's end-effector), free at `length`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BarParams {
-    /// Young's modulus E [Pa], > 0.
+    /// Young's modulus E \[Pa\], > 0.
     pub youngs_modulus: f64,
-    /// Second moment of area I of the section about the bending axis [m⁴], > 0.
+    /// Second moment of area I of the section about the bending axis \[m⁴\], > 0.
     pub second_moment: f64,
     /// Density ρ [kg/m³], > 0.
     pub density: f64,
-    /// Cross-section area A [m²], > 0.
+    /// Cross-section area A \[m²\], > 0.
     pub area: f64,
-    /// Length l_f [m], > 0.
+    /// Length l_f \[m\], > 0.
     pub length: f64,
 }
 
@@ -85,13 +85,13 @@ impl BarParams {
 /// (Sec. III-A jump conditions).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RvmModule {
-    /// Attachment position l_j along the bar [m], in (0, l_f].
+    /// Attachment position l_j along the bar \[m\], in (0, l_f].
     pub position: f64,
-    /// Mass m_{m,j} [kg], ≥ 0.
+    /// Mass m_{m,j} \[kg\], ≥ 0.
     pub mass: f64,
     /// Rotary inertia 𝓘_{m,j} about the bending axis [kg m²], ≥ 0.
     pub inertia: f64,
-    /// Thrust direction θ_{t,j}^L relative to the bar normal [rad]; 0 = thrust normal to the bar
+    /// Thrust direction θ_{t,j}^L relative to the bar normal \[rad\]; 0 = thrust normal to the bar
     /// (eq. 9: the thrust enters through cos θ_{t,j}^L).
     pub thrust_angle: f64,
 }
@@ -158,7 +158,7 @@ pub enum Damping {
     Rayleigh {
         /// Mass-proportional coefficient α [1/s].
         alpha: f64,
-        /// Stiffness-proportional coefficient β [s].
+        /// Stiffness-proportional coefficient β \[s\].
         beta: f64,
     },
 }

@@ -35,7 +35,7 @@ pub enum ControlMethod {
 /// encoders. The CoG state follows by forward kinematics with q̇ ≈ 0 (Sec. 2.4).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RobotEstimate<const N: usize> {
-    /// Root link position `{W}r_{L_1}` [m].
+    /// Root link position `{W}r_{L_1}` \[m\].
     pub root_position: Vector3<f64>,
     /// Root link velocity in the world frame [m/s].
     pub root_velocity: Vector3<f64>,
@@ -43,11 +43,11 @@ pub struct RobotEstimate<const N: usize> {
     pub root_attitude: Matrix3<f64>,
     /// Root link angular velocity in its own frame [rad/s] (gyro).
     pub root_angular_velocity: Vector3<f64>,
-    /// Joint angles (encoders) [rad].
+    /// Joint angles (encoders) \[rad\].
     pub q: JointAngles<N>,
-    /// Gimbal roll angles (encoders) [rad].
+    /// Gimbal roll angles (encoders) \[rad\].
     pub phi: [f64; N],
-    /// Gimbal pitch angles (encoders) [rad].
+    /// Gimbal pitch angles (encoders) \[rad\].
     pub theta: [f64; N],
 }
 

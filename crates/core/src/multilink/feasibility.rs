@@ -45,11 +45,11 @@ pub const ZERO_TOLERANCE: f64 = 1e-12;
 pub struct Feasibility {
     /// f_min with free gimbals (eq. 5–7), dimensionless; always N_r (Sec. 2.2.1).
     pub f_min: f64,
-    /// τ_min with free gimbals (eq. 8–10) [m] (N m per N of thrust).
+    /// τ_min with free gimbals (eq. 8–10) \[m\] (N m per N of thrust).
     pub tau_min: f64,
     /// f'_min(φ) with φ fixed (eq. 77, 79), dimensionless, in the plane ⟂ the "up" direction.
     pub f_min_fixed_phi: f64,
-    /// τ'_min(φ) with φ fixed (eq. 78, 80–81) [m].
+    /// τ'_min(φ) with φ fixed (eq. 78, 80–81) \[m\].
     pub tau_min_fixed_phi: f64,
 }
 
@@ -275,7 +275,7 @@ pub fn f_min<const N: usize>(kin: &Kinematics<N>) -> f64 {
     .0
 }
 
-/// τ_min with free gimbals (eq. 8–10) [m]: the inscribed radius of the torque convex spanned by
+/// τ_min with free gimbals (eq. 8–10) \[m\]: the inscribed radius of the torque convex spanned by
 /// `v'_ij = p_Fi × e_j`, j = x, y, z, with p_Fi the rotor positions relative to the CoG in
 /// `{CoG}` (`Kinematics::rotor_positions`). Frame-independent (a rotation of the frame rotates
 /// the convex). Units: N m per N of thrust.
@@ -401,7 +401,7 @@ fn unit_up(up: &Vector3<f64>) -> Result<Vector3<f64>, Error> {
     Ok(up / len)
 }
 
-/// τ'_min(φ) with φ fixed (eq. 78, 80–81) [m]: the inscribed radius of the torque convex
+/// τ'_min(φ) with φ fixed (eq. 78, 80–81) \[m\]: the inscribed radius of the torque convex
 /// spanned by `v''_i1 = p_Fi × (R_{CoG,G_i}(φ_i) e_x)` and `v''_i2 = p_Fi × (R_{CoG,G_i}(φ_i) e_z)`
 /// (the torques of the forces θ_i and λ_i can still produce in the roll plane).
 /// Frame-independent; N m per N of thrust.

@@ -3,13 +3,13 @@
 use super::params::RobotParams;
 use crate::Error;
 
-/// Joint angles of the N − 1 two-DoF joints [rad]. Index i is the joint between link i and i+1;
+/// Joint angles of the N − 1 two-DoF joints \[rad\]. Index i is the joint between link i and i+1;
 /// the last entry of each array is unused (stable Rust cannot size an array N − 1).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointAngles<const N: usize> {
-    /// Pitch angles q_{i,pitch} [rad].
+    /// Pitch angles q_{i,pitch} \[rad\].
     pub pitch: [f64; N],
-    /// Yaw angles q_{i,yaw} [rad].
+    /// Yaw angles q_{i,yaw} \[rad\].
     pub yaw: [f64; N],
 }
 

@@ -18,9 +18,9 @@ use crate::Error;
 /// All vectors and rotations are expressed in `{CoG}` unless a field says otherwise.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Kinematics<const N: usize> {
-    /// Total mass m_Σ [kg].
+    /// Total mass m_Σ \[kg\].
     pub total_mass: f64,
-    /// Composite CoG in the root link frame `{L_1}` [m].
+    /// Composite CoG in the root link frame `{L_1}` \[m\].
     pub cog_in_root: Vector3<f64>,
     /// `{L_1}R_{CoG}`: orientation of the CoG frame in the root link frame.
     pub cog_rotation_in_root: Matrix3<f64>,
@@ -28,17 +28,17 @@ pub struct Kinematics<const N: usize> {
     pub inertia: Matrix3<f64>,
     /// `{CoG}R_{L_i}`.
     pub link_rotations: [Matrix3<f64>; N],
-    /// Origin of `{L_i}` [m].
+    /// Origin of `{L_i}` \[m\].
     pub link_origins: [Vector3<f64>; N],
     /// `{CoG}R_{G_i}(φ_i)`: gimbal roll frames.
     pub gimbal_rotations: [Matrix3<f64>; N],
     /// `{CoG}R_{F_i}(φ_i, θ_i)`: thrust frames.
     pub rotor_rotations: [Matrix3<f64>; N],
-    /// `{CoG}p_{F_i}`: thrust application points relative to the CoG [m].
+    /// `{CoG}p_{F_i}`: thrust application points relative to the CoG \[m\].
     pub rotor_positions: [Vector3<f64>; N],
     /// Unit thrust directions u_i (eq. 1).
     pub thrust_directions: [Vector3<f64>; N],
-    /// Torque per unit thrust v_i = p_Fi × u_i (eq. 2) [m].
+    /// Torque per unit thrust v_i = p_Fi × u_i (eq. 2) \[m\].
     pub thrust_torques: [Vector3<f64>; N],
     /// Gimbal roll axes (the link x axes).
     pub roll_axes: [Vector3<f64>; N],
@@ -50,9 +50,9 @@ pub struct Kinematics<const N: usize> {
     pub d_cog_d_theta: [Vector3<f64>; N],
     /// ∂(position of `{F_i}`)/∂φ_i, the motion of the point itself (not relative to the CoG).
     pub d_rotor_d_phi: [Vector3<f64>; N],
-    /// Gimbal roll angles φ used [rad].
+    /// Gimbal roll angles φ used \[rad\].
     pub phi: [f64; N],
-    /// Gimbal pitch angles θ used [rad].
+    /// Gimbal pitch angles θ used \[rad\].
     pub theta: [f64; N],
     /// Joint angles used.
     pub q: JointAngles<N>,

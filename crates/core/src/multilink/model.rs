@@ -38,7 +38,7 @@ impl<const N: usize> RobotModel<N> {
         &self.params
     }
 
-    /// Total mass m_Σ [kg].
+    /// Total mass m_Σ \[kg\].
     pub fn total_mass(&self) -> f64 {
         self.total_mass
     }
@@ -73,7 +73,7 @@ impl<const N: usize> RobotModel<N> {
         Vector6::new(f.x, f.y, f.z, 0.0, 0.0, 0.0)
     }
 
-    /// Thrust limits `[λ_min, λ_max]` of each rotor [N].
+    /// Thrust limits `[λ_min, λ_max]` of each rotor \[N\].
     pub fn thrust_limits(&self) -> [[f64; 2]; N] {
         let mut out = [[0.0; 2]; N];
         for (slot, link) in out.iter_mut().zip(self.params.links.iter()) {

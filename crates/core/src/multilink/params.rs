@@ -13,9 +13,9 @@ use crate::Error;
 /// Mass properties of one rigid segment, in the frame it is attached to.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RigidBodyParams {
-    /// Mass [kg], > 0.
+    /// Mass \[kg\], > 0.
     pub mass: f64,
-    /// Centre of gravity in the segment's frame [m].
+    /// Centre of gravity in the segment's frame \[m\].
     pub cog: [f64; 3],
     /// Inertia tensor about the CoG, in the segment frame's axes [kg m²], row-major.
     pub inertia: [[f64; 3]; 3],
@@ -104,19 +104,19 @@ impl RigidBodyParams {
 /// The 2-DoF joint that connects link i to link i+1: a pitch axis, then a yaw axis.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointParams {
-    /// Origin of the pitch axis in `{L_i}` [m] (DRAGON: `[L, 0, 0]`).
+    /// Origin of the pitch axis in `{L_i}` \[m\] (DRAGON: `[L, 0, 0]`).
     pub pitch_origin: [f64; 3],
     /// Unit pitch axis in `{L_i}` (DRAGON: y).
     pub pitch_axis: [f64; 3],
-    /// Origin of the yaw axis in the inter-joint frame (after the pitch rotation) [m].
+    /// Origin of the yaw axis in the inter-joint frame (after the pitch rotation) \[m\].
     pub yaw_origin: [f64; 3],
     /// Unit yaw axis in the inter-joint frame (DRAGON: z).
     pub yaw_axis: [f64; 3],
     /// The inter-joint module between the two axes, in the inter-joint frame.
     pub inter_joint: RigidBodyParams,
-    /// Pitch angle limits `[lower, upper]` [rad].
+    /// Pitch angle limits `[lower, upper]` \[rad\].
     pub pitch_limits: [f64; 2],
-    /// Yaw angle limits `[lower, upper]` [rad].
+    /// Yaw angle limits `[lower, upper]` \[rad\].
     pub yaw_limits: [f64; 2],
     /// Maximum joint torque [N m] (paper Table 1: 7.0).
     pub max_torque: f64,
@@ -127,25 +127,25 @@ pub struct JointParams {
 /// The 2-DoF vectoring apparatus of one link and its dual rotor (Fig. 3(C)).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GimbalParams {
-    /// Origin of the roll axis `{G_i}` in `{L_i}` [m] (DRAGON: `[L/2, 0, 0]`).
+    /// Origin of the roll axis `{G_i}` in `{L_i}` \[m\] (DRAGON: `[L/2, 0, 0]`).
     pub roll_origin: [f64; 3],
-    /// Offset from `{G_i}` to `{F_i}` along the roll frame's z [m] (DRAGON: 0.037).
+    /// Offset from `{G_i}` to `{F_i}` along the roll frame's z \[m\] (DRAGON: 0.037).
     pub pitch_offset: f64,
     /// Roll module (between the roll and the pitch axes), in `{G_i}`.
     pub roll_module: RigidBodyParams,
     /// Pitch module including both rotors, in `{F_i}`.
     pub pitch_module: RigidBodyParams,
-    /// Minimum thrust of the dual rotor [N] (DRAGON: 2).
+    /// Minimum thrust of the dual rotor \[N\] (DRAGON: 2).
     pub thrust_min: f64,
-    /// Maximum thrust of the dual rotor [N] (DRAGON: 30).
+    /// Maximum thrust of the dual rotor \[N\] (DRAGON: 30).
     pub thrust_max: f64,
-    /// Roll angle limits φ `[lower, upper]` [rad].
+    /// Roll angle limits φ `[lower, upper]` \[rad\].
     pub roll_limits: [f64; 2],
-    /// Pitch angle limits θ `[lower, upper]` [rad].
+    /// Pitch angle limits θ `[lower, upper]` \[rad\].
     pub pitch_limits: [f64; 2],
-    /// Mass of one rotor (ducted fan) m_rotor [kg], for I_φ = 2 m_rotor l² (eq. 15).
+    /// Mass of one rotor (ducted fan) m_rotor \[kg\], for I_φ = 2 m_rotor l² (eq. 15).
     pub rotor_mass: f64,
-    /// Distance l of each rotor from the roll axis [m] (eq. 15).
+    /// Distance l of each rotor from the roll axis \[m\] (eq. 15).
     pub rotor_arm: f64,
 }
 
@@ -278,7 +278,7 @@ impl<const N: usize> RobotParams<N> {
         Ok(())
     }
 
-    /// Total mass [kg] (independent of q, φ, θ).
+    /// Total mass \[kg\] (independent of q, φ, θ).
     pub fn total_mass(&self) -> f64 {
         let mut m = 0.0;
         for (i, link) in self.links.iter().enumerate() {

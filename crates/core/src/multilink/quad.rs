@@ -11,13 +11,13 @@
 
 use super::params::{GimbalParams, JointParams, LinkParams, RigidBodyParams, RobotParams};
 
-/// Link length L [m] (source: 0.424; paper Table 1 rounds to 0.42).
+/// Link length L \[m\] (source: 0.424; paper Table 1 rounds to 0.42).
 pub const LINK_LENGTH: f64 = 0.424;
-/// Margin added to the source's ±1.5708 rad joint limits [rad].
+/// Margin added to the source's ±1.5708 rad joint limits \[rad\].
 pub const JOINT_LIMIT_MARGIN: f64 = 0.05;
-/// Joint limit of the built-in model [rad].
+/// Joint limit of the built-in model \[rad\].
 pub const JOINT_LIMIT: f64 = SOURCE_JOINT_LIMIT + JOINT_LIMIT_MARGIN;
-/// Joint limit of the source description [rad] (3.7e-6 rad beyond π/2).
+/// Joint limit of the source description \[rad\] (3.7e-6 rad beyond π/2).
 #[allow(clippy::approx_constant)]
 pub const SOURCE_JOINT_LIMIT: f64 = 1.5708;
 /// Standard gravity [m/s²].

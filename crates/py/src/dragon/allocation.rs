@@ -22,11 +22,11 @@ use crate::arrays::{array1, choice, fixed, fixed_or, mat3_or};
 /// allocator's diagnostics.
 #[pyclass(module = "aerolink.dragon", frozen, get_all)]
 pub struct Allocation {
-    /// Thrusts λ [N], shape (N,) (`lambda` is a Python keyword).
+    /// Thrusts λ \[N\], shape (N,) (`lambda` is a Python keyword).
     pub lambda_: Py<PyArray1<f64>>,
-    /// Gimbal roll angles φ [rad], shape (N,).
+    /// Gimbal roll angles φ \[rad\], shape (N,).
     pub phi: Py<PyArray1<f64>>,
-    /// Gimbal pitch angles θ [rad], shape (N,).
+    /// Gimbal pitch angles θ \[rad\], shape (N,).
     pub theta: Py<PyArray1<f64>>,
     /// ‖w − Q(θ, φ) λ‖ on the full wrench [N, N m].
     pub residual: f64,
@@ -40,9 +40,9 @@ pub struct Allocation {
     pub status: String,
     /// Singularity avoidance (eq. 82–89) was active.
     pub singularity_avoidance: bool,
-    /// Applied roll offset Δφ [rad] (eq. 86).
+    /// Applied roll offset Δφ \[rad\] (eq. 86).
     pub roll_offset: f64,
-    /// τ'_min(φ) with φ fixed (eq. 81) [m].
+    /// τ'_min(φ) with φ fixed (eq. 81) \[m\].
     pub tau_min_fixed_phi: f64,
     /// f'_min(φ) with φ fixed (eq. 80) [N per N].
     pub f_min_fixed_phi: f64,
@@ -55,13 +55,13 @@ pub struct Allocation {
 pub struct Feasibility {
     /// f_min at the hover allocation [N per N] (eq. 7).
     pub f_min: f64,
-    /// τ_min at the hover allocation [m] (eq. 9).
+    /// τ_min at the hover allocation \[m\] (eq. 9).
     pub tau_min: f64,
     /// f'_min(φ) with φ fixed, along "up" (eq. 80).
     pub f_min_fixed_phi: f64,
-    /// τ'_min(φ) with φ fixed (eq. 81) [m].
+    /// τ'_min(φ) with φ fixed (eq. 81) \[m\].
     pub tau_min_fixed_phi: f64,
-    /// The φ used [rad], shape (N,).
+    /// The φ used \[rad\], shape (N,).
     pub phi: Py<PyArray1<f64>>,
 }
 

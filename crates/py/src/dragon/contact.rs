@@ -15,25 +15,25 @@ use crate::arrays::{array1, vec3_rows};
 /// thrust as internal wrench and with the joint torques alone (SOCP, Clarabel).
 #[pyclass(module = "aerolink.dragon", frozen, get_all)]
 pub struct ContactForce {
-    /// Maximum contact force f_c with thrust and joint torque [N] (eq. 100).
+    /// Maximum contact force f_c with thrust and joint torque \[N\] (eq. 100).
     pub f_c: f64,
-    /// Maximum contact force with the joint torques alone (F_in = 0) [N].
+    /// Maximum contact force with the joint torques alone (F_in = 0) \[N\].
     pub f_c_joint_only: f64,
     /// Joint torques τ_q at the optimum [N m], shape (2(N−1),).
     pub tau_q: Py<PyArray1<f64>>,
     /// Joint torques at the joint-only optimum [N m], shape (2(N−1),).
     pub tau_q_joint_only: Py<PyArray1<f64>>,
-    /// Internal forces f_in,i per rotor, CoG frame [N], shape (N, 3) (eq. 70–71).
+    /// Internal forces f_in,i per rotor, CoG frame \[N\], shape (N, 3) (eq. 70–71).
     pub f_in: Py<PyArray2<f64>>,
-    /// Rotor positions p_Fi used, CoG frame [m], shape (N, 3).
+    /// Rotor positions p_Fi used, CoG frame \[m\], shape (N, 3).
     pub rotor_positions: Py<PyArray2<f64>>,
-    /// g = J_cᵀ n_c: joint torque per newton of contact force [m] (eq. 98–99), shape (2(N−1),).
+    /// g = J_cᵀ n_c: joint torque per newton of contact force \[m\] (eq. 98–99), shape (2(N−1),).
     pub contact_joint_torque: Py<PyArray1<f64>>,
-    /// The two contact points, CoG frame [m], shape (2, 3).
+    /// The two contact points, CoG frame \[m\], shape (2, 3).
     pub contact_points: Py<PyArray2<f64>>,
     /// n_c, unit vector from contact 2 to contact 1, shape (3,).
     pub contact_normal: Py<PyArray1<f64>>,
-    /// Object width [m].
+    /// Object width \[m\].
     pub width: f64,
     /// Clarabel's status of the thrust problem.
     pub status: String,

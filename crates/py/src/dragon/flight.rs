@@ -18,11 +18,11 @@ use crate::arrays::{array1, choice, fixed, scalar, vector};
 /// One full control step: kinematics → pose control → allocation (DESIGN.md "hot path").
 #[pyclass(module = "aerolink.dragon", frozen, get_all)]
 pub struct Step {
-    /// Thrusts λ [N], shape (N,).
+    /// Thrusts λ \[N\], shape (N,).
     pub lambda_: Py<PyArray1<f64>>,
-    /// Gimbal roll commands φ [rad], shape (N,).
+    /// Gimbal roll commands φ \[rad\], shape (N,).
     pub phi: Py<PyArray1<f64>>,
-    /// Gimbal pitch commands θ [rad], shape (N,).
+    /// Gimbal pitch commands θ \[rad\], shape (N,).
     pub theta: Py<PyArray1<f64>>,
     /// The pose controller's wrenches.
     pub wrenches: Py<Wrenches>,
@@ -30,7 +30,7 @@ pub struct Step {
     pub residual: f64,
     /// Allocation status.
     pub status: String,
-    /// CoG position the controller used (world) [m], shape (3,).
+    /// CoG position the controller used (world) \[m\], shape (3,).
     pub cog_position: Py<PyArray1<f64>>,
 }
 
@@ -165,10 +165,10 @@ impl FlightController {
         Ok(Self { inner })
     }
 
-    /// One control step from the measured root link state (`root_position` [m],
+    /// One control step from the measured root link state (`root_position` \[m\],
     /// `root_velocity` [m/s] in the world frame, `root_attitude` {W}R_{L_1} (3, 3),
-    /// `root_angular_velocity` gyro [rad/s] in {L_1}), encoders `q`, `phi`, `theta` [rad] and
-    /// the CoG setpoint; `dt` [s]. Returns λ, φ, θ and the wrenches.
+    /// `root_angular_velocity` gyro [rad/s] in {L_1}), encoders `q`, `phi`, `theta` \[rad\] and
+    /// the CoG setpoint; `dt` \[s\]. Returns λ, φ, θ and the wrenches.
     #[pyo3(signature = (root_position, root_velocity, root_attitude, root_angular_velocity, q, phi, theta, dt, *, position_des=None, velocity_des=None, attitude_des=None, angular_velocity_des=None))]
     #[allow(clippy::too_many_arguments)] // reason: Python keyword arguments
     fn step(

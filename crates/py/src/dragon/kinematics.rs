@@ -13,29 +13,29 @@ use crate::arrays::{array1, array2_data, fixed_or, mat3_array, vec3_rows, vector
 /// composite CoG, axes of the base link): Sec. 2.1, App. B, eq. 1–4, 127.
 #[pyclass(module = "aerolink.dragon", frozen, get_all)]
 pub struct Kinematics {
-    /// Total mass m_Σ [kg].
+    /// Total mass m_Σ \[kg\].
     pub total_mass: f64,
-    /// Composite CoG in the root link frame {L_1} [m], shape (3,).
+    /// Composite CoG in the root link frame {L_1} \[m\], shape (3,).
     pub cog: Py<PyArray1<f64>>,
     /// {L_1}R_{CoG}, shape (3, 3).
     pub cog_rotation: Py<PyArray2<f64>>,
     /// Composite inertia I_Σ about the CoG in CoG axes [kg m²] (eq. 127), shape (3, 3).
     pub inertia: Py<PyArray2<f64>>,
-    /// Thrust points p_Fi relative to the CoG [m], shape (N, 3).
+    /// Thrust points p_Fi relative to the CoG \[m\], shape (N, 3).
     pub rotor_positions: Py<PyArray2<f64>>,
     /// Unit thrust directions u_i (eq. 1), shape (N, 3).
     pub thrust_directions: Py<PyArray2<f64>>,
-    /// Torques per unit thrust v_i = p_Fi × u_i (eq. 2) [m], shape (N, 3).
+    /// Torques per unit thrust v_i = p_Fi × u_i (eq. 2) \[m\], shape (N, 3).
     pub thrust_torques: Py<PyArray2<f64>>,
     /// Link rotations {CoG}R_{L_i}, shape (N, 3, 3).
     pub link_rotations: Py<PyArray3<f64>>,
     /// Wrench matrix Q(θ, φ) of eq. 4 (column i = [u_i; v_i]), shape (6, N): w = Q λ (eq. 3).
     pub wrench_matrix: Py<PyArray2<f64>>,
-    /// Joint angles used [rad], shape (2(N−1),).
+    /// Joint angles used \[rad\], shape (2(N−1),).
     pub q: Py<PyArray1<f64>>,
-    /// Gimbal roll angles φ used [rad], shape (N,).
+    /// Gimbal roll angles φ used \[rad\], shape (N,).
     pub phi: Py<PyArray1<f64>>,
-    /// Gimbal pitch angles θ used [rad], shape (N,).
+    /// Gimbal pitch angles θ used \[rad\], shape (N,).
     pub theta: Py<PyArray1<f64>>,
 }
 

@@ -43,7 +43,7 @@ fn fig6c_attitude(py: Python<'_>) -> Py<PyArray2<f64>> {
     mat3_array(py, &aerolink_core::multilink::quad::fig6c_attitude())
 }
 
-/// The rotation Rz(yaw) Ry(pitch) Rx(roll) (Z-Y-X Euler angles [rad]), shape (3, 3).
+/// The rotation Rz(yaw) Ry(pitch) Rx(roll) (Z-Y-X Euler angles \[rad\]), shape (3, 3).
 #[pyfunction]
 fn rpy_rotation(py: Python<'_>, roll: f64, pitch: f64, yaw: f64) -> PyResult<Py<PyArray2<f64>>> {
     let r = aerolink_core::math::rpy_rotation(
@@ -54,7 +54,7 @@ fn rpy_rotation(py: Python<'_>, roll: f64, pitch: f64, yaw: f64) -> PyResult<Py<
     Ok(mat3_array(py, &r))
 }
 
-/// The quad's normal form q = [0, π/2, 0, π/2, 0, π/2] [rad].
+/// The quad's normal form q = [0, π/2, 0, π/2, 0, π/2] \[rad\].
 #[pyfunction]
 fn normal_form(py: Python<'_>) -> Py<PyArray1<f64>> {
     let h = core::f64::consts::FRAC_PI_2;

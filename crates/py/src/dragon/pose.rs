@@ -19,7 +19,7 @@ pub struct Wrenches {
     pub full: Py<PyArray1<f64>>,
     /// Truncated desired wrench w_tr^des (eq. 41 + 43), shape (6,).
     pub truncated: Py<PyArray1<f64>>,
-    /// Position error e_r (eq. 24), world frame [m], shape (3,).
+    /// Position error e_r (eq. 24), world frame \[m\], shape (3,).
     pub position_error: Py<PyArray1<f64>>,
     /// Attitude error e_R (Lee's sign, eq. 27 with opposite sign), shape (3,).
     pub attitude_error: Py<PyArray1<f64>>,
@@ -126,11 +126,11 @@ impl PoseController {
         })
     }
 
-    /// One step of eq. 23–30 / 40–44. `mass` m_Σ [kg], `inertia` I_Σ (3, 3) [kg m²],
+    /// One step of eq. 23–30 / 40–44. `mass` m_Σ \[kg\], `inertia` I_Σ (3, 3) [kg m²],
     /// `gravity` g [m/s²]; the measured CoG state: `position`, `velocity` (world, m, m/s),
     /// `attitude` {W}R_{CoG} (3, 3), `angular_velocity` (CoG frame, rad/s); the setpoint
     /// (`*_des`, default origin, level, at rest) and external wrench feed-forward (eq. 25, 29);
-    /// `dt` [s] > 0. Returns the full and truncated wrenches.
+    /// `dt` \[s\] > 0. Returns the full and truncated wrenches.
     #[pyo3(signature = (mass, inertia, position, velocity, attitude, angular_velocity, dt, *, gravity=9.80665, position_des=None, velocity_des=None, attitude_des=None, angular_velocity_des=None, external_force_world=None, external_torque_cog=None))]
     #[allow(clippy::too_many_arguments)] // reason: Python keyword arguments
     fn update(
@@ -191,7 +191,7 @@ impl PoseController {
         array1(py, self.inner.position_integral().as_slice())
     }
 
-    /// ∫ (−e_R) dt (paper's sign, CoG frame) [s], shape (3,).
+    /// ∫ (−e_R) dt (paper's sign, CoG frame) \[s\], shape (3,).
     #[getter]
     fn attitude_integral(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
         array1(py, self.inner.attitude_integral().as_slice())

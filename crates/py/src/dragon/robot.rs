@@ -82,7 +82,7 @@ impl Robot {
         2 * (self.links() - 1)
     }
 
-    /// Total mass m_Σ [kg].
+    /// Total mass m_Σ \[kg\].
     #[getter]
     fn total_mass(&self) -> f64 {
         with_robot!(&self.robot, model => model.total_mass())
@@ -94,7 +94,7 @@ impl Robot {
         with_robot!(&self.robot, model => model.gravity())
     }
 
-    /// Thrust limits [λ_min, λ_max] per rotor [N], shape (N, 2).
+    /// Thrust limits [λ_min, λ_max] per rotor \[N\], shape (N, 2).
     #[getter]
     fn thrust_limits(&self, py: Python<'_>) -> Py<PyArray2<f64>> {
         with_robot!(&self.robot, model => {
@@ -116,7 +116,7 @@ impl Robot {
     }
 
     /// Forward kinematics at joint angles `q` (2(N−1),), gimbal roll `phi` (N,) and pitch
-    /// `theta` (N,) [rad]: CoG, I_Σ (eq. 127), rotor positions, u_i, v_i and Q (eq. 1–4).
+    /// `theta` (N,) \[rad\]: CoG, I_Σ (eq. 127), rotor positions, u_i, v_i and Q (eq. 1–4).
     /// Joint limits are not checked here.
     #[pyo3(signature = (q, phi=None, theta=None))]
     fn kinematics(
@@ -185,9 +185,9 @@ impl Robot {
         with_robot!(&self.robot, model => feasibility_n(py, model, q, phi, attitude))
     }
 
-    /// Maximum contact force of a two-ended grasp of an object of `width` [m] between the
+    /// Maximum contact force of a two-ended grasp of an object of `width` \[m\] between the
     /// end links (eq. 98–102), with the vectored thrust as internal wrench (|f_in,xy| ≤
-    /// `thrust_max` [N], eq. 101) and joint torques in [`torque_min`, `torque_max`] [N m]
+    /// `thrust_max` \[N\], eq. 101) and joint torques in [`torque_min`, `torque_max`] [N m]
     /// (eq. 102), and with the joint torques alone. `q` defaults to the quad's grasp pose.
     #[pyo3(signature = (q=None, width=0.1, *, thrust_max=10.0, torque_max=7.0, torque_min=0.0))]
     fn max_contact_force(

@@ -81,7 +81,7 @@ impl Scenario {
             .map_or("", |s| s.description)
     }
 
-    /// Default duration [s].
+    /// Default duration \[s\].
     pub fn default_duration(&self) -> f64 {
         match self {
             Scenario::Transform => 30.0,
@@ -120,13 +120,13 @@ impl Scenario {
 pub struct ScenarioOptions {
     /// Control method, default [`ControlMethod::Proposed`].
     pub method: ControlMethod,
-    /// Simulated duration [s]; `None` = the scenario's default.
+    /// Simulated duration \[s\]; `None` = the scenario's default.
     pub duration: Option<f64>,
     /// Simulator settings (physics step, control rate, noise, servo gains, seed).
     pub config: SimConfig,
-    /// Metrics ignore the first `settle_time` seconds [s], default 2.
+    /// Metrics ignore the first `settle_time` seconds \[s\], default 2.
     pub settle_time: f64,
-    /// When the joint motion of `transform` starts [s], default 2.
+    /// When the joint motion of `transform` starts \[s\], default 2.
     pub motion_start: f64,
     /// Allocator settings (singularity and large-thrust avoidance, thresholds).
     pub allocator: AllocatorConfig,
@@ -149,7 +149,7 @@ impl Default for ScenarioOptions {
 }
 
 /// The core's controller behind the simulator's controller interface: sensor readings →
-/// [`RobotEstimate`] → [`CoreController::step`] → actuator command; joint targets follow the
+/// [`RobotEstimate`](aerolink_core::control::RobotEstimate) → [`CoreController::step`] → actuator command; joint targets follow the
 /// scenario at the joint speed limit.
 pub struct CoreFlightController<const N: usize> {
     controller: CoreController<N>,
@@ -300,7 +300,7 @@ impl<const N: usize> FlightController<N> for CoreFlightController<N> {
     }
 }
 
-/// Frequency bands of the gyro spectrum [Hz] (Fig. 14).
+/// Frequency bands of the gyro spectrum \[Hz\] (Fig. 14).
 pub const GYRO_BANDS: [(f64, f64); 5] = [
     (0.0, 1.0),
     (1.0, 5.0),
@@ -322,11 +322,11 @@ pub struct FlightMetrics {
     phi_samples: usize,
     gyro: Vec<Vector3<f64>>,
     gyro_dt: f64,
-    /// Largest thrust [N].
+    /// Largest thrust \[N\].
     pub max_thrust: f64,
-    /// Time spent with a thrust at a limit [s].
+    /// Time spent with a thrust at a limit \[s\].
     pub saturation_time: f64,
-    /// Largest ‖e_r‖ after the settle time [m].
+    /// Largest ‖e_r‖ after the settle time \[m\].
     pub max_position_error: f64,
     /// ‖e_r‖ and ‖e_R‖ at the last sample [m, rad].
     pub final_error: (f64, f64),
@@ -342,7 +342,7 @@ impl FlightMetrics {
         }
     }
 
-    /// RMS of e_r per axis [m].
+    /// RMS of e_r per axis \[m\].
     pub fn rms_e_r(&self) -> [f64; 3] {
         let n = self.samples.max(1) as f64;
         [
@@ -352,7 +352,7 @@ impl FlightMetrics {
         ]
     }
 
-    /// RMS of e_R per axis [rad].
+    /// RMS of e_R per axis \[rad\].
     pub fn rms_e_rot(&self) -> [f64; 3] {
         let n = self.samples.max(1) as f64;
         [
@@ -446,36 +446,36 @@ pub struct ScenarioSummary {
     pub scenario: &'static str,
     /// Controller name.
     pub controller: &'static str,
-    /// RMS of e_r per axis after the settle time [m].
+    /// RMS of e_r per axis after the settle time \[m\].
     pub rms_e_r: [f64; 3],
-    /// RMS of e_R per axis after the settle time [rad].
+    /// RMS of e_R per axis after the settle time \[rad\].
     pub rms_e_rot: [f64; 3],
     /// RMS of the gimbal roll rates [rad/s].
     pub gimbal_rate_rms: f64,
     /// Gyro power per band of [`GYRO_BANDS`] [(rad/s)²].
     pub gyro_band_power: Vec<f64>,
-    /// Largest thrust [N].
+    /// Largest thrust \[N\].
     pub max_thrust: f64,
-    /// Largest ‖λ − λ_tr‖∞ of one control cycle [N]: the refined thrusts against the rough
+    /// Largest ‖λ − λ_tr‖∞ of one control cycle \[N\]: the refined thrusts against the rough
     /// ones of stage 1, the gap DRAGON Alg. 1 bounds by Δλ (Sec. 3.6.1).
     pub max_thrust_gap: f64,
-    /// Largest change of a commanded thrust between consecutive control cycles [N].
+    /// Largest change of a commanded thrust between consecutive control cycles \[N\].
     pub max_thrust_step: f64,
     /// Control cycles in which Alg. 1 engaged, and all control cycles.
     pub large_thrust_cycles: (u64, u64),
-    /// Time with a thrust at a limit [s].
+    /// Time with a thrust at a limit \[s\].
     pub saturation_time: f64,
-    /// Largest ‖e_r‖ after the settle time [m].
+    /// Largest ‖e_r‖ after the settle time \[m\].
     pub max_position_error: f64,
-    /// ‖e_r‖ [m] and ‖e_R‖ [rad] at the end of the run.
+    /// ‖e_r‖ \[m\] and ‖e_R‖ \[rad\] at the end of the run.
     pub final_error: (f64, f64),
-    /// Whether the run diverged, and when [s].
+    /// Whether the run diverged, and when \[s\].
     pub diverged: Option<f64>,
     /// How the run ended.
     pub outcome: String,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub sim_time: f64,
-    /// Wall time [s].
+    /// Wall time \[s\].
     pub wall_time: f64,
 }
 
@@ -581,10 +581,10 @@ struct SourcedController<'c, 's, const N: usize> {
 /// What Alg. 1 (DRAGON Sec. 3.6.1, eq. 75–76) bounds, measured at every control update.
 #[derive(Debug, Clone, Copy, Default)]
 struct ThrustJumpMetrics<const N: usize> {
-    /// Largest ‖λ − λ_tr‖∞ of a control cycle [N] (the refined thrusts against the rough ones
+    /// Largest ‖λ − λ_tr‖∞ of a control cycle \[N\] (the refined thrusts against the rough ones
     /// of the same cycle; Alg. 1 keeps it ≤ Δλ).
     max_gap: f64,
-    /// Largest ‖λ(k) − λ(k − 1)‖∞ between consecutive control cycles [N].
+    /// Largest ‖λ(k) − λ(k − 1)‖∞ between consecutive control cycles \[N\].
     max_step: f64,
     /// Control cycles in which Alg. 1 engaged.
     engaged: u64,

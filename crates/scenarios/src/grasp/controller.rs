@@ -8,7 +8,7 @@ pub(super) struct GraspStatics {
     pub(super) solution: GraspSolution<N, J>,
     /// Joint torques of the joint-only grasp, −b [N m].
     pub(super) joint_only: SVector<f64, J>,
-    /// Grasp centre (midpoint of the ball centres), CoG frame [m].
+    /// Grasp centre (midpoint of the ball centres), CoG frame \[m\].
     pub(super) centre: Vector3<f64>,
 }
 
@@ -57,7 +57,7 @@ pub(super) fn smoothstep(x: f64) -> (f64, f64) {
     (s * s * (3.0 - 2.0 * s), v)
 }
 
-/// The manoeuvre plan after the hold: (offset of the CoG [m], its rate [m/s], yaw [rad], yaw
+/// The manoeuvre plan after the hold: (offset of the CoG \[m\], its rate [m/s], yaw \[rad\], yaw
 /// rate [rad/s]) at `t` seconds after the manoeuvres start.
 pub(super) fn manoeuvre(scenario: GraspScenario, t: f64) -> (Vector3<f64>, Vector3<f64>, f64, f64) {
     // Segments: up 0.3 m in 2 s, hold 1 s, down in 2 s, hold 1 s, +0.4 m x in 3 s, hold 1 s,
@@ -108,9 +108,9 @@ pub(super) struct GraspController {
     pub(super) torque_limits: Option<[[f64; 2]; N]>,
     /// The hand should bring the object now.
     pub(super) handover_due: bool,
-    /// Last m̂_obj samples of eq. 105 since the release [kg].
+    /// Last m̂_obj samples of eq. 105 since the release \[kg\].
     pub(super) recent_mass_samples: Vec<f64>,
-    /// Where the object model sits (grasp centre, CoG frame) [m].
+    /// Where the object model sits (grasp centre, CoG frame) \[m\].
     pub(super) payload_position: Vector3<f64>,
 }
 
@@ -327,7 +327,7 @@ impl ObjectObserver {
         self.thrust_samples = self.thrust_samples.saturating_add(1);
     }
 
-    /// One update at a control step; `payload` = (m̂ [kg], p [m, CoG frame]) in the model.
+    /// One update at a control step; `payload` = (m̂ \[kg\], p [m, CoG frame]) in the model.
     /// Returns ŵ_ex (eq. 104).
     pub(super) fn on_control(
         &mut self,

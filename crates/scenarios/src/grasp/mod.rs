@@ -92,11 +92,11 @@ pub const OPEN_FORM: [f64; 6] = [
     0.0,
     core::f64::consts::FRAC_PI_4,
 ];
-/// q1 yaw and q3 yaw the closing motion heads for [rad] (beyond the contact of both objects).
+/// q1 yaw and q3 yaw the closing motion heads for \[rad\] (beyond the contact of both objects).
 pub const CLOSING_YAW: f64 = 1.5;
 /// Contact detection threshold on the q2 yaw joint torque [N m] (Sec. 5.4.2).
 pub const CONTACT_TORQUE_THRESHOLD: f64 = 1.8;
-/// Desired contact force ‖f_c^ref‖ [N] (Sec. 5.4.2).
+/// Desired contact force ‖f_c^ref‖ \[N\] (Sec. 5.4.2).
 pub const CONTACT_FORCE: f64 = 10.0;
 
 /// The two grasping scenarios.
@@ -131,7 +131,7 @@ impl GraspScenario {
             .map_or("", |s| s.description)
     }
 
-    /// Object mass [kg].
+    /// Object mass \[kg\].
     pub fn object_mass(&self) -> f64 {
         match self {
             GraspScenario::Box => 0.32,
@@ -151,7 +151,7 @@ impl GraspScenario {
         }
     }
 
-    /// Width between the grasped surfaces [m].
+    /// Width between the grasped surfaces \[m\].
     pub fn width(&self) -> f64 {
         match self {
             GraspScenario::Box => 0.2,
@@ -177,7 +177,7 @@ impl GraspScenario {
         }
     }
 
-    /// Default duration [s].
+    /// Default duration \[s\].
     pub fn default_duration(&self) -> f64 {
         match self {
             GraspScenario::Box => 22.0,
@@ -189,7 +189,7 @@ impl GraspScenario {
 /// Settings of a grasp run.
 #[derive(Debug, Clone)]
 pub struct GraspOptions {
-    /// Simulated duration [s]; `None` = the scenario's default.
+    /// Simulated duration \[s\]; `None` = the scenario's default.
     pub duration: Option<f64>,
     /// Simulator settings (physics step, control rate, sensors, seed).
     pub config: SimConfig,
@@ -198,7 +198,7 @@ pub struct GraspOptions {
     /// Use the vectored thrust as internal wrench (eq. 93), default true; false = the joints
     /// squeeze alone.
     pub thrust_grasping: bool,
-    /// Desired contact force ‖f_c^ref‖ [N], default 10.
+    /// Desired contact force ‖f_c^ref‖ \[N\], default 10.
     pub contact_force: f64,
     /// Which term of DRAGON (92) gets Table 2's weight 4 and which 1, default
     /// [`GraspWeightReading::Table2`] (W1 = 4 E on F_in, W2 = E on τ_q, as printed).
@@ -215,7 +215,7 @@ pub struct GraspOptions {
     pub estimate_mass: bool,
     /// Do the transport manoeuvres (up/down, move, turn) after the grasp, default true.
     pub manoeuvres: bool,
-    /// How long the hand takes to give the object's weight to the robot [s]: its support falls
+    /// How long the hand takes to give the object's weight to the robot \[s\]: its support falls
     /// linearly to zero, then it lets go; default [`HAND_RELEASE_TIME`]. 0 = lets go at once.
     pub hand_release_time: f64,
     /// Observer samples averaged before Alg. 2's running maximum (DRAGON Alg. 2, eq. 105),
@@ -265,20 +265,20 @@ enum Phase {
     Released,
 }
 
-/// The closing motion starts [s].
+/// The closing motion starts \[s\].
 const CLOSING_START: f64 = 1.0;
-/// q1 yaw and q3 yaw of the pre-closed form, where the robot waits for the object [rad]
+/// q1 yaw and q3 yaw of the pre-closed form, where the robot waits for the object \[rad\]
 /// (ball centres ≈ 0.45 m apart).
 const PRE_CLOSE_YAW: f64 = 1.05;
-/// The hand brings the object between the balls, and the slow approach starts [s].
+/// The hand brings the object between the balls, and the slow approach starts \[s\].
 const HANDOVER_TIME: f64 = 4.0;
 /// Speed of q1 yaw and q3 yaw during the approach [rad/s] (the paper's "gradually").
 const APPROACH_SPEED: f64 = 0.1;
-/// Squeeze ramp after contact [s].
+/// Squeeze ramp after contact \[s\].
 const SQUEEZE_RAMP: f64 = 0.3;
-/// Contact detection ignores the first seconds of the closing motion [s].
+/// Contact detection ignores the first seconds of the closing motion \[s\].
 const DETECTION_DELAY: f64 = 0.5;
-/// Joint targets stay this far inside the joint limits [rad].
+/// Joint targets stay this far inside the joint limits \[rad\].
 const LIMIT_MARGIN: f64 = 0.02;
 /// rapier solver iterations of the grasp runs (one, the flight default, lets a 1 kg object
 /// slide out of a 10 N squeeze with μ = 1).
@@ -303,13 +303,13 @@ pub const MASS_SMOOTHING: usize = 2;
 /// yaw. q2 yaw holds its angle: with three torque-controlled yaw joints the chain around a
 /// round object is a mechanism and walks around it.
 const SQUEEZING_JOINTS: [usize; 2] = [0, 2];
-/// How far beyond the contact angle the squeezing yaw servos aim [rad].
+/// How far beyond the contact angle the squeezing yaw servos aim \[rad\].
 const SQUEEZE_REACH: f64 = 0.15;
-/// Hand lets go this long after the contact [s].
+/// Hand lets go this long after the contact \[s\].
 const RELEASE_DELAY: f64 = 1.5;
-/// Default time the hand takes to hand the weight over [s] (see [`GraspOptions`]).
+/// Default time the hand takes to hand the weight over \[s\] (see [`GraspOptions`]).
 pub const HAND_RELEASE_TIME: f64 = 0.5;
-/// Hold after the release before the manoeuvres [s].
+/// Hold after the release before the manoeuvres \[s\].
 const HOLD_AFTER_RELEASE: f64 = 3.0;
 
 /// What the grasp run measured.
@@ -321,35 +321,35 @@ pub struct GraspSummary {
     pub controller: &'static str,
     /// Thrust grasping on (else joint torque only).
     pub thrust_grasping: bool,
-    /// True object mass [kg].
+    /// True object mass \[kg\].
     pub object_mass: f64,
-    /// Alg. 2 result m_max [kg]: the final value after t_max, the running maximum if the run
+    /// Alg. 2 result m_max \[kg\]: the final value after t_max, the running maximum if the run
     /// ended inside the window, 0 before the hand-over or with estimation off (null in JSON).
     pub mass_estimate: f64,
-    /// When the q2 yaw torque crossed the threshold [s] (None: no contact detected).
+    /// When the q2 yaw torque crossed the threshold \[s\] (None: no contact detected).
     pub contact_time: Option<f64>,
-    /// When the hand-over started [s]: the hand begins to give the weight to the robot and lets
+    /// When the hand-over started \[s\]: the hand begins to give the weight to the robot and lets
     /// go [`GraspOptions::hand_release_time`] later.
     pub release_time: Option<f64>,
-    /// Joint angles at contact `[pitch_1, yaw_1, …]` [rad].
+    /// Joint angles at contact `[pitch_1, yaw_1, …]` \[rad\].
     pub contact_joints: [f64; J],
     /// Time from the start of the hand-over until ‖e_R‖ stays below 0.05 rad (before the
-    /// manoeuvres) [s]; 0 if it never left; the hold duration if it never came back; 0 (null in
+    /// manoeuvres) \[s\]; 0 if it never left; the hold duration if it never came back; 0 (null in
     /// JSON) if the run ended before the hand-over.
     pub recovery_time: f64,
-    /// Largest ‖e_R‖ after the release, before the manoeuvres [rad].
+    /// Largest ‖e_R‖ after the release, before the manoeuvres \[rad\].
     pub max_attitude_error_after_release: f64,
     /// Where the recovery time goes: first time ‖e_R‖ ≥ 0.05 rad after the start of the
-    /// hand-over [s] (None: it never left).
+    /// hand-over \[s\] (None: it never left).
     pub attitude_error_onset: Option<f64>,
-    /// When the largest ‖e_R‖ after the hand-over occurred, from its start [s].
+    /// When the largest ‖e_R‖ after the hand-over occurred, from its start \[s\].
     pub peak_attitude_error_time: f64,
     /// When Alg. 2's estimate first reached 90 % of the true object mass, from the start of
-    /// the hand-over [s] (None: never, or estimation off).
+    /// the hand-over \[s\] (None: never, or estimation off).
     pub mass_estimate_rise_time: Option<f64>,
     /// The reading of DRAGON (92)'s weights used ([`GraspOptions::weight_reading`]).
     pub weight_reading: GraspWeightReading,
-    /// Largest CoG position error after the release, before the manoeuvres [m].
+    /// Largest CoG position error after the release, before the manoeuvres \[m\].
     pub max_position_error_after_release: f64,
     /// Mean |τ| of the yaw joints (servo model, true state) while holding the object after the
     /// release [N m].
@@ -357,26 +357,26 @@ pub struct GraspSummary {
     /// Planned yaw joint torques of eq. 90 at contact: with the thrust grasp and joint-only
     /// [N m].
     pub planned_joint_torque: ([f64; 3], [f64; 3]),
-    /// Mean normal contact force on each ball while holding (after the release) [N].
+    /// Mean normal contact force on each ball while holding (after the release) \[N\].
     pub contact_force_mean: [f64; 2],
     /// The object moved more than 3 cm relative to the grasp centre (midpoint of the two
     /// sponges, root-link axes; from 1.5 s after the release), or a sponge lost contact for
     /// more than a tenth of the hold.
     pub object_slipped: bool,
     /// Largest object displacement relative to the grasp centre from 1.5 s after the release
-    /// [m].
+    /// \[m\].
     pub object_drift: f64,
-    /// ‖e_R‖ at the end [rad] (true attitude vs the final setpoint).
+    /// ‖e_R‖ at the end \[rad\] (true attitude vs the final setpoint).
     pub final_orientation_error: f64,
-    /// ‖e_r‖ at the end [m] (true CoG vs the final setpoint).
+    /// ‖e_r‖ at the end \[m\] (true CoG vs the final setpoint).
     pub final_position_error: f64,
     /// Robot mass with the estimated object and the CoG shift of the model update (eq. 19, 49).
     pub model_update: Option<ObjectModelUpdate>,
     /// How the run ended.
     pub outcome: String,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub sim_time: f64,
-    /// Wall time [s].
+    /// Wall time \[s\].
     pub wall_time: f64,
 }
 

@@ -114,7 +114,7 @@ pub(super) struct GraspRun<'a> {
     pub(super) ee: EndEffectors,
     pub(super) metrics: GraspMetrics,
     pub(super) object: Option<ObjectHandle>,
-    /// When the hand starts to give way [s].
+    /// When the hand starts to give way \[s\].
     pub(super) handover_start: Option<f64>,
     /// Where the hand held the object at the contact.
     pub(super) hand_anchor: Option<Isometry3<f64>>,
@@ -308,15 +308,15 @@ pub(super) struct GraspMetrics {
     pub(super) final_errors: (f64, f64),
 }
 
-/// The sponges take the weight within this time after the release [s] (slip and hold metrics
+/// The sponges take the weight within this time after the release \[s\] (slip and hold metrics
 /// start then): under the load step the object first sinks a few centimetres into rapier's
 /// soft contacts (and the friction creeps), then comes back up within about 1.5 s.
 pub(super) const SAG_SETTLE: f64 = 1.5;
 
-/// An object that moves more than this relative to the grasp centre has slipped [m].
+/// An object that moves more than this relative to the grasp centre has slipped \[m\].
 pub(super) const SLIP_DISTANCE: f64 = 0.03;
 
-/// Recovery bound on ‖e_R‖ [rad] (the acceptance).
+/// Recovery bound on ‖e_R‖ \[rad\] (the acceptance).
 pub(super) const RECOVERED_ATTITUDE: f64 = 0.05;
 
 impl GraspMetrics {
@@ -402,7 +402,7 @@ impl GraspMetrics {
         }
     }
 
-    /// First time ‖e_R‖ ≥ 0.05 rad, from the start of the hand-over [s].
+    /// First time ‖e_R‖ ≥ 0.05 rad, from the start of the hand-over \[s\].
     pub(super) fn onset(&self, controller: &GraspController) -> Option<f64> {
         controller
             .release_time
@@ -410,7 +410,7 @@ impl GraspMetrics {
             .map(|(t_r, t)| t - t_r)
     }
 
-    /// When the largest ‖e_R‖ occurred, from the start of the hand-over [s] (0 if none).
+    /// When the largest ‖e_R‖ occurred, from the start of the hand-over \[s\] (0 if none).
     pub(super) fn peak_time(&self, controller: &GraspController) -> f64 {
         match (controller.release_time, self.max_attitude_error_at) {
             (Some(t_r), Some(t)) => t - t_r,

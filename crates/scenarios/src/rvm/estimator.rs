@@ -19,9 +19,9 @@ use crate::error::ScenarioError;
 /// Estimator settings (meaning, unit, default).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EstimatorSettings {
-    /// Motion-capture position noise σ_p (1σ) [m], default 0.5e-3.
+    /// Motion-capture position noise σ_p (1σ) \[m\], default 0.5e-3.
     pub position_noise: f64,
-    /// Motion-capture orientation noise σ_θ (1σ) [rad], default 2e-3.
+    /// Motion-capture orientation noise σ_θ (1σ) \[rad\], default 2e-3.
     pub angle_noise: f64,
     /// Process noise σ_a of the modal accelerations [√kg m/s² /√Hz], default 3.
     pub process_noise: f64,
@@ -53,7 +53,7 @@ pub struct ModalEstimator {
 }
 
 impl ModalEstimator {
-    /// An estimator for the model (A, B) sampled every `period` [s], measurement rows
+    /// An estimator for the model (A, B) sampled every `period` \[s\], measurement rows
     /// `phi_modules` (K × M), `dphi_modules` (K × M), `phi_tip` (M).
     pub fn new(
         a: &DMatrix<f64>,

@@ -24,7 +24,7 @@
 //!
 //! Every run starts at the static equilibrium of the discretised bar for the initial thrusts
 //! ([`aerolink_sim::rvm::static_equilibrium`]), so the arm and the bar are at rest at t = 0. Control:
-//! λ = λ_ff − K_lqr x̂ at [`RvmOptions::control_rate`], x̂ from [`super::estimator`] on noisy
+//! λ = λ_ff − K_lqr x̂ at [`RvmOptions::control_rate`], x̂ from [`estimator`] on noisy
 //! motion capture of the module poses and the tip.
 //!
 //! Settling time after impulse k (2 %): the tip deviation e(t) = w(l_f, t) − w_final from its
@@ -101,7 +101,7 @@ impl RvmScenario {
         crate::registry::info(crate::registry::ScenarioId::Rvm(*self)).map_or("", |s| s.description)
     }
 
-    /// Default simulated duration [s].
+    /// Default simulated duration \[s\].
     pub fn default_duration(&self) -> f64 {
         match self {
             Self::Disturbance => 24.0,
@@ -116,20 +116,20 @@ impl RvmScenario {
 pub struct RvmOptions {
     /// RVM control on (feed-forward + LQR) or off (modules ride along as masses), default on.
     pub rvm: bool,
-    /// Module positions l_k [m], default the paper's det-optimal pair 1.15, 1.95.
+    /// Module positions l_k \[m\], default the paper's det-optimal pair 1.15, 1.95.
     pub modules: Vec<f64>,
     /// The bar (default: the paper's bar, models/rvm_paper_bar.toml; module mass and inertia
     /// from its first module).
     pub spec: BarSpec,
     /// Seed of the disturbances and the sensor noise, default 0.
     pub seed: u64,
-    /// Simulated duration [s] (default: the scenario's).
+    /// Simulated duration \[s\] (default: the scenario's).
     pub duration: Option<f64>,
     /// Bar segments N, default 20.
     pub segments: usize,
-    /// Physics step [s], default 0.002.
+    /// Physics step \[s\], default 0.002.
     pub dt: f64,
-    /// Control and motion-capture rate [Hz], default 100.
+    /// Control and motion-capture rate \[Hz\], default 100.
     pub control_rate: f64,
     /// Motion-capture noise and filter settings.
     pub estimator: EstimatorSettings,
@@ -137,11 +137,11 @@ pub struct RvmOptions {
     pub weights: LqrWeights,
     /// Rotor lag and limits.
     pub rotor: RotorSettings,
-    /// Impulse force range [N], default [10, 20], applied for `impulse_duration`.
+    /// Impulse force range \[N\], default [10, 20], applied for `impulse_duration`.
     pub impulse_force: [f64; 2],
-    /// Impulse duration [s], default 0.02.
+    /// Impulse duration \[s\], default 0.02.
     pub impulse_duration: f64,
-    /// Interval between impulses [s]; default (None) the paper's: 3–5 s with the RVMs on,
+    /// Interval between impulses \[s\]; default (None) the paper's: 3–5 s with the RVMs on,
     /// 9–10 s with them off ("because the vibration persists for a long time").
     pub impulse_interval: Option<[f64; 2]>,
     /// Ground arm.
@@ -195,11 +195,11 @@ impl Default for RvmOptions {
 /// Settling of one impulse.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Settling {
-    /// Impulse start [s].
+    /// Impulse start \[s\].
     pub time: f64,
-    /// 2 % settling time from the impulse start [s].
+    /// 2 % settling time from the impulse start \[s\].
     pub settling_time: f64,
-    /// Peak tip deviation after the impulse [m].
+    /// Peak tip deviation after the impulse \[m\].
     pub peak: f64,
     /// True when measured directly, false when extrapolated from the decay rate.
     pub direct: bool,
@@ -214,51 +214,51 @@ pub struct RvmSummary {
     pub scenario: &'static str,
     /// RVM control on.
     pub rvm: bool,
-    /// Module positions [m].
+    /// Module positions \[m\].
     pub modules: Vec<f64>,
     /// Seed.
     pub seed: u64,
     /// Per-impulse settling.
     pub settlings: Vec<Settling>,
-    /// Mean 2 % settling time after the impulses [s] (NaN without impulses).
+    /// Mean 2 % settling time after the impulses \[s\] (NaN without impulses).
     pub settling_time: f64,
-    /// RMS of the tip deflection in the clamp frame over the run [m].
+    /// RMS of the tip deflection in the clamp frame over the run \[m\].
     pub tip_rms: f64,
-    /// RMS of the tip deviation from the initial equilibrium [m].
+    /// RMS of the tip deviation from the initial equilibrium \[m\].
     pub tip_vibration_rms: f64,
     /// rvm-arm-motion: RMS of the tip deflection about its mean from 1 s after the last arm move
-    /// to the end [m] (the residual vibration; NaN for the other scenarios or short runs).
+    /// to the end \[m\] (the residual vibration; NaN for the other scenarios or short runs).
     pub tip_residual_rms: f64,
-    /// RMS of the rotor thrusts over rotors and time [N].
+    /// RMS of the rotor thrusts over rotors and time \[N\].
     pub thrust_rms: f64,
-    /// RMS of the feedback part λ − λ_ff of the module thrusts [N].
+    /// RMS of the feedback part λ − λ_ff of the module thrusts \[N\].
     pub thrust_feedback_rms: f64,
-    /// Largest |rotor thrust| [N].
+    /// Largest |rotor thrust| \[N\].
     pub max_rotor_thrust: f64,
-    /// Mean vibration energy per control mode ½(δ̇² + ω²(δ − δ_eq)²) [J].
+    /// Mean vibration energy per control mode ½(δ̇² + ω²(δ − δ_eq)²) \[J\].
     pub modal_energy: Vec<f64>,
     /// Tip deflection at steady state before the compensation (rvm-sag; else the initial
-    /// equilibrium) [m].
+    /// equilibrium) \[m\].
     pub tip_deflection_before: f64,
-    /// Tip deflection at the end of the run (mean of the last 4 s) [m].
+    /// Tip deflection at the end of the run (mean of the last 4 s) \[m\].
     pub tip_deflection_after: f64,
-    /// Linear-model tip sag without thrust −Φ(l_f)K⁻¹g_δ [m].
+    /// Linear-model tip sag without thrust −Φ(l_f)K⁻¹g_δ \[m\].
     pub tip_linear_sag: f64,
-    /// Feed-forward thrusts λ_ff [N].
+    /// Feed-forward thrusts λ_ff \[N\].
     pub feedforward: Vec<f64>,
-    /// RMS of (estimated − true) tip deflection over the run [m] (RVM on).
+    /// RMS of (estimated − true) tip deflection over the run \[m\] (RVM on).
     pub estimator_tip_error_rms: f64,
-    /// The model's first three natural frequencies [Hz].
+    /// The model's first three natural frequencies \[Hz\].
     pub model_frequencies_hz: Vec<f64>,
     /// Control updates in which an arm joint torque was clipped.
     pub arm_saturations: u64,
-    /// Largest |end-effector position error| against the reference [m].
+    /// Largest |end-effector position error| against the reference \[m\].
     pub arm_max_error: f64,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub sim_time: f64,
-    /// Wall time [s].
+    /// Wall time \[s\].
     pub wall_time: f64,
-    /// Tip deflection record (time [s], w(l_f) [m]) every 5 ms (not in the JSON).
+    /// Tip deflection record (time \[s\], w(l_f) \[m\]) every 5 ms (not in the JSON).
     pub tip_trace: Vec<(f64, f64)>,
 }
 

@@ -56,17 +56,17 @@ pub struct ModalDesign {
     pub b: DMatrix<f64>,
     /// LQR gain K (K × 2M) for u = −K x.
     pub gain: DMatrix<f64>,
-    /// Feed-forward thrusts λ_ff [N] (Sec. IV-A).
+    /// Feed-forward thrusts λ_ff \[N\] (Sec. IV-A).
     pub feedforward: DVector<f64>,
     /// Equilibrium modal deflection δ_e of the control modes.
     pub delta_e: DVector<f64>,
-    /// Linear-model tip deflection without thrust [m].
+    /// Linear-model tip deflection without thrust \[m\].
     pub tip_linear_before: f64,
     /// Φ(x) rows at the requested points (points × M).
     pub phi: DMatrix<f64>,
     /// Φ'(x) rows at the requested points (points × M).
     pub dphi: DMatrix<f64>,
-    /// First three natural frequencies [Hz] (for reports).
+    /// First three natural frequencies \[Hz\] (for reports).
     pub frequencies_hz: Vec<f64>,
 }
 
@@ -140,8 +140,8 @@ fn build<const K: usize>(
 }
 
 impl ModalDesign {
-    /// The model of `spec` with `modules` (1..=4), mode shapes sampled at `points` [m], for the
-    /// bar pitched by `bar_angle` [rad] under `gravity` [m/s²].
+    /// The model of `spec` with `modules` (1..=4), mode shapes sampled at `points` \[m\], for the
+    /// bar pitched by `bar_angle` \[rad\] under `gravity` [m/s²].
     pub fn new(
         spec: &BarSpec,
         modules: &[RvmModule],

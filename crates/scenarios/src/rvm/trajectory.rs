@@ -8,10 +8,10 @@ pub(super) fn min_jerk(tau: f64) -> f64 {
     t * t * t * (10.0 - 15.0 * t + 6.0 * t * t)
 }
 
-/// End of the last arm move of rvm-arm-motion [s].
+/// End of the last arm move of rvm-arm-motion \[s\].
 pub const ARM_MOTION_LAST_END: f64 = 15.2;
 
-/// End-effector height offset of the arm-motion scenario at time t [m].
+/// End-effector height offset of the arm-motion scenario at time t \[m\].
 pub(super) fn arm_motion_offset(t: f64) -> f64 {
     // (start, duration, displacement)
     const MOVES: [(f64, f64, f64); 4] = [

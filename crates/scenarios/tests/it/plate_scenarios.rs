@@ -27,9 +27,9 @@ use aerolink_sim::core::multilink::{RobotModel, DRAGON_QUAD};
 /// Paper, Sec. 5.3.1: r_obj^des = [0.07, 1.15] m, ψ^des = 0; Sec. 5.3.2: [−0.04, 0.6] m, 0.
 const SIDE_GOAL: [f64; 2] = [0.07, 1.15];
 const BOTTOM_GOAL: [f64; 2] = [-0.04, 0.6];
-/// Table 3 / the acceptance on |ψ_obj − ψ_obj^des| [rad].
+/// Table 3 / the acceptance on |ψ_obj − ψ_obj^des| \[rad\].
 const YAW_BOUND: f64 = 0.05;
-/// Along n_1 (module doc) [m].
+/// Along n_1 (module doc) \[m\].
 const POSITION_TOLERANCE: f64 = 0.02;
 const GRAVITY: f64 = 9.80665;
 

@@ -17,11 +17,11 @@ use crate::SimError;
 /// One link of the planar arm.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ArmLink {
-    /// Length from this joint to the next [m].
+    /// Length from this joint to the next \[m\].
     pub length: f64,
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass: f64,
-    /// Centre of mass along the link from its joint [m].
+    /// Centre of mass along the link from its joint \[m\].
     pub com: f64,
     /// Inertia about the centre of mass, about the joint axis [kg m²].
     pub inertia: f64,
@@ -183,9 +183,9 @@ impl PlanarArmParams {
 /// A rigid payload on the end-effector for the computed-torque model.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Payload {
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass: f64,
-    /// Centre of mass in the end-effector frame (x along the bar, z normal) [m].
+    /// Centre of mass in the end-effector frame (x along the bar, z normal) \[m\].
     pub com: [f64; 2],
     /// Inertia about the centre of mass [kg m²].
     pub inertia: f64,

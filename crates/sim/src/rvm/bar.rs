@@ -37,18 +37,18 @@ use crate::SimError;
 /// Where the bar's root is clamped.
 #[derive(Debug, Clone, PartialEq)]
 pub enum BarMount {
-    /// A fixed clamp at world position (x, z) [m], bar along +x (the modal model's boundary).
+    /// A fixed clamp at world position (x, z) \[m\], bar along +x (the modal model's boundary).
     Fixed {
-        /// Clamp position in the x–z plane [m].
+        /// Clamp position in the x–z plane \[m\].
         position: [f64; 2],
     },
-    /// The end-effector of a planar ground arm with base at (x, z) and initial joints `q` [rad].
+    /// The end-effector of a planar ground arm with base at (x, z) and initial joints `q` \[rad\].
     Arm {
         /// Arm parameters.
         params: PlanarArmParams,
-        /// Base position in the x–z plane [m].
+        /// Base position in the x–z plane \[m\].
         base: [f64; 2],
-        /// Initial joint angles [rad].
+        /// Initial joint angles \[rad\].
         q: Vec<f64>,
     },
 }
@@ -84,10 +84,10 @@ impl Default for BarWorldConfig {
 /// Loads applied during one physics step.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct BarLoads {
-    /// Force on each module [N] in the module frame (x along the bar, z normal), with the
-    /// point of application in the module frame [m] (one entry per rotor, any number).
+    /// Force on each module \[N\] in the module frame (x along the bar, z normal), with the
+    /// point of application in the module frame \[m\] (one entry per rotor, any number).
     pub module_forces: Vec<Vec<(Vector3<f64>, Vector3<f64>)>>,
-    /// External point forces: (x along the bar [m], world force in x–z [N]).
+    /// External point forces: (x along the bar \[m\], world force in x–z \[N\]).
     pub point_forces: Vec<(f64, Vector2<f64>)>,
     /// Arm joint torques [N m] (ignored on a fixed mount).
     pub arm_torques: Vec<f64>,
@@ -108,7 +108,7 @@ pub struct BarWorld {
     segments: Vec<RigidBodyHandle>,
     bar_joints: Vec<MultibodyJointHandle>,
     module_bodies: Vec<RigidBodyHandle>,
-    /// (segment index, offset from the segment's proximal joint [m]) of each module.
+    /// (segment index, offset from the segment's proximal joint \[m\]) of each module.
     module_attach: Vec<(usize, f64)>,
     alpha: f64,
     stiffness: Vec<f64>,
@@ -334,7 +334,7 @@ impl BarWorld {
         Ok(world)
     }
 
-    /// Puts the arm joints at `q_arm` and the bar joints at `bar_angles` [rad], at rest.
+    /// Puts the arm joints at `q_arm` and the bar joints at `bar_angles` \[rad\], at rest.
     pub fn set_configuration(&mut self, q_arm: &[f64], bar_angles: &[f64]) -> Result<(), SimError> {
         let targets: Vec<(MultibodyJointHandle, f64)> = self
             .arm_joints
@@ -390,7 +390,7 @@ impl BarWorld {
         self.physics.integration_parameters.dt as f64
     }
 
-    /// (segment index, offset from its proximal joint [m]) at which module k is fixed.
+    /// (segment index, offset from its proximal joint \[m\]) at which module k is fixed.
     pub fn module_attachment(&self, k: usize) -> Option<(usize, f64)> {
         self.module_attach.get(k).copied()
     }
@@ -455,7 +455,7 @@ impl BarWorld {
         }
     }
 
-    /// World points of the bar's centre line at the N+1 joint stations x = jΔl [m].
+    /// World points of the bar's centre line at the N+1 joint stations x = jΔl \[m\].
     pub fn centre_line(&self) -> Vec<Vector2<f64>> {
         let mut points: Vec<Vector2<f64>> = self
             .segments
@@ -541,7 +541,7 @@ impl BarWorld {
         (q, qd)
     }
 
-    /// Bar joint angles [rad] (relative, root first).
+    /// Bar joint angles \[rad\] (relative, root first).
     pub fn bar_angles(&self) -> Vec<f64> {
         self.bar_joints
             .iter()
@@ -666,7 +666,7 @@ impl BarWorld {
     }
 
     /// Every massive body of the bar: segments, then modules, as (handle, CoG offset along the
-    /// body's x axis [m], mass [kg], planar inertia about the CoG [kg m²]).
+    /// body's x axis \[m\], mass \[kg\], planar inertia about the CoG [kg m²]).
     fn mass_bodies(&self) -> impl Iterator<Item = (RigidBodyHandle, f64, f64, f64)> + '_ {
         let half = self.segment_length / 2.0;
         self.segments
@@ -680,7 +680,7 @@ impl BarWorld {
             )
     }
 
-    /// Mechanical energy of the bar and modules [J]: kinetic ½mv² + ½Iω² of every body (world
+    /// Mechanical energy of the bar and modules \[J\]: kinetic ½mv² + ½Iω² of every body (world
     /// velocities), elastic ½k_jθ_j² of the joint springs, and gravity m g z.
     pub fn mechanical_energy(&self) -> f64 {
         let mut e = 0.0;
@@ -700,7 +700,7 @@ impl BarWorld {
         self.module_pose(k).map(|p| planar_isometry(&p))
     }
 
-    /// World points of the arm: base, each joint, the end-effector (x, z) [m].
+    /// World points of the arm: base, each joint, the end-effector (x, z) \[m\].
     pub fn arm_points(&self) -> Vec<Vector2<f64>> {
         let mut pts = vec![self.body_planar(self.base).position];
         if let Some(a) = &self.arm {

@@ -10,7 +10,7 @@ use super::planar::cross2;
 use crate::SimError;
 
 /// Static equilibrium of the discretised bar (nonlinear, large rotations) under gravity and
-/// follower thrusts normal to the bar at the modules, for a clamp at angle `clamp_angle` [rad]:
+/// follower thrusts normal to the bar at the modules, for a clamp at angle `clamp_angle` \[rad\]:
 /// joint angles θ_j with k_j θ_j = M_j(θ) (the moment about joint j of every load outboard of
 /// it). Solved by damped Newton with a finite-difference Jacobian. Returns the joint angles and
 /// the tip deflection in the clamp frame \[m\].

@@ -19,11 +19,11 @@ use crate::SimError;
 /// Rotor model settings (meaning, unit, default).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RotorSettings {
-    /// First-order time constant of a rotor's thrust [s], default 0.03.
+    /// First-order time constant of a rotor's thrust \[s\], default 0.03.
     pub time_constant: f64,
-    /// Minimum rotor thrust [N], default −12 (bidirectional rotors).
+    /// Minimum rotor thrust \[N\], default −12 (bidirectional rotors).
     pub f_min: f64,
-    /// Maximum rotor thrust [N], default 12.
+    /// Maximum rotor thrust \[N\], default 12.
     pub f_max: f64,
 }
 
@@ -42,11 +42,11 @@ impl Default for RotorSettings {
 pub struct RvmActuator {
     /// Rotor thrust directions u_i in the module frame (x along the bar, z normal).
     pub directions: [Vector3<f64>; 2],
-    /// Rotor positions r_i in the module frame [m].
+    /// Rotor positions r_i in the module frame \[m\].
     pub positions: [Vector3<f64>; 2],
     /// Rotor settings.
     pub settings: RotorSettings,
-    /// Thrust direction θ_t in the sagittal plane [rad] (0: normal to the bar).
+    /// Thrust direction θ_t in the sagittal plane \[rad\] (0: normal to the bar).
     pub thrust_angle: f64,
     allocation: Matrix2<f64>,
     thrust: [f64; 2],
@@ -91,7 +91,7 @@ impl RvmActuator {
         })
     }
 
-    /// Rotor commands for module thrust λ [N] along θ_t, clipped to the limits; a non-finite λ
+    /// Rotor commands for module thrust λ \[N\] along θ_t, clipped to the limits; a non-finite λ
     /// gives f_min (no NaN reaches a rotor).
     pub fn allocate(&self, lambda: f64) -> [f64; 2] {
         let (s, c) = self.thrust_angle.sin_cos();
@@ -106,7 +106,7 @@ impl RvmActuator {
         [clip(f.x), clip(f.y)]
     }
 
-    /// Sets the module thrust command λ [N].
+    /// Sets the module thrust command λ \[N\].
     pub fn command(&mut self, lambda: f64) {
         self.command = self.allocate(lambda);
     }
@@ -119,18 +119,18 @@ impl RvmActuator {
         }
     }
 
-    /// Current rotor thrusts [N].
+    /// Current rotor thrusts \[N\].
     pub fn rotor_thrusts(&self) -> [f64; 2] {
         self.thrust
     }
 
-    /// Sets the rotor thrusts directly (initial state) [N].
+    /// Sets the rotor thrusts directly (initial state) \[N\].
     pub fn set_rotor_thrusts(&mut self, f: [f64; 2]) {
         self.thrust = f;
         self.command = f;
     }
 
-    /// Net force the module produces along θ_t [N] (its component in the commanded direction).
+    /// Net force the module produces along θ_t \[N\] (its component in the commanded direction).
     pub fn produced_thrust(&self) -> f64 {
         let (s, c) = self.thrust_angle.sin_cos();
         let f = self.directions[0] * self.thrust[0] + self.directions[1] * self.thrust[1];

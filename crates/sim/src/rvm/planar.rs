@@ -3,12 +3,12 @@
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector2, Vector3};
 
-/// Planar pose of a body: position (x, z) [m] and angle ψ of its x axis above world x [rad].
+/// Planar pose of a body: position (x, z) \[m\] and angle ψ of its x axis above world x \[rad\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlanarPose {
-    /// Position in the x–z plane [m].
+    /// Position in the x–z plane \[m\].
     pub position: Vector2<f64>,
-    /// Angle of the body x axis, counter-clockwise from world x towards world z [rad].
+    /// Angle of the body x axis, counter-clockwise from world x towards world z \[rad\].
     pub angle: f64,
 }
 

@@ -2,8 +2,8 @@
 //! evaluated on a grid (the FFT's bins), local maxima picked, each refined by a golden-section
 //! search of |X(f)| in continuous frequency (sub-bin accuracy for well separated peaks).
 
-/// |X(f)| of the Hann-windowed, mean-removed signal sampled every `dt` [s], at frequency `f`
-/// [Hz].
+/// |X(f)| of the Hann-windowed, mean-removed signal sampled every `dt` \[s\], at frequency `f`
+/// \[Hz\].
 pub fn dft_magnitude(signal: &[f64], dt: f64, f: f64) -> f64 {
     let n = signal.len();
     if n < 2 {
@@ -28,7 +28,7 @@ pub fn dft_magnitude(signal: &[f64], dt: f64, f: f64) -> f64 {
     (re * re + im * im).sqrt()
 }
 
-/// The `count` strongest spectral peaks in [f_lo, f_hi] [Hz], ascending in frequency, each
+/// The `count` strongest spectral peaks in [f_lo, f_hi] \[Hz\], ascending in frequency, each
 /// refined to sub-bin accuracy. The grid is the FFT's bins 1/(n dt) apart; a peak must be the
 /// largest value within ±4 bins (so the Hann window's side lobes never count as peaks).
 pub fn spectral_peaks(signal: &[f64], dt: f64, f_lo: f64, f_hi: f64, count: usize) -> Vec<f64> {

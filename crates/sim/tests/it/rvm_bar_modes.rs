@@ -25,7 +25,7 @@ fn paper_modules(spec: &BarSpec) -> Vec<RvmModule> {
     vec![spec.module_template(0, 1.15), spec.module_template(1, 1.95)]
 }
 
-/// First three natural frequencies [Hz] of the rapier bar with `segments` segments.
+/// First three natural frequencies \[Hz\] of the rapier bar with `segments` segments.
 fn measured(spec: &BarSpec, modules: &[RvmModule], segments: usize, duration: f64) -> Vec<f64> {
     let config = BarWorldConfig {
         segments,

@@ -23,7 +23,7 @@ use crate::Error;
 pub struct LargeThrustOutcome {
     /// ε_sr chosen.
     pub sr_damping: f64,
-    /// ‖λ − λ_tr‖∞ of the result [N].
+    /// ‖λ − λ_tr‖∞ of the result \[N\].
     pub thrust_gap: f64,
     /// Wrench error of the result in accelerations [m/s², rad/s²].
     pub wrench_error: f64,

@@ -52,7 +52,7 @@ pub struct AllocatorConfig {
     /// aerial transformation (Fig. 12) Alg. 1 with Δλ = 1.5 N removes so much of the D terms
     /// that the proposed controller diverges, while without it the flight is stable (README).
     pub large_thrust_avoidance: bool,
-    /// Δλ of Alg. 1 [N], default 1.5 (Table 2).
+    /// Δλ of Alg. 1 \[N\], default 1.5 (Table 2).
     pub thrust_gap_threshold: f64,
     /// Δw of Alg. 1 [m/s², rad/s²] (wrench error divided by m_Σ and I_Σ), default 0.05.
     pub wrench_error_threshold: f64,
@@ -67,11 +67,11 @@ pub struct AllocatorConfig {
     pub tau_min_threshold: f64,
     /// Lower bound f̲ on f'_min(φ) of eq. 82 [N per N], default 0 (off).
     pub f_min_threshold: f64,
-    /// Initial roll offset Δφ of eq. 86 [rad], default 0.5 (Table 2).
+    /// Initial roll offset Δφ of eq. 86 \[rad\], default 0.5 (Table 2).
     pub roll_offset: f64,
     /// Number of Δφ enlargements tried (Δφ, 2Δφ, …) when the bounds still fail, default 3.
     pub roll_offset_attempts: usize,
-    /// Largest change of the applied roll offset per allocation [rad], default 0.02 (the
+    /// Largest change of the applied roll offset per allocation \[rad\], default 0.02 (the
     /// original robot's `gimbal_roll_change_thresh_rad_per_cycle`); `f64::INFINITY` applies
     /// the offset at once (single allocations, e.g. the CLI).
     pub roll_offset_rate: f64,
@@ -141,14 +141,14 @@ impl<const N: usize> AllocationRequest<N> {
     }
 }
 
-/// Actuator command: thrusts [N] and gimbal angles [rad].
+/// Actuator command: thrusts \[N\] and gimbal angles \[rad\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Command<const N: usize> {
-    /// Thrust λ_i of each dual rotor [N].
+    /// Thrust λ_i of each dual rotor \[N\].
     pub lambda: [f64; N],
-    /// Gimbal roll angles φ_i [rad].
+    /// Gimbal roll angles φ_i \[rad\].
     pub phi: [f64; N],
-    /// Gimbal pitch angles θ_i [rad].
+    /// Gimbal pitch angles θ_i \[rad\].
     pub theta: [f64; N],
 }
 
@@ -205,15 +205,15 @@ pub struct AllocationReport {
     pub iterations: usize,
     /// ε_sr chosen by Alg. 1 when it engaged.
     pub sr_damping: Option<f64>,
-    /// ‖λ − λ_tr‖∞ [N]: how far the refined thrusts (after Alg. 1 when it engaged, before the
+    /// ‖λ − λ_tr‖∞ \[N\]: how far the refined thrusts (after Alg. 1 when it engaged, before the
     /// thrust limits) lie from the rough ones of stage 1, the gap DRAGON Alg. 1 bounds by Δλ
     /// (Sec. 3.6.1); 0 for the conventional method.
     pub thrust_gap: f64,
     /// Whether singularity avoidance moved φ this cycle.
     pub singularity_avoidance: bool,
-    /// Roll offset applied to the pivot rotor [rad] (0 when off).
+    /// Roll offset applied to the pivot rotor \[rad\] (0 when off).
     pub roll_offset: f64,
-    /// τ'_min(φ) of the commanded φ (eq. 78) [m].
+    /// τ'_min(φ) of the commanded φ (eq. 78) \[m\].
     pub tau_min_fixed_phi: f64,
     /// f'_min(φ) of the commanded φ (eq. 77).
     pub f_min_fixed_phi: f64,

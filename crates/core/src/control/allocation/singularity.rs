@@ -22,9 +22,9 @@ use crate::Error;
 pub struct SingularityOutcome {
     /// Whether φ was moved.
     pub engaged: bool,
-    /// Signed offset applied to the pivot rotor [rad].
+    /// Signed offset applied to the pivot rotor \[rad\].
     pub roll_offset: f64,
-    /// τ'_min(φ) after the decision [m].
+    /// τ'_min(φ) after the decision \[m\].
     pub tau_min_fixed_phi: f64,
 }
 
@@ -67,7 +67,7 @@ pub fn up_of(target: &Vector6<f64>) -> Vector3<f64> {
 pub struct AvoidanceState {
     /// Whether the bounds of eq. 82–83 were violated last cycle (hysteresis).
     pub engaged: bool,
-    /// Offset currently applied to the pivot rotor's roll [rad]; it moves toward the wanted
+    /// Offset currently applied to the pivot rotor's roll \[rad\]; it moves toward the wanted
     /// offset by at most `AllocatorConfig::roll_offset_rate` per cycle.
     pub applied_offset: f64,
 }

@@ -31,7 +31,7 @@ use crate::Error;
 pub enum RotorFreedom {
     /// λ, φ, θ all free.
     Free,
-    /// φ fixed at the given angle [rad]; λ and θ free (eq. 62–69).
+    /// φ fixed at the given angle \[rad\]; λ and θ free (eq. 62–69).
     FixedRoll(f64),
 }
 
