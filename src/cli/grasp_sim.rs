@@ -5,7 +5,7 @@ use aerolink::scenarios::grasp::{run_grasp_scenario, GraspOptions, GraspScenario
 
 use aerolink::sim::{McapLogger, McapLoggerConfig, SimConfig};
 
-use super::sim::{reject_unused, ControllerArg, SimArgs};
+use super::sim_args::{reject_unused, ControllerArg, SimArgs};
 use super::{print_json, CliError};
 
 /// Checks the shared `aerolink sim` arguments of a manipulation run (grasp or plate scenarios,

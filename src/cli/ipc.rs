@@ -16,7 +16,7 @@ use aerolink::scenarios::serve::{self, state_to_json, Pacing, ServeConfig};
 use clap::Args;
 use serde_json::json;
 
-use super::sim::ControllerArg;
+use super::sim_args::ControllerArg;
 use super::{parse_list, CliError};
 
 /// Default robot name of the services.

@@ -40,6 +40,7 @@ pub mod plate_sim;
 pub mod rvm;
 pub mod rvm_sim;
 pub mod sim;
+pub mod sim_args;
 
 /// aerolink: flight control and simulation for distributed-rotor robots.
 #[derive(Debug, Parser)]
@@ -61,7 +62,7 @@ pub enum Command {
     Rvm(rvm::RvmCommand),
     /// Scenarios in the simulator (rapier3d): flights, grasping, plate pushing, the RVM bar (see
     /// `sim --list`).
-    Sim(sim::SimArgs),
+    Sim(sim_args::SimArgs),
     /// The main demonstration (see README).
     Demo(demo::DemoArgs),
     /// Simulated robot + controller behind iceoryx2 setpoint/state services.

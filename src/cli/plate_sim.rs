@@ -5,7 +5,7 @@
 use aerolink::scenarios::plate::{run_plate_scenario, PlateOptions, PlateScenario};
 
 use super::grasp_sim::{manipulation_config, manipulation_duration, mcap_logger};
-use super::sim::SimArgs;
+use super::sim_args::SimArgs;
 use super::{print_json, CliError};
 
 /// Builds the run options from the shared `aerolink sim` arguments (`--duration`, `--seed`).

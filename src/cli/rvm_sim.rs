@@ -3,17 +3,8 @@
 
 use aerolink::scenarios::rvm::{run_rvm_scenario, RvmOptions, RvmScenario};
 
-use super::sim::{reject_unused, SimArgs};
+use super::sim_args::{reject_unused, RvmSwitch, SimArgs};
 use super::{parse_list, print_json, CliError};
-
-/// `--rvm` on the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum RvmSwitch {
-    /// Gravity feed-forward + LQR on the estimated modal state.
-    On,
-    /// The modules ride along as masses.
-    Off,
-}
 
 /// Builds the run options from the shared `aerolink sim` arguments.
 pub fn options(args: &SimArgs) -> Result<RvmOptions, CliError> {
