@@ -1,12 +1,51 @@
 //! The one table of scenarios (as rapier's `all_examples3.rs` registers every example once):
-//! the CLI, `aerolink sim --list`, Python and the studies read names and descriptions here.
+//! the CLI, `aerolink sim --list`, Python and the studies read names and descriptions here. The
+//! scenario enums are defined here (their behaviour is in each family's module, which depends
+//! on this one, never the other way).
 
 use serde::Serialize;
 
-use crate::flight::Scenario;
-use crate::grasp::GraspScenario;
-use crate::plate::PlateScenario;
-use crate::rvm::RvmScenario;
+/// The flight scenarios.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Scenario {
+    /// Hover in the normal form.
+    Hover,
+    /// The aerial transformation of Fig. 12.
+    Transform,
+    /// Hover in the Fig. 6(c)/Fig. 15 pose.
+    VerticalRhombus,
+    /// Hover in the normal form, pushed at the end of the last link.
+    Disturbance,
+}
+
+/// The two grasping scenarios.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GraspScenario {
+    /// Box, 0.32 kg, 0.2 m wide (Fig. 21–22): grasp, ascend/descend, move.
+    Box,
+    /// Cylinder, 1.0 kg, Ø 0.125 m (Fig. 23–24): grasp, ascend/descend, move, turn.
+    Cylinder,
+}
+
+/// The two plate scenarios.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PlateScenario {
+    /// Case 1 (Fig. 17–18): push the 0.05 m side face.
+    Side,
+    /// Case 2 (Fig. 19–20): drag the plate by its bottom surface with f_n = 5 N.
+    Bottom,
+}
+
+/// The RVM scenarios.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RvmScenario {
+    /// Stationary arm, random force impulses every 3–5 s.
+    Disturbance,
+    /// The arm moves the bar root up and down.
+    ArmMotion,
+    /// Gravity compensation switched on at 2 s.
+    Sag,
+}
 
 /// Which experiment family a scenario belongs to (and so which options and summary it has).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]

@@ -30,18 +30,7 @@ use aerolink_sim::sensors::SensorReadings;
 use aerolink_sim::SimError;
 use aerolink_sim::{InitialState, RunOutcome, SimObserver, Simulation};
 
-/// The flight scenarios.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Scenario {
-    /// Hover in the normal form.
-    Hover,
-    /// The aerial transformation of Fig. 12.
-    Transform,
-    /// Hover in the Fig. 6(c)/Fig. 15 pose.
-    VerticalRhombus,
-    /// Hover in the normal form, pushed at the end of the last link.
-    Disturbance,
-}
+pub use crate::registry::Scenario;
 
 /// The push of the `disturbance` scenario: 20 N sideways (world y) for 0.1 s (2 N s) at the
 /// end of link 4, 5 s into the run.

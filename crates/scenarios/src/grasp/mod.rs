@@ -99,14 +99,7 @@ pub const CONTACT_TORQUE_THRESHOLD: f64 = 1.8;
 /// Desired contact force ‖f_c^ref‖ \[N\] (Sec. 5.4.2).
 pub const CONTACT_FORCE: f64 = 10.0;
 
-/// The two grasping scenarios.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum GraspScenario {
-    /// Box, 0.32 kg, 0.2 m wide (Fig. 21–22): grasp, ascend/descend, move.
-    Box,
-    /// Cylinder, 1.0 kg, Ø 0.125 m (Fig. 23–24): grasp, ascend/descend, move, turn.
-    Cylinder,
-}
+pub use crate::registry::GraspScenario;
 
 impl GraspScenario {
     /// Every variant, in the registry's order.

@@ -141,14 +141,7 @@ const PLAN_EVERY: u64 = 4;
 /// A sponge in contact carries more than this normal force \[N\].
 const CONTACT_FORCE_MIN: f64 = 0.5;
 
-/// The two plate scenarios.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum PlateScenario {
-    /// Case 1 (Fig. 17–18): push the 0.05 m side face.
-    Side,
-    /// Case 2 (Fig. 19–20): drag the plate by its bottom surface with f_n = 5 N.
-    Bottom,
-}
+pub use crate::registry::PlateScenario;
 
 impl PlateScenario {
     /// Every variant, in the registry's order.

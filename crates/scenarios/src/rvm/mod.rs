@@ -68,16 +68,7 @@ use aerolink_sim::rvm::{ComputedTorque, ComputedTorqueGains, Payload, PlanarArmP
 use aerolink_sim::rvm::{RotorSettings, RvmActuator};
 use aerolink_sim::{run_loop, RunOutcome, SimError};
 
-/// The RVM scenarios.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum RvmScenario {
-    /// Stationary arm, random force impulses every 3–5 s.
-    Disturbance,
-    /// The arm moves the bar root up and down.
-    ArmMotion,
-    /// Gravity compensation switched on at 2 s.
-    Sag,
-}
+pub use crate::registry::RvmScenario;
 
 impl RvmScenario {
     /// All scenarios.
