@@ -1,6 +1,7 @@
-//! The simulator alone: the quad in its normal form with the rotors off (a `HoldController`
-//! with zero thrust) falls; after 0.5 s its CoG has dropped by g t² / 2 (a closed form to
-//! compare with). Run: `cargo run -p aerolink-sim --example free_fall`.
+//! The simulator alone: the quad in its normal form commanded to zero thrust (a
+//! `HoldController`) falls; its rotors cannot go below their minimum thrust λ_min, so after
+//! 0.5 s its CoG has dropped by (g − Σ λ_min / m) t² / 2 (a closed form to compare with).
+//! Run: `cargo run -p aerolink-sim --example free_fall`.
 
 use aerolink_core::multilink::quad::NORMAL_FORM;
 use aerolink_core::multilink::{JointAngles, RobotModel, DRAGON_QUAD};
@@ -21,9 +22,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let duration = 0.5;
     let report = sim.run(duration, &mut off, &mut [])?;
     let (end, _) = sim.cog();
-    let expected = 0.5 * model.gravity() * duration * duration;
+    let min_thrust: f64 = model.thrust_limits().iter().map(|l| l[0]).sum();
+    let acceleration = model.gravity() - min_thrust / model.total_mass();
+    let expected = 0.5 * acceleration * duration * duration;
     println!(
-        "{}: {} physics steps, {} control updates; CoG fell {:.4} m (g t²/2 = {:.4} m)",
+        "{}: {} physics steps, {} control updates; CoG fell {:.4} m ((g − Σλ_min/m) t²/2 = {:.4} m)",
         report.outcome,
         report.steps,
         report.control_updates,
