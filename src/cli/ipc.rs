@@ -7,7 +7,7 @@
 use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
-use aerolink::core::control::GateConfig;
+use aerolink::core::messages::GateConfig;
 use aerolink::core::messages::{MessageHeader, MessageKind, PoseSetpointMsg, StateSample};
 use aerolink::core::multilink::JointAngles;
 use aerolink::ipc::{self, monotonic_ns, Delivery, IpcNode, SetpointPublisher, StateSubscriber};

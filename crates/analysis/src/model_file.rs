@@ -24,6 +24,8 @@ use aerolink_core::multilink::{
 };
 use serde::Deserialize;
 
+pub use crate::robot::AnyRobot;
+
 /// The built-in quad description, the same numbers as the core's `DRAGON_QUAD`.
 pub const DRAGON_QUAD_TOML: &str = include_str!("../../../models/dragon_quad.toml");
 
@@ -194,43 +196,6 @@ pub struct RobotFile {
     pub link: Vec<LinkFile>,
 }
 
-/// A validated robot of any supported link count. (Variants differ in size by design: each
-/// holds its model inline, on the stack, as the core does; the enum is made once per command.)
-#[derive(Debug, Clone)]
-#[allow(clippy::large_enum_variant)]
-pub enum AnyRobot {
-    /// 2 links.
-    L2(RobotModel<2>),
-    /// 3 links.
-    L3(RobotModel<3>),
-    /// 4 links.
-    L4(RobotModel<4>),
-    /// 5 links.
-    L5(RobotModel<5>),
-    /// 6 links.
-    L6(RobotModel<6>),
-    /// 7 links.
-    L7(RobotModel<7>),
-    /// 8 links.
-    L8(RobotModel<8>),
-}
-
-/// Runs `$body` with `$model` bound to the `RobotModel<N>` inside an [`AnyRobot`].
-#[macro_export]
-macro_rules! with_robot {
-    ($robot:expr, $model:ident => $body:expr) => {
-        match $robot {
-            $crate::model_file::AnyRobot::L2($model) => $body,
-            $crate::model_file::AnyRobot::L3($model) => $body,
-            $crate::model_file::AnyRobot::L4($model) => $body,
-            $crate::model_file::AnyRobot::L5($model) => $body,
-            $crate::model_file::AnyRobot::L6($model) => $body,
-            $crate::model_file::AnyRobot::L7($model) => $body,
-            $crate::model_file::AnyRobot::L8($model) => $body,
-        }
-    };
-}
-
 fn params_of<const N: usize>(
     file: &RobotFile,
     origin: &str,
@@ -370,7 +335,7 @@ pub fn dragon_quad() -> Result<RobotModel<4>, RobotFileError> {
         AnyRobot::L4(m) => Ok(m),
         other => Err(RobotFileError::LinkCount {
             origin: "models/dragon_quad.toml".into(),
-            count: with_robot!(&other, m => m.params().links.len()),
+            count: crate::with_robot!(&other, m => m.params().links.len()),
         }),
     }
 }

@@ -24,7 +24,9 @@ use crate::multilink::JointAngles;
 use crate::Error;
 
 mod checks;
+pub mod gate;
 use self::checks::*;
+pub use self::gate::{GateConfig, Rejection, SetpointGate};
 
 /// Layout version of every message in this module; a receiver rejects any other.
 pub const MESSAGE_VERSION: u32 = 1;

@@ -2,7 +2,7 @@
 //!
 //! Setpoints and state between processes over iceoryx2 (zero-copy shared memory, no broker).
 //! This crate is the transport only: a process that sends setpoints or watches state builds it
-//! without the simulator. The receiver's safety rules ([`aerolink_core::control::SetpointGate`])
+//! without the simulator. The receiver's safety rules ([`aerolink_core::messages::SetpointGate`])
 //! are flight logic and live in the core; the simulated robot behind these services (`serve`)
 //! lives in `aerolink-scenarios`.
 //!

@@ -156,6 +156,38 @@ pub const SCENARIOS: [ScenarioInfo; 11] = [
     },
 ];
 
+/// The registry's methods of one family's enum: `from_name`, `name`, `description`, all read
+/// from [`SCENARIOS`] (written once here for the four enums).
+macro_rules! registered {
+    ($enum:ident, $family:ident) => {
+        impl $enum {
+            /// Parses a CLI name (a row of [`SCENARIOS`] of this family).
+            pub fn from_name(name: &str) -> Option<Self> {
+                match find(name)?.id {
+                    ScenarioId::$family(s) => Some(s),
+                    #[allow(unreachable_patterns)]
+                    _ => None,
+                }
+            }
+
+            /// The CLI name.
+            pub fn name(&self) -> &'static str {
+                name_of(ScenarioId::$family(*self))
+            }
+
+            /// One-line description (from [`SCENARIOS`]).
+            pub fn description(&self) -> &'static str {
+                info(ScenarioId::$family(*self)).map_or("", |s| s.description)
+            }
+        }
+    };
+}
+
+registered!(Scenario, Flight);
+registered!(GraspScenario, Grasp);
+registered!(PlateScenario, Plate);
+registered!(RvmScenario, Rvm);
+
 /// The row called `name`.
 pub fn find(name: &str) -> Option<&'static ScenarioInfo> {
     SCENARIOS.iter().find(|s| s.name == name)

@@ -13,10 +13,10 @@ use std::time::{Duration, Instant};
 
 use crate::error::ScenarioError;
 use aerolink_core::control::pose::PoseSetpoint;
-use aerolink_core::control::{GateConfig, SetpointGate};
 use aerolink_core::messages::{
     ControllerStatus, MessageHeader, MessageKind, SetpointCounters, StateSample,
 };
+use aerolink_core::messages::{GateConfig, SetpointGate};
 use aerolink_core::multilink::RobotModel;
 use aerolink_ipc::{monotonic_ns, Delivery, IpcNode, SetpointSubscriber, StatePublisher};
 use aerolink_sim::controller::{ControllerError, ControllerOutput};

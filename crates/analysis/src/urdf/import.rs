@@ -15,7 +15,7 @@ use super::error::{UrdfError, UrdfWarning};
 use super::fixes::{apply_fixes, chain_names};
 use super::naming::ImportOptions;
 use super::tree::Tree;
-use crate::model_file::AnyRobot;
+use crate::robot::AnyRobot;
 
 /// Built-in quad's rotor mass \[kg\] (DRAGON (15); INFERRED in dragon_quad.json).
 const DEFAULT_ROTOR_MASS: f64 = 0.193;

@@ -203,11 +203,7 @@ pub const DEFAULT_SERVO_NATURAL_FREQUENCY: f64 = 25.0;
 /// Damping ratio of the default gimbal servo \[-\] (assumption, see [`ServoParams`]).
 pub const DEFAULT_SERVO_DAMPING_RATIO: f64 = 0.7;
 
-/// Gimbal roll inertia I_φ = 2 m_rotor l² (eq. 15) \[kg m²\]: the two rotors of a module, each of
-/// mass `rotor_mass` \[kg\], at distance `rotor_arm` \[m\] on opposite sides of the φ axis.
-pub fn roll_inertia(rotor_mass: f64, rotor_arm: f64) -> f64 {
-    2.0 * rotor_mass * rotor_arm * rotor_arm
-}
+pub use crate::multilink::model::roll_inertia;
 
 /// Parameters of a position servo with PD control (eq. 13, and eq. 14 for θ):
 /// `I φ̈ = τ = I (k_p (φ^des − φ) − k_d φ̇)`. (Eq. 14 prints `θ̈` in the D term; it is `θ̇`.)

@@ -9,9 +9,7 @@ pub mod observer;
 pub mod oscillation;
 pub mod pose;
 pub mod probe;
-pub mod setpoint_gate;
 pub mod step;
 
 pub use probe::StageMark;
-pub use setpoint_gate::{GateConfig, Rejection, SetpointGate};
 pub use step::{ControlMethod, FlightController, Payload, RobotEstimate, StepOutput};

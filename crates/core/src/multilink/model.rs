@@ -7,6 +7,12 @@ use super::kinematics::Kinematics;
 use super::params::RobotParams;
 use crate::Error;
 
+/// Gimbal roll inertia I_φ = 2 m_rotor l² (DRAGON (15)) \[kg m²\]: the two rotors of a module,
+/// each of mass `rotor_mass` \[kg\], at distance `rotor_arm` \[m\] on opposite sides of the φ axis.
+pub fn roll_inertia(rotor_mass: f64, rotor_arm: f64) -> f64 {
+    2.0 * rotor_mass * rotor_arm * rotor_arm
+}
+
 /// A validated N-link robot model (N = 2..=8).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RobotModel<const N: usize> {
@@ -19,17 +25,14 @@ impl<const N: usize> RobotModel<N> {
     /// Validates `params` (masses, inertias, axes, limits) and builds the model.
     pub fn new(params: RobotParams<N>) -> Result<Self, Error> {
         params.validate()?;
-        let mut roll_inertia = [0.0; N];
-        for (slot, link) in roll_inertia.iter_mut().zip(params.links.iter()) {
-            *slot = crate::control::actuators::roll_inertia(
-                link.gimbal.rotor_mass,
-                link.gimbal.rotor_arm,
-            );
+        let mut roll_inertias = [0.0; N];
+        for (slot, link) in roll_inertias.iter_mut().zip(params.links.iter()) {
+            *slot = roll_inertia(link.gimbal.rotor_mass, link.gimbal.rotor_arm);
         }
         Ok(Self {
             total_mass: params.total_mass(),
             params,
-            roll_inertia,
+            roll_inertia: roll_inertias,
         })
     }
 

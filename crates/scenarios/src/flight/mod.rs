@@ -51,25 +51,6 @@ impl Scenario {
         Scenario::Disturbance,
     ];
 
-    /// Parses a CLI name.
-    pub fn from_name(name: &str) -> Option<Self> {
-        match crate::registry::find(name)?.id {
-            crate::registry::ScenarioId::Flight(s) => Some(s),
-            _ => None,
-        }
-    }
-
-    /// The CLI name.
-    pub fn name(&self) -> &'static str {
-        crate::registry::name_of(crate::registry::ScenarioId::Flight(*self))
-    }
-
-    /// One-line description (from the registry).
-    pub fn description(&self) -> &'static str {
-        crate::registry::info(crate::registry::ScenarioId::Flight(*self))
-            .map_or("", |s| s.description)
-    }
-
     /// Default duration \[s\].
     pub fn default_duration(&self) -> f64 {
         match self {

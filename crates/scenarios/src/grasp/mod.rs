@@ -105,25 +105,6 @@ impl GraspScenario {
     /// Every variant, in the registry's order.
     pub const ALL: [GraspScenario; 2] = [GraspScenario::Box, GraspScenario::Cylinder];
 
-    /// Parses a CLI name.
-    pub fn from_name(name: &str) -> Option<Self> {
-        match crate::registry::find(name)?.id {
-            crate::registry::ScenarioId::Grasp(s) => Some(s),
-            _ => None,
-        }
-    }
-
-    /// The CLI name.
-    pub fn name(&self) -> &'static str {
-        crate::registry::name_of(crate::registry::ScenarioId::Grasp(*self))
-    }
-
-    /// One-line description (from the registry).
-    pub fn description(&self) -> &'static str {
-        crate::registry::info(crate::registry::ScenarioId::Grasp(*self))
-            .map_or("", |s| s.description)
-    }
-
     /// Object mass \[kg\].
     pub fn object_mass(&self) -> f64 {
         match self {

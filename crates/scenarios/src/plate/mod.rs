@@ -147,25 +147,6 @@ impl PlateScenario {
     /// Every variant, in the registry's order.
     pub const ALL: [PlateScenario; 2] = [PlateScenario::Side, PlateScenario::Bottom];
 
-    /// Parses a CLI name.
-    pub fn from_name(name: &str) -> Option<Self> {
-        match crate::registry::find(name)?.id {
-            crate::registry::ScenarioId::Plate(s) => Some(s),
-            _ => None,
-        }
-    }
-
-    /// The CLI name.
-    pub fn name(&self) -> &'static str {
-        crate::registry::name_of(crate::registry::ScenarioId::Plate(*self))
-    }
-
-    /// One-line description (from the registry).
-    pub fn description(&self) -> &'static str {
-        crate::registry::info(crate::registry::ScenarioId::Plate(*self))
-            .map_or("", |s| s.description)
-    }
-
     /// Goal of the plate's centre, r_obj^des (x, y) \[m\], and yaw ψ_obj^des \[rad\] (Sec. 5.3).
     pub fn goal(&self) -> ([f64; 2], f64) {
         match self {

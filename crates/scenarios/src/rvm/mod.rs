@@ -74,24 +74,6 @@ impl RvmScenario {
     /// All scenarios.
     pub const ALL: [RvmScenario; 3] = [Self::Disturbance, Self::ArmMotion, Self::Sag];
 
-    /// From the CLI name.
-    pub fn from_name(name: &str) -> Option<Self> {
-        match crate::registry::find(name)?.id {
-            crate::registry::ScenarioId::Rvm(s) => Some(s),
-            _ => None,
-        }
-    }
-
-    /// CLI name.
-    pub fn name(&self) -> &'static str {
-        crate::registry::name_of(crate::registry::ScenarioId::Rvm(*self))
-    }
-
-    /// One-line description (from the registry).
-    pub fn description(&self) -> &'static str {
-        crate::registry::info(crate::registry::ScenarioId::Rvm(*self)).map_or("", |s| s.description)
-    }
-
     /// Default simulated duration \[s\].
     pub fn default_duration(&self) -> f64 {
         match self {
