@@ -108,13 +108,13 @@ fn main() -> Res<()> {
 
     for (label, i_phi) in [("our I_phi", i_model), ("URDF I_phi", i_urdf)] {
         println!();
-        println!("# continuous, {label} = {i_phi:.5} kg m^2: C = conventional attitude loop with servo unstable (D_conv, see servo_model.rs; contains eq. 38 with k' = k_phi,p k_tau,d c I_phi) and proposed stable (eq. 147, 163); . = both stable; P = proposed unstable. zeta*_G: eq. 38 alone, k' dimensionally consistent / as coded in core (k' / I_Sigma)");
+        println!("# continuous, {label} = {i_phi:.5} kg m^2: C = conventional attitude loop with servo unstable (D_conv, see servo_model.rs; contains eq. 38 with k' = k_phi,p k_tau,d c I_phi) and proposed stable (eq. 147, 163); . = both stable; P = proposed unstable. zeta*_G: eq. 38 alone, k' = k_phi,p k_tau,d c I_phi written out / from core's analyse_pose (equal since the k' fix of 2026-12-17)");
         println!();
         print!("| omega_n [rad/s] |");
         for z in ZETAS {
             print!(" zeta {z} |");
         }
-        println!(" zeta*_G consistent / as coded |");
+        println!(" zeta*_G written out / core |");
         print!("|---|");
         for _ in ZETAS {
             print!("---|");
@@ -206,7 +206,7 @@ fn main() -> Res<()> {
     println!();
     println!("# boundaries, our I_phi: largest unstable zeta on a 0.005 grid (0 = stable on the whole grid); conventional unstable below it, proposed stable unless its column says otherwise");
     println!();
-    println!("| omega_n [rad/s] | eq. 38 as coded (k'/I_Sigma) | eq. 38 consistent | D_conv continuous | D_conv 40 Hz, latency 0 | D_conv 40 Hz, latency 1 | proposed (eq. 163) continuous | proposed 40 Hz, latency 1 |");
+    println!("| omega_n [rad/s] | eq. 38, core analyse_pose | eq. 38, k' written out | D_conv continuous | D_conv 40 Hz, latency 0 | D_conv 40 Hz, latency 1 | proposed (eq. 163) continuous | proposed 40 Hz, latency 1 |");
     println!("|---|---|---|---|---|---|---|---|");
     let grid: Vec<f64> = (1..=300).map(|k| 0.005 * k as f64).collect();
     for w in OMEGAS {
@@ -265,7 +265,7 @@ fn main() -> Res<()> {
     ] {
         let r = analyse(w, z, i)?;
         let mut line = format!(
-            "{name}: omega_n {w:.1}, zeta {z:.3}; core analyse_pose (k' / I_Sigma): conventional oscillates {}, proposed stable {}",
+            "{name}: omega_n {w:.1}, zeta {z:.3}; core analyse_pose: conventional oscillates {}, proposed stable {}",
             r.conventional_oscillates, r.proposed_stable
         );
         for &(ax, c) in &couplings {

@@ -4,8 +4,8 @@
 //! matrix for eq. 38, eq. 163 (core's and the written-out form), the conventional attitude
 //! loop D_conv and the Padé-delayed eq. 38; the sampled (ZOH) loops at a short period against
 //! the continuous roots (ρ ≈ e^{σ T}); the sampled eq. 38 loop against the Jury criterion; and
-//! the units of k' (DRAGON (39)): core's analyse_pose reports `k_φp k_τd c I_φ / I_Σ`, the
-//! dimensionally consistent value is `k_φp k_τd c I_φ`, D_conv's s⁴ coefficient.
+//! the units of k' (DRAGON (39)): core's analyse_pose reports `k_φp k_τd c I_φ`, D_conv's s⁴
+//! coefficient (until 2026-12-17 it divided that by I_Σ once more).
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,
@@ -162,11 +162,12 @@ fn routh_agrees_with_companion_eigenvalues_at_the_table_points() {
 }
 
 #[test]
-fn k_prime_units_core_divides_by_i_sigma_once_more() {
+fn k_prime_of_core_is_the_s4_coefficient_of_the_conventional_attitude_loop() {
     // D_conv's s⁴ coefficient is k_φd − k_φp k_τd c I_φ (the roll inertia's reaction,
-    // eq. 33, per unit I_Σ cancels the I_Σ of the torque command, eq. 26); core's eq. 39
-    // reports that divided by I_Σ,aa.
-    // At the source simulator's servo and roll inertia.
+    // eq. 33, per unit I_Σ cancels the I_Σ of the torque command, eq. 26): core's k' of
+    // eq. 39 must be that, not that divided by I_Σ,aa once more (as it was until 2026-12-17).
+    // At the source simulator's servo and roll inertia, where the two readings give opposite
+    // verdicts.
     let mut s = setup();
     s.i_phi = urdf_roll_inertia();
     let (w, z) = effort_pid_servo(SIM_P, SIM_D, URDF_DAMPING, s.i_phi);
@@ -183,22 +184,22 @@ fn k_prime_units_core_divides_by_i_sigma_once_more() {
     for ax in &r.axes[..2] {
         let l = attitude_loop(&s, w, z, ax.coupling);
         let d = conventional_attitude_polynomial(&l).unwrap();
-        let consistent = l.k_d - d.coefficient(4);
-        assert!((consistent - l.k_p * l.k_tau_d * l.c_i_phi).abs() < 1e-9);
+        let from_d_conv = l.k_d - d.coefficient(4);
+        assert!((from_d_conv - l.k_p * l.k_tau_d * l.c_i_phi).abs() < 1e-9);
         assert!(
-            (ax.report.k_prime - consistent / ax.inertia).abs() < 1e-9 * consistent.max(1.0),
-            "core k' {} vs consistent {} / I_Sigma {}",
+            (ax.report.k_prime - from_d_conv).abs() < 1e-9 * from_d_conv.max(1.0),
+            "core k' {} vs D_conv's {from_d_conv} (I_Sigma {})",
             ax.report.k_prime,
-            consistent,
             ax.inertia
         );
-        // There the two verdicts differ: core's eq. 38 unstable, the consistent one stable.
+        // Divided by I_Σ,aa (< 1 kg m²) eq. 38 would call this servo unstable; it is not.
         assert!(
-            ax.report.k_prime > l.k_d && consistent < l.k_d,
-            "{} {consistent} {}",
+            from_d_conv / ax.inertia > l.k_d && ax.report.k_prime < l.k_d,
+            "{} {from_d_conv} {}",
             ax.report.k_prime,
             l.k_d
         );
+        assert!(ax.report.conventional_actuator_stable);
     }
 }
 

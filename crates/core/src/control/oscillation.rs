@@ -5,8 +5,10 @@
 //! central differences of the conventional allocation: `β_{i,a} = ∂φ_i/∂τ_a` at the hover
 //! wrench. The reaction of the roll inertias on body axis a is `Σ_i γ_{i,a} I_φ φ̈_i` with
 //! `γ_{i,a}` the component of roll axis i along a (eq. 155), so the coupling that enters eq. 39
-//! for axis a is `c_a = Σ_i γ_{i,a} β_{i,a}` (eq. 157), and
-//! `k'_a = k_φp k_τd c_a I_φ / I_Σ,aa`. The conventional method's G(s) (eq. 38) loses stability
+//! for axis a is `c_a = Σ_i γ_{i,a} β_{i,a}` (eq. 157). Eq. 39's β is per unit of the
+//! controller's output, an angular acceleration (eq. 26: τ = I_Σ · K e), i.e. `c_a I_Σ,aa`, so
+//! `k'_a = k_φp k_τd (c_a I_Σ,aa) I_φ / I_Σ,aa = k_φp k_τd c_a I_φ` (the coefficient of s⁴ of the
+//! conventional attitude loop with the servo). The conventional method's G(s) (eq. 38) loses stability
 //! when `k_φd − k'_a ≤ 0`; the proposed method feeds φ from the truncated wrench, which has no
 //! D term, so k' = 0 for it (Sec. 3.2) and only its attitude loop D(s) of eq. 163 is checked.
 
@@ -119,8 +121,18 @@ pub fn analyse_pose<const N: usize>(
             k_tau_i: ki,
             k_tau_d: kd,
         };
-        let report = analyse(&set, coupling, i_phi, inertia, coupling * i_phi)?;
-        let critical = critical_roll_inertia(&set, coupling, inertia)?;
+        // Eq. 39's β is per unit of the attitude controller's output, an angular acceleration
+        // (eq. 26: τ = I_Σ · K e), so β_39 = c_a I_Σ,aa and k' = k_φp k_τd c_a I_φ: the I_Σ of
+        // the command cancels eq. 33's 1/I_Σ (docs: Fidelity, item 6).
+        let beta_per_acceleration = coupling * inertia;
+        let report = analyse(
+            &set,
+            beta_per_acceleration,
+            i_phi,
+            inertia,
+            coupling * i_phi,
+        )?;
+        let critical = critical_roll_inertia(&set, beta_per_acceleration, inertia)?;
         if let Some(slot) = axes_out.get_mut(a) {
             *slot = Some(AxisOscillation {
                 coupling,
