@@ -14,8 +14,9 @@ use aerolink::core::control::allocation::{AllocationMethod, AllocationRequest, A
 use aerolink::core::multilink::feasibility::{f_min, tau_min, tau_min_fixed_phi};
 use aerolink::core::multilink::quad::{fig6c_attitude, NORMAL_FORM};
 use aerolink::core::multilink::JointAngles;
+use aerolink::scenarios::flight::ScenarioSummary;
 use clap::Args;
-use serde_json::{json, Value};
+use serde::Serialize;
 
 use super::dragon::run_allocation;
 use super::{print_json, CliError};
@@ -40,6 +41,47 @@ pub struct DemoArgs {
 /// The fast, lightly damped gimbal servo of the demo's "inside the region" runs
 /// (k_φ,p [1/s²], k_φ,d [1/s]): ω_n = 50 rad/s, ζ = 0.05.
 pub const FAST_SERVO: (f64, f64) = (2500.0, 5.0);
+
+/// One allocation of the demo's hover table (DRAGON (45)–(60), (77)–(81)).
+#[derive(Serialize)]
+struct DemoAllocation {
+    method: &'static str,
+    lambda: Vec<f64>,
+    lambda_norm: f64,
+    phi: Vec<f64>,
+    theta: Vec<f64>,
+    residual: f64,
+    status: &'static str,
+    iterations: usize,
+    f_min: f64,
+    tau_min: f64,
+    tau_min_fixed_phi: f64,
+    singularity_avoidance: bool,
+}
+
+/// One pose of the demo's hover table.
+#[derive(Serialize)]
+struct DemoPose {
+    pose: &'static str,
+    joints: Vec<f64>,
+    allocations: Vec<DemoAllocation>,
+}
+
+/// One simulated flight of the demo: the scenario's summary, the servo and the MCAP file.
+#[derive(Serialize)]
+struct DemoFlight {
+    #[serde(flatten)]
+    summary: ScenarioSummary,
+    servo: String,
+    mcap: String,
+}
+
+/// `demo --json`.
+#[derive(Serialize)]
+struct DemoOutput<'a> {
+    hover: &'a [DemoPose],
+    flights: &'a [DemoFlight],
+}
 
 fn fmt_list(v: &[f64]) -> String {
     let items: Vec<String> = v.iter().map(|x| format!("{x:7.3}")).collect();
@@ -75,64 +117,64 @@ pub fn run(args: DemoArgs) -> Result<(), CliError> {
             };
             let (command, report, kin) = run_allocation(&model, &q, &request, config)?;
             let norm = command.lambda.iter().map(|l| l * l).sum::<f64>().sqrt();
-            rows.push(json!({
-                "method": label,
-                "lambda": command.lambda.to_vec(),
-                "lambda_norm": norm,
-                "phi": command.phi.to_vec(),
-                "theta": command.theta.to_vec(),
-                "residual": report.residual,
-                "status": report.status.as_str(),
-                "iterations": report.iterations,
-                "f_min": f_min(&kin),
-                "tau_min": tau_min(&kin),
-                "tau_min_fixed_phi": tau_min_fixed_phi(&kin),
-                "singularity_avoidance": report.singularity_avoidance,
-            }));
+            rows.push(DemoAllocation {
+                method: label,
+                lambda: command.lambda.to_vec(),
+                lambda_norm: norm,
+                phi: command.phi.to_vec(),
+                theta: command.theta.to_vec(),
+                residual: report.residual,
+                status: report.status.as_str(),
+                iterations: report.iterations,
+                f_min: f_min(&kin),
+                tau_min: tau_min(&kin),
+                tau_min_fixed_phi: tau_min_fixed_phi(&kin),
+                singularity_avoidance: report.singularity_avoidance,
+            });
         }
-        results.push(json!({ "pose": name, "joints": NORMAL_FORM.to_vec(), "allocations": rows }));
+        results.push(DemoPose {
+            pose: name,
+            joints: NORMAL_FORM.to_vec(),
+            allocations: rows,
+        });
     }
     let flights = if args.no_sim {
         Vec::new()
     } else {
         flights(&args)?
     };
-    let out = Value::Array(results);
     if args.json {
-        print_json(&json!({ "hover": out, "flights": flights }));
+        print_json(&DemoOutput {
+            hover: &results,
+            flights: &flights,
+        })?;
         return Ok(());
     }
     outln!(
         "aerolink demo: hover allocation of the quad DRAGON (7.355 kg, models/dragon_quad.toml)"
     );
     outln!("joints q = [0, π/2, 0, π/2, 0, π/2]; τ_min in N m per N of thrust (eq. 8–10, 78)\n");
-    for pose in out.as_array().into_iter().flatten() {
-        outln!("== {} ==", pose["pose"].as_str().unwrap_or(""));
-        for row in pose["allocations"].as_array().into_iter().flatten() {
-            let list = |k: &str| -> Vec<f64> {
-                row[k]
-                    .as_array()
-                    .map(|a| a.iter().filter_map(|x| x.as_f64()).collect())
-                    .unwrap_or_default()
-            };
+    for pose in &results {
+        outln!("== {} ==", pose.pose);
+        for row in &pose.allocations {
             outln!(
                 "  {:<36} status {:<22} ‖λ‖ {:7.3} N  residual {:.1e}",
-                row["method"].as_str().unwrap_or(""),
-                row["status"].as_str().unwrap_or(""),
-                row["lambda_norm"].as_f64().unwrap_or(f64::NAN),
-                row["residual"].as_f64().unwrap_or(f64::NAN),
+                row.method,
+                row.status,
+                row.lambda_norm,
+                row.residual,
             );
             outln!(
                 "      λ {}  φ {}  θ {}",
-                fmt_list(&list("lambda")),
-                fmt_list(&list("phi")),
-                fmt_list(&list("theta"))
+                fmt_list(&row.lambda),
+                fmt_list(&row.phi),
+                fmt_list(&row.theta)
             );
             outln!(
                 "      f_min {:.3}  τ_min {:.3}  τ'_min (φ fixed) {:.3}",
-                row["f_min"].as_f64().unwrap_or(f64::NAN),
-                row["tau_min"].as_f64().unwrap_or(f64::NAN),
-                row["tau_min_fixed_phi"].as_f64().unwrap_or(f64::NAN),
+                row.f_min,
+                row.tau_min,
+                row.tau_min_fixed_phi,
             );
         }
         outln!();
@@ -150,25 +192,21 @@ pub fn run(args: DemoArgs) -> Result<(), CliError> {
             "max λ"
         );
         for f in &flights {
-            let fmt3 = |v: &Value| {
-                let a: Vec<String> = v
-                    .as_array()
-                    .into_iter()
-                    .flatten()
-                    .map(|x| format!("{:.3}", x.as_f64().unwrap_or(f64::NAN)))
-                    .collect();
+            let fmt3 = |v: &[f64; 3]| {
+                let a: Vec<String> = v.iter().map(|x| format!("{x:.3}")).collect();
                 format!("[{}]", a.join(","))
             };
+            let s = &f.summary;
             outln!(
                 "  {:<17} {:<12} {:<22} {:>27} {:>27} {:>9.3} {:>7.1}  {}",
-                f["scenario"].as_str().unwrap_or(""),
-                f["controller"].as_str().unwrap_or(""),
-                f["servo"].as_str().unwrap_or(""),
-                fmt3(&f["rms_e_r"]),
-                fmt3(&f["rms_e_R"]),
-                f["gimbal_rate_rms"].as_f64().unwrap_or(f64::NAN),
-                f["max_thrust"].as_f64().unwrap_or(f64::NAN),
-                f["outcome"].as_str().unwrap_or(""),
+                s.scenario,
+                s.controller,
+                f.servo,
+                fmt3(&s.rms_e_r),
+                fmt3(&s.rms_e_rot),
+                s.gimbal_rate_rms,
+                s.max_thrust,
+                s.outcome,
             );
         }
         outln!("\n  MCAP logs (open in Foxglove): {}", args.out.display());
@@ -177,7 +215,7 @@ pub fn run(args: DemoArgs) -> Result<(), CliError> {
 }
 
 /// The simulated flights of the demo.
-fn flights(args: &DemoArgs) -> Result<Vec<Value>, CliError> {
+fn flights(args: &DemoArgs) -> Result<Vec<DemoFlight>, CliError> {
     use aerolink::core::control::ControlMethod;
     use aerolink::scenarios::flight::{method_name, Scenario, ScenarioOptions};
     std::fs::create_dir_all(&args.out).map_err(|e| {
@@ -223,12 +261,11 @@ fn flights(args: &DemoArgs) -> Result<Vec<Value>, CliError> {
                 Some(&file),
                 false,
             )?;
-            let mut j = summary.to_json();
-            if let Value::Object(map) = &mut j {
-                map.insert("servo".into(), json!(servo_name));
-                map.insert("mcap".into(), json!(file.display().to_string()));
-            }
-            rows.push(j);
+            rows.push(DemoFlight {
+                summary,
+                servo: servo_name,
+                mcap: file.display().to_string(),
+            });
         }
     }
     Ok(rows)

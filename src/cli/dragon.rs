@@ -6,6 +6,7 @@
 
 use std::path::PathBuf;
 
+use aerolink::analysis::contact::SolveReport;
 use aerolink::analysis::model_file::{dragon_quad, load_robot, AnyRobot};
 use aerolink::analysis::with_robot;
 use aerolink::core::control::allocation::{
@@ -18,7 +19,8 @@ use aerolink::core::multilink::feasibility::{
 use aerolink::core::multilink::{JointAngles, Kinematics, RobotModel};
 use clap::{Args, Subcommand, ValueEnum};
 use nalgebra::{Vector3, Vector6};
-use serde_json::{json, Value};
+use serde::Serialize;
+use serde_json::Value;
 
 use super::{parse_list, print_json, CliError};
 
@@ -258,7 +260,7 @@ pub fn run(cmd: DragonCommand) -> Result<(), CliError> {
         DragonCommand::Export(_) => Value::Null,
     });
     if json_out {
-        print_json(&out);
+        print_json(&out)?;
     } else {
         print_human(&out);
     }
@@ -359,21 +361,139 @@ pub fn run_allocation<const N: usize>(
     Ok((command, report, at_command))
 }
 
-fn report_json<const N: usize>(command: &Command<N>, report: &AllocationReport) -> Value {
-    json!({
-        "lambda": command.lambda.to_vec(),
-        "phi": command.phi.to_vec(),
-        "theta": command.theta.to_vec(),
-        "residual": report.residual,
-        "truncated_residual": report.truncated_residual,
-        "kkt_residual": report.stage1.kkt_residual,
-        "iterations": report.iterations,
-        "status": report.status.as_str(),
-        "singularity_avoidance": report.singularity_avoidance,
-        "roll_offset": report.roll_offset,
-        "sr_damping": report.sr_damping,
-        "tau_min_fixed_phi": report.tau_min_fixed_phi,
-    })
+/// `dragon allocate --json`, and the allocation part of `dragon hover --json`: the command
+/// λ, φ, θ (DRAGON (45)–(60)) and the allocator's report.
+#[derive(Serialize)]
+struct AllocationOutput {
+    lambda: Vec<f64>,
+    phi: Vec<f64>,
+    theta: Vec<f64>,
+    residual: f64,
+    truncated_residual: f64,
+    kkt_residual: f64,
+    iterations: usize,
+    status: &'static str,
+    singularity_avoidance: bool,
+    roll_offset: f64,
+    sr_damping: Option<f64>,
+    tau_min_fixed_phi: f64,
+}
+
+impl AllocationOutput {
+    fn new<const N: usize>(command: &Command<N>, report: &AllocationReport) -> Self {
+        Self {
+            lambda: command.lambda.to_vec(),
+            phi: command.phi.to_vec(),
+            theta: command.theta.to_vec(),
+            residual: report.residual,
+            truncated_residual: report.truncated_residual,
+            kkt_residual: report.stage1.kkt_residual,
+            iterations: report.iterations,
+            status: report.status.as_str(),
+            singularity_avoidance: report.singularity_avoidance,
+            roll_offset: report.roll_offset,
+            sr_damping: report.sr_damping,
+            tau_min_fixed_phi: report.tau_min_fixed_phi,
+        }
+    }
+}
+
+/// `dragon hover --json`: the hover allocation with the feasibility margins at the command
+/// (DRAGON (77)–(81)) and the mass properties.
+#[derive(Serialize)]
+struct HoverOutput {
+    #[serde(flatten)]
+    allocation: AllocationOutput,
+    f_min: f64,
+    tau_min: f64,
+    f_min_fixed_phi: f64,
+    total_mass: f64,
+    cog_in_root: [f64; 3],
+}
+
+/// `dragon feasibility --json` (DRAGON (77)–(81), (86)).
+#[derive(Serialize)]
+struct FeasibilityOutput {
+    f_min: f64,
+    tau_min: f64,
+    f_min_fixed_phi: f64,
+    tau_min_fixed_phi: f64,
+    phi: Vec<f64>,
+}
+
+/// One cell of `dragon oscillation --map --json`.
+#[derive(Serialize)]
+struct OscillationCell {
+    omega_n: f64,
+    zeta: f64,
+    servo_kp: f64,
+    servo_kd: f64,
+    roll_inertia: f64,
+    min_margin: f64,
+    conventional_oscillates: bool,
+    proposed_stable: bool,
+}
+
+/// `dragon oscillation --map --json`.
+#[derive(Serialize)]
+struct OscillationMap {
+    map: Vec<OscillationCell>,
+}
+
+/// One body axis of `dragon oscillation --json` (DRAGON (38)–(39), (157)).
+#[derive(Serialize)]
+struct OscillationAxisOutput {
+    axis: &'static str,
+    coupling_c: f64,
+    inertia: f64,
+    k_prime: f64,
+    margin: f64,
+    conventional_actuator_stable: bool,
+    proposed_attitude_stable: bool,
+    critical_roll_inertia: f64,
+}
+
+/// `dragon oscillation --json` (DRAGON Sec. 3.1.3, App. C–D).
+#[derive(Serialize)]
+struct OscillationOutput {
+    beta: Vec<[f64; 3]>,
+    roll_inertia: f64,
+    servo_kp: f64,
+    servo_kd: f64,
+    axes: Vec<OscillationAxisOutput>,
+    conventional_oscillates: bool,
+    proposed_stable: bool,
+}
+
+/// `dragon max-contact-force --json` (DRAGON (90)–(97)).
+#[derive(Serialize)]
+struct MaxContactOutput<'a> {
+    f_c: f64,
+    f_c_joint_only: f64,
+    tau_q: &'a [f64],
+    tau_q_joint_only: &'a [f64],
+    f_in: Vec<[f64; 3]>,
+    status: &'a str,
+    primal_residual: f64,
+    dual_residual: f64,
+    gap: f64,
+    solver: &'a SolveReport,
+    solver_joint_only: &'a SolveReport,
+    contact_points: Vec<[f64; 3]>,
+    contact_normal: [f64; 3],
+    contact_tip_offset: f64,
+    width: f64,
+    contact_joint_torque_per_newton: &'a [f64],
+}
+
+/// A JSON value of an output struct (serializing these plain structs cannot fail; an error
+/// would still be reported, not swallowed).
+fn to_value<T: Serialize>(output: &T) -> Result<Value, CliError> {
+    serde_json::to_value(output).map_err(|e| CliError::failure(format!("JSON output: {e}")))
+}
+
+fn xyz(v: &Vector3<f64>) -> [f64; 3] {
+    [v.x, v.y, v.z]
 }
 
 fn allocate<const N: usize>(model: &RobotModel<N>, a: &AllocateArgs) -> Result<Value, CliError> {
@@ -392,7 +512,7 @@ fn allocate<const N: usize>(model: &RobotModel<N>, a: &AllocateArgs) -> Result<V
         ..AllocatorConfig::default()
     };
     let (command, report, _) = run_allocation(model, &q, &request, config)?;
-    Ok(report_json(&command, &report))
+    to_value(&AllocationOutput::new(&command, &report))
 }
 
 fn feasibility<const N: usize>(
@@ -411,13 +531,14 @@ fn feasibility<const N: usize>(
         .kinematics(&q, &phi, &theta)
         .map_err(|e| CliError::input(format!("--phi: {e}")))?;
     let up = attitude.transpose() * Vector3::z();
-    Ok(json!({
-        "f_min": f_min(&hover_kin),
-        "tau_min": tau_min(&hover_kin),
-        "f_min_fixed_phi": f_min_fixed_phi_with_up(&kin, &up).map_err(|e| CliError::failure(e.to_string()))?,
-        "tau_min_fixed_phi": tau_min_fixed_phi(&kin),
-        "phi": phi.to_vec(),
-    }))
+    to_value(&FeasibilityOutput {
+        f_min: f_min(&hover_kin),
+        tau_min: tau_min(&hover_kin),
+        f_min_fixed_phi: f_min_fixed_phi_with_up(&kin, &up)
+            .map_err(|e| CliError::failure(e.to_string()))?,
+        tau_min_fixed_phi: tau_min_fixed_phi(&kin),
+        phi: phi.to_vec(),
+    })
 }
 
 fn hover<const N: usize>(model: &RobotModel<N>, a: &HoverArgs) -> Result<Value, CliError> {
@@ -430,21 +551,15 @@ fn hover<const N: usize>(model: &RobotModel<N>, a: &HoverArgs) -> Result<Value, 
     };
     let (command, report, kin) = run_allocation(model, &q, &request, config)?;
     let up = attitude.transpose() * Vector3::z();
-    let mut out = report_json(&command, &report);
-    if let Value::Object(map) = &mut out {
-        map.insert("f_min".into(), json!(f_min(&kin)));
-        map.insert("tau_min".into(), json!(tau_min(&kin)));
-        map.insert(
-            "f_min_fixed_phi".into(),
-            json!(f_min_fixed_phi_with_up(&kin, &up).map_err(|e| CliError::failure(e.to_string()))?),
-        );
-        map.insert("total_mass".into(), json!(kin.total_mass));
-        map.insert(
-            "cog_in_root".into(),
-            json!([kin.cog_in_root.x, kin.cog_in_root.y, kin.cog_in_root.z]),
-        );
-    }
-    Ok(out)
+    to_value(&HoverOutput {
+        allocation: AllocationOutput::new(&command, &report),
+        f_min: f_min(&kin),
+        tau_min: tau_min(&kin),
+        f_min_fixed_phi: f_min_fixed_phi_with_up(&kin, &up)
+            .map_err(|e| CliError::failure(e.to_string()))?,
+        total_mass: kin.total_mass,
+        cog_in_root: xyz(&kin.cog_in_root),
+    })
 }
 
 fn oscillation<const N: usize>(
@@ -492,16 +607,20 @@ fn oscillation<const N: usize>(
                         .iter()
                         .map(|ax| ax.report.margin)
                         .fold(f64::INFINITY, f64::min);
-                    cells.push(json!({
-                        "omega_n": omega, "zeta": zeta, "servo_kp": kp, "servo_kd": kd,
-                        "roll_inertia": i_phi * scale, "min_margin": margin,
-                        "conventional_oscillates": r.conventional_oscillates,
-                        "proposed_stable": r.proposed_stable,
-                    }));
+                    cells.push(OscillationCell {
+                        omega_n: omega,
+                        zeta,
+                        servo_kp: kp,
+                        servo_kd: kd,
+                        roll_inertia: i_phi * scale,
+                        min_margin: margin,
+                        conventional_oscillates: r.conventional_oscillates,
+                        proposed_stable: r.proposed_stable,
+                    });
                 }
             }
         }
-        return Ok(json!({ "map": cells }));
+        return to_value(&OscillationMap { map: cells });
     }
     let report = analyse_pose(
         model,
@@ -513,46 +632,34 @@ fn oscillation<const N: usize>(
         i_phi,
     )
     .map_err(|e| CliError::failure(format!("oscillation analysis: {e}")))?;
-    let axes: Vec<Value> = report
+    let axes = report
         .axes
         .iter()
         .zip(["x", "y", "z"])
-        .map(|(ax, name)| {
-            json!({
-                "axis": name,
-                "coupling_c": ax.coupling,
-                "inertia": ax.inertia,
-                "k_prime": ax.report.k_prime,
-                "margin": ax.report.margin,
-                "conventional_actuator_stable": ax.report.conventional_actuator_stable,
-                "proposed_attitude_stable": ax.report.proposed_attitude_stable,
-                "critical_roll_inertia": ax.critical_roll_inertia,
-            })
+        .map(|(ax, name)| OscillationAxisOutput {
+            axis: name,
+            coupling_c: ax.coupling,
+            inertia: ax.inertia,
+            k_prime: ax.report.k_prime,
+            margin: ax.report.margin,
+            conventional_actuator_stable: ax.report.conventional_actuator_stable,
+            proposed_attitude_stable: ax.report.proposed_attitude_stable,
+            critical_roll_inertia: ax.critical_roll_inertia,
         })
         .collect();
-    Ok(json!({
-        "beta": report.beta.iter().map(|r| r.to_vec()).collect::<Vec<_>>(),
-        "roll_inertia": i_phi,
-        "servo_kp": a.servo_kp,
-        "servo_kd": a.servo_kd,
-        "axes": axes,
-        "conventional_oscillates": report.conventional_oscillates,
-        "proposed_stable": report.proposed_stable,
-    }))
+    to_value(&OscillationOutput {
+        beta: report.beta.to_vec(),
+        roll_inertia: i_phi,
+        servo_kp: a.servo_kp,
+        servo_kd: a.servo_kd,
+        axes,
+        conventional_oscillates: report.conventional_oscillates,
+        proposed_stable: report.proposed_stable,
+    })
 }
 
 /// The paper's grasp of Sec. 5.4.1: pitch joints 0, yaw joints [1.53, π/2, 1.36] rad.
 const PAPER_GRASP_JOINTS: [f64; 6] = [0.0, 1.53, 0.0, std::f64::consts::FRAC_PI_2, 0.0, 1.36];
-
-fn solve_report_json(r: &aerolink::analysis::contact::SolveReport) -> Value {
-    json!({
-        "status": r.status,
-        "primal_residual": r.primal_residual,
-        "dual_residual": r.dual_residual,
-        "gap": r.gap,
-        "iterations": r.iterations,
-    })
-}
 
 fn max_contact<const N: usize>(
     model: &RobotModel<N>,
@@ -605,23 +712,22 @@ fn max_contact<const N: usize>(
             CliError::failure(e.to_string())
         }
     })?;
-    let v3 = |v: &Vector3<f64>| vec![v.x, v.y, v.z];
-    Ok(json!({
-        "f_c": r.f_c,
-        "f_c_joint_only": r.f_c_joint_only,
-        "tau_q": r.tau_q,
-        "tau_q_joint_only": r.tau_q_joint_only,
-        "f_in": r.f_in.iter().map(v3).collect::<Vec<_>>(),
-        "status": r.report.status,
-        "primal_residual": r.report.primal_residual,
-        "dual_residual": r.report.dual_residual,
-        "gap": r.report.gap,
-        "solver": solve_report_json(&r.report),
-        "solver_joint_only": solve_report_json(&r.report_joint_only),
-        "contact_points": r.statics.contacts.points.iter().map(v3).collect::<Vec<_>>(),
-        "contact_normal": v3(&r.statics.contacts.normal),
-        "contact_tip_offset": r.statics.contacts.tip_offset,
-        "width": r.statics.contacts.width,
-        "contact_joint_torque_per_newton": r.statics.contact_torque.as_slice(),
-    }))
+    to_value(&MaxContactOutput {
+        f_c: r.f_c,
+        f_c_joint_only: r.f_c_joint_only,
+        tau_q: &r.tau_q,
+        tau_q_joint_only: &r.tau_q_joint_only,
+        f_in: r.f_in.iter().map(xyz).collect(),
+        status: &r.report.status,
+        primal_residual: r.report.primal_residual,
+        dual_residual: r.report.dual_residual,
+        gap: r.report.gap,
+        solver: &r.report,
+        solver_joint_only: &r.report_joint_only,
+        contact_points: r.statics.contacts.points.iter().map(xyz).collect(),
+        contact_normal: xyz(&r.statics.contacts.normal),
+        contact_tip_offset: r.statics.contacts.tip_offset,
+        width: r.statics.contacts.width,
+        contact_joint_torque_per_newton: r.statics.contact_torque.as_slice(),
+    })
 }

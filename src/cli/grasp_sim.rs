@@ -77,7 +77,7 @@ pub fn run(scenario: GraspScenario, args: &SimArgs) -> Result<(), CliError> {
     let summary = run_grasp_scenario(model, scenario, &options, logger.as_mut())
         .map_err(|e| CliError::from_error("simulation failed", e))?;
     if args.json {
-        print_json(&summary.to_json());
+        print_json(&summary)?;
     } else {
         outln!(
             "{}: mass estimate {:.3} kg (true {:.2}), recovery {:.2} s, yaw joint torques {:.2?} N m, contact forces {:.1?} N, slipped {}, final errors {:.3} m / {:.3} rad, {}",

@@ -11,10 +11,11 @@ use aerolink::core::messages::GateConfig;
 use aerolink::core::messages::{MessageHeader, MessageKind, PoseSetpointMsg, StateSample};
 use aerolink::core::multilink::JointAngles;
 use aerolink::ipc::{self, monotonic_ns, Delivery, IpcNode, SetpointPublisher, StateSubscriber};
+use aerolink::scenarios::flight::ScenarioSummary;
 use aerolink::scenarios::flight::{Scenario, ScenarioOptions};
 use aerolink::scenarios::serve::{self, state_to_json, Pacing, ServeConfig};
 use clap::Args;
-use serde_json::json;
+use serde::Serialize;
 
 use super::sim_args::ControllerArg;
 use super::{parse_list, CliError};
@@ -158,19 +159,21 @@ pub fn run_serve(args: ServeArgs) -> Result<(), CliError> {
     let report = serve::serve(model, scenario, &options, config, Some(stop))
         .map_err(|e| CliError::from_error("serve", e))?;
     let c = report.counters;
-    let mut summary = report.summary.to_json();
-    summary["robot"] = json!(args.name);
-    summary["status"] = json!(report.status.as_str());
-    summary["setpoints"] = json!({
-        "received": c.received,
-        "accepted": c.accepted,
-        "rejected_invalid": c.rejected_invalid,
-        "rejected_stale": c.rejected_stale,
-        "rejected_sequence": c.rejected_sequence,
-        "timeouts": c.timeouts,
-        "last_accepted_sequence": c.last_accepted_sequence,
-    });
-    outln!("{summary}");
+    let output = ServeOutput {
+        summary: &report.summary,
+        robot: &args.name,
+        status: report.status.as_str(),
+        setpoints: SetpointCountersOutput {
+            received: c.received,
+            accepted: c.accepted,
+            rejected_invalid: c.rejected_invalid,
+            rejected_stale: c.rejected_stale,
+            rejected_sequence: c.rejected_sequence,
+            timeouts: c.timeouts,
+            last_accepted_sequence: c.last_accepted_sequence,
+        },
+    };
+    outln!("{}", json_line(&output)?);
     Ok(())
 }
 
@@ -305,7 +308,14 @@ pub fn run_send(args: SendArgs) -> Result<(), CliError> {
         sent += 1;
     }
     if args.wait == 0.0 {
-        outln!("{}", json!({"sequence": last_seq, "sent": sent}));
+        let line = SendOutput {
+            sequence: last_seq,
+            sent,
+            accepted: None,
+            status: None,
+            setpoints: None,
+        };
+        outln!("{}", json_line(&line)?);
         return Ok(());
     }
     let start = Instant::now();
@@ -326,11 +336,14 @@ pub fn run_send(args: SendArgs) -> Result<(), CliError> {
         };
         if let Some(accepted) = verdict {
             let status = s.controller_status().map(|x| x.as_str()).unwrap_or("?");
-            outln!(
-                "{}",
-                json!({"sequence": last_seq, "sent": sent, "accepted": accepted, "status": status,
-                       "setpoints": state_to_json(&s)["setpoints"]})
-            );
+            let line = SendOutput {
+                sequence: last_seq,
+                sent,
+                accepted: Some(accepted),
+                status: Some(status),
+                setpoints: Some(state_to_json(&s)["setpoints"].take()),
+            };
+            outln!("{}", json_line(&line)?);
             return if accepted {
                 Ok(())
             } else {
@@ -398,4 +411,45 @@ pub fn run_watch(args: WatchArgs) -> Result<(), CliError> {
         }
     }
     Ok(())
+}
+
+/// `serve`'s last line: the run's summary, the robot's name, the controller status and the
+/// setpoint gate's counters.
+#[derive(Serialize)]
+struct ServeOutput<'a> {
+    #[serde(flatten)]
+    summary: &'a ScenarioSummary,
+    robot: &'a str,
+    status: &'static str,
+    setpoints: SetpointCountersOutput,
+}
+
+/// The setpoint gate's counters (`aerolink_core::messages::SetpointCounters`).
+#[derive(Serialize)]
+struct SetpointCountersOutput {
+    received: u64,
+    accepted: u64,
+    rejected_invalid: u64,
+    rejected_stale: u64,
+    rejected_sequence: u64,
+    timeouts: u64,
+    last_accepted_sequence: u64,
+}
+
+/// `send`'s line: what was sent and, when it waited, the robot's verdict on the last setpoint.
+#[derive(Serialize)]
+struct SendOutput<'a> {
+    sequence: u64,
+    sent: u64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    accepted: Option<bool>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    status: Option<&'a str>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    setpoints: Option<serde_json::Value>,
+}
+
+/// One JSON line of an output struct.
+fn json_line<T: Serialize>(value: &T) -> Result<String, CliError> {
+    serde_json::to_string(value).map_err(|e| CliError::failure(format!("JSON output: {e}")))
 }

@@ -186,12 +186,12 @@ pub fn parse_list(arg: &str, text: &str) -> Result<Vec<f64>, CliError> {
         .collect()
 }
 
-/// Prints a JSON value, pretty when asked.
-pub fn print_json(value: &serde_json::Value) {
-    outln!(
-        "{}",
-        serde_json::to_string_pretty(value).unwrap_or_else(|_| value.to_string())
-    );
+/// Prints a value as pretty JSON on stdout (an error, not a panic, if it cannot be serialized).
+pub fn print_json<T: serde::Serialize + ?Sized>(value: &T) -> Result<(), CliError> {
+    let text = serde_json::to_string_pretty(value)
+        .map_err(|e| CliError::failure(format!("JSON output: {e}")))?;
+    outln!("{text}");
+    Ok(())
 }
 
 /// Parses the arguments, runs the command and maps errors to exit codes.

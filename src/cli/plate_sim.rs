@@ -27,7 +27,7 @@ pub fn run(scenario: PlateScenario, args: &SimArgs) -> Result<(), CliError> {
     let summary = run_plate_scenario(model, scenario, &options, logger.as_mut())
         .map_err(|e| CliError::from_error("simulation failed", e))?;
     if args.json {
-        print_json(&summary.to_json());
+        print_json(&summary)?;
     } else {
         outln!(
             "{}: plate moved {:.3} m along n1 (goal {:.3} m), final errors {:.3} m along n1 / {:.3} m planar / {:.3} rad yaw (max {:.3} rad), push force {:.2} N, slipped {}, {}",

@@ -9,6 +9,7 @@
 use std::path::PathBuf;
 
 use aerolink::analysis::rvm::bar_file::BarSpec;
+use aerolink::analysis::rvm::design::DesignResiduals;
 use aerolink::analysis::rvm::design::{optimise_design, DesignOptions};
 use aerolink::analysis::rvm::faer::Mat;
 use aerolink::analysis::rvm::lyapunov::{
@@ -20,7 +21,7 @@ use aerolink::analysis::rvm::riccati::lqr;
 use aerolink::analysis::rvm::RvmError;
 use aerolink::core::beam::{Damping, RvmModule};
 use clap::{Args, Subcommand, ValueEnum};
-use serde_json::{json, Value};
+use serde::Serialize;
 
 use super::{print_json, CliError};
 
@@ -261,6 +262,152 @@ fn require_modules(spec: &BarSpec) -> Result<(), CliError> {
     }
 }
 
+/// `rvm modal --json`: modes (RVM (3)–(5)), the state-space model (RVM (8)–(10)), Theorem 1's
+/// conditions and the controllability gramian, exact (RVM (13)) and Theorem 2's (RVM (15)).
+#[derive(Serialize)]
+struct ModalOutput<'a> {
+    frequencies_hz: Vec<f64>,
+    lambda: &'a [f64],
+    damping_ratios: &'a [f64],
+    module_positions: Vec<f64>,
+    phi_at_modules: &'a [Vec<f64>],
+    dphi_at_modules: &'a [Vec<f64>],
+    phi_tip: &'a [f64],
+    controllable: bool,
+    rank: usize,
+    states: usize,
+    conditions: ConditionsOutput,
+    gramian: GramianOutput<'a>,
+    gramian_theorem2: Theorem2Output,
+    notes: ModalNotes,
+}
+
+/// Theorem 1's three conditions (RVM Sec. III).
+#[derive(Serialize)]
+struct ConditionsOutput {
+    placing: bool,
+    tilting: bool,
+    mode_independency: bool,
+}
+
+/// The exact gramian (RVM (13)) in both coordinates.
+#[derive(Serialize)]
+struct GramianOutput<'a> {
+    det: f64,
+    trace: f64,
+    diag: &'a [f64],
+    lyapunov_residual: f64,
+    det_scaled: f64,
+    trace_scaled: f64,
+    diag_scaled: &'a [f64],
+    lyapunov_residual_scaled: f64,
+}
+
+/// Theorem 2's diagonal gramian (RVM (15)) in both coordinates.
+#[derive(Serialize)]
+struct Theorem2Output {
+    det: f64,
+    trace: f64,
+    det_scaled: f64,
+    trace_scaled: f64,
+}
+
+/// What the entries of [`ModalOutput`] mean.
+#[derive(Serialize)]
+struct ModalNotes {
+    gramian: &'static str,
+    gramian_theorem2: &'static str,
+    phi_at_modules: &'static str,
+}
+
+/// `rvm place --json` (RVM Sec. IV-B).
+#[derive(Serialize)]
+struct PlacementOutput<'a> {
+    positions: &'a [f64],
+    metric: f64,
+    metric_name: String,
+    grid_positions: &'a [f64],
+    grid_metric: f64,
+    other_metric: OtherOptimumOutput<'a>,
+    gramian: String,
+    coordinates: String,
+    step: f64,
+    max_position: f64,
+    modes: usize,
+    evaluated: usize,
+    failed: usize,
+    map: Option<String>,
+}
+
+/// The optimum of the other metric, in the same run.
+#[derive(Serialize)]
+struct OtherOptimumOutput<'a> {
+    name: String,
+    positions: &'a [f64],
+    metric: f64,
+    grid_positions: &'a [f64],
+    grid_metric: f64,
+}
+
+/// `rvm feedforward --json`: gravity compensation (RVM Sec. IV-C).
+#[derive(Serialize)]
+struct FeedforwardOutput<'a> {
+    thrusts: &'a [f64],
+    delta_e: &'a [f64],
+    tip_deflection_before: f64,
+    tip_deflection_after: f64,
+    module_positions: Vec<f64>,
+    angle: f64,
+    modes: usize,
+}
+
+/// `rvm lqr --json` (RVM Sec. IV-D).
+#[derive(Serialize)]
+struct LqrOutput {
+    gain: Vec<Vec<f64>>,
+    riccati_residual: f64,
+    closed_loop_eigenvalues: Vec<[f64; 2]>,
+    stable: bool,
+    state: &'static str,
+}
+
+/// `rvm design --json`: the module design optimisation (RVM Sec. II).
+#[derive(Serialize)]
+struct DesignOutput<'a> {
+    r: [[f64; 3]; 2],
+    u: [[f64; 3]; 2],
+    objective: f64,
+    airflow_distance: f64,
+    constraint_residuals: ResidualsOutput<'a>,
+    sampling_check: SamplingCheck,
+    parameters: DesignParameters,
+    starts_converged: usize,
+}
+
+/// The design's constraint residuals and their maximum.
+#[derive(Serialize)]
+struct ResidualsOutput<'a> {
+    #[serde(flatten)]
+    residuals: &'a DesignResiduals,
+    max: f64,
+}
+
+/// The optimiser against random sampling.
+#[derive(Serialize)]
+struct SamplingCheck {
+    best_sampled_objective: f64,
+    feasible_samples: usize,
+    optimiser_not_worse: bool,
+}
+
+/// The design's parameters.
+#[derive(Serialize)]
+struct DesignParameters {
+    r_max: f64,
+    gamma: f64,
+    d_aero: f64,
+}
+
 fn mat_rows(m: &Mat<f64>) -> Vec<Vec<f64>> {
     (0..m.nrows())
         .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect())
@@ -296,46 +443,46 @@ fn modes(args: ModesArgs) -> Result<(), CliError> {
     let t2s = GramianMetrics::of_diagonal(&t2.state);
     let t2e = GramianMetrics::of_diagonal(&t2.energy);
     let c = model.conditions;
-    let out = json!({
-        "frequencies_hz": model.frequencies_hz(),
-        "lambda": model.lambda,
-        "damping_ratios": model.zeta,
-        "module_positions": spec.modules.iter().map(|m| m.position).collect::<Vec<_>>(),
-        "phi_at_modules": model.phi_at_modules,
-        "dphi_at_modules": model.dphi_at_modules,
-        "phi_tip": model.phi_tip,
-        "controllable": model.controllable(),
-        "rank": model.rank,
-        "states": 2 * model.modes(),
-        "conditions": {
-            "placing": c.placing,
-            "tilting": c.tilting,
-            "mode_independency": c.mode_independency,
+    let out = ModalOutput {
+        frequencies_hz: model.frequencies_hz(),
+        lambda: &model.lambda,
+        damping_ratios: &model.zeta,
+        module_positions: spec.modules.iter().map(|m| m.position).collect(),
+        phi_at_modules: &model.phi_at_modules,
+        dphi_at_modules: &model.dphi_at_modules,
+        phi_tip: &model.phi_tip,
+        controllable: model.controllable(),
+        rank: model.rank,
+        states: 2 * model.modes(),
+        conditions: ConditionsOutput {
+            placing: c.placing,
+            tilting: c.tilting,
+            mode_independency: c.mode_independency,
         },
-        "gramian": {
-            "det": ge.det,
-            "trace": ge.trace,
-            "diag": ge.diag,
-            "lyapunov_residual": res,
-            "det_scaled": gs.det,
-            "trace_scaled": gs.trace,
-            "diag_scaled": gs.diag,
-            "lyapunov_residual_scaled": res_scaled,
+        gramian: GramianOutput {
+            det: ge.det,
+            trace: ge.trace,
+            diag: &ge.diag,
+            lyapunov_residual: res,
+            det_scaled: gs.det,
+            trace_scaled: gs.trace,
+            diag_scaled: &gs.diag,
+            lyapunov_residual_scaled: res_scaled,
         },
-        "gramian_theorem2": {
-            "det": t2s.det,
-            "trace": t2s.trace,
-            "det_scaled": t2e.det,
-            "trace_scaled": t2e.trace,
+        gramian_theorem2: Theorem2Output {
+            det: t2s.det,
+            trace: t2s.trace,
+            det_scaled: t2e.det,
+            trace_scaled: t2e.trace,
         },
-        "notes": {
-            "gramian": "exact (Lyapunov); plain entries in the state [delta_dot; delta], _scaled entries in the energy-scaled state [delta_dot; Omega delta]",
-            "gramian_theorem2": "eq. (15) diagonal approximation, same two coordinates",
-            "phi_at_modules": "[module][mode], mass-normalised under eq. (5), phi_i(l_f) > 0",
+        notes: ModalNotes {
+            gramian: "exact (Lyapunov); plain entries in the state [delta_dot; delta], _scaled entries in the energy-scaled state [delta_dot; Omega delta]",
+            gramian_theorem2: "eq. (15) diagonal approximation, same two coordinates",
+            phi_at_modules: "[module][mode], mass-normalised under eq. (5), phi_i(l_f) > 0",
         },
-    });
+    };
     if args.bar.json {
-        print_json(&out);
+        print_json(&out)?;
     } else {
         outln!("frequencies [Hz]: {:?}", model.frequencies_hz());
         outln!(
@@ -402,44 +549,43 @@ fn place_cmd(args: PlaceArgs) -> Result<(), CliError> {
     });
     if let Some(path) = &args.map {
         let text = if path.extension().is_some_and(|e| e == "json") {
-            serde_json::to_string(&Value::Array(
-                result
-                    .map
-                    .iter()
-                    .map(|p| json!({"positions": p.positions, "det": p.det, "trace": p.trace}))
-                    .collect(),
-            ))
-            .map_err(|e| CliError::failure(format!("--map: {e}")))?
+            serde_json::to_string(&result.map)
+                .map_err(|e| CliError::failure(format!("--map: {e}")))?
         } else {
             map_csv(&result.map)
         };
         std::fs::write(path, text)
             .map_err(|e| CliError::input(format!("--map: cannot write {}: {e}", path.display())))?;
     }
-    let out = json!({
-        "positions": best.positions,
-        "metric": best.value,
-        "metric_name": format!("{:?}", args.metric).to_lowercase(),
-        "grid_positions": best.grid_positions,
-        "grid_metric": best.grid_value,
-        "other_metric": {
-            "name": format!("{:?}", match args.metric { MetricArg::Det => MetricArg::Trace, MetricArg::Trace => MetricArg::Det }).to_lowercase(),
-            "positions": other.positions,
-            "metric": other.value,
-            "grid_positions": other.grid_positions,
-            "grid_metric": other.grid_value,
+    let metric_name = |m: MetricArg| format!("{m:?}").to_lowercase();
+    let other_name = match args.metric {
+        MetricArg::Det => MetricArg::Trace,
+        MetricArg::Trace => MetricArg::Det,
+    };
+    let out = PlacementOutput {
+        positions: &best.positions,
+        metric: best.value,
+        metric_name: metric_name(args.metric),
+        grid_positions: &best.grid_positions,
+        grid_metric: best.grid_value,
+        other_metric: OtherOptimumOutput {
+            name: metric_name(other_name),
+            positions: &other.positions,
+            metric: other.value,
+            grid_positions: &other.grid_positions,
+            grid_metric: other.grid_value,
         },
-        "gramian": format!("{:?}", args.gramian).to_lowercase(),
-        "coordinates": format!("{:?}", args.coordinates).to_lowercase(),
-        "step": args.step,
-        "max_position": spec.max_position,
-        "modes": spec.modes,
-        "evaluated": result.evaluated,
-        "failed": result.failed,
-        "map": args.map.as_ref().map(|p| p.display().to_string()),
-    });
+        gramian: format!("{:?}", args.gramian).to_lowercase(),
+        coordinates: format!("{:?}", args.coordinates).to_lowercase(),
+        step: args.step,
+        max_position: spec.max_position,
+        modes: spec.modes,
+        evaluated: result.evaluated,
+        failed: result.failed,
+        map: args.map.as_ref().map(|p| p.display().to_string()),
+    };
     if args.bar.json {
-        print_json(&out);
+        print_json(&out)?;
     } else {
         outln!(
             "{:?}-optimal positions {:?} (metric {:e}); grid optimum {:?}",
@@ -462,17 +608,17 @@ fn feedforward_cmd(args: FeedforwardArgs) -> Result<(), CliError> {
         return Err(CliError::input("--gravity: must be finite"));
     }
     let ff = feedforward(&spec, &spec.modules, args.angle, args.gravity).map_err(rvm_error)?;
-    let out = json!({
-        "thrusts": ff.thrusts,
-        "delta_e": ff.delta_e,
-        "tip_deflection_before": ff.tip_before,
-        "tip_deflection_after": ff.tip_after,
-        "module_positions": spec.modules.iter().map(|m| m.position).collect::<Vec<_>>(),
-        "angle": args.angle,
-        "modes": spec.modes,
-    });
+    let out = FeedforwardOutput {
+        thrusts: &ff.thrusts,
+        delta_e: &ff.delta_e,
+        tip_deflection_before: ff.tip_before,
+        tip_deflection_after: ff.tip_after,
+        module_positions: spec.modules.iter().map(|m| m.position).collect(),
+        angle: args.angle,
+        modes: spec.modes,
+    };
     if args.bar.json {
-        print_json(&out);
+        print_json(&out)?;
     } else {
         outln!(
             "thrusts [N] {:?}; tip deflection {:.4} m -> {:e} m",
@@ -505,15 +651,19 @@ fn lqr_cmd(args: LqrArgs) -> Result<(), CliError> {
         r.as_ref(),
     )
     .map_err(rvm_error)?;
-    let out = json!({
-        "gain": mat_rows(&sol.gain),
-        "riccati_residual": sol.residual,
-        "closed_loop_eigenvalues": sol.closed_loop_eigenvalues.iter().map(|(re, im)| [*re, *im]).collect::<Vec<_>>(),
-        "stable": sol.closed_loop_eigenvalues.iter().all(|(re, _)| *re < 0.0),
-        "state": "[delta_dot; delta], u = -K x",
-    });
+    let out = LqrOutput {
+        gain: mat_rows(&sol.gain),
+        riccati_residual: sol.residual,
+        closed_loop_eigenvalues: sol
+            .closed_loop_eigenvalues
+            .iter()
+            .map(|(re, im)| [*re, *im])
+            .collect(),
+        stable: sol.closed_loop_eigenvalues.iter().all(|(re, _)| *re < 0.0),
+        state: "[delta_dot; delta], u = -K x",
+    };
     if args.bar.json {
-        print_json(&out);
+        print_json(&out)?;
     } else {
         outln!(
             "LQR gain {:?}; Riccati residual {:e}",
@@ -534,29 +684,29 @@ fn design_cmd(args: DesignArgs) -> Result<(), CliError> {
         ..DesignOptions::default()
     };
     let d = optimise_design(&options).map_err(rvm_error)?;
-    let out = json!({
-        "r": d.r,
-        "u": d.u,
-        "objective": d.objective,
-        "airflow_distance": d.airflow_distance,
-        "constraint_residuals": {
-            "unit_direction": d.residuals.unit_direction,
-            "torsion_balance": d.residuals.torsion_balance,
-            "weight_balance": d.residuals.weight_balance,
-            "radius_excess": d.residuals.radius_excess,
-            "airflow_shortfall": d.residuals.airflow_shortfall,
-            "max": d.residuals.max(),
+    let out = DesignOutput {
+        r: d.r,
+        u: d.u,
+        objective: d.objective,
+        airflow_distance: d.airflow_distance,
+        constraint_residuals: ResidualsOutput {
+            residuals: &d.residuals,
+            max: d.residuals.max(),
         },
-        "sampling_check": {
-            "best_sampled_objective": d.sampled_best,
-            "feasible_samples": d.sampled_feasible,
-            "optimiser_not_worse": d.objective >= d.sampled_best - 1e-9,
+        sampling_check: SamplingCheck {
+            best_sampled_objective: d.sampled_best,
+            feasible_samples: d.sampled_feasible,
+            optimiser_not_worse: d.objective >= d.sampled_best - 1e-9,
         },
-        "parameters": {"r_max": options.r_max, "gamma": options.gamma, "d_aero": options.d_aero},
-        "starts_converged": d.starts_converged,
-    });
+        parameters: DesignParameters {
+            r_max: options.r_max,
+            gamma: options.gamma,
+            d_aero: options.d_aero,
+        },
+        starts_converged: d.starts_converged,
+    };
     if args.json {
-        print_json(&out);
+        print_json(&out)?;
     } else {
         outln!(
             "objective {:.6}; r = {:?}; u = {:?}; max residual {:e}",

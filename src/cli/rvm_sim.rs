@@ -90,7 +90,7 @@ pub fn run(scenario: RvmScenario, args: &SimArgs) -> Result<(), CliError> {
     let summary = run_rvm_scenario(scenario, &options)
         .map_err(|e| CliError::from_error("simulation failed", e))?;
     if args.json {
-        print_json(&summary.to_json());
+        print_json(&summary)?;
     } else {
         let fmt = |v: f64| {
             if v.is_finite() {

@@ -150,7 +150,7 @@ pub fn run(args: SimArgs) -> Result<(), CliError> {
         std::io::stderr().is_terminal(),
     )?;
     if args.json {
-        print_json(&summary.to_json());
+        print_json(&summary)?;
     } else {
         let j = summary.to_json();
         outln!(

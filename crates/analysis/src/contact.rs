@@ -234,7 +234,7 @@ impl ContactLimits {
 }
 
 /// Solver outcome of one cone program.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct SolveReport {
     /// Clarabel's status (`Solved`, `AlmostSolved`, …).
     pub status: String,

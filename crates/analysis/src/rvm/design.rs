@@ -49,7 +49,7 @@ impl Default for DesignOptions {
 }
 
 /// Constraint residuals of a design (0 when met).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct DesignResiduals {
     /// | |u_i| − 1 |.
     pub unit_direction: [f64; 2],

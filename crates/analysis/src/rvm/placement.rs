@@ -63,7 +63,7 @@ impl Default for PlacementOptions {
 }
 
 /// One grid point of the map.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct MapPoint {
     /// Module positions \[m\], ascending.
     pub positions: Vec<f64>,
