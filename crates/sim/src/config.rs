@@ -151,6 +151,24 @@ impl Default for DivergenceConfig {
     }
 }
 
+/// Friction model of rapier's contacts between two rigid bodies (an object on a fixed
+/// support, e.g. the plate on its rails). Contacts with the robot's links (multibodies, e.g. the
+/// sponge balls) always use per-point Coulomb friction, whatever this says.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FrictionModel {
+    /// rapier's default (`FrictionModel::Simplified`): one friction cone of limit μ Σ N_i at the
+    /// centre of each contact manifold plus one "twist" constraint about the normal with its own
+    /// limit μ Σ N_i d_i (d_i: distance of point i from that centre). Translation and twist are
+    /// bounded separately, so a face contact that slides still resists turning with its full
+    /// static torque μ Σ N_i d_i; real (Coulomb) friction over an area does not: once the
+    /// face slides, a small torque turns it.
+    #[default]
+    Simplified,
+    /// rapier's `FrictionModel::Coulomb`: one Coulomb cone per contact point, so the sliding
+    /// and turning of a face contact share each point's μ N_i (slower to solve).
+    Coulomb,
+}
+
 /// All simulator settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimConfig {
@@ -159,6 +177,9 @@ pub struct SimConfig {
     /// rapier solver substeps per physics step (`num_solver_iterations`), default 1, so the
     /// integrator step is `physics_dt`.
     pub solver_substeps: usize,
+    /// Friction model of rigid-body contacts (objects on supports), default
+    /// [`FrictionModel::Simplified`] (rapier's).
+    pub friction_model: FrictionModel,
     /// Control loop rate \[Hz\], default 40 (the original robot's ROS loop). The command is held
     /// (zero-order hold) between control updates.
     pub control_rate: f64,
@@ -187,6 +208,7 @@ impl Default for SimConfig {
         Self {
             physics_dt: 0.001,
             solver_substeps: 1,
+            friction_model: FrictionModel::Simplified,
             control_rate: 40.0,
             gravity_enabled: true,
             thrust_enabled: true,

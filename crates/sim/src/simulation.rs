@@ -191,6 +191,7 @@ impl<const N: usize> Simulation<N> {
                 substeps: config.solver_substeps,
                 gravity,
                 fixed_root: config.fixed_root,
+                friction_model: config.friction_model,
             },
         )?;
         if !config.fixed_root {

@@ -1,6 +1,7 @@
 //! Building the multibody of the robot from the model: bodies with the model's mass properties, revolute joints, the initial pose.
 
 use super::*;
+use crate::config::FrictionModel;
 
 /// Integration and environment settings of a [`RobotWorld`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -13,6 +14,8 @@ pub struct WorldSettings {
     pub gravity: f64,
     /// Hold the root link fixed in the world, default false.
     pub fixed_root: bool,
+    /// Friction model of rigid-body contacts, default [`FrictionModel::Simplified`].
+    pub friction_model: FrictionModel,
 }
 
 impl Default for WorldSettings {
@@ -22,6 +25,7 @@ impl Default for WorldSettings {
             substeps: 1,
             gravity: aerolink_core::multilink::quad::STANDARD_GRAVITY,
             fixed_root: false,
+            friction_model: FrictionModel::Simplified,
         }
     }
 }
@@ -96,6 +100,7 @@ impl<const N: usize> RobotWorld<N> {
             substeps,
             gravity,
             fixed_root,
+            friction_model,
         } = *settings;
         let params = *model.params();
         q.check_limits(&params)?;
@@ -105,6 +110,10 @@ impl<const N: usize> RobotWorld<N> {
         physics.integration_parameters = IntegrationParameters {
             dt: dt as f32,
             num_solver_iterations: substeps.max(1),
+            friction_model: match friction_model {
+                FrictionModel::Simplified => rapier3d::dynamics::FrictionModel::Simplified,
+                FrictionModel::Coulomb => rapier3d::dynamics::FrictionModel::Coulomb,
+            },
             ..IntegrationParameters::default()
         };
         let body = |pose: &Isometry3<f64>, b: &RigidBodyParams, fixed: bool| {
