@@ -13,6 +13,10 @@
 //! friction, which rapier does not offer for free bodies) because it keeps the plate's motion a
 //! free SE(2) motion on the surface (Sec. 5.3: "no rail under the plate") and makes the friction
 //! depend on the normal load, as it does on the real frame (case 2 lifts the plate's edge).
+//! The rails use rapier's per-point Coulomb friction ([`PLATE_FRICTION_MODEL`]): with rapier's
+//! default model the sliding plate cannot be turned by the sponge at all. rapier's Coulomb
+//! model slides the plate with ≈ 0.93 μ N (≈ 3.26 N, measured 2026-12-17) and turns a sliding
+//! face ≈ 1.8× more easily than converged Coulomb friction would.
 //!
 //! **Targets** (Sec. 5.3.1–5.3.2): case 1 (side contact) `r_obj^des = [0.07, 1.15] m`, case 2
 //! (bottom contact) `r_obj^des = [−0.04, 0.6] m`, `ψ_obj^des = 0` in both, moving parallel along
@@ -77,7 +81,7 @@ use serde_json::Value;
 use crate::error::ScenarioError;
 use crate::flight::{method_name, CoreFlightController};
 use aerolink_core::math::wrap_angle;
-use aerolink_sim::config::SimConfig;
+use aerolink_sim::config::{FrictionModel, SimConfig};
 use aerolink_sim::controller::{ControlDiagnostics, ControllerOutput, FlightController};
 use aerolink_sim::mcap_log::McapLogger;
 use aerolink_sim::sensors::SensorReadings;
@@ -135,6 +139,15 @@ const BOTTOM_PRELOAD: f64 = 0.005;
 /// rapier solver iterations, as in the grasp runs (rapier's friction needs more than one to
 /// reach μ N on a loaded contact).
 pub const PLATE_SOLVER_ITERATIONS: usize = 4;
+/// Friction model of the plate on its rails: per-point Coulomb friction. rapier's default
+/// ([`FrictionModel::Simplified`]) bounds each manifold's twist by μ Σ N_i d_i on its own, so
+/// the sliding plate resists turning with its full static torque, μ m g · 0.419 m = 1.47 N m on
+/// the two rails (contact points at the corners of the overlaps, 0.419 m from their centres),
+/// more than the sponge's friction can apply at the side face's 0.43 m lever (μ = 1 on ≈ 3 N:
+/// ≤ 1.3 N m): eq. 170's ψ term then drags the plate sideways instead of turning it (final
+/// |ψ| 0.077 rad from 0.08 in the side push). With Coulomb friction a sliding face turns under
+/// any torque (the test `plate_friction_twist` of aerolink-sim measures both models).
+pub const PLATE_FRICTION_MODEL: FrictionModel = FrictionModel::Coulomb;
 /// Eq. 169–177 and the planner run at every `PLAN_EVERY`-th control update (10 Hz at the
 /// default 40 Hz); the setpoint is held in between.
 const PLAN_EVERY: u64 = 4;
@@ -206,7 +219,9 @@ impl PlateScenario {
 pub struct PlateOptions {
     /// Simulated duration \[s\]; `None` = the scenario's default.
     pub duration: Option<f64>,
-    /// Simulator settings (physics step, control rate, sensors, seed).
+    /// Simulator settings (physics step, control rate, sensors, seed); default
+    /// [`SimConfig::default`] with [`PLATE_SOLVER_ITERATIONS`] solver iterations and
+    /// [`PLATE_FRICTION_MODEL`] (Coulomb) friction.
     pub config: SimConfig,
     /// End-effector and contact settings (one ball: `half_spread` 0).
     pub contact: ContactSettings,
@@ -238,6 +253,7 @@ impl Default for PlateOptions {
             duration: None,
             config: SimConfig {
                 solver_substeps: PLATE_SOLVER_ITERATIONS,
+                friction_model: PLATE_FRICTION_MODEL,
                 ..SimConfig::default()
             },
             contact: ContactSettings {
