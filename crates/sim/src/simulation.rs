@@ -7,14 +7,12 @@ use std::sync::Arc;
 use aerolink_core::multilink::{JointAngles, RobotModel};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
-use crate::actuators::{rotor_params, servo_params, JointReference, RotorModel};
+use crate::actuators::ActuatorBank;
 use crate::config::SimConfig;
 use crate::controller::{ActuatorCommand, ControllerOutput, FlightController};
 use crate::run::{run_loop, Control, Plant, RunHooks, RunOutcome, RunReport};
 use crate::sensors::{RootSample, SensorModel, SensorReadings};
-use crate::world::{
-    gimbal_axis_inertias, Actuation, JointState, Momentum, RobotWorld, WorldSettings,
-};
+use crate::world::{Actuation, JointState, Momentum, RobotWorld, WorldSettings};
 use crate::SimError;
 
 /// Initial state of a run.
@@ -146,16 +144,12 @@ pub struct Simulation<const N: usize> {
     steps: u64,
     control_period_steps: u64,
     command: ActuatorCommand<N>,
-    rotors: [RotorModel; N],
-    thrust: [f64; N],
-    joint_reference: [[JointReference; 2]; N],
+    actuators: ActuatorBank<N>,
     actuation: Actuation<N>,
     push: Option<ExternalPush>,
     start_root: Vector3<f64>,
     stop_flag: Option<Arc<AtomicBool>>,
     last_output: Option<ControllerOutput<N>>,
-    /// Gimbal rates (φ̇, θ̇) after the previous step, for the mid-step rate of the servo's D term.
-    previous_gimbal_rates: Option<([f64; N], [f64; N])>,
 }
 
 impl<const N: usize> Simulation<N> {
@@ -196,26 +190,7 @@ impl<const N: usize> Simulation<N> {
         if !config.fixed_root {
             world.set_root_velocity(&initial.root_velocity, &initial.root_angular_velocity);
         }
-        let limits = model.thrust_limits();
-        let mut rotors = [RotorModel::new(rotor_params(&config.rotor, [0.0, 1.0]), 0.0)?; N];
-        let mut thrust = [0.0; N];
-        for (i, (rotor, limit)) in rotors.iter_mut().zip(limits.iter()).enumerate() {
-            *rotor = RotorModel::new(rotor_params(&config.rotor, *limit), initial.lambda[i])?;
-            thrust[i] = if config.thrust_enabled {
-                rotor.thrust()
-            } else {
-                0.0
-            };
-        }
-        let mut joint_reference = [[JointReference::default(); 2]; N];
-        for (i, r) in joint_reference
-            .iter_mut()
-            .enumerate()
-            .take(N.saturating_sub(1))
-        {
-            r[0].position = initial.q.pitch[i];
-            r[1].position = initial.q.yaw[i];
-        }
+        let actuators = ActuatorBank::new(model.params(), &config, &initial.lambda, &initial.q)?;
         let control_period_steps = ((1.0 / config.control_rate) / config.physics_dt)
             .round()
             .max(1.0) as u64;
@@ -233,15 +208,12 @@ impl<const N: usize> Simulation<N> {
                 phi: initial.phi,
                 theta: initial.theta,
             },
-            rotors,
-            thrust,
-            joint_reference,
+            actuators,
             actuation: Actuation::default(),
             push: None,
             start_root: initial.root_position,
             stop_flag: None,
             last_output: None,
-            previous_gimbal_rates: None,
         };
         sim.record_sample();
         Ok(sim)
@@ -299,7 +271,7 @@ impl<const N: usize> Simulation<N> {
                 (js.q.yaw[i], js.q_rate.yaw[i]),
             ];
             for (k, (angle, rate)) in q.iter().enumerate() {
-                let r = self.joint_reference[i][k];
+                let r = self.actuators.joint_reference()[i][k];
                 let limit = limits.get(i).map_or(0.0, |l| l[k]);
                 o[k] = (s.stiffness * (r.position - angle) + s.damping * (r.velocity - rate))
                     .clamp(-limit, limit);
@@ -330,7 +302,7 @@ impl<const N: usize> Simulation<N> {
 
     /// The thrust each rotor produces now (after the lag and the limits) \[N\].
     pub fn thrust(&self) -> &[f64; N] {
-        &self.thrust
+        self.actuators.thrust()
     }
 
     /// The last controller output (for loggers), if any.
@@ -380,60 +352,14 @@ impl<const N: usize> Simulation<N> {
     }
 
     /// One physics step with the held command: joint references advance at the speed limit,
-    /// rotors follow eq. 12, gimbal servos apply eq. 13–14, then rapier steps.
+    /// rotors follow eq. 12, gimbal servos apply eq. 13–14 ([`ActuatorBank::actuate`]), then
+    /// rapier steps.
     pub fn step(&mut self) -> Result<(), SimError> {
         let dt = self.config.physics_dt;
-        let params = *self.model.params();
         let js = self.world.joint_state();
-        let mut act = Actuation::<N>::default();
-        for (i, link) in params.links.iter().enumerate() {
-            if i + 1 < N {
-                let speed = link.joint.max_speed;
-                let target_p = self.command.joints.pitch[i]
-                    .clamp(link.joint.pitch_limits[0], link.joint.pitch_limits[1]);
-                let target_y = self.command.joints.yaw[i]
-                    .clamp(link.joint.yaw_limits[0], link.joint.yaw_limits[1]);
-                if target_p.is_finite() {
-                    self.joint_reference[i][0].advance(target_p, speed, dt);
-                }
-                if target_y.is_finite() {
-                    self.joint_reference[i][1].advance(target_y, speed, dt);
-                }
-            }
-            if self.config.thrust_enabled {
-                let cmd = finite_or(self.command.lambda[i], 0.0);
-                self.thrust[i] = self.rotors[i].step(cmd, dt)?.thrust;
-            } else {
-                self.thrust[i] = 0.0;
-            }
-            let g = &link.gimbal;
-            let phi_target =
-                finite_or(self.command.phi[i], js.phi[i]).clamp(g.roll_limits[0], g.roll_limits[1]);
-            let theta_target = finite_or(self.command.theta[i], js.theta[i])
-                .clamp(g.pitch_limits[0], g.pitch_limits[1]);
-            let (i_roll, i_pitch) = gimbal_axis_inertias(&params, i, js.theta[i]);
-            // rapier integrates semi-implicitly: the rate after a step belongs to the middle of
-            // that step. The D term uses the rate extrapolated to now, which keeps eq. 13's
-            // damping second-order accurate instead of lagging by dt/2.
-            let (phi_rate, theta_rate) = match self.previous_gimbal_rates {
-                Some((p, t)) => (
-                    1.5 * js.phi_rate[i] - 0.5 * p[i],
-                    1.5 * js.theta_rate[i] - 0.5 * t[i],
-                ),
-                None => (js.phi_rate[i], js.theta_rate[i]),
-            };
-            let s = &self.config.gimbal_servo;
-            act.roll_torque[i] =
-                servo_params(s.roll_kp, s.roll_kd, i_roll).torque(js.phi[i], phi_rate, phi_target);
-            act.pitch_torque[i] = servo_params(s.pitch_kp, s.pitch_kd, i_pitch).torque(
-                js.theta[i],
-                theta_rate,
-                theta_target,
-            );
-        }
-        self.previous_gimbal_rates = Some((js.phi_rate, js.theta_rate));
-        act.thrust = self.thrust;
-        act.joint_reference = self.joint_reference;
+        let mut act =
+            self.actuators
+                .actuate(self.model.params(), &self.config, &self.command, &js)?;
         if let Some(push) = &self.push {
             if self.time >= push.start && self.time < push.start + push.duration {
                 if let Some(f) = act.external_force.get_mut(push.link) {
@@ -583,13 +509,5 @@ impl<const N: usize> RunHooks<Simulation<N>> for ControllerHooks<'_, '_, N> {
             }
         }
         first_error.map_or(Ok(()), Err)
-    }
-}
-
-fn finite_or(v: f64, fallback: f64) -> f64 {
-    if v.is_finite() {
-        v
-    } else {
-        fallback
     }
 }

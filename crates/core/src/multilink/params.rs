@@ -214,6 +214,43 @@ fn check_limits(what: &'static str, index: usize, l: &[f64; 2]) -> Result<(), Er
 }
 
 impl<const N: usize> RobotParams<N> {
+    /// Inertias of gimbal `i`'s moving parts about its own axes at pitch angle `theta` \[rad\]
+    /// [kg m²]: `(about the roll axis: roll + pitch modules, about the pitch axis: pitch
+    /// module)`, `(0, 0)` for an `i` out of range. This is the I_φ that actually acts on the
+    /// body (DRAGON (13), (15), (22)); eq. 15's `2 m l²` only approximates the first.
+    pub fn gimbal_axis_inertias(&self, i: usize, theta: f64) -> (f64, f64) {
+        let Some(link) = self.links.get(i) else {
+            return (0.0, 0.0);
+        };
+        let g = &link.gimbal;
+        let about_axis =
+            |b: &RigidBodyParams, r: &Matrix3<f64>, c: &Vector3<f64>, axis: &Vector3<f64>| {
+                let i_rot = r * b.inertia_matrix() * r.transpose();
+                let perp = c - axis * axis.dot(c);
+                axis.dot(&(i_rot * axis)) + b.mass * perp.norm_squared()
+            };
+        let x = Vector3::x();
+        let roll_part = about_axis(
+            &g.roll_module,
+            &Matrix3::identity(),
+            &g.roll_module.cog_vector(),
+            &x,
+        );
+        let ry = crate::math::axis_rotation(&Vector3::y(), theta);
+        let pitch_cog_in_roll =
+            Vector3::new(0.0, 0.0, g.pitch_offset) + ry * g.pitch_module.cog_vector();
+        let pitch_about_roll = about_axis(&g.pitch_module, &ry, &pitch_cog_in_roll, &x);
+        let pitch_about_pitch = about_axis(
+            &g.pitch_module,
+            &Matrix3::identity(),
+            &g.pitch_module.cog_vector(),
+            &Vector3::y(),
+        );
+        (roll_part + pitch_about_roll, pitch_about_pitch)
+    }
+}
+
+impl<const N: usize> RobotParams<N> {
     /// Checks every parameter: link count, masses, inertias, axes, limits.
     pub fn validate(&self) -> Result<(), Error> {
         if !(MIN_LINKS..=MAX_LINKS).contains(&N) {

@@ -41,37 +41,7 @@ pub fn gimbal_axis_inertias<const N: usize>(
     i: usize,
     theta: f64,
 ) -> (f64, f64) {
-    let Some(link) = params.links.get(i) else {
-        return (0.0, 0.0);
-    };
-    let g = &link.gimbal;
-    let x = Vector3::x();
-    let about_axis =
-        |b: &RigidBodyParams, r: &Matrix3<f64>, c: &Vector3<f64>, axis: &Vector3<f64>| {
-            let i_rot = r * b.inertia_matrix() * r.transpose();
-            let perp = c - axis * axis.dot(c);
-            axis.dot(&(i_rot * axis)) + b.mass * perp.norm_squared()
-        };
-    let roll_part = about_axis(
-        &g.roll_module,
-        &Matrix3::identity(),
-        &g.roll_module.cog_vector(),
-        &x,
-    );
-    let ry = *axis_rotation(&[0.0, 1.0, 0.0], theta)
-        .to_rotation_matrix()
-        .matrix();
-    let pitch_cog_in_roll =
-        Vector3::new(0.0, 0.0, g.pitch_offset) + ry * g.pitch_module.cog_vector();
-    let pitch_about_roll = about_axis(&g.pitch_module, &ry, &pitch_cog_in_roll, &x);
-    let y = Vector3::y();
-    let pitch_about_pitch = about_axis(
-        &g.pitch_module,
-        &Matrix3::identity(),
-        &g.pitch_module.cog_vector(),
-        &y,
-    );
-    (roll_part + pitch_about_roll, pitch_about_pitch)
+    params.gimbal_axis_inertias(i, theta)
 }
 
 /// Total linear momentum P [kg m/s] and angular momentum L about the system CoG [kg m²/s], world
