@@ -4,6 +4,7 @@ mod gimbal_step_response;
 mod hover_open_loop;
 mod mcap_log_roundtrip;
 mod momentum_conservation;
+mod push_impulse;
 mod rvm_bar_modes;
 mod sensors_seeded;
 mod world_matches_core_kinematics;
