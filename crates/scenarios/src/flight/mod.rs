@@ -137,16 +137,42 @@ impl Default for ScenarioOptions {
     }
 }
 
+/// The joint targets of a scenario: every joint moves from `start` toward `end` at
+/// `max_speed`, from time `motion_start` on (the joints' quasi-static motion of DRAGON Sec. 5.1,
+/// e.g. the transformation of Fig. 12).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointTrajectory<const N: usize> {
+    /// Joint angles before the motion \[rad\].
+    pub start: JointAngles<N>,
+    /// Joint angles at the end of the motion \[rad\].
+    pub end: JointAngles<N>,
+    /// When the motion starts \[s\].
+    pub motion_start: f64,
+    /// Speed of every joint while it moves [rad/s].
+    pub max_speed: f64,
+}
+
+impl<const N: usize> JointTrajectory<N> {
+    /// Joint targets at `time` \[s\].
+    pub fn at(&self, time: f64) -> JointAngles<N> {
+        let travelled = ((time - self.motion_start) * self.max_speed).max(0.0);
+        let mut q = self.start;
+        let step = |a: f64, b: f64| a + (b - a).clamp(-travelled, travelled);
+        for k in 0..N {
+            q.pitch[k] = step(self.start.pitch[k], self.end.pitch[k]);
+            q.yaw[k] = step(self.start.yaw[k], self.end.yaw[k]);
+        }
+        q
+    }
+}
+
 /// The core's controller behind the simulator's controller interface: sensor readings →
 /// [`RobotEstimate`](aerolink_core::control::RobotEstimate) → [`CoreController::step`] → actuator command; joint targets follow the
 /// scenario at the joint speed limit.
 pub struct CoreFlightController<const N: usize> {
     controller: CoreController<N>,
     setpoint: PoseSetpoint,
-    joints_start: JointAngles<N>,
-    joints_end: JointAngles<N>,
-    motion_start: f64,
-    max_speed: f64,
+    joints: JointTrajectory<N>,
     last_time: Option<f64>,
     internal_forces: [Vector3<f64>; N],
     /// The last step's diagnostics, for metrics.
@@ -176,10 +202,12 @@ impl<const N: usize> CoreFlightController<N> {
                 attitude,
                 ..PoseSetpoint::default()
             },
-            joints_start: start,
-            joints_end: end,
-            motion_start,
-            max_speed,
+            joints: JointTrajectory {
+                start,
+                end,
+                motion_start,
+                max_speed,
+            },
             last_time: None,
             internal_forces: [Vector3::zeros(); N],
             last: None,
@@ -209,10 +237,10 @@ impl<const N: usize> CoreFlightController<N> {
 
     /// From `time` on, the joints move from their current targets to `goal` at the speed limit.
     pub fn set_joint_goal(&mut self, time: f64, goal: JointAngles<N>) {
-        if goal != self.joints_end {
-            self.joints_start = self.joint_targets(time);
-            self.joints_end = goal;
-            self.motion_start = time;
+        if goal != self.joints.end {
+            self.joints.start = self.joint_targets(time);
+            self.joints.end = goal;
+            self.joints.motion_start = time;
         }
     }
 
@@ -223,14 +251,7 @@ impl<const N: usize> CoreFlightController<N> {
 
     /// Joint targets at `time`: every joint moves at `max_speed` toward its end value.
     pub fn joint_targets(&self, time: f64) -> JointAngles<N> {
-        let travelled = ((time - self.motion_start) * self.max_speed).max(0.0);
-        let mut q = self.joints_start;
-        let step = |a: f64, b: f64| a + (b - a).clamp(-travelled, travelled);
-        for k in 0..N {
-            q.pitch[k] = step(self.joints_start.pitch[k], self.joints_end.pitch[k]);
-            q.yaw[k] = step(self.joints_start.yaw[k], self.joints_end.yaw[k]);
-        }
-        q
+        self.joints.at(time)
     }
 }
 
@@ -321,8 +342,33 @@ pub struct FlightMetrics {
     pub final_error: (f64, f64),
 }
 
+/// The true state the flight metrics sample after a physics step (from any engine).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MetricsSample<'a, const N: usize> {
+    /// Simulated time after the step \[s\].
+    pub time: f64,
+    /// Physics steps taken, this one included.
+    pub steps: u64,
+    /// Physics step \[s\].
+    pub physics_dt: f64,
+    /// System CoG, world \[m\].
+    pub cog: Vector3<f64>,
+    /// Root-link attitude `{W}R_{L_1}`.
+    pub root_attitude: Matrix3<f64>,
+    /// Root-link angular velocity, world [rad/s].
+    pub root_angular_velocity: Vector3<f64>,
+    /// Gimbal roll rates φ̇ [rad/s].
+    pub phi_rate: &'a [f64; N],
+    /// Thrusts the rotors produce \[N\].
+    pub thrust: &'a [f64; N],
+    /// Thrust limits `[λ_min, λ_max]` per rotor \[N\].
+    pub thrust_limits: &'a [[f64; 2]; N],
+}
+
 impl FlightMetrics {
-    fn new(settle_time: f64, position: Vector3<f64>, attitude: Matrix3<f64>) -> Self {
+    /// Metrics after `settle_time` \[s\] of the errors from the CoG setpoint `position`
+    /// (world \[m\]) and the attitude `attitude` ({W}R, compared with the root link's).
+    pub fn new(settle_time: f64, position: Vector3<f64>, attitude: Matrix3<f64>) -> Self {
         Self {
             settle_time,
             position,
@@ -389,41 +435,59 @@ impl FlightMetrics {
     }
 }
 
-impl<const N: usize> SimObserver<N> for FlightMetrics {
-    fn on_step(&mut self, sim: &Simulation<N>) -> Result<(), SimError> {
-        if sim.time() < self.settle_time {
-            return Ok(());
+impl FlightMetrics {
+    /// Takes one sample of the true state (every 5 ms of simulated time after the settle time;
+    /// other calls are ignored).
+    pub fn sample<const N: usize>(&mut self, m: &MetricsSample<'_, N>) {
+        if m.time < self.settle_time {
+            return;
         }
-        let every = ((0.005 / sim.config().physics_dt).round() as u64).max(1);
-        if !sim.steps().is_multiple_of(every) {
-            return Ok(());
+        let every = ((0.005 / m.physics_dt).round() as u64).max(1);
+        if !m.steps.is_multiple_of(every) {
+            return;
         }
-        self.gyro_dt = every as f64 * sim.config().physics_dt;
-        let (_, w) = sim.root_twist();
-        let r = sim.root_pose().rotation.to_rotation_matrix().into_inner();
-        self.gyro.push(r.transpose() * w);
-        let (cog, _) = sim.cog();
-        let e = cog - self.position;
+        self.gyro_dt = every as f64 * m.physics_dt;
+        let r = m.root_attitude;
+        self.gyro.push(r.transpose() * m.root_angular_velocity);
+        let e = m.cog - self.position;
         self.sum_e_r += e.component_mul(&e);
         let e_rot = attitude_error(&r, &self.attitude);
         self.sum_e_rot += e_rot.component_mul(&e_rot);
         self.max_position_error = self.max_position_error.max(e.norm());
         self.final_error = (e.norm(), e_rot.norm());
         self.samples += 1;
-        let js = sim.joint_state();
-        for p in js.phi_rate.iter() {
+        for p in m.phi_rate.iter() {
             self.sum_phi_rate += p * p;
             self.phi_samples += 1;
         }
-        let limits = sim.model().thrust_limits();
         let mut saturated = false;
-        for (l, lim) in sim.thrust().iter().zip(limits.iter()) {
+        for (l, lim) in m.thrust.iter().zip(m.thrust_limits.iter()) {
             self.max_thrust = self.max_thrust.max(*l);
             saturated |= *l >= lim[1] - 1e-9 || *l <= lim[0] + 1e-9;
         }
         if saturated {
             self.saturation_time += self.gyro_dt;
         }
+    }
+}
+
+impl<const N: usize> SimObserver<N> for FlightMetrics {
+    fn on_step(&mut self, sim: &Simulation<N>) -> Result<(), SimError> {
+        let (cog, _) = sim.cog();
+        let (_, w) = sim.root_twist();
+        let js = sim.joint_state();
+        let limits = sim.model().thrust_limits();
+        self.sample(&MetricsSample {
+            time: sim.time(),
+            steps: sim.steps(),
+            physics_dt: sim.config().physics_dt,
+            cog,
+            root_attitude: sim.root_pose().rotation.to_rotation_matrix().into_inner(),
+            root_angular_velocity: w,
+            phi_rate: &js.phi_rate,
+            thrust: sim.thrust(),
+            thrust_limits: &limits,
+        });
         Ok(())
     }
 }
@@ -569,7 +633,7 @@ struct SourcedController<'c, 's, const N: usize> {
 
 /// What Alg. 1 (DRAGON Sec. 3.6.1, eq. 75–76) bounds, measured at every control update.
 #[derive(Debug, Clone, Copy, Default)]
-struct ThrustJumpMetrics<const N: usize> {
+pub struct ThrustJumpMetrics<const N: usize> {
     /// Largest ‖λ − λ_tr‖∞ of a control cycle \[N\] (the refined thrusts against the rough ones
     /// of the same cycle; Alg. 1 keeps it ≤ Δλ).
     max_gap: f64,
@@ -582,6 +646,24 @@ struct ThrustJumpMetrics<const N: usize> {
     last: Option<[f64; N]>,
 }
 
+impl<const N: usize> ThrustJumpMetrics<N> {
+    /// Records one control cycle: the commanded thrusts `lambda` \[N\], the allocator's
+    /// ‖λ − λ_tr‖∞ `thrust_gap` \[N\] and whether Alg. 1 engaged.
+    pub fn sample(&mut self, lambda: &[f64; N], thrust_gap: f64, engaged: bool) {
+        self.max_gap = self.max_gap.max(thrust_gap);
+        self.engaged += u64::from(engaged);
+        if let Some(last) = self.last {
+            let jump = lambda
+                .iter()
+                .zip(last.iter())
+                .fold(0.0_f64, |j, (a, b)| j.max((a - b).abs()));
+            self.max_step = self.max_step.max(jump);
+        }
+        self.last = Some(*lambda);
+        self.cycles += 1;
+    }
+}
+
 impl<const N: usize> FlightController<N> for SourcedController<'_, '_, N> {
     fn update(
         &mut self,
@@ -592,21 +674,10 @@ impl<const N: usize> FlightController<N> for SourcedController<'_, '_, N> {
             source.before_control(time, self.controller)?;
         }
         let out = self.controller.update(time, sensors)?;
-        let m = &mut self.thrust;
-        if let Some(step) = self.controller.last.as_ref() {
-            m.max_gap = m.max_gap.max(step.report.thrust_gap);
-            m.engaged += u64::from(step.report.sr_damping.is_some());
-        }
-        let lambda = out.command.lambda;
-        if let Some(last) = m.last {
-            let jump = lambda
-                .iter()
-                .zip(last.iter())
-                .fold(0.0_f64, |j, (a, b)| j.max((a - b).abs()));
-            m.max_step = m.max_step.max(jump);
-        }
-        m.last = Some(lambda);
-        m.cycles += 1;
+        let (gap, engaged) = self.controller.last.as_ref().map_or((0.0, false), |s| {
+            (s.report.thrust_gap, s.report.sr_damping.is_some())
+        });
+        self.thrust.sample(&out.command.lambda, gap, engaged);
         Ok(out)
     }
 }
@@ -705,14 +776,35 @@ pub fn run_scenario_with_source(
         report
     };
     let wall_time = started.elapsed().as_secs_f64();
-    let diverged = match &report.outcome {
-        RunOutcome::Diverged { .. } | RunOutcome::ControllerFailed { .. } => Some(report.end_time),
+    Ok(scenario_summary(
+        scenario,
+        options.method,
+        &metrics,
+        &thrust,
+        &report.outcome,
+        report.end_time,
+        wall_time,
+    ))
+}
+
+/// The summary of a run of `scenario` with `method` that ended with `outcome` at `end_time`
+/// \[s\] after `wall_time` \[s\], from its metrics (whatever engine produced them).
+pub fn scenario_summary<const N: usize>(
+    scenario: Scenario,
+    method: ControlMethod,
+    metrics: &FlightMetrics,
+    thrust: &ThrustJumpMetrics<N>,
+    outcome: &RunOutcome,
+    end_time: f64,
+    wall_time: f64,
+) -> ScenarioSummary {
+    let diverged = match outcome {
+        RunOutcome::Diverged { .. } | RunOutcome::ControllerFailed { .. } => Some(end_time),
         RunOutcome::Completed | RunOutcome::Interrupted => None,
     };
-    let outcome = report.outcome.to_string();
-    Ok(ScenarioSummary {
+    ScenarioSummary {
         scenario: scenario.name(),
-        controller: method_name(options.method),
+        controller: method_name(method),
         rms_e_r: metrics.rms_e_r(),
         rms_e_rot: metrics.rms_e_rot(),
         gimbal_rate_rms: metrics.gimbal_rate_rms(),
@@ -725,8 +817,8 @@ pub fn run_scenario_with_source(
         max_position_error: metrics.max_position_error,
         final_error: metrics.final_error,
         diverged,
-        outcome,
-        sim_time: report.end_time,
+        outcome: outcome.to_string(),
+        sim_time: end_time,
         wall_time,
-    })
+    }
 }
