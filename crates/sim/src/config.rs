@@ -40,17 +40,18 @@ impl Default for GimbalServoConfig {
 /// force-based joint motor) whose torque is clamped at the model's torque limit (7 N m).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointServoConfig {
-    /// Position stiffness [N m/rad], default 1000.
+    /// Position stiffness [N m/rad], default 1000 (the core's `SIM_JOINT_SERVO_STIFFNESS`,
+    /// which the MJCF export writes too).
     pub stiffness: f64,
-    /// Velocity damping [N m s/rad], default 20.
+    /// Velocity damping [N m s/rad], default 20 (`SIM_JOINT_SERVO_DAMPING`).
     pub damping: f64,
 }
 
 impl Default for JointServoConfig {
     fn default() -> Self {
         Self {
-            stiffness: 1000.0,
-            damping: 20.0,
+            stiffness: aerolink_core::control::actuators::SIM_JOINT_SERVO_STIFFNESS,
+            damping: aerolink_core::control::actuators::SIM_JOINT_SERVO_DAMPING,
         }
     }
 }

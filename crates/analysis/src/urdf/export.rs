@@ -1,7 +1,9 @@
 //! Export of a robot model: a clean URDF (through `urdf-rs`'s writer, shortest round-trip
 //! number formatting, so that importing it gives the model back) and a MuJoCo MJCF model.
 
-use aerolink_core::control::actuators::ServoParams;
+use aerolink_core::control::actuators::{
+    ServoParams, SIM_JOINT_SERVO_DAMPING, SIM_JOINT_SERVO_STIFFNESS,
+};
 use aerolink_core::multilink::{RigidBodyParams, RobotParams};
 
 use super::error::UrdfError;
@@ -194,13 +196,16 @@ pub fn to_urdf<const N: usize>(
 pub struct MjcfOptions {
     /// Physics time step \[s\], default 1e-3 (the simulator's 1 ms).
     pub timestep: f64,
-    /// Gimbal servo gains of DRAGON (13) (k_φ,p [1/s²], k_φ,d [1/s]); written out as MuJoCo
-    /// position actuators with `kp = k_p I_φ`, `kv = k_d I_φ` on each gimbal hinge, I_φ of
-    /// DRAGON (15).
+    /// Gimbal servo gains of DRAGON (13)–(14) (k_p [1/s²], k_d [1/s]); written out as MuJoCo
+    /// position actuators with `kp = k_p I`, `kv = k_d I` on each gimbal hinge, I the moving
+    /// parts' inertia about that hinge at θ = 0 (`RobotParams::gimbal_axis_inertias`, as the
+    /// rapier simulator's servo; the `inertia` field is not used).
     pub servo: ServoParams,
     /// Joint servo stiffness [N m/rad] and damping [N m s/rad] of the position actuators on the
-    /// joint hinges (default 50, 2: the source's simulated joint PID, dragon_quad.json
-    /// `servos.joints.sim_pid`).
+    /// joint hinges, whose force is limited to the joint's `max_torque` (default 1000, 20: the
+    /// servo of the rapier simulator, `SIM_JOINT_SERVO_STIFFNESS` / `_DAMPING`, so that both
+    /// engines hold the joints alike; the source's Gazebo PID, dragon_quad.json
+    /// `servos.joints.sim_pid`, is 50, 2 and lets the links sag 0.05 rad in the Fig. 6(c) pose).
     pub joint_kp: f64,
     /// See `joint_kp`.
     pub joint_kd: f64,
@@ -213,8 +218,8 @@ impl Default for MjcfOptions {
         Self {
             timestep: 1e-3,
             servo: ServoParams::default(),
-            joint_kp: 50.0,
-            joint_kd: 2.0,
+            joint_kp: SIM_JOINT_SERVO_STIFFNESS,
+            joint_kd: SIM_JOINT_SERVO_DAMPING,
             start_height: 1.0,
         }
     }
@@ -244,9 +249,12 @@ fn inertial(b: &RigidBodyParams, indent: &str) -> String {
 /// `link{i+1}`), each gimbal as `gimbal{i}_roll_module` / `gimbal{i}_pitch_module` bodies with
 /// hinges `gimbal{i}_roll` / `gimbal{i}_pitch`, a site `thrust{i}` at `{F_i}`, inertials exactly
 /// the model's (`fullinertia`), no geoms and so no contacts. Actuators: position servos on the
-/// gimbals (DRAGON (13) written out, see [`MjcfOptions::servo`]) and on the joints, and one
+/// gimbals (DRAGON (13) written out, see [`MjcfOptions::servo`]) and on the joints (force
+/// limited to the joint's `max_torque`, see [`MjcfOptions::joint_kp`]), and one
 /// thrust actuator `thrust{i}` per rotor (a force along the site's z, `ctrlrange` = thrust
-/// limits \[N\]). Gravity is −z.
+/// limits \[N\]). Gravity is −z. The integrator is `implicitfast`: the actuators' damping is
+/// integrated implicitly, as rapier's joint motors are (with the explicit Euler integrator the
+/// stiff joint servos ring at the Nyquist frequency on the light end link).
 pub fn to_mjcf<const N: usize>(
     params: &RobotParams<N>,
     name: &str,
@@ -278,7 +286,7 @@ pub fn to_mjcf<const N: usize>(
     out.push_str(&format!(
         "<!-- {name}: written by aerolink (`aerolink dragon export --format mjcf`). Inertials are the model's; no geoms, no contacts. -->\n\
          <mujoco model=\"{name}\">\n  <compiler angle=\"radian\" autolimits=\"true\"/>\n  \
-         <option timestep=\"{:?}\" gravity=\"0 0 {:?}\"/>\n  <worldbody>\n",
+         <option timestep=\"{:?}\" gravity=\"0 0 {:?}\" integrator=\"implicitfast\"/>\n  <worldbody>\n",
         options.timestep, -params.gravity
     ));
     let mut actuators = String::new();
@@ -296,7 +304,7 @@ pub fn to_mjcf<const N: usize>(
         let inner = format!("{indent}  ");
         out.push_str(&inertial(&l.body, &inner));
         let g = &l.gimbal;
-        let i_phi = 2.0 * g.rotor_mass * g.rotor_arm * g.rotor_arm;
+        let (i_roll, i_pitch) = params.gimbal_axis_inertias(k, 0.0);
         out.push_str(&format!(
             "{inner}<body name=\"gimbal{i}_roll_module\" pos=\"{}\">\n\
              {inner}  <joint name=\"gimbal{i}_roll\" type=\"hinge\" axis=\"1 0 0\" range=\"{:?} {:?}\"/>\n",
@@ -314,11 +322,11 @@ pub fn to_mjcf<const N: usize>(
         out.push_str(&format!(
             "{inner}    <site name=\"thrust{i}\" pos=\"0 0 0\"/>\n{inner}  </body>\n{inner}</body>\n"
         ));
-        for axis in ["roll", "pitch"] {
+        for (axis, inertia) in [("roll", i_roll), ("pitch", i_pitch)] {
             actuators.push_str(&format!(
                 "    <position name=\"gimbal{i}_{axis}\" joint=\"gimbal{i}_{axis}\" kp=\"{:?}\" kv=\"{:?}\"/>\n",
-                options.servo.kp * i_phi,
-                options.servo.kd * i_phi
+                options.servo.kp * inertia,
+                options.servo.kd * inertia
             ));
         }
         actuators.push_str(&format!(
@@ -347,8 +355,8 @@ pub fn to_mjcf<const N: usize>(
             ));
             for axis in ["pitch", "yaw"] {
                 actuators.push_str(&format!(
-                    "    <position name=\"joint{i}_{axis}\" joint=\"joint{i}_{axis}\" kp=\"{:?}\" kv=\"{:?}\"/>\n",
-                    options.joint_kp, options.joint_kd
+                    "    <position name=\"joint{i}_{axis}\" joint=\"joint{i}_{axis}\" kp=\"{:?}\" kv=\"{:?}\" forcerange=\"{:?} {:?}\"/>\n",
+                    options.joint_kp, options.joint_kd, -j.max_torque, j.max_torque
                 ));
             }
             closing.push(format!("{inner}  </body>\n{inner}</body>\n"));

@@ -15,6 +15,14 @@ use crate::Error;
 /// 1 ms step (`data/dragon_quad.json`, `simulation.rotor_model`): `T = −1 ms / ln 0.9`.
 pub const SOURCE_SIM_ROTOR_TIME_CONSTANT: f64 = 9.491221581029906e-3;
 
+/// Stiffness of the simulated joint servos [N m/rad]: the position servo that holds each link
+/// joint at its (speed-limited) reference, in the rapier world and in the MJCF export, so that
+/// both engines model the same servo. Its torque is clamped at the joint's `max_torque`.
+pub const SIM_JOINT_SERVO_STIFFNESS: f64 = 1000.0;
+
+/// Damping of the simulated joint servos [N m s/rad] (see [`SIM_JOINT_SERVO_STIFFNESS`]).
+pub const SIM_JOINT_SERVO_DAMPING: f64 = 20.0;
+
 /// Which rotor quantity lags behind its command.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum RotorLag {
