@@ -2,7 +2,8 @@
 //! `FlightController` and `Step` classes.
 
 use aerolink_analysis::model_file::AnyRobot;
-use aerolink_core::control::pose::PoseSetpoint;
+use aerolink_core::control::allocation::AllocatorConfig;
+use aerolink_core::control::pose::{PoseGains, PoseSetpoint};
 use aerolink_core::control::{ControlMethod, FlightController as CoreFlightController};
 use aerolink_core::control::{RobotEstimate, StepOutput};
 use aerolink_core::multilink::JointAngles;
@@ -32,6 +33,11 @@ pub struct Step {
     pub status: String,
     /// CoG position the controller used (world) \[m\], shape (3,).
     pub cog_position: Py<PyArray1<f64>>,
+    /// ‖λ − λ_tr‖∞ of this step: the refined thrusts against stage 1's rough ones \[N\]
+    /// (what Alg. 1 of DRAGON Sec. 3.6.1 bounds by Δλ).
+    pub thrust_gap: f64,
+    /// Whether the large-thrust avoidance (Alg. 1) engaged in this step.
+    pub large_thrust_engaged: bool,
 }
 
 /// A flight controller of any supported link count.
@@ -126,6 +132,8 @@ fn step_n<const N: usize>(
         residual: out.report.residual,
         status: out.report.status.as_str().to_string(),
         cog_position: array1(py, out.state.position.as_slice()),
+        thrust_gap: out.report.thrust_gap,
+        large_thrust_engaged: out.report.sr_damping.is_some(),
     })
 }
 
@@ -133,34 +141,46 @@ fn step_n<const N: usize>(
 impl FlightController {
     /// A controller for `robot`: `method` = `"proposed"` (splitted control + two-stage
     /// allocation, Sec. 3.2–3.3), `"conventional"` (Sec. 3.1) or `"paper"` (literal
-    /// iterations). Table 2 gains, default allocator settings.
+    /// iterations). Table 2 gains, default allocator settings (singularity avoidance on),
+    /// with the large-thrust avoidance of Alg. 1 on when `large_thrust_avoidance`.
     #[new]
-    #[pyo3(signature = (robot, method="proposed"))]
-    fn new(robot: &Robot, method: &str) -> PyResult<Self> {
+    #[pyo3(signature = (robot, method="proposed", *, large_thrust_avoidance=false))]
+    fn new(robot: &Robot, method: &str, large_thrust_avoidance: bool) -> PyResult<Self> {
         let method = control_method(method)?;
         let err = |e| core_error("FlightController", e);
+        let allocator = AllocatorConfig {
+            large_thrust_avoidance,
+            ..AllocatorConfig::default()
+        };
         let inner = match &robot.robot {
-            AnyRobot::L2(m) => {
-                AnyFlight::L2(CoreFlightController::with_defaults(*m, method).map_err(err)?)
-            }
-            AnyRobot::L3(m) => {
-                AnyFlight::L3(CoreFlightController::with_defaults(*m, method).map_err(err)?)
-            }
-            AnyRobot::L4(m) => {
-                AnyFlight::L4(CoreFlightController::with_defaults(*m, method).map_err(err)?)
-            }
-            AnyRobot::L5(m) => {
-                AnyFlight::L5(CoreFlightController::with_defaults(*m, method).map_err(err)?)
-            }
-            AnyRobot::L6(m) => {
-                AnyFlight::L6(CoreFlightController::with_defaults(*m, method).map_err(err)?)
-            }
-            AnyRobot::L7(m) => {
-                AnyFlight::L7(CoreFlightController::with_defaults(*m, method).map_err(err)?)
-            }
-            AnyRobot::L8(m) => {
-                AnyFlight::L8(CoreFlightController::with_defaults(*m, method).map_err(err)?)
-            }
+            AnyRobot::L2(m) => AnyFlight::L2(
+                CoreFlightController::new(*m, method, PoseGains::default(), allocator)
+                    .map_err(err)?,
+            ),
+            AnyRobot::L3(m) => AnyFlight::L3(
+                CoreFlightController::new(*m, method, PoseGains::default(), allocator)
+                    .map_err(err)?,
+            ),
+            AnyRobot::L4(m) => AnyFlight::L4(
+                CoreFlightController::new(*m, method, PoseGains::default(), allocator)
+                    .map_err(err)?,
+            ),
+            AnyRobot::L5(m) => AnyFlight::L5(
+                CoreFlightController::new(*m, method, PoseGains::default(), allocator)
+                    .map_err(err)?,
+            ),
+            AnyRobot::L6(m) => AnyFlight::L6(
+                CoreFlightController::new(*m, method, PoseGains::default(), allocator)
+                    .map_err(err)?,
+            ),
+            AnyRobot::L7(m) => AnyFlight::L7(
+                CoreFlightController::new(*m, method, PoseGains::default(), allocator)
+                    .map_err(err)?,
+            ),
+            AnyRobot::L8(m) => AnyFlight::L8(
+                CoreFlightController::new(*m, method, PoseGains::default(), allocator)
+                    .map_err(err)?,
+            ),
         };
         Ok(Self { inner })
     }
