@@ -17,6 +17,8 @@ pub mod arrays;
 pub mod dragon;
 #[cfg(feature = "ipc")]
 pub mod ipc;
+#[cfg(feature = "sim")]
+pub mod rig;
 pub mod rvm;
 #[cfg(feature = "sim")]
 pub mod sim;
@@ -31,6 +33,8 @@ fn _aerolink(m: &Bound<'_, PyModule>) -> PyResult<()> {
     rvm::register(m)?;
     #[cfg(feature = "sim")]
     sim::register(m)?;
+    #[cfg(feature = "sim")]
+    rig::register(m)?;
     #[cfg(feature = "ipc")]
     ipc::register(m)?;
     Ok(())

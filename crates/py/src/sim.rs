@@ -134,7 +134,7 @@ fn mcap_logger(path: Option<&std::path::Path>) -> PyResult<Option<McapLogger>> {
 }
 
 /// A JSON object's text (a run summary) as a Python dict.
-fn json_dict(py: Python<'_>, json_text: String) -> PyResult<Py<PyDict>> {
+pub(crate) fn json_dict(py: Python<'_>, json_text: String) -> PyResult<Py<PyDict>> {
     Ok(py
         .import("json")?
         .call_method1("loads", (json_text,))?
@@ -143,26 +143,21 @@ fn json_dict(py: Python<'_>, json_text: String) -> PyResult<Py<PyDict>> {
         .unbind())
 }
 
-/// Runs `scenario` (`"hover"`, `"transform"` (Fig. 12), `"vertical-rhombus"` (Fig. 6(c)/15)
-/// or `"disturbance"`) with `controller` (`"proposed"`, `"conventional"`, `"paper"`) for
-/// `duration` \[s\] (default the scenario's) with noise `seed`; optional MCAP log `mcap`
-/// (Foxglove), gimbal roll servo gains `servo_kp` [1/s²], `servo_kd` [1/s] (eq. 13), control
-/// `rate` \[Hz\]. The GIL is released during the run.
-#[pyfunction]
-#[pyo3(signature = (scenario, controller="proposed", duration=None, seed=0, *, mcap=None, servo_kp=None, servo_kd=None, rate=None, large_thrust_avoidance=false))]
+/// The scenario and its options from `sim.run`'s arguments (shared with
+/// [`crate::rig::ScenarioRig`], so that both engines fly the same settings): the scenario by
+/// name, the control method, duration \[s\], noise seed, gimbal roll servo gains, control rate
+/// \[Hz\], Alg. 1 on or off; singularity avoidance on. Bad values raise `ValueError`.
 #[allow(clippy::too_many_arguments)] // reason: Python keyword arguments
-fn run(
-    py: Python<'_>,
+pub(crate) fn scenario_options(
     scenario: &str,
     controller: &str,
     duration: Option<f64>,
     seed: u64,
-    mcap: Option<std::path::PathBuf>,
     servo_kp: Option<f64>,
     servo_kd: Option<f64>,
     rate: Option<f64>,
     large_thrust_avoidance: bool,
-) -> PyResult<SimResult> {
+) -> PyResult<(Scenario, ScenarioOptions)> {
     let scenario_value = Scenario::from_name(scenario).ok_or_else(|| {
         PyValueError::new_err(format!(
             "scenario: expected one of \"hover\", \"transform\", \"vertical-rhombus\", \"disturbance\", got {scenario:?}"
@@ -206,6 +201,39 @@ fn run(
         .config
         .validate()
         .map_err(|e| PyValueError::new_err(format!("simulator settings: {e}")))?;
+    Ok((scenario_value, options))
+}
+
+/// Runs `scenario` (`"hover"`, `"transform"` (Fig. 12), `"vertical-rhombus"` (Fig. 6(c)/15)
+/// or `"disturbance"`) with `controller` (`"proposed"`, `"conventional"`, `"paper"`) for
+/// `duration` \[s\] (default the scenario's) with noise `seed`; optional MCAP log `mcap`
+/// (Foxglove), gimbal roll servo gains `servo_kp` [1/s²], `servo_kd` [1/s] (eq. 13), control
+/// `rate` \[Hz\]. The GIL is released during the run.
+#[pyfunction]
+#[pyo3(signature = (scenario, controller="proposed", duration=None, seed=0, *, mcap=None, servo_kp=None, servo_kd=None, rate=None, large_thrust_avoidance=false))]
+#[allow(clippy::too_many_arguments)] // reason: Python keyword arguments
+fn run(
+    py: Python<'_>,
+    scenario: &str,
+    controller: &str,
+    duration: Option<f64>,
+    seed: u64,
+    mcap: Option<std::path::PathBuf>,
+    servo_kp: Option<f64>,
+    servo_kd: Option<f64>,
+    rate: Option<f64>,
+    large_thrust_avoidance: bool,
+) -> PyResult<SimResult> {
+    let (scenario_value, options) = scenario_options(
+        scenario,
+        controller,
+        duration,
+        seed,
+        servo_kp,
+        servo_kd,
+        rate,
+        large_thrust_avoidance,
+    )?;
     let model = dragon_quad().map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     let mut logger = mcap_logger(mcap.as_deref())?;
     let mut recorder = Recorder::default();

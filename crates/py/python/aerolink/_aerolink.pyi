@@ -108,6 +108,8 @@ class Step:
     residual: float
     status: str
     cog_position: F64Array
+    thrust_gap: float
+    large_thrust_engaged: bool
 
 class Robot:
     """A DRAGON-type robot model of 2..8 links."""
@@ -212,7 +214,7 @@ class PoseController:
 class FlightController:
     """The full control step (kinematics -> pose control -> allocation) with its state."""
 
-    def __init__(self, robot: Robot, method: str = "proposed") -> None: ...
+    def __init__(self, robot: Robot, method: str = "proposed", *, large_thrust_avoidance: bool = False) -> None: ...
     def step(
         self,
         root_position: ArrayLike,
@@ -413,6 +415,90 @@ def run_manipulation(
     mcap: Optional[_Path] = None,
 ) -> Dict[str, Any]: ...
 def manipulation_scenarios() -> List[Tuple[str, str]]: ...
+
+class ScenarioRig:
+    """A flight scenario of ``run`` without its physics (set-up, sensor model, actuator models,
+    metrics) for another engine (``aerolink.mujoco``)."""
+
+    def __init__(
+        self,
+        scenario: str,
+        controller: str = "proposed",
+        duration: Optional[float] = None,
+        seed: int = 0,
+        *,
+        servo_kp: Optional[float] = None,
+        servo_kd: Optional[float] = None,
+        rate: Optional[float] = None,
+        large_thrust_avoidance: bool = False,
+    ) -> None: ...
+    @property
+    def scenario(self) -> str: ...
+    @property
+    def controller(self) -> str: ...
+    @property
+    def large_thrust_avoidance(self) -> bool: ...
+    @property
+    def duration(self) -> float: ...
+    @property
+    def physics_dt(self) -> float: ...
+    @property
+    def control_period_steps(self) -> int: ...
+    @property
+    def settle_time(self) -> float: ...
+    @property
+    def attitude(self) -> F64Array: ...
+    @property
+    def cog_setpoint(self) -> F64Array: ...
+    @property
+    def initial_state(self) -> Dict[str, F64Array]: ...
+    @property
+    def push(self) -> Optional[Dict[str, Any]]: ...
+    @property
+    def joint_servo(self) -> Tuple[float, float, F64Array]: ...
+    @property
+    def divergence(self) -> Tuple[float, float]: ...
+    def mjcf(self, name: str = "robot") -> str: ...
+    def joint_targets(self, time: float) -> F64Array: ...
+    def record(
+        self,
+        time: float,
+        root_position: ArrayLike,
+        root_attitude: ArrayLike,
+        root_velocity: ArrayLike,
+        root_angular_velocity: ArrayLike,
+    ) -> None: ...
+    def read(self, time: float, q: ArrayLike, phi: ArrayLike, theta: ArrayLike) -> Dict[str, F64Array]: ...
+    def set_command(
+        self,
+        lambda_: ArrayLike,
+        phi: ArrayLike,
+        theta: ArrayLike,
+        q: ArrayLike,
+        thrust_gap: float = 0.0,
+        large_thrust_engaged: bool = False,
+    ) -> None: ...
+    def actuate(
+        self,
+        time: float,
+        q: ArrayLike,
+        q_rate: ArrayLike,
+        phi: ArrayLike,
+        phi_rate: ArrayLike,
+        theta: ArrayLike,
+        theta_rate: ArrayLike,
+    ) -> Tuple[F64Array, F64Array, F64Array, F64Array, F64Array, F64Array]: ...
+    def sample(
+        self,
+        steps: int,
+        cog: ArrayLike,
+        root_attitude: ArrayLike,
+        root_angular_velocity: ArrayLike,
+        phi_rate: ArrayLike,
+    ) -> None: ...
+    def summary(self, outcome: str, end_time: float, wall_time: float) -> Dict[str, Any]: ...
+
+def open_loop_hover(scenario: str = "hover", duration: float = 0.5) -> Dict[str, Any]: ...
 
 class SetpointSender:
     """Publisher of pose setpoints on aerolink/<robot>/setpoint (iceoryx2)."""

@@ -10,6 +10,11 @@ mass estimation, transport) or plate-pushing scenario (``"push-plate-side"``,
 ``"push-plate-bottom"``: eq. 169-177 with the whole-body planner) and returns its summary as a
 dict, the keys of ``aerolink sim <scenario> --json``; :func:`manipulation_scenarios` lists them.
 
+For another engine (``aerolink.mujoco``): :class:`ScenarioRig` is a flight scenario without its
+physics (initial state, setpoint, joint trajectory, push, the sensor model with its seed, the
+actuator models, the metrics: the rapier run's own code); :func:`open_loop_hover` holds the hover
+allocation open loop in rapier.
+
 Over iceoryx2 (service ``aerolink/<robot>/setpoint``, the one ``aerolink serve`` listens on):
 :func:`publish_setpoint` sends one pose setpoint, :class:`SetpointSender` a stream (sequence
 numbers and monotonic timestamps filled in), :class:`SetpointReceiver` receives them.
@@ -20,8 +25,10 @@ import time as _time
 from ._aerolink import (
     SetpointReceiver,
     SetpointSender,
+    ScenarioRig,
     SimResult,
     manipulation_scenarios,
+    open_loop_hover,
     run,
     run_manipulation,
     scenarios,
@@ -53,8 +60,10 @@ def publish_setpoint(position, attitude=None, *, robot="quad", velocity=None, an
 __all__ = [
     "SetpointReceiver",
     "SetpointSender",
+    "ScenarioRig",
     "SimResult",
     "manipulation_scenarios",
+    "open_loop_hover",
     "publish_setpoint",
     "run",
     "run_manipulation",
