@@ -59,9 +59,9 @@ fn rotation_of(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Matrix3<f64>> {
 /// engine (see the module doc of `aerolink.mujoco`).
 ///
 /// Per physics step the engine calls, in the rapier loop's order: at each control instant
-/// ([`Self::read`] → controller → [`Self::set_command`]), then [`Self::actuate`] with the
-/// true joint state, its own step, [`Self::record`] and [`Self::sample`] with the true state
-/// after the step. [`Self::summary`] gives the summary of `sim.run`.
+/// (`read` → controller → `set_command`), then `actuate` with the
+/// true joint state, its own step, `record` and `sample` with the true state
+/// after the step. `summary` gives the summary of `sim.run`.
 #[pyclass(module = "aerolink.sim")]
 pub struct ScenarioRig {
     scenario: Scenario,
