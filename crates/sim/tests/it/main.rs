@@ -5,6 +5,7 @@ mod hover_open_loop;
 mod mcap_log_roundtrip;
 mod momentum_conservation;
 mod plate_friction_twist;
+mod push_impulse;
 mod rvm_bar_modes;
 mod sensors_seeded;
 mod world_matches_core_kinematics;
