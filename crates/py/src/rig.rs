@@ -18,7 +18,7 @@ use aerolink_scenarios::flight::{
     hover_initial_state, method_name, scenario_summary, FlightMetrics, JointTrajectory,
     MetricsSample, Scenario, ScenarioOptions, ThrustJumpMetrics, DISTURBANCE_PUSH,
 };
-use aerolink_sim::actuators::ActuatorBank;
+use aerolink_sim::actuator_bank::ActuatorBank;
 use aerolink_sim::controller::ActuatorCommand;
 use aerolink_sim::sensors::{RootSample, SensorModel};
 use aerolink_sim::world::JointState;

@@ -7,7 +7,7 @@
 //!
 //! * [`world`]: the rapier3d multibody of an N-link DRAGON-type robot (DRAGON paper, Sec. 2.1);
 //! * [`actuators`]: rotor lag (DRAGON (11)–(12)), gimbal servo (DRAGON (13)–(14)), joint servo
-//!   reference;
+//!   reference; [`actuator_bank`]: all of them for one robot, the step any engine can call;
 //! * [`sensors`]: motion capture with noise and latency, gyro, encoders;
 //! * [`controller`]: the [`controller::FlightController`] trait the loop calls at the control
 //!   rate;
@@ -22,6 +22,7 @@
 
 pub use aerolink_core as core;
 
+pub mod actuator_bank;
 pub mod actuators;
 pub mod config;
 pub mod controller;
@@ -37,6 +38,7 @@ pub mod simulation;
 pub mod world;
 pub mod wrench_observer;
 
+pub use actuator_bank::ActuatorBank;
 pub use config::SimConfig;
 pub use controller::{ActuatorCommand, FlightController, HoldController};
 pub use error::SimError;

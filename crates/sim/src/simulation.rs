@@ -7,7 +7,7 @@ use std::sync::Arc;
 use aerolink_core::multilink::{JointAngles, RobotModel};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
-use crate::actuators::ActuatorBank;
+use crate::actuator_bank::ActuatorBank;
 use crate::config::SimConfig;
 use crate::controller::{ActuatorCommand, ControllerOutput, FlightController};
 use crate::run::{run_loop, Control, Plant, RunHooks, RunOutcome, RunReport};
