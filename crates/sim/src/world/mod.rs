@@ -446,3 +446,6 @@ impl<const N: usize> RobotWorld<N> {
             .is_some_and(|b| b.body_type() == RigidBodyType::Fixed)
     }
 }
+
+#[cfg(test)]
+mod tests;

@@ -40,3 +40,60 @@ fn a_push_changes_the_linear_momentum_by_its_impulse() {
     eprintln!("P after the push {p:?}, CoG velocity {v:?}");
     assert!((p - Vector3::new(0.0, 2.0, 0.0)).norm() < 0.02, "{p:?}");
 }
+
+/// Newton's first law for the whole robot: with gravity, thrust and pushes off and the root
+/// spinning at 1 rad/s about z (joint rates zero), no external force acts, so the system CoG
+/// must move in a straight line at its initial velocity. Compares the CoG position after
+/// 0.5 s (from the bodies' poses) with the straight line of its velocity (from the bodies'
+/// velocities).
+///
+/// **Fails today (2026-12-17), hence ignored**: the velocity stays constant (−0.2582, 0.0273)
+/// → (−0.2580, 0.0274) m/s and its integral is the straight line (−0.129, 0.0137) m, but the
+/// CoG of the poses moves (−0.154, 0.125) m. The world's reading is rapier's own state (unit
+/// test `world::tests`): rapier's multibody integrates the poses inconsistently with its
+/// velocities when the free root spins (the root link's centre of mass is off its frame
+/// origin). This is the disturbance run's CoG lag against MuJoCo (docs/src/your-robot.md).
+#[test]
+#[ignore = "rapier's free multibody root: poses drift from the velocities under spin (2026-12-17, doc above)"]
+fn a_spinning_robot_without_forces_keeps_its_cog_on_a_straight_line() {
+    let model = RobotModel::new(DRAGON_QUAD).unwrap();
+    let config = SimConfig {
+        gravity_enabled: false,
+        thrust_enabled: false,
+        sensors: SensorConfig::ideal(),
+        ..SimConfig::default()
+    };
+    let initial = InitialState {
+        q: JointAngles::from_slice(&NORMAL_FORM).unwrap(),
+        ..InitialState::default()
+    };
+    let mut sim = Simulation::with_initial_state(model, config, &initial).unwrap();
+    sim.world_mut()
+        .set_root_velocity(&Vector3::zeros(), &Vector3::new(0.0, 0.0, 1.0));
+    let (c0, v0) = sim.cog();
+    let steps = 500;
+    let dt = sim.world().dt();
+    let mut integral = Vector3::zeros();
+    let mut previous = v0;
+    for _ in 0..steps {
+        sim.step().unwrap();
+        let (_, v) = sim.cog();
+        integral += (previous + v) * 0.5 * dt;
+        previous = v;
+    }
+    let (c1, v1) = sim.cog();
+    let moved = c1 - c0;
+    let expected = v0 * (steps as f64 * dt);
+    eprintln!(
+        "CoG moved {moved:?} m; straight line {expected:?} m; integral of v {integral:?} m; \
+         v0 {v0:?}, v1 {v1:?}"
+    );
+    assert!(
+        (moved - integral).norm() < 1e-3,
+        "the CoG's positions ({moved:?}) and its velocities (integral {integral:?}) disagree"
+    );
+    assert!(
+        (moved - expected).norm() < 1e-3,
+        "{moved:?} vs {expected:?}"
+    );
+}
