@@ -17,7 +17,7 @@
 #[path = "../../examples/common/servo_model.rs"]
 mod servo_model;
 
-use aerolink_core::control::oscillation::analyse_pose;
+use aerolink_core::control::oscillation::{analyse_pose, OscillationReport};
 use aerolink_core::control::pose::PoseGains;
 use aerolink_core::multilink::quad::{fig6c_attitude, NORMAL_FORM};
 use aerolink_core::multilink::{JointAngles, RobotModel, DRAGON_QUAD};
@@ -96,20 +96,26 @@ fn attitude_loop(s: &Setup, w: f64, z: f64, c: f64) -> AttitudeLoop {
     }
 }
 
+/// Core's analysis of the Fig. 6(c) pose with a servo of natural frequency `w` [rad/s] and
+/// damping ratio `z` (k_φ,p = w², k_φ,d = 2 z w) and the set-up's roll inertia.
+fn analyse_fig6c(s: &Setup, w: f64, z: f64) -> OscillationReport<4> {
+    analyse_pose(
+        &s.model,
+        &s.q,
+        &fig6c_attitude(),
+        &s.gains,
+        w * w,
+        2.0 * z * w,
+        s.i_phi,
+    )
+    .unwrap()
+}
+
 #[test]
 fn routh_agrees_with_companion_eigenvalues_at_the_table_points() {
     let s = setup();
     for (w, z) in POINTS {
-        let r = analyse_pose(
-            &s.model,
-            &s.q,
-            &fig6c_attitude(),
-            &s.gains,
-            w * w,
-            2.0 * z * w,
-            s.i_phi,
-        )
-        .unwrap();
+        let r = analyse_fig6c(&s, w, z);
         let x = &r.axes[0];
         let label = format!("omega_n {w}, zeta {z}");
         // Core's eq. 38 with its reported k', and its verdict.
@@ -171,16 +177,7 @@ fn k_prime_of_core_is_the_s4_coefficient_of_the_conventional_attitude_loop() {
     let mut s = setup();
     s.i_phi = urdf_roll_inertia();
     let (w, z) = effort_pid_servo(SIM_P, SIM_D, URDF_DAMPING, s.i_phi);
-    let r = analyse_pose(
-        &s.model,
-        &s.q,
-        &fig6c_attitude(),
-        &s.gains,
-        w * w,
-        2.0 * z * w,
-        s.i_phi,
-    )
-    .unwrap();
+    let r = analyse_fig6c(&s, w, z);
     for ax in &r.axes[..2] {
         let l = attitude_loop(&s, w, z, ax.coupling);
         let d = conventional_attitude_polynomial(&l).unwrap();
@@ -208,16 +205,7 @@ fn sampled_loops_tend_to_the_continuous_roots_and_match_jury() {
     let s = setup();
     let period = 1e-3;
     for (w, z) in POINTS {
-        let r = analyse_pose(
-            &s.model,
-            &s.q,
-            &fig6c_attitude(),
-            &s.gains,
-            w * w,
-            2.0 * z * w,
-            s.i_phi,
-        )
-        .unwrap();
+        let r = analyse_fig6c(&s, w, z);
         let l = attitude_loop(&s, w, z, r.axes[0].coupling);
         for (method, poly) in [
             (
@@ -265,16 +253,7 @@ fn the_source_simulators_servo_and_the_zeta_0_1_divergence() {
     // ω_n 25, ζ 0.1 (where our simulation diverges): eq. 38 alone is stable, the conventional
     // attitude loop with the servo is not, the proposed one is (continuous and at 40 Hz).
     let s = setup();
-    let r = analyse_pose(
-        &s.model,
-        &s.q,
-        &fig6c_attitude(),
-        &s.gains,
-        625.0,
-        5.0,
-        s.i_phi,
-    )
-    .unwrap();
+    let r = analyse_fig6c(&s, 25.0, 0.1);
     assert!(!r.conventional_oscillates && r.proposed_stable);
     let l = attitude_loop(&s, 25.0, 0.1, r.axes[0].coupling);
     assert!(max_real_root(&conventional_attitude_polynomial(&l).unwrap()) > 0.0);

@@ -12,8 +12,9 @@ use aerolink_sim::simulation::ExternalPush;
 use aerolink_sim::{InitialState, SimConfig, Simulation};
 use nalgebra::Vector3;
 
-#[test]
-fn a_push_changes_the_linear_momentum_by_its_impulse() {
+/// The quad in the normal form, at rest, with gravity and thrust off and ideal sensors: no
+/// force acts on it but what a test applies.
+fn force_free_quad() -> Simulation<4> {
     let model = RobotModel::new(DRAGON_QUAD).unwrap();
     let config = SimConfig {
         gravity_enabled: false,
@@ -25,7 +26,12 @@ fn a_push_changes_the_linear_momentum_by_its_impulse() {
         q: JointAngles::from_slice(&NORMAL_FORM).unwrap(),
         ..InitialState::default()
     };
-    let mut sim = Simulation::with_initial_state(model, config, &initial).unwrap();
+    Simulation::with_initial_state(model, config, &initial).unwrap()
+}
+
+#[test]
+fn a_push_changes_the_linear_momentum_by_its_impulse() {
+    let mut sim = force_free_quad();
     sim.set_push(Some(ExternalPush {
         link: 3,
         force: Vector3::new(0.0, 20.0, 0.0),
@@ -56,18 +62,7 @@ fn a_push_changes_the_linear_momentum_by_its_impulse() {
 #[test]
 #[ignore = "rapier's free multibody root: poses drift from the velocities under spin (2026-12-17, doc above)"]
 fn a_spinning_robot_without_forces_keeps_its_cog_on_a_straight_line() {
-    let model = RobotModel::new(DRAGON_QUAD).unwrap();
-    let config = SimConfig {
-        gravity_enabled: false,
-        thrust_enabled: false,
-        sensors: SensorConfig::ideal(),
-        ..SimConfig::default()
-    };
-    let initial = InitialState {
-        q: JointAngles::from_slice(&NORMAL_FORM).unwrap(),
-        ..InitialState::default()
-    };
-    let mut sim = Simulation::with_initial_state(model, config, &initial).unwrap();
+    let mut sim = force_free_quad();
     sim.world_mut()
         .set_root_velocity(&Vector3::zeros(), &Vector3::new(0.0, 0.0, 1.0));
     let (c0, v0) = sim.cog();
