@@ -134,6 +134,15 @@ pub struct Multibody {
     coriolis_v: Vec<OMatrix<Real, Dim, Dyn>>,
     coriolis_w: Vec<OMatrix<Real, AngDim, Dyn>>,
     i_coriolis_dt: Jacobian<Real>,
+    /// Tree-sparse mass-matrix assembly: the DoFs of the current link and of its ancestors,
+    /// ascending (the only columns where its body Jacobian can be non-zero).
+    sparse_dofs: Vec<usize>,
+    /// The current link's body Jacobian restricted to `sparse_dofs` (first columns used).
+    sparse_jacobian: Jacobian<Real>,
+    /// `i_coriolis_dt` restricted to `sparse_dofs` (first columns used).
+    sparse_i_coriolis_dt: Jacobian<Real>,
+    /// One link's contribution to a mass matrix on `sparse_dofs` (top-left block used).
+    sparse_block: DMatrix<Real>,
 }
 impl Default for Multibody {
     fn default() -> Self {
@@ -167,6 +176,10 @@ impl Multibody {
             coriolis_v: Vec::new(),
             coriolis_w: Vec::new(),
             i_coriolis_dt: Jacobian::zeros(0),
+            sparse_dofs: Vec::new(),
+            sparse_jacobian: Jacobian::zeros(0),
+            sparse_i_coriolis_dt: Jacobian::zeros(0),
+            sparse_block: DMatrix::zeros(0, 0),
             root_is_dynamic: false,
             self_contacts_enabled,
             couplings: Vec::new(),
@@ -840,6 +853,11 @@ impl Multibody {
                 vec![OMatrix::<Real, AngDim, Dyn>::zeros(self.ndofs); self.links.len()];
             self.i_coriolis_dt = Jacobian::zeros(self.ndofs);
         }
+        if self.sparse_block.ncols() != self.ndofs {
+            self.sparse_jacobian = Jacobian::zeros(self.ndofs);
+            self.sparse_i_coriolis_dt = Jacobian::zeros(self.ndofs);
+            self.sparse_block = DMatrix::zeros(self.ndofs, self.ndofs);
+        }
 
         let mut curr_assembly_id = 0;
 
@@ -887,10 +905,44 @@ impl Multibody {
             let rb_mass_matrix_wo_gyro = concat_rb_mass_matrix(rb_mass, rb_inertia.into());
             #[allow(clippy::useless_conversion)] // Needed in 3D, no-op in 2D
             let rb_mass_matrix = concat_rb_mass_matrix(rb_mass, augmented_inertia.into());
-            self.augmented_mass
-                .quadform(1.0, &rb_mass_matrix_wo_gyro, body_jacobian, 1.0);
-            self.acc_augmented_mass
-                .quadform(1.0, &rb_mass_matrix, body_jacobian, 1.0);
+
+            // Tree-sparse assembly: this body's Jacobian is zero outside the DoFs of its link
+            // and of the link's ancestors (the links are stored parents first). `Jᵀ M J` is
+            // formed on those DoFs only and added into the full matrices: the same dot products
+            // in the same order as the dense `quadform` over every DoF, which only adds exact
+            // zeros elsewhere, so the result is bit for bit the dense one at O(ancestor DoFs²)
+            // instead of O(ndofs²) per body.
+            self.sparse_dofs.clear();
+            let mut ancestor = i;
+            loop {
+                let l = &self.links[ancestor];
+                self.sparse_dofs
+                    .extend((l.assembly_id..l.assembly_id + l.joint.ndofs()).rev());
+                if ancestor == 0 {
+                    break;
+                }
+                ancestor = l.parent_internal_id;
+            }
+            self.sparse_dofs.reverse();
+            let sparse_len = self.sparse_dofs.len();
+            for (c, &dof) in self.sparse_dofs.iter().enumerate() {
+                self.sparse_jacobian
+                    .column_mut(c)
+                    .copy_from(&body_jacobian.column(dof));
+            }
+            let sparse_jacobian = self.sparse_jacobian.columns(0, sparse_len);
+            for (mass_matrix, rb_mass_matrix) in [
+                (&mut self.augmented_mass, &rb_mass_matrix_wo_gyro),
+                (&mut self.acc_augmented_mass, &rb_mass_matrix),
+            ] {
+                let mut block = self.sparse_block.view_mut((0, 0), (sparse_len, sparse_len));
+                block.quadform(1.0, rb_mass_matrix, &sparse_jacobian, 0.0);
+                for (b, &col) in self.sparse_dofs.iter().enumerate() {
+                    for (a, &row) in self.sparse_dofs.iter().enumerate() {
+                        mass_matrix[(row, col)] += block[(a, b)];
+                    }
+                }
+            }
 
             /*
              *
@@ -1017,8 +1069,26 @@ impl Multibody {
                 i_coriolis_dt_w.gemm(dt, &mat_to_na(rb_inertia), coriolis_w, 0.0);
             }
 
-            self.acc_augmented_mass
-                .gemm_tr(1.0, rb_j, &self.i_coriolis_dt, 1.0);
+            // `Jᵀ (I C dt)` on the same DoFs: the Coriolis terms of a body live on its
+            // ancestors' DoFs too (they are built from its parent's and its own Jacobian).
+            let sparse_len = self.sparse_dofs.len();
+            for (c, &dof) in self.sparse_dofs.iter().enumerate() {
+                self.sparse_i_coriolis_dt
+                    .column_mut(c)
+                    .copy_from(&self.i_coriolis_dt.column(dof));
+            }
+            let mut block = self.sparse_block.view_mut((0, 0), (sparse_len, sparse_len));
+            block.gemm_tr(
+                1.0,
+                &self.sparse_jacobian.columns(0, sparse_len),
+                &self.sparse_i_coriolis_dt.columns(0, sparse_len),
+                0.0,
+            );
+            for (b, &col) in self.sparse_dofs.iter().enumerate() {
+                for (a, &row) in self.sparse_dofs.iter().enumerate() {
+                    self.acc_augmented_mass[(row, col)] += block[(a, b)];
+                }
+            }
         }
 
         /*
