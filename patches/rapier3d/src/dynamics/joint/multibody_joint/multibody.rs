@@ -935,6 +935,11 @@ impl Multibody {
                 (&mut self.augmented_mass, &rb_mass_matrix_wo_gyro),
                 (&mut self.acc_augmented_mass, &rb_mass_matrix),
             ] {
+                if sparse_len == 0 {
+                    // A body with no DoF above it (the root of a fixed multibody): its
+                    // Jacobian is zero, it adds nothing.
+                    break;
+                }
                 let mut block = self.sparse_block.view_mut((0, 0), (sparse_len, sparse_len));
                 block.quadform(1.0, rb_mass_matrix, &sparse_jacobian, 0.0);
                 for (b, &col) in self.sparse_dofs.iter().enumerate() {
@@ -1072,6 +1077,9 @@ impl Multibody {
             // `Jᵀ (I C dt)` on the same DoFs: the Coriolis terms of a body live on its
             // ancestors' DoFs too (they are built from its parent's and its own Jacobian).
             let sparse_len = self.sparse_dofs.len();
+            if sparse_len == 0 {
+                continue;
+            }
             for (c, &dof) in self.sparse_dofs.iter().enumerate() {
                 self.sparse_i_coriolis_dt
                     .column_mut(c)
