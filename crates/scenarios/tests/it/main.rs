@@ -4,4 +4,5 @@ mod flight_scenarios;
 mod grasp_scenarios;
 mod observer_in_sim;
 mod plate_scenarios;
+mod rvm_estimator;
 mod rvm_scenarios;
