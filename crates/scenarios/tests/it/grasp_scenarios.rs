@@ -6,7 +6,7 @@
 //! back within 0.05 rad less than 1.5 s after the start of the hand-over, the contact forces
 //! rapier reports are near ‖f_c^ref‖ = 10 N, and the vectored thrust lowers the yaw joint torques
 //! against a joint-torque-only grasp of the same object (seed 0). Both acceptance tests check
-//! seeds 0–3 (sensor noise), two at a time in threads.
+//! seeds 0–7 (sensor noise), two at a time in threads.
 //!
 //! Model (README, "Grasping in the simulator"): each sponge is four balls of radius 0.03 m
 //! (±0.01 m across the link, ±0.02 m up and down: the patch of a squeezed sponge ball); the
@@ -18,7 +18,8 @@
 //! 0.335 kg, recovery 1.05 / 1.025 / 1.05 / 0.975 s, 0.5–0.7 cm relative motion; cylinder
 //! 0.944 / 0.969 / 0.958 / 0.965 kg, recovery 1.325 / 1.30 / 1.30 / 1.30 s (peak ‖e_R‖
 //! 0.20–0.21 rad), 2.5 / 2.0 / 2.5 / 2.5 cm relative motion (bound 3 cm), contact forces
-//! 9.3–9.5 / 9.1–9.2 N; seeds 4–7 (README) hold too. Yaw torques, seed 0, thrust vs joints
+//! 9.3–9.5 / 9.1–9.2 N. Seeds 4–7, measured 2026-12-17: box recovery 0.95–1.05 s, cylinder
+//! 1.30–1.325 s. Yaw torques, seed 0, thrust vs joints
 //! alone: box [4.70, 6.44, 2.54] vs [4.89, 6.83, 2.65] N m, cylinder [4.67, 5.51, 1.30] vs
 //! [4.84, 5.87, 1.41] N m.
 //!
@@ -97,11 +98,11 @@ fn check_acceptance(s: &GraspSummary) {
     );
 }
 
-/// Runs `scenario` for `duration` with sensor-noise seeds 0–3 (two at a time) and checks, for
+/// Runs `scenario` for `duration` with sensor-noise seeds 0–7 (two at a time) and checks, for
 /// each seed, the acceptance, the contact forces rapier reports (the squeeze the planner asked
 /// for, within the sponge's give) and that the transport ended where it was sent, level.
-fn check_seeds_0_to_3(scenario: GraspScenario, duration: f64) {
-    for pair in [[0u64, 1], [2, 3]] {
+fn check_seeds_0_to_7(scenario: GraspScenario, duration: f64) {
+    for pair in [[0u64, 1], [2, 3], [4, 5], [6, 7]] {
         let handles = pair.map(|seed| {
             std::thread::spawn(move || (seed, run_seed(scenario, true, duration, seed)))
         });
@@ -160,9 +161,9 @@ fn compare_with_joint_torque_only(
 }
 
 #[test]
-fn box_is_held_weighed_within_ten_percent_and_attitude_recovers_within_1_5_s_for_seeds_0_to_3() {
+fn box_is_held_weighed_within_ten_percent_and_attitude_recovers_within_1_5_s_for_seeds_0_to_7() {
     // 22 s: hand-over, hold, up 0.3 m and down, 0.4 m along x.
-    check_seeds_0_to_3(GraspScenario::Box, 22.0);
+    check_seeds_0_to_7(GraspScenario::Box, 22.0);
 }
 
 #[test]
@@ -181,10 +182,10 @@ fn thrust_grasp_needs_less_yaw_joint_torque_than_joint_torque_alone() {
 }
 
 #[test]
-fn cylinder_is_held_weighed_within_ten_percent_and_attitude_recovers_within_1_5_s_for_seeds_0_to_3()
+fn cylinder_is_held_weighed_within_ten_percent_and_attitude_recovers_within_1_5_s_for_seeds_0_to_7()
 {
     // 28 s: hand-over, hold, up 0.3 m and down, 0.4 m along x, 0.5 rad yaw turn.
-    check_seeds_0_to_3(GraspScenario::Cylinder, 28.0);
+    check_seeds_0_to_7(GraspScenario::Cylinder, 28.0);
 }
 
 /// Item 1 of issue 15: with DRAGON (92)'s weights exchanged (W1 = E on F_in, W2 = 4 E on τ_q,
