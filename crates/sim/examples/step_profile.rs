@@ -19,7 +19,10 @@ use std::time::Instant;
 use aerolink_core::multilink::{JointAngles, RobotModel, RobotParams, DRAGON_QUAD};
 use aerolink_sim::{ActuatorCommand, HoldController, InitialState, SimConfig, Simulation};
 
-fn run<const N: usize>(params: RobotParams<N>, steps: u32) -> Result<(), Box<dyn std::error::Error>> {
+fn run<const N: usize>(
+    params: RobotParams<N>,
+    steps: u32,
+) -> Result<(), Box<dyn std::error::Error>> {
     let model = RobotModel::new(params)?;
     let hover = model.total_mass() * model.gravity() / N as f64;
     let q = JointAngles::<N>::default();
