@@ -7,13 +7,15 @@
 use aerolink_core::multilink::{JointAngles, RobotParams};
 
 use crate::actuators::{rotor_params, servo_params, JointReference, RotorModel};
-use crate::config::SimConfig;
+use crate::config::{GimbalServoModel, SimConfig};
 use crate::controller::ActuatorCommand;
+use crate::gimbal_servo::{source_pid_torque, PositionServo};
 use crate::world::{gimbal_axis_inertias, Actuation, JointState};
 use crate::SimError;
 
 /// The actuators of an N-link robot between the held command and the physics: one rotor model
-/// per rotor (eq. 11–12), the speed-limited joint references, the gimbal servos (eq. 13–14).
+/// per rotor (eq. 11–12), the speed-limited joint references, the gimbal servos (eq. 13–14, or
+/// the model [`SimConfig::gimbal_servo_model`] names).
 #[derive(Debug, Clone)]
 pub struct ActuatorBank<const N: usize> {
     rotors: [RotorModel; N],
@@ -21,17 +23,44 @@ pub struct ActuatorBank<const N: usize> {
     joint_reference: [[JointReference; 2]; N],
     /// Gimbal rates (φ̇, θ̇) of the previous step, for the mid-step rate of the servo's D term.
     previous_gimbal_rates: Option<([f64; N], [f64; N])>,
+    /// The hardware-like position servos `[roll, pitch]` of every gimbal
+    /// ([`GimbalServoModel::Position`] only; empty otherwise).
+    position_servos: Vec<[PositionServo; 2]>,
 }
 
 impl<const N: usize> ActuatorBank<N> {
     /// The actuators of `params` at rest: rotors already producing `lambda` \[N\] (clamped to
-    /// their limits), joint references at `q`.
+    /// their limits), joint references at `q`, position servos (if that is the model) holding
+    /// the gimbals at rest (φ = θ = 0; see [`Self::with_gimbals`]).
     pub fn new(
         params: &RobotParams<N>,
         config: &SimConfig,
         lambda: &[f64; N],
         q: &JointAngles<N>,
     ) -> Result<Self, SimError> {
+        Self::with_gimbals(params, config, lambda, q, &[0.0; N], &[0.0; N])
+    }
+
+    /// As [`Self::new`], with the gimbals at `phi`, `theta` \[rad\]: a
+    /// [`GimbalServoModel::Position`] servo starts with its goal and every command in flight at
+    /// its gimbal's angle (the other models keep no gimbal state).
+    pub fn with_gimbals(
+        params: &RobotParams<N>,
+        config: &SimConfig,
+        lambda: &[f64; N],
+        q: &JointAngles<N>,
+        phi: &[f64; N],
+        theta: &[f64; N],
+    ) -> Result<Self, SimError> {
+        let mut position_servos = Vec::new();
+        if let GimbalServoModel::Position(servo) = config.gimbal_servo_model {
+            for i in 0..N {
+                position_servos.push([
+                    PositionServo::new(servo, config.physics_dt, phi[i])?,
+                    PositionServo::new(servo, config.physics_dt, theta[i])?,
+                ]);
+            }
+        }
         let mut rotors = [RotorModel::new(rotor_params(&config.rotor, [0.0, 1.0]), 0.0)?; N];
         let mut thrust = [0.0; N];
         for (i, rotor) in rotors.iter_mut().enumerate() {
@@ -60,6 +89,7 @@ impl<const N: usize> ActuatorBank<N> {
             thrust,
             joint_reference,
             previous_gimbal_rates: None,
+            position_servos,
         })
     }
 
@@ -123,14 +153,32 @@ impl<const N: usize> ActuatorBank<N> {
                 ),
                 None => (js.phi_rate[i], js.theta_rate[i]),
             };
-            let s = &config.gimbal_servo;
-            act.roll_torque[i] =
-                servo_params(s.roll_kp, s.roll_kd, i_roll).torque(js.phi[i], phi_rate, phi_target);
-            act.pitch_torque[i] = servo_params(s.pitch_kp, s.pitch_kd, i_pitch).torque(
-                js.theta[i],
-                theta_rate,
-                theta_target,
-            );
+            match &config.gimbal_servo_model {
+                GimbalServoModel::Pd => {
+                    let s = &config.gimbal_servo;
+                    act.roll_torque[i] = servo_params(s.roll_kp, s.roll_kd, i_roll)
+                        .torque(js.phi[i], phi_rate, phi_target);
+                    act.pitch_torque[i] = servo_params(s.pitch_kp, s.pitch_kd, i_pitch).torque(
+                        js.theta[i],
+                        theta_rate,
+                        theta_target,
+                    );
+                }
+                GimbalServoModel::SourcePid(s) => {
+                    act.roll_torque[i] = source_pid_torque(s, js.phi[i], phi_rate, phi_target);
+                    act.pitch_torque[i] =
+                        source_pid_torque(s, js.theta[i], theta_rate, theta_target);
+                }
+                GimbalServoModel::Position(_) => {
+                    let Some([roll, pitch]) = self.position_servos.get_mut(i) else {
+                        return Err(SimError::World {
+                            what: "position servos missing (bank built for another model)",
+                        });
+                    };
+                    act.roll_torque[i] = roll.step(phi_target, js.phi[i], phi_rate);
+                    act.pitch_torque[i] = pitch.step(theta_target, js.theta[i], theta_rate);
+                }
+            }
         }
         self.previous_gimbal_rates = Some((js.phi_rate, js.theta_rate));
         act.thrust = self.thrust;

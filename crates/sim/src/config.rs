@@ -35,6 +35,150 @@ impl Default for GimbalServoConfig {
     }
 }
 
+/// Which model of the gimbal servos (roll φ and pitch θ of every link) the simulator applies
+/// (issue 15 item 6: the servo region of DRAGON Sec. 3.1.3, App. C–D). The default is the
+/// paper's eq. 13–14, unchanged.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum GimbalServoModel {
+    /// DRAGON (13)–(14) in acceleration form with the gains of [`SimConfig::gimbal_servo`],
+    /// the torque scaled by the gimbal's actual inertia. Default.
+    #[default]
+    Pd,
+    /// The source simulator's servo (Gazebo `effort_controllers/JointPositionController`
+    /// plus the URDF joint damping): a torque applied directly, not scaled by the inertia.
+    SourcePid(SourcePidServoConfig),
+    /// A position servo as the real hardware is (Dynamixel XH430-W350R-like): delayed,
+    /// quantised goal, internal loop on the quantised encoder, torque and speed limits.
+    Position(PositionServoConfig),
+}
+
+impl GimbalServoModel {
+    /// The source simulator's servo with the values of `dragon_quad.json`
+    /// ([`SourcePidServoConfig::default`]).
+    pub fn source_pid() -> Self {
+        Self::SourcePid(SourcePidServoConfig::default())
+    }
+
+    /// The hardware-like position servo with its defaults ([`PositionServoConfig::default`]).
+    pub fn position() -> Self {
+        Self::Position(PositionServoConfig::default())
+    }
+
+    /// The model's name on the command line (`pd`, `source-pid`, `position`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Pd => "pd",
+            Self::SourcePid(_) => "source-pid",
+            Self::Position(_) => "position",
+        }
+    }
+}
+
+/// The gimbal servo of the source simulator (`paper_era_2021.servos.gimbals.sim_pid` and
+/// `joints.gimbal{1..4}_roll|pitch` of `dragon_quad.json`): Gazebo's effort PID on the angle
+/// error plus the URDF joint damping, the torque applied directly between the link and the
+/// gimbal:
+/// `τ = clamp(p (φ^des − φ) − d φ̇, ±effort_limit) − c φ̇`.
+/// With the link held fixed this is a damped oscillator `I φ̈ + (d + c) φ̇ + p φ = p φ^des`,
+/// ω_n = √(p/I), ζ = (d + c)/(2 √(p I)) (with I_φ ≈ 5.7e-3 kg m²: 93.8 rad/s, 0.094), the
+/// eq. 13 form with `k_p = p/I`, `k_d = (d + c)/I`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SourcePidServoConfig {
+    /// P gain p [N m/rad], default 50 (`sim_pid.p`).
+    pub p: f64,
+    /// D gain d on the error's rate [N m s/rad], default 0 (`sim_pid.d`; the command is held
+    /// between updates, so the error's rate is −φ̇). The I gain 0.01 has no `i_clamp` in the
+    /// source configuration and so no effect; it is left out.
+    pub d: f64,
+    /// URDF joint damping c [N m s/rad], default 0.1 (`gazebo_damping`), applied by the
+    /// physics, not limited.
+    pub damping: f64,
+    /// Effort limit of the PID's torque [N m], default 3 (URDF `effort`, which
+    /// gazebo_ros_control's joint-limits saturation applies to effort commands).
+    pub effort_limit: f64,
+}
+
+impl Default for SourcePidServoConfig {
+    fn default() -> Self {
+        Self {
+            p: 50.0,
+            d: 0.0,
+            damping: 0.1,
+            effort_limit: 3.0,
+        }
+    }
+}
+
+/// Resolution of the gimbal servos' goal position and encoder [rad/bit]: 0.001534 =
+/// 2π/4096 (`servos.gimbals.angle_scale_rad_per_bit`, Dynamixel XH430-W350R).
+pub const GIMBAL_SERVO_RESOLUTION: f64 = 0.001534;
+
+/// The Dynamixel X-series default Position P Gain (control table, 800): the duty is
+/// `(800 / 128) · e` PWM units for an error of `e` pulses, full scale 885 units.
+pub const DYNAMIXEL_DEFAULT_POSITION_P_GAIN: f64 = 800.0;
+
+/// Full-scale PWM of the Dynamixel X series (PWM Limit 885 = 100 %).
+pub const DYNAMIXEL_PWM_FULL_SCALE: f64 = 885.0;
+
+/// A position servo as the real gimbal servo is (Dynamixel XH430-W350R-like; issue 15 item 6).
+///
+/// * The controller's angle command (held at the control rate, 40 Hz) reaches the servo
+///   `command_delay` later (the bus from the flight computer to the servo) and becomes the
+///   goal position, quantised to whole encoder pulses of `resolution`.
+/// * Every `internal_period` the servo reads its encoder (quantised to `resolution`) and sets
+///   its motor duty `u = clamp((k_p (φ_goal − φ_enc) − k_d Δφ_enc / T_int) / τ_max, −1, 1)`,
+///   held until the next tick (the X series' position mode: a PID whose output is the PWM).
+/// * The motor (a DC motor through the gearbox) gives
+///   `τ = clamp(τ_max (u − φ̇ / ω_max), ±τ_max)`: the torque is limited to τ_max and the back
+///   EMF ends its acceleration at the speed limit ω_max (a damping τ_max/ω_max = 0.24 N m s/rad
+///   with the defaults). The torque is applied directly, not scaled by the inertia.
+///
+/// With the defaults and I_φ ≈ 5.7e-3 kg m² the linear part is ω_n = √(k_p/I) ≈ 49 rad/s,
+/// ζ = (τ_max/ω_max)/(2 √(k_p I)) ≈ 0.43 (the gear-reflected rotor inertia and friction are
+/// left out).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PositionServoConfig {
+    /// Delay from the controller's command to the servo's goal register \[s\], rounded to whole
+    /// physics steps; default 0.01 (assumption: the serial link from the flight computer to the
+    /// servo board plus the servo bus cycle; the paper gives no figure). The 40 Hz zero-order
+    /// hold of the command comes on top.
+    pub command_delay: f64,
+    /// Goal-position and encoder resolution [rad/bit], default [`GIMBAL_SERVO_RESOLUTION`];
+    /// 0 = exact.
+    pub resolution: f64,
+    /// Period of the servo's internal position loop \[s\], a whole number of physics steps;
+    /// default 0.001 (1 kHz; assumption, the X series' real-time tick is 1 ms).
+    pub internal_period: f64,
+    /// Position gain k_p [N m/rad], default τ_max · (800/128) / (885 · resolution) =
+    /// 13.8 N m/rad (the X series' default Position P Gain mapped through the full-scale duty
+    /// to τ_max; it saturates the duty at 0.22 rad of error).
+    pub kp: f64,
+    /// Derivative gain k_d on the encoder's difference quotient [N m s/rad], default 0 (the X
+    /// series' default Position D Gain).
+    pub kd: f64,
+    /// Torque limit τ_max [N m], default 3 (URDF `effort` of the gimbal joints).
+    pub torque_limit: f64,
+    /// Speed limit ω_max [rad/s], default 12.5 (URDF `velocity`): the no-load speed of the
+    /// motor model.
+    pub velocity_limit: f64,
+}
+
+impl Default for PositionServoConfig {
+    fn default() -> Self {
+        let torque_limit = 3.0;
+        Self {
+            command_delay: 0.01,
+            resolution: GIMBAL_SERVO_RESOLUTION,
+            internal_period: 0.001,
+            kp: torque_limit * (DYNAMIXEL_DEFAULT_POSITION_P_GAIN / 128.0)
+                / (DYNAMIXEL_PWM_FULL_SCALE * GIMBAL_SERVO_RESOLUTION),
+            kd: 0.0,
+            torque_limit,
+            velocity_limit: 12.5,
+        }
+    }
+}
+
 /// Position servo of the link joints: the command is rate-limited to the model's joint speed
 /// limit (paper Table 1: 0.31 rad/s) and tracked by an implicit spring-damper (rapier's
 /// force-based joint motor) whose torque is clamped at the model's torque limit (7 N m).
@@ -192,8 +336,11 @@ pub struct SimConfig {
     pub fixed_root: bool,
     /// Seed of every random draw (sensor noise), default 0. Same seed, same run.
     pub seed: u64,
-    /// Gimbal servo model (eq. 13–14).
+    /// Gains of the eq. 13–14 gimbal servo (used by [`GimbalServoModel::Pd`]).
     pub gimbal_servo: GimbalServoConfig,
+    /// Which gimbal servo model acts, default [`GimbalServoModel::Pd`] (eq. 13–14 with
+    /// `gimbal_servo`).
+    pub gimbal_servo_model: GimbalServoModel,
     /// Joint servo model.
     pub joint_servo: JointServoConfig,
     /// Rotor model (eq. 11–12).
@@ -216,6 +363,7 @@ impl Default for SimConfig {
             fixed_root: false,
             seed: 0,
             gimbal_servo: GimbalServoConfig::default(),
+            gimbal_servo_model: GimbalServoModel::Pd,
             joint_servo: JointServoConfig::default(),
             rotor: RotorConfig::default(),
             sensors: SensorConfig::default(),
@@ -266,6 +414,11 @@ impl SimConfig {
         non_negative("gimbal roll_kd", g.roll_kd)?;
         non_negative("gimbal pitch_kp", g.pitch_kp)?;
         non_negative("gimbal pitch_kd", g.pitch_kd)?;
+        match &self.gimbal_servo_model {
+            GimbalServoModel::Pd => {}
+            GimbalServoModel::SourcePid(s) => s.validate()?,
+            GimbalServoModel::Position(s) => s.validate(self.physics_dt)?,
+        }
         non_negative("joint stiffness", self.joint_servo.stiffness)?;
         non_negative("joint damping", self.joint_servo.damping)?;
         non_negative("rotor time constant", self.rotor.time_constant)?;
@@ -289,5 +442,49 @@ impl SimConfig {
             self.divergence.max_angular_rate,
         )?;
         Ok(())
+    }
+}
+
+impl SourcePidServoConfig {
+    /// Checks `p > 0`, `d, damping ≥ 0`, `effort_limit > 0` (finite), naming the bad field.
+    pub fn validate(&self) -> Result<(), SimError> {
+        positive("source-pid servo p", self.p)?;
+        non_negative("source-pid servo d", self.d)?;
+        non_negative("source-pid servo damping", self.damping)?;
+        positive("source-pid servo effort_limit", self.effort_limit)
+    }
+}
+
+impl PositionServoConfig {
+    /// Checks the delay and resolution (≥ 0), the gains (`k_p > 0`, `k_d ≥ 0`), the limits
+    /// (> 0) and that `internal_period` is a whole number ≥ 1 of physics steps `physics_dt`,
+    /// naming the bad field.
+    pub fn validate(&self, physics_dt: f64) -> Result<(), SimError> {
+        non_negative("position servo command_delay", self.command_delay)?;
+        non_negative("position servo resolution", self.resolution)?;
+        positive("position servo internal_period", self.internal_period)?;
+        positive("position servo kp", self.kp)?;
+        non_negative("position servo kd", self.kd)?;
+        positive("position servo torque_limit", self.torque_limit)?;
+        positive("position servo velocity_limit", self.velocity_limit)?;
+        let ratio = self.internal_period / physics_dt;
+        if !(ratio.round() >= 1.0 && (ratio - ratio.round()).abs() <= 1e-6 * ratio.max(1.0)) {
+            return Err(crate::error::invalid(
+                "position servo internal_period",
+                self.internal_period,
+                "a whole number (>= 1) of physics steps",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Physics steps per internal period (`internal_period / physics_dt`, rounded, ≥ 1).
+    pub fn internal_steps(&self, physics_dt: f64) -> u64 {
+        (self.internal_period / physics_dt).round().max(1.0) as u64
+    }
+
+    /// Physics steps of the command delay (`command_delay / physics_dt`, rounded).
+    pub fn delay_steps(&self, physics_dt: f64) -> usize {
+        (self.command_delay / physics_dt).round().max(0.0) as usize
     }
 }

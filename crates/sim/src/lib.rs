@@ -7,7 +7,8 @@
 //!
 //! * [`world`]: the rapier3d multibody of an N-link DRAGON-type robot (DRAGON paper, Sec. 2.1);
 //! * [`actuators`]: rotor lag (DRAGON (11)–(12)), gimbal servo (DRAGON (13)–(14)), joint servo
-//!   reference; [`actuator_bank`]: all of them for one robot, the step any engine can call;
+//!   reference; [`gimbal_servo`]: the source simulator's and a hardware-like gimbal servo
+//!   ([`config::GimbalServoModel`]); [`actuator_bank`]: all of them for one robot, the step any engine can call;
 //! * [`sensors`]: motion capture with noise and latency, gyro, encoders;
 //! * [`controller`]: the [`controller::FlightController`] trait the loop calls at the control
 //!   rate;
@@ -29,6 +30,7 @@ pub mod controller;
 pub mod error;
 #[cfg(feature = "mcap")]
 pub mod foxglove_schemas;
+pub mod gimbal_servo;
 #[cfg(feature = "mcap")]
 pub mod mcap_log;
 pub mod run;

@@ -191,7 +191,14 @@ impl<const N: usize> Simulation<N> {
         if !config.fixed_root {
             world.set_root_velocity(&initial.root_velocity, &initial.root_angular_velocity);
         }
-        let actuators = ActuatorBank::new(model.params(), &config, &initial.lambda, &initial.q)?;
+        let actuators = ActuatorBank::with_gimbals(
+            model.params(),
+            &config,
+            &initial.lambda,
+            &initial.q,
+            &initial.phi,
+            &initial.theta,
+        )?;
         let control_period_steps = ((1.0 / config.control_rate) / config.physics_dt)
             .round()
             .max(1.0) as u64;
