@@ -14,6 +14,8 @@ pub fn options(args: &SimArgs) -> Result<RvmOptions, CliError> {
             ("controller", args.controller.is_some()),
             ("servo-kp", args.servo_kp.is_some()),
             ("servo-kd", args.servo_kd.is_some()),
+            ("gimbal-servo", args.gimbal_servo.is_some()),
+            ("servo-delay", args.servo_delay.is_some()),
             ("large-thrust-avoidance", args.large_thrust_avoidance),
             ("robot", args.robot.is_some()),
         ],

@@ -9,8 +9,9 @@ use aerolink::scenarios::SCENARIOS;
 use aerolink::sim::simulation::{SimObserver, Simulation};
 use aerolink::sim::SimError;
 
-use super::sim_args::{reject_unused, ControllerArg, SimArgs};
+use super::sim_args::{reject_unused, ControllerArg, GimbalServoArg, SimArgs};
 use super::{print_json, CliError};
+use aerolink::sim::config::{GimbalServoModel, PositionServoConfig};
 
 /// Shows a progress bar on a terminal.
 struct Progress {
@@ -51,6 +52,40 @@ pub fn options(args: &SimArgs, scenario: Scenario) -> Result<ScenarioOptions, Cl
         ..ScenarioOptions::default()
     };
     options.config.seed = args.seed;
+    let servo = args.gimbal_servo.unwrap_or(GimbalServoArg::Pd);
+    if servo != GimbalServoArg::Pd {
+        for (flag, given) in [
+            ("servo-kp", args.servo_kp.is_some()),
+            ("servo-kd", args.servo_kd.is_some()),
+        ] {
+            if given {
+                return Err(CliError::input(format!(
+                    "--{flag}: only with --gimbal-servo pd"
+                )));
+            }
+        }
+    }
+    if servo != GimbalServoArg::Position && args.servo_delay.is_some() {
+        return Err(CliError::input(
+            "--servo-delay: only with --gimbal-servo position",
+        ));
+    }
+    options.config.gimbal_servo_model = match servo {
+        GimbalServoArg::Pd => GimbalServoModel::Pd,
+        GimbalServoArg::SourcePid => GimbalServoModel::source_pid(),
+        GimbalServoArg::Position => {
+            let mut p = PositionServoConfig::default();
+            if let Some(d) = args.servo_delay {
+                if !(d.is_finite() && d >= 0.0) {
+                    return Err(CliError::input(format!(
+                        "--servo-delay: must be a number >= 0, got {d}"
+                    )));
+                }
+                p.command_delay = d;
+            }
+            GimbalServoModel::Position(p)
+        }
+    };
     if let Some(kp) = positive("servo-kp", args.servo_kp)? {
         options.config.gimbal_servo.roll_kp = kp;
     }

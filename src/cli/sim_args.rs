@@ -38,6 +38,22 @@ impl From<ControllerArg> for ControlMethod {
     }
 }
 
+/// `--gimbal-servo` on the command line: which gimbal servo model the simulator applies
+/// (`aerolink_sim::config::GimbalServoModel`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum GimbalServoArg {
+    /// DRAGON (13)–(14): PD in acceleration form, k_φ,p 625 1/s², k_φ,d 35 1/s (ω_n 25 rad/s,
+    /// ζ 0.7; --servo-kp/--servo-kd change the roll servo's).
+    Pd,
+    /// The source simulator's servo: Gazebo effort PID p = 50 N m/rad, d = 0, clamped at 3 N m,
+    /// plus the URDF joint damping 0.1 N m s/rad (ω_n 93.8 rad/s, ζ 0.094).
+    SourcePid,
+    /// A position servo as the hardware (Dynamixel XH430-W350R-like): goal 10 ms late (see
+    /// --servo-delay) and quantised to 0.001534 rad, 1 kHz P loop (13.8 N m/rad) on the
+    /// quantised encoder, torque ≤ 3 N m, speed ≤ 12.5 rad/s.
+    Position,
+}
+
 /// `aerolink sim`.
 #[derive(Debug, Args)]
 pub struct SimArgs {
@@ -67,6 +83,13 @@ pub struct SimArgs {
     /// Gimbal roll servo D gain k_φ,d [1/s] (eq. 13).
     #[arg(long, allow_hyphen_values = true)]
     pub servo_kd: Option<f64>,
+    /// Gimbal servo model of the flight scenarios (default pd).
+    #[arg(long, value_enum, value_name = "MODEL")]
+    pub gimbal_servo: Option<GimbalServoArg>,
+    /// With --gimbal-servo position: delay from the controller's command to the servo's goal
+    /// \[s\] (default 0.01; 0 = none), rounded to physics steps.
+    #[arg(long, allow_hyphen_values = true, value_name = "SECONDS")]
+    pub servo_delay: Option<f64>,
     /// Control rate \[Hz\] (default 40).
     #[arg(long, allow_hyphen_values = true)]
     pub rate: Option<f64>,

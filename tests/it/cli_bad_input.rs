@@ -6,7 +6,7 @@
 #[test]
 fn bad_input_exits_with_code_2_and_names_the_argument() {
     // (arguments, the argument the message must name)
-    let cases: [(&[&str], &str); 12] = [
+    let cases: [(&[&str], &str); 17] = [
         (&["sim", "hover", "--modules", "1"], "--modules"),
         (&["sim", "hover", "--segments", "3"], "--segments"),
         (&["sim", "hover", "--rvm", "off"], "--rvm"),
@@ -31,6 +31,37 @@ fn bad_input_exits_with_code_2_and_names_the_argument() {
             "--interval",
         ),
         (&["watch", "--timeout", "1e300"], "--timeout"),
+        (
+            &["sim", "hover", "--gimbal-servo", "stepper"],
+            "--gimbal-servo",
+        ),
+        (
+            &[
+                "sim",
+                "hover",
+                "--gimbal-servo",
+                "source-pid",
+                "--servo-kp",
+                "9",
+            ],
+            "--servo-kp",
+        ),
+        (
+            &[
+                "sim",
+                "hover",
+                "--gimbal-servo",
+                "position",
+                "--servo-delay",
+                "-1",
+            ],
+            "--servo-delay",
+        ),
+        (&["sim", "hover", "--servo-delay", "0.02"], "--servo-delay"),
+        (
+            &["sim", "grasp-box", "--gimbal-servo", "position"],
+            "--gimbal-servo",
+        ),
     ];
     for (args, needle) in cases {
         let out = crate::common::aerolink(args);
