@@ -5,3 +5,4 @@ mod grasp_scenarios;
 mod observer_in_sim;
 mod plate_scenarios;
 mod rvm_scenarios;
+mod servo_region;
