@@ -6,9 +6,11 @@
 //! the proposed methods, default sensors (noise, mocap latency, quantised encoders), 40 Hz
 //! control. Each run is classified
 //!
-//! * `D`: diverged (the simulator's bounds: 100 m, 100 rad/s);
+//! * `D`: diverged (the simulator's bound on `|ω_root| + Σ|q̇|` over the joint and gimbal
+//!   rates, 100 rad/s, or `--bound`);
 //! * `O`: oscillating: the gyro power above 1 Hz (bands 1–50 Hz of Fig. 14, after the settle
-//!   time) exceeds 10 × that of the same method with the default servo (25 rad/s, 0.7);
+//!   time) above 1e-2 (rad/s)² (RMS 0.1 rad/s; the default servo's runs: 1–3e-5);
+//! * `o`: weakly oscillating, above 1e-3 (rad/s)²;
 //! * `.`: neither.
 //!
 //! The simulated largest unstable ζ per ω_n (largest ζ of the grid with D or O) is printed
@@ -17,8 +19,11 @@
 //! `common/fig6c_region.rs`). Last, the three gimbal servo models (eq. 13 PD, the source
 //! simulator's effort PID, the hardware-like position servo) hover in the same pose.
 //!
-//! `cargo run --release --example servo_region_sim [-- --duration SECONDS]` (default 6 s, the
-//! first 2 s not counted).
+//! `cargo run --release --example servo_region_sim [-- --duration SECONDS] [--bound RAD_S]`
+//! (default 6 s, the first 2 s not counted; bound 100 rad/s). Set-up changes to find where
+//! simulation and analysis differ: `--pitch-same` (pitch servos with the roll servos' gains),
+//! `--joint-stiffness K --joint-damping D` (link joint servos), `--ideal-sensors`;
+//! `--grid-only` stops after the region table.
 
 #[path = "../crates/analysis/examples/common/servo_model.rs"]
 mod servo_model;
@@ -40,6 +45,11 @@ type Res<T> = Result<T, Box<dyn std::error::Error>>;
 const OMEGAS: [f64; 8] = [10.0, 15.0, 25.0, 40.0, 60.0, 94.0, 150.0, 250.0];
 const ZETAS: [f64; 6] = [0.02, 0.05, 0.1, 0.2, 0.4, 0.7];
 const METHODS: [ControlMethod; 2] = [ControlMethod::Conventional, ControlMethod::Proposed];
+/// Gyro power above 1 Hz of an oscillating run [(rad/s)²] (RMS 0.1 rad/s; the default servo's
+/// runs: 1–3e-5).
+const OSCILLATING: f64 = 1e-2;
+/// Gyro power above 1 Hz of a weakly oscillating run [(rad/s)²] (RMS 0.03 rad/s).
+const WEAK: f64 = 1e-3;
 
 /// Which gimbal servo a run uses.
 #[derive(Debug, Clone, Copy)]
@@ -50,8 +60,45 @@ enum Servo {
     Model(GimbalServoModel, &'static str),
 }
 
-fn run(method: ControlMethod, servo: Servo, duration: f64) -> Res<ScenarioSummary> {
-    run_in(Scenario::VerticalRhombus, method, servo, Some(duration), None)
+fn run(method: ControlMethod, servo: Servo, duration: f64, bound: f64) -> Res<ScenarioSummary> {
+    run_in(
+        Scenario::VerticalRhombus,
+        method,
+        servo,
+        Some(duration),
+        Some(bound),
+    )
+}
+
+/// Changes of the set-up for finding where simulation and analysis differ (command line).
+#[derive(Debug, Default)]
+struct Variant {
+    /// `--pitch-same`: the pitch servos get the roll servos' (ω_n, ζ) too.
+    pitch_same: bool,
+    /// `--joint-stiffness K` [N m/rad] of the link joint servos (default 1000).
+    joint_stiffness: Option<f64>,
+    /// `--joint-damping D` [N m s/rad] (default 20).
+    joint_damping: Option<f64>,
+    /// `--ideal-sensors`: no noise, latency or quantisation.
+    ideal_sensors: bool,
+}
+
+static VARIANT: std::sync::OnceLock<Variant> = std::sync::OnceLock::new();
+
+fn variant() -> &'static Variant {
+    VARIANT.get_or_init(Variant::default)
+}
+
+/// `--name VALUE` of the command line, or `default`.
+fn arg(args: &[String], name: &str, default: f64) -> Res<f64> {
+    match args.iter().position(|a| a == name) {
+        Some(i) => Ok(args
+            .get(i + 1)
+            .ok_or(format!("{name}: give a number"))?
+            .parse::<f64>()
+            .map_err(|e| format!("{name}: {e}"))?),
+        None => Ok(default),
+    }
 }
 
 /// One run of `scenario` (`duration` `None`: the scenario's own), with the divergence bound on
@@ -68,6 +115,15 @@ fn run_in(
         duration,
         ..ScenarioOptions::default()
     };
+    if let Some(k) = variant().joint_stiffness {
+        options.config.joint_servo.stiffness = k;
+    }
+    if let Some(d) = variant().joint_damping {
+        options.config.joint_servo.damping = d;
+    }
+    if variant().ideal_sensors {
+        options.config.sensors = aerolink::sim::config::SensorConfig::ideal();
+    }
     if let Some(r) = max_rate {
         options.config.divergence.max_angular_rate = r;
     }
@@ -75,6 +131,10 @@ fn run_in(
         Servo::Pd(w, z) => {
             options.config.gimbal_servo.roll_kp = w * w;
             options.config.gimbal_servo.roll_kd = 2.0 * z * w;
+            if variant().pitch_same {
+                options.config.gimbal_servo.pitch_kp = w * w;
+                options.config.gimbal_servo.pitch_kd = 2.0 * z * w;
+            }
         }
         Servo::Model(m, _) => options.config.gimbal_servo_model = m,
     }
@@ -96,8 +156,12 @@ fn norm3(v: [f64; 3]) -> f64 {
 }
 
 /// Runs every job on two threads; results in the jobs' order.
-fn run_all(jobs: &[(ControlMethod, Servo)], duration: f64) -> Res<Vec<ScenarioSummary>> {
-    run_jobs(jobs, &|(m, s)| run(m, s, duration))
+fn run_all(
+    jobs: &[(ControlMethod, Servo)],
+    duration: f64,
+    bound: f64,
+) -> Res<Vec<ScenarioSummary>> {
+    run_jobs(jobs, &|(m, s)| run(m, s, duration, bound))
 }
 
 /// Runs `f` on every job on two threads; results in the jobs' order.
@@ -150,21 +214,28 @@ fn run_jobs<J: Copy + Send + Sync + std::fmt::Debug>(
 
 fn main() -> Res<()> {
     let args: Vec<String> = std::env::args().collect();
-    let duration = match args.iter().position(|a| a == "--duration") {
-        Some(i) => args
-            .get(i + 1)
-            .ok_or("--duration: give seconds")?
-            .parse::<f64>()
-            .map_err(|e| format!("--duration: {e}"))?,
-        None => 6.0,
+    let duration = arg(&args, "--duration", 6.0)?;
+    let bound = arg(&args, "--bound", 100.0)?;
+    let optional = |name: &str| -> Res<Option<f64>> {
+        if args.iter().any(|a| a == name) {
+            Ok(Some(arg(&args, name, 0.0)?))
+        } else {
+            Ok(None)
+        }
     };
+    let v = Variant {
+        pitch_same: args.iter().any(|a| a == "--pitch-same"),
+        joint_stiffness: optional("--joint-stiffness")?,
+        joint_damping: optional("--joint-damping")?,
+        ideal_sensors: args.iter().any(|a| a == "--ideal-sensors"),
+    };
+    println!("# set-up changes: {v:?}");
+    VARIANT.set(v).map_err(|_| "variant set twice")?;
+    let grid_only = args.iter().any(|a| a == "--grid-only");
     let analysis = Fig6c::new()?;
 
     // Baselines: the default servo (eq. 13, 25 rad/s, 0.7).
-    let baseline = run_all(
-        &METHODS.map(|m| (m, Servo::Pd(25.0, 0.7))),
-        duration,
-    )?;
+    let baseline = run_all(&METHODS.map(|m| (m, Servo::Pd(25.0, 0.7))), duration, bound)?;
     let base_power: Vec<f64> = baseline.iter().map(high_band_power).collect();
     println!("# Fig. 6(c) hover (vertical-rhombus), {duration} s, metrics after 2 s; default servo (25 rad/s, 0.7)");
     println!();
@@ -185,13 +256,15 @@ fn main() -> Res<()> {
             }
         }
     }
-    let grid = run_all(&jobs, duration)?;
+    let grid = run_all(&jobs, duration, bound)?;
     let verdict = |k: usize, s: &ScenarioSummary| -> (char, f64) {
         let ratio = high_band_power(s) / base_power[k].max(1e-300);
         let c = if s.diverged.is_some() {
             'D'
-        } else if ratio > 10.0 {
+        } else if high_band_power(s) > OSCILLATING {
             'O'
+        } else if high_band_power(s) > WEAK {
+            'o'
         } else {
             '.'
         };
@@ -199,7 +272,7 @@ fn main() -> Res<()> {
     };
 
     println!();
-    println!("# cells: conventional / proposed, D diverged (at t), O oscillating, . neither; gyro power > 1 Hz as a multiple of the default servo's; RMS ||e_R|| [rad]");
+    println!("# cells ({duration} s, divergence bound {bound} rad/s on |w_root| + sum |q_dot|): conventional / proposed, D diverged (at t), O oscillating (gyro power > 1 Hz above {OSCILLATING:e} (rad/s)^2), o weakly (above {WEAK:e}), . neither; gyro power > 1 Hz as a multiple of the default servo's; RMS ||e_R|| [rad]");
     println!();
     print!("| omega_n [rad/s] |");
     for z in ZETAS {
@@ -212,6 +285,7 @@ fn main() -> Res<()> {
     }
     println!();
     let mut sim_bound = vec![[0.0f64; 2]; OMEGAS.len()];
+    let mut weak_bound = vec![[0.0f64; 2]; OMEGAS.len()];
     for (a, w) in OMEGAS.iter().enumerate() {
         print!("| {w} |");
         for (b, z) in ZETAS.iter().enumerate() {
@@ -219,8 +293,11 @@ fn main() -> Res<()> {
             for (k, _) in METHODS.iter().enumerate() {
                 let s = &grid[(a * ZETAS.len() + b) * METHODS.len() + k];
                 let (c, ratio) = verdict(k, s);
-                if c != '.' {
+                if c == 'D' || c == 'O' {
                     sim_bound[a][k] = sim_bound[a][k].max(*z);
+                }
+                if c != '.' {
+                    weak_bound[a][k] = weak_bound[a][k].max(*z);
                 }
                 cell.push(match s.diverged {
                     Some(t) => format!("D {t:.1} s"),
@@ -235,15 +312,17 @@ fn main() -> Res<()> {
     println!();
     println!("# largest unstable zeta per omega_n: simulation (grid {ZETAS:?}; 0 = none) beside App. C-D (0.005 grid; 0 = stable on the grid)");
     println!();
-    println!("| omega_n [rad/s] | sim conventional | sim proposed | D_conv continuous | D_conv 40 Hz ZOH | D_conv 40 Hz + 1 period | proposed eq. 163 | proposed 40 Hz + 1 period |");
+    println!("| omega_n [rad/s] | sim conventional (incl. o) | sim proposed (incl. o) | D_conv continuous | D_conv 40 Hz ZOH | D_conv 40 Hz + 1 period | proposed eq. 163 | proposed 40 Hz + 1 period |");
     println!("|---|---|---|---|---|---|---|---|");
     for (a, &w) in OMEGAS.iter().enumerate() {
         let c = Method::Conventional;
         let p = Method::Proposed;
         println!(
-            "| {w} | {:.2} | {:.2} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
+            "| {w} | {:.2} ({:.2}) | {:.2} ({:.2}) | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
             sim_bound[a][0],
+            weak_bound[a][0],
             sim_bound[a][1],
+            weak_bound[a][1],
             analysis.boundary(c, w, Form::Continuous),
             analysis.boundary(c, w, Form::Sampled(0)),
             analysis.boundary(c, w, Form::Sampled(1)),
@@ -252,6 +331,9 @@ fn main() -> Res<()> {
         );
     }
 
+    if grid_only {
+        return Ok(());
+    }
     // The three servo models in the same pose.
     let position = |delay: f64| {
         GimbalServoModel::Position(PositionServoConfig {
