@@ -22,7 +22,8 @@
 //! `cargo run --release --example servo_region_sim [-- --duration SECONDS] [--bound RAD_S]`
 //! (default 6 s, the first 2 s not counted; bound 100 rad/s). Set-up changes to find where
 //! simulation and analysis differ: `--pitch-same` (pitch servos with the roll servos' gains),
-//! `--joint-stiffness K --joint-damping D` (link joint servos), `--ideal-sensors`;
+//! `--joint-stiffness K --joint-damping D` (link joint servos), `--ideal-sensors` or one part
+//! of it (`--no-sensor-noise`, `--no-mocap-latency`, `--exact-encoders`);
 //! `--grid-only` stops after the region table.
 
 #[path = "../crates/analysis/examples/common/servo_model.rs"]
@@ -81,6 +82,12 @@ struct Variant {
     joint_damping: Option<f64>,
     /// `--ideal-sensors`: no noise, latency or quantisation.
     ideal_sensors: bool,
+    /// `--no-sensor-noise`: every noise level 0.
+    no_noise: bool,
+    /// `--no-mocap-latency`: motion capture at every physics step without latency.
+    no_latency: bool,
+    /// `--exact-encoders`: joint and gimbal encoders not quantised.
+    exact_encoders: bool,
 }
 
 static VARIANT: std::sync::OnceLock<Variant> = std::sync::OnceLock::new();
@@ -121,8 +128,26 @@ fn run_in(
     if let Some(d) = variant().joint_damping {
         options.config.joint_servo.damping = d;
     }
-    if variant().ideal_sensors {
-        options.config.sensors = aerolink::sim::config::SensorConfig::ideal();
+    let v = variant();
+    let sensors = &mut options.config.sensors;
+    if v.ideal_sensors {
+        *sensors = aerolink::sim::config::SensorConfig::ideal();
+    }
+    if v.no_noise {
+        let ideal = aerolink::sim::config::SensorConfig::ideal();
+        sensors.mocap_position_noise = ideal.mocap_position_noise;
+        sensors.mocap_rotation_noise = ideal.mocap_rotation_noise;
+        sensors.mocap_velocity_noise = ideal.mocap_velocity_noise;
+        sensors.mocap_angular_velocity_noise = ideal.mocap_angular_velocity_noise;
+        sensors.gyro_noise = ideal.gyro_noise;
+    }
+    if v.no_latency {
+        sensors.mocap_rate = 0.0;
+        sensors.mocap_latency = 0.0;
+    }
+    if v.exact_encoders {
+        sensors.joint_encoder_resolution = 0.0;
+        sensors.gimbal_encoder_resolution = 0.0;
     }
     if let Some(r) = max_rate {
         options.config.divergence.max_angular_rate = r;
@@ -228,6 +253,9 @@ fn main() -> Res<()> {
         joint_stiffness: optional("--joint-stiffness")?,
         joint_damping: optional("--joint-damping")?,
         ideal_sensors: args.iter().any(|a| a == "--ideal-sensors"),
+        no_noise: args.iter().any(|a| a == "--no-sensor-noise"),
+        no_latency: args.iter().any(|a| a == "--no-mocap-latency"),
+        exact_encoders: args.iter().any(|a| a == "--exact-encoders"),
     };
     println!("# set-up changes: {v:?}");
     VARIANT.set(v).map_err(|_| "variant set twice")?;
@@ -343,10 +371,16 @@ fn main() -> Res<()> {
     };
     let models = [
         Servo::Model(GimbalServoModel::Pd, "eq. 13 PD, 25 rad/s, 0.7 (default)"),
-        Servo::Model(GimbalServoModel::source_pid(), "source simulator: effort PID 50 N m/rad + 0.1 N m s/rad"),
+        Servo::Model(
+            GimbalServoModel::source_pid(),
+            "source simulator: effort PID 50 N m/rad + 0.1 N m s/rad",
+        ),
         Servo::Model(position(0.01), "position servo, 10 ms delay (default)"),
         Servo::Model(position(0.0), "position servo, no delay"),
-        Servo::Model(position(0.025), "position servo, 25 ms delay (one control period)"),
+        Servo::Model(
+            position(0.025),
+            "position servo, 25 ms delay (one control period)",
+        ),
     ];
     let mut jobs = Vec::new();
     for s in models {

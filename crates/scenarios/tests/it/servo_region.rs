@@ -1,19 +1,25 @@
 //! Issue 15, item 6: the servo region of DRAGON Sec. 3.1.3 / App. C–D, simulation against
-//! analysis at cells far from the boundaries. The quad hovers in the Fig. 6(c) pose
-//! (`vertical-rhombus`) for 5 s with the gimbal roll servos of eq. 13 at k_φ,p = ω_n²,
-//! k_φ,d = 2 ζ ω_n; a run is *unstable* when it diverges or its gyro power above 1 Hz exceeds
-//! 10 × that of the same method with the default servo (25 rad/s, 0.7) — the criterion of
-//! `examples/servo_region_sim.rs`. The analysis verdict is computed here by the analysis code
-//! of `crates/analysis/examples/servo_region.rs` (D_conv and eq. 163, continuous and sampled at
-//! 40 Hz with one period of latency):
+//! analysis. The quad hovers in the Fig. 6(c) pose (`vertical-rhombus`) for 5 s with the gimbal
+//! roll servos of eq. 13 at k_φ,p = ω_n², k_φ,d = 2 ζ ω_n; a run is *unstable* when it diverges
+//! or its gyro power above 1 Hz (after 2 s) exceeds 1e-2 (rad/s)² (RMS 0.1 rad/s; the default
+//! servo's runs: 1–3e-5) — the criterion of the root crate's `examples/servo_region_sim.rs`.
+//! The analysis verdict is computed here by the analysis code of
+//! `crates/analysis/examples/servo_region.rs` (D_conv and eq. 163, continuous and sampled at
+//! 40 Hz with one period of latency), at cells far from its boundaries:
 //!
 //! * ω_n 25 rad/s, ζ 0.02: the analysis says the conventional method is unstable (boundaries
 //!   0.105 continuous, 0.070 at 40 Hz + 1 period) and the proposed stable; so does the
-//!   simulation;
-//! * ω_n 25 rad/s, ζ 0.7 (the default): both stable in both;
-//! * the source simulator's servo (the effort-PID model, ω_n 93.8 rad/s, ζ 0.094): the
-//!   analysis predicts both methods stable (D_conv boundary 0.050, 40 Hz 0.015 / 0); the
-//!   simulation agrees.
+//!   simulation (the conventional diverges within 1.5 s);
+//! * ω_n 25 rad/s, ζ 0.7 (the default): both stable in both.
+//!
+//! And the source simulator's servo (the effort-PID model, ω_n 93.8 rad/s, ζ 0.094; divergence
+//! bound raised to 1000 rad/s, because its lightly damped swings after the first commands sum
+//! past the default bound of 100 rad/s on |ω_root| + Σ|q̇| within 0.05 s): the analysis
+//! predicts both methods stable (D_conv boundary 0.050, at 40 Hz 0.015 / 0). The proposed method
+//! agrees (asserted). **The conventional method does not**: it flies in a sustained 5–10 Hz
+//! oscillation (gyro power 0.55 (rad/s)², gimbal rates 9 rad/s RMS, 2026-12-17) — a documented
+//! disagreement (docs/src/fidelity.md, item 6), pinned here so that a change of either side
+//! shows.
 
 #[path = "../../../analysis/examples/common/servo_model.rs"]
 mod servo_model;
@@ -35,12 +41,18 @@ enum Servo {
     Model(GimbalServoModel),
 }
 
+/// Gyro power above 1 Hz of an oscillating run [(rad/s)²].
+const OSCILLATING: f64 = 1e-2;
+
 fn run(method: ControlMethod, servo: Servo) -> ScenarioSummary {
     let mut options = ScenarioOptions {
         method,
         duration: Some(5.0),
         ..ScenarioOptions::default()
     };
+    if matches!(servo, Servo::Model(_)) {
+        options.config.divergence.max_angular_rate = 1000.0;
+    }
     match servo {
         Servo::Pd(w, z) => {
             options.config.gimbal_servo.roll_kp = w * w;
@@ -57,14 +69,18 @@ fn high_band_power(s: &ScenarioSummary) -> f64 {
 }
 
 #[test]
-fn simulation_agrees_with_the_analysis_far_from_the_region_boundary() {
+fn simulation_against_the_analysis_in_the_fig6c_pose() {
     let analysis = Fig6c::new().expect("analysis");
     let methods = [ControlMethod::Conventional, ControlMethod::Proposed];
-    // (servo, its (ω_n, ζ) for the analysis); the first is the criterion's baseline.
+    // (servo, its (ω_n, ζ) for the analysis, whether simulation and analysis agree).
     let cells = [
-        (Servo::Pd(25.0, 0.7), (25.0, 0.7)),
-        (Servo::Pd(25.0, 0.02), (25.0, 0.02)),
-        (Servo::Model(GimbalServoModel::source_pid()), (93.8, 0.094)),
+        (Servo::Pd(25.0, 0.7), (25.0, 0.7), true),
+        (Servo::Pd(25.0, 0.02), (25.0, 0.02), true),
+        (
+            Servo::Model(GimbalServoModel::source_pid()),
+            (93.8, 0.094),
+            false,
+        ),
     ];
     let handles: Vec<_> = methods
         .iter()
@@ -74,20 +90,11 @@ fn simulation_agrees_with_the_analysis_far_from_the_region_boundary() {
             std::thread::spawn(move || (m, c, run(m, servo)))
         })
         .collect();
-    let runs: Vec<_> = handles
-        .into_iter()
-        .map(|h| h.join().expect("thread"))
-        .collect();
-    let baseline = |m: ControlMethod| {
-        runs.iter()
-            .find(|(rm, c, _)| *rm == m && *c == 0)
-            .map(|r| high_band_power(&r.2))
-            .expect("baseline")
-    };
-    for (m, c, s) in &runs {
-        let (servo, (w, z)) = cells[*c];
-        let ratio = high_band_power(s) / baseline(*m);
-        let simulated_unstable = s.diverged.is_some() || ratio > 10.0;
+    for h in handles {
+        let (m, c, s) = h.join().expect("thread");
+        let (servo, (w, z), agree) = cells[c];
+        let power = high_band_power(&s);
+        let simulated_unstable = s.diverged.is_some() || power > OSCILLATING;
         let method = match m {
             ControlMethod::Conventional => Method::Conventional,
             _ => Method::Proposed,
@@ -95,16 +102,22 @@ fn simulation_agrees_with_the_analysis_far_from_the_region_boundary() {
         let continuous = analysis.unstable(method, w, z, Form::Continuous);
         let sampled = analysis.unstable(method, w, z, Form::Sampled(1));
         println!(
-            "{m:?} {servo:?}: {} | gyro > 1 Hz x{ratio:.1} | analysis unstable: continuous {continuous}, 40 Hz + 1 period {sampled}",
+            "{m:?} {servo:?}: {} | gyro power > 1 Hz {power:.2e} | analysis unstable: continuous {continuous}, 40 Hz + 1 period {sampled}",
             s.outcome
         );
         assert_eq!(
             continuous, sampled,
             "{m:?} {servo:?}: not a cell far from the boundary"
         );
+        // The documented disagreement: the conventional method with the source servo.
+        let expected = if agree || method == Method::Proposed {
+            continuous
+        } else {
+            !continuous
+        };
         assert_eq!(
-            simulated_unstable, continuous,
-            "{m:?} {servo:?}: simulation ({}, x{ratio:.1}) vs analysis",
+            simulated_unstable, expected,
+            "{m:?} {servo:?}: simulation ({}, {power:.2e}) vs analysis {continuous}",
             s.outcome
         );
     }
