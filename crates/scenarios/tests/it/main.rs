@@ -6,3 +6,4 @@ mod observer_in_sim;
 mod plate_scenarios;
 mod rvm_estimator;
 mod rvm_scenarios;
+mod servo_region;
