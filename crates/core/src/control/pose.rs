@@ -484,7 +484,7 @@ fn pid_group(
 
 /// Checks `m` is a rotation matrix within [`ROTATION_TOLERANCE`].
 fn check_rotation(what: &'static str, m: &Matrix3<f64>) -> Result<(), Error> {
-    let orthogonality = (m.transpose() * m - Matrix3::identity()).norm();
+    let orthogonality = crate::math::norm(&(m.transpose() * m - Matrix3::identity()));
     if orthogonality.is_nan() || orthogonality > ROTATION_TOLERANCE {
         return Err(Error::InvalidParameter {
             what,
@@ -506,8 +506,8 @@ fn check_rotation(what: &'static str, m: &Matrix3<f64>) -> Result<(), Error> {
 /// Checks the inertia tensor is finite, symmetric and positive definite.
 fn check_inertia(inertia: &Matrix3<f64>) -> Result<(), Error> {
     check_finite("inertia I_Σ", inertia.as_slice())?;
-    let scale = inertia.norm();
-    let asymmetry = (inertia - inertia.transpose()).norm();
+    let scale = crate::math::norm(&inertia);
+    let asymmetry = crate::math::norm(&(inertia - inertia.transpose()));
     if asymmetry.is_nan() || asymmetry > INERTIA_SYMMETRY_TOLERANCE * scale {
         return Err(Error::InvalidParameter {
             what: "inertia I_Σ: not symmetric (value = ‖I − Iᵀ‖_F)",

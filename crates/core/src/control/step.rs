@@ -100,6 +100,9 @@ pub struct FlightController<const N: usize> {
     /// The payload's point inertia m_o (|p|² E − p pᵀ) about the robot CoG (eq. 20), computed
     /// once in [`Self::set_payload`] (zero without a payload).
     payload_inertia: Matrix3<f64>,
+    /// The last step's kinematics, whose q-dependent part the next step reuses when the
+    /// encoders read the same q ([`RobotModel::update_kinematics`]; exact).
+    kinematics: Option<Kinematics<N>>,
 }
 
 impl<const N: usize> FlightController<N> {
@@ -128,6 +131,7 @@ impl<const N: usize> FlightController<N> {
             }),
             payload: None,
             payload_inertia: Matrix3::zeros(),
+            kinematics: None,
         })
     }
 
@@ -203,10 +207,24 @@ impl<const N: usize> FlightController<N> {
         dt: f64,
         probe: &mut P,
     ) -> Result<StepOutput<N>, Error> {
-        let kin = self
-            .model
-            .kinematics(&estimate.q, &estimate.phi, &estimate.theta)?;
-        let state = estimate.cog_state(&kin);
+        let kin = match &mut self.kinematics {
+            Some(kin) => {
+                let updated =
+                    self.model
+                        .update_kinematics(kin, &estimate.q, &estimate.phi, &estimate.theta);
+                if let Err(e) = updated {
+                    self.kinematics = None;
+                    return Err(e);
+                }
+                kin
+            }
+            cache @ None => cache.insert(self.model.kinematics(
+                &estimate.q,
+                &estimate.phi,
+                &estimate.theta,
+            )?),
+        };
+        let state = estimate.cog_state(kin);
         probe(StageMark::Kinematics);
         let (mass, inertia, setpoint, payload_weight_cog) = match &self.payload {
             None => (kin.total_mass, kin.inertia, *setpoint, Vector3::zeros()),
@@ -237,9 +255,11 @@ impl<const N: usize> FlightController<N> {
             internal_forces: *internal_forces,
         };
         let mut command = Command::default();
+        // The kinematics are not needed after the allocation: it works on them in place (only
+        // their gimbal part, which the next step recomputes).
         let report =
             self.allocator
-                .allocate_probed(&self.model, &kin, &request, &mut command, probe)?;
+                .allocate_in_place(&self.model, kin, &request, &mut command, probe)?;
         Ok(StepOutput {
             command,
             desired,

@@ -150,17 +150,85 @@ fn inradius_3d_by<F>(count: usize, generator: F) -> (f64, Option<Vector3<f64>>)
 where
     F: Fn(usize) -> Option<Vector3<f64>>,
 {
-    match cache_generators(count, &generator) {
-        Some(cache) => inradius_3d_of(count, |k| cache.get(k).copied().flatten()),
-        None => inradius_3d_of(count, generator),
+    if count > GENERATOR_CACHE {
+        return inradius_3d_of(count, generator);
     }
+    let mut cache = [Vector3::zeros(); GENERATOR_CACHE];
+    for (k, slot) in cache.iter_mut().enumerate().take(count) {
+        match generator(k) {
+            Some(g) => *slot = g,
+            // A missing generator: the conservative answer, as in `inradius_3d_of`.
+            None => return (0.0, None),
+        }
+    }
+    match cache.get(..count) {
+        Some(g) => inradius_3d_slice(g),
+        None => (0.0, None),
+    }
+}
+
+/// [`inradius_3d_of`] for generators in a slice, with the same facets, tolerances and
+/// tie-breaking, arranged for fewer operations (the result agrees to round-off): a facet's
+/// support `Σ_k |n · g_k|` with `n = c/‖c‖`, `c = g_i × g_j`, is computed as `Σ_k |c · g_k| / ‖c‖`,
+/// the facets are compared through `(Σ_k |c · g_k|)² / ‖c‖²`, and the zero and parallel tests
+/// are made on squared norms, so that one square root per generator and one for the best facet
+/// remain (instead of one per pair) and no normal is formed for the other facets.
+fn inradius_3d_slice(g: &[Vector3<f64>]) -> (f64, Option<Vector3<f64>>) {
+    let mut norms_sq = [0.0_f64; GENERATOR_CACHE];
+    let mut max_sq = 0.0_f64;
+    let mut sum_norm = 0.0_f64;
+    for (slot, gk) in norms_sq.iter_mut().zip(g.iter()) {
+        let n2 = gk.norm_squared();
+        if !n2.is_finite() {
+            return (0.0, None);
+        }
+        *slot = n2;
+        max_sq = max_sq.max(n2);
+        sum_norm += crate::math::sqrt(n2);
+    }
+    if max_sq <= 0.0 {
+        return (0.0, None);
+    }
+    // ‖g‖ ≤ ZERO_TOLERANCE max ‖g‖ ⇔ ‖g‖² ≤ ZERO_TOLERANCE² max ‖g‖².
+    let zero_sq = ZERO_TOLERANCE * ZERO_TOLERANCE * max_sq;
+    let parallel_sq = PARALLEL_TOLERANCE * PARALLEL_TOLERANCE;
+    // Best facet so far: (h², c, ‖c‖²).
+    let mut best: Option<(f64, Vector3<f64>, f64)> = None;
+    for (i, (gi, &li_sq)) in g.iter().zip(norms_sq.iter()).enumerate() {
+        if li_sq <= zero_sq {
+            continue;
+        }
+        for (gj, &lj_sq) in g.iter().zip(norms_sq.iter()).skip(i + 1) {
+            if lj_sq <= zero_sq {
+                continue;
+            }
+            let c = gi.cross(gj);
+            let lc_sq = c.norm_squared();
+            if lc_sq <= parallel_sq * li_sq * lj_sq {
+                continue;
+            }
+            let support: f64 = g.iter().map(|gk| c.dot(gk).abs()).sum();
+            let h_sq = support * support / lc_sq;
+            if best.is_none_or(|(b, _, _)| h_sq < b) {
+                best = Some((h_sq, c, lc_sq));
+            }
+        }
+    }
+    finish(
+        best.map(|(h_sq, c, lc_sq)| {
+            let lc = crate::math::sqrt(lc_sq);
+            (crate::math::sqrt(h_sq), c / lc)
+        }),
+        sum_norm,
+    )
 }
 
 fn inradius_2d_of<F>(count: usize, generator: F) -> (f64, Option<Vector2<f64>>)
 where
     F: Fn(usize) -> Option<Vector2<f64>>,
 {
-    let Some((max_norm, sum_norm)) = norms_by(count, &generator, |g: &Vector2<f64>| g.norm())
+    let Some((max_norm, sum_norm)) =
+        norms_by(count, &generator, |g: &Vector2<f64>| crate::math::norm(&g))
     else {
         return (0.0, None);
     };
@@ -176,7 +244,7 @@ where
     let mut best: Option<(f64, Vector2<f64>)> = None;
     for i in 0..count {
         let Some(g) = generator(i) else { continue };
-        let len = g.norm();
+        let len = crate::math::norm(&g);
         if len <= ZERO_TOLERANCE * max_norm {
             continue;
         }
@@ -193,7 +261,8 @@ fn inradius_3d_of<F>(count: usize, generator: F) -> (f64, Option<Vector3<f64>>)
 where
     F: Fn(usize) -> Option<Vector3<f64>>,
 {
-    let Some((max_norm, sum_norm)) = norms_by(count, &generator, |g: &Vector3<f64>| g.norm())
+    let Some((max_norm, sum_norm)) =
+        norms_by(count, &generator, |g: &Vector3<f64>| crate::math::norm(&g))
     else {
         return (0.0, None);
     };
@@ -209,18 +278,18 @@ where
     let mut best: Option<(f64, Vector3<f64>)> = None;
     for i in 0..count {
         let Some(gi) = generator(i) else { continue };
-        let li = gi.norm();
+        let li = crate::math::norm(&gi);
         if li <= ZERO_TOLERANCE * max_norm {
             continue;
         }
         for j in (i + 1)..count {
             let Some(gj) = generator(j) else { continue };
-            let lj = gj.norm();
+            let lj = crate::math::norm(&gj);
             if lj <= ZERO_TOLERANCE * max_norm {
                 continue;
             }
             let c = gi.cross(&gj);
-            let lc = c.norm();
+            let lc = crate::math::norm(&c);
             if lc <= PARALLEL_TOLERANCE * li * lj {
                 continue;
             }
@@ -302,7 +371,7 @@ fn fixed_phi_force_direction<const N: usize>(
 ) -> Option<Vector3<f64>> {
     let pitch_axis = kin.gimbal_rotations.get(i)?.column(1).into_owned();
     let w = pitch_axis.cross(up);
-    let len = w.norm();
+    let len = crate::math::norm(&w);
     if len.is_finite() && len > PARALLEL_TOLERANCE {
         Some(w / len)
     } else {
@@ -347,7 +416,10 @@ pub fn f_min_fixed_phi_with_up<const N: usize>(
     } else {
         Vector3::y()
     };
-    let t1 = up.cross(&seed).normalize();
+    let t1 = {
+        let c = up.cross(&seed);
+        c / crate::math::norm(&c)
+    };
     let t2 = up.cross(&t1);
     Ok(inradius_2d_by(N, |i| {
         fixed_phi_force_direction(kin, i, &up).map(|d| Vector2::new(d.dot(&t1), d.dot(&t2)))
@@ -373,12 +445,15 @@ pub fn f_min_fixed_phi_thrust_projection<const N: usize>(
     } else {
         Vector3::y()
     };
-    let t1 = up.cross(&seed).normalize();
+    let t1 = {
+        let c = up.cross(&seed);
+        c / crate::math::norm(&c)
+    };
     let t2 = up.cross(&t1);
     Ok(inradius_2d_by(N, |i| {
         let z = kin.gimbal_rotations.get(i)?.column(2).into_owned();
         let v = Vector2::new(z.dot(&t1), z.dot(&t2));
-        let len = v.norm();
+        let len = crate::math::norm(&v);
         Some(if len.is_finite() && len > ZERO_TOLERANCE {
             v / len
         } else {
@@ -390,7 +465,7 @@ pub fn f_min_fixed_phi_thrust_projection<const N: usize>(
 
 fn unit_up(up: &Vector3<f64>) -> Result<Vector3<f64>, Error> {
     crate::error::check_finite("up direction", up.as_slice())?;
-    let len = up.norm();
+    let len = crate::math::norm(&up);
     if !(len.is_finite() && len > 0.0) {
         return Err(Error::InvalidParameter {
             what: "up direction must be non-zero",

@@ -61,6 +61,48 @@ pub struct Kinematics<const N: usize> {
     fixed_second_moment: Matrix3<f64>,
     root_link_rotations: [Matrix3<f64>; N],
     root_link_origins: [Vector3<f64>; N],
+    /// `cog_rotation_in_root` is exactly the identity (base link = root link): then the
+    /// root-to-CoG rotations of [`Self::update`] are skipped (they would multiply by 1 and add 0).
+    cog_axes_are_root: bool,
+    /// sin/cos of `phi`, `theta` as used for the geometry.
+    trig: [GimbalTrig; N],
+}
+
+/// `(sin φ, cos φ, sin θ, cos θ)` of one rotor's gimbal angles, the only trigonometry the
+/// gimbal geometry needs (the rotations `Rx(φ)`, `Ry(θ)` of eq. 1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GimbalTrig {
+    /// sin φ.
+    pub sin_phi: f64,
+    /// cos φ.
+    pub cos_phi: f64,
+    /// sin θ.
+    pub sin_theta: f64,
+    /// cos θ.
+    pub cos_theta: f64,
+}
+
+impl GimbalTrig {
+    /// sin and cos of `phi` and `theta` \[rad\] through libm.
+    pub fn of(phi: f64, theta: f64) -> Self {
+        let (sin_phi, cos_phi) = crate::math::libm_sincos(phi);
+        let (sin_theta, cos_theta) = crate::math::libm_sincos(theta);
+        Self {
+            sin_phi,
+            cos_phi,
+            sin_theta,
+            cos_theta,
+        }
+    }
+
+    /// [`Self::of`] for every rotor.
+    pub fn of_all<const N: usize>(phi: &[f64; N], theta: &[f64; N]) -> [Self; N] {
+        let mut out = [Self::of(0.0, 0.0); N];
+        for ((slot, p), t) in out.iter_mut().zip(phi.iter()).zip(theta.iter()) {
+            *slot = Self::of(*p, *t);
+        }
+        out
+    }
 }
 
 fn v3(a: &[f64; 3]) -> Vector3<f64> {
@@ -160,11 +202,14 @@ impl<const N: usize> Kinematics<N> {
             fixed_second_moment,
             root_link_rotations,
             root_link_origins,
+            cog_axes_are_root: false,
+            trig: [GimbalTrig::of(0.0, 0.0); N],
         };
         kin.cog_rotation_in_root = root_link_rotations
             .get(params.base_link)
             .copied()
             .unwrap_or_else(Matrix3::identity);
+        kin.cog_axes_are_root = kin.cog_rotation_in_root == Matrix3::identity();
         // `{CoG}R_{L_i}` depends on q only: computed here, not in every gimbal update.
         let rbt = kin.cog_rotation_in_root.transpose();
         for (r, rl) in kin
@@ -182,15 +227,14 @@ impl<const N: usize> Kinematics<N> {
         &self,
         params: &RobotParams<N>,
         i: usize,
-        phi: f64,
-        theta: f64,
+        trig: &GimbalTrig,
     ) -> Option<GimbalPose> {
         let link = params.links.get(i)?;
         let rl = self.root_link_rotations.get(i)?;
         let ol = self.root_link_origins.get(i)?;
         let g = &link.gimbal;
-        let roll_rotation = times_rot_x(rl, phi);
-        let rotor_rotation = times_rot_y(&roll_rotation, theta);
+        let roll_rotation = times_rot_x(rl, trig.sin_phi, trig.cos_phi);
+        let rotor_rotation = times_rot_y(&roll_rotation, trig.sin_theta, trig.cos_theta);
         let roll_origin = ol + rl * v3(&g.roll_origin);
         let rotor_origin = roll_origin + roll_rotation * Vector3::new(0.0, 0.0, g.pitch_offset);
         Some(GimbalPose {
@@ -213,7 +257,7 @@ impl<const N: usize> Kinematics<N> {
         phi: &[f64; N],
         theta: &[f64; N],
     ) -> Result<(), Error> {
-        self.update(params, phi, theta, true)
+        self.update(params, phi, theta, &GimbalTrig::of_all(phi, theta), true)
     }
 
     /// [`Self::update_gimbals`] without the composite inertia: the CoG, rotations, rotor
@@ -226,7 +270,25 @@ impl<const N: usize> Kinematics<N> {
         phi: &[f64; N],
         theta: &[f64; N],
     ) -> Result<(), Error> {
-        self.update(params, phi, theta, false)
+        self.update(params, phi, theta, &GimbalTrig::of_all(phi, theta), false)
+    }
+
+    /// [`Self::update_gimbal_geometry`] with the sines and cosines of the angles given by the
+    /// caller (the allocation iterations have them from the vectored forces, eq. 51–53, without
+    /// any trigonometric call); `trig[i]` must be those of `phi[i]`, `theta[i]` to round-off.
+    pub(crate) fn update_gimbal_geometry_trig(
+        &mut self,
+        params: &RobotParams<N>,
+        phi: &[f64; N],
+        theta: &[f64; N],
+        trig: &[GimbalTrig; N],
+    ) -> Result<(), Error> {
+        self.update(params, phi, theta, trig, false)
+    }
+
+    /// sin/cos of the gimbal angles of this pose, as the geometry used them.
+    pub fn gimbal_trig(&self) -> &[GimbalTrig; N] {
+        &self.trig
     }
 
     fn update(
@@ -234,6 +296,7 @@ impl<const N: usize> Kinematics<N> {
         params: &RobotParams<N>,
         phi: &[f64; N],
         theta: &[f64; N],
+        trig: &[GimbalTrig; N],
         with_inertia: bool,
     ) -> Result<(), Error> {
         crate::error::check_finite("gimbal roll angles phi", phi)?;
@@ -250,11 +313,10 @@ impl<const N: usize> Kinematics<N> {
         let mut second_moment = self.fixed_second_moment;
         let mut poses: [Option<GimbalPose>; N] = [const { None }; N];
         for (i, slot) in poses.iter_mut().enumerate() {
-            let (Some(&p), Some(&t), Some(link)) = (phi.get(i), theta.get(i), params.links.get(i))
-            else {
+            let (Some(tr), Some(link)) = (trig.get(i), params.links.get(i)) else {
                 continue;
             };
-            let Some(pose) = self.gimbal_pose(params, i, p, t) else {
+            let Some(pose) = self.gimbal_pose(params, i, tr) else {
                 continue;
             };
             let g = &link.gimbal;
@@ -279,27 +341,36 @@ impl<const N: usize> Kinematics<N> {
         let cog = mass_moment / total_mass;
         let rb = self.cog_rotation_in_root;
         let rbt = rb.transpose();
+        let same_axes = self.cog_axes_are_root;
+        // Root axes → CoG axes (nothing to do when they are the same axes).
+        let v = |x: Vector3<f64>| if same_axes { x } else { rbt * x };
+        let m = |x: Matrix3<f64>| if same_axes { x } else { rbt * x };
         self.cog_in_root = cog;
         if with_inertia {
             let inertia_root = second_moment - point_inertia(total_mass, &cog);
-            self.inertia = rbt * inertia_root * rb;
+            self.inertia = if same_axes {
+                inertia_root
+            } else {
+                rbt * inertia_root * rb
+            };
         }
         self.phi = *phi;
         self.theta = *theta;
+        self.trig = *trig;
         for (o, ol) in self
             .link_origins
             .iter_mut()
             .zip(self.root_link_origins.iter())
         {
-            *o = rbt * (ol - cog);
+            *o = v(ol - cog);
         }
         for (i, pose) in poses.iter().enumerate() {
             let (Some(pose), Some(link)) = (pose, params.links.get(i)) else {
                 continue;
             };
             let g = &link.gimbal;
-            let u = rbt * pose.rotor_rotation.column(2);
-            let p = rbt * (pose.rotor_origin - cog);
+            let u = v(pose.rotor_rotation.column(2).into_owned());
+            let p = v(pose.rotor_origin - cog);
             let a = pose.roll_axis;
             let b = pose.pitch_axis;
             let d_roll_cog = a.cross(&(pose.roll_cog - pose.roll_origin));
@@ -310,16 +381,16 @@ impl<const N: usize> Kinematics<N> {
                 / total_mass;
             let d_cog_theta = d_pitch_cog_theta * (g.pitch_module.mass / total_mass);
             let d_rotor_phi = a.cross(&(pose.rotor_origin - pose.roll_origin));
-            set(&mut self.gimbal_rotations, i, rbt * pose.roll_rotation);
-            set(&mut self.rotor_rotations, i, rbt * pose.rotor_rotation);
+            set(&mut self.gimbal_rotations, i, m(pose.roll_rotation));
+            set(&mut self.rotor_rotations, i, m(pose.rotor_rotation));
             set(&mut self.rotor_positions, i, p);
             set(&mut self.thrust_directions, i, u);
             set(&mut self.thrust_torques, i, p.cross(&u));
-            set(&mut self.roll_axes, i, rbt * a);
-            set(&mut self.pitch_axes, i, rbt * b);
-            set(&mut self.d_cog_d_phi, i, rbt * d_cog_phi);
-            set(&mut self.d_cog_d_theta, i, rbt * d_cog_theta);
-            set(&mut self.d_rotor_d_phi, i, rbt * d_rotor_phi);
+            set(&mut self.roll_axes, i, v(a));
+            set(&mut self.pitch_axes, i, v(b));
+            set(&mut self.d_cog_d_phi, i, v(d_cog_phi));
+            set(&mut self.d_cog_d_theta, i, v(d_cog_theta));
+            set(&mut self.d_rotor_d_phi, i, v(d_rotor_phi));
         }
         if !self.inertia.iter().all(|v| v.is_finite()) || !cog.iter().all(|v| v.is_finite()) {
             return Err(Error::NumericalFailure {
@@ -346,7 +417,7 @@ impl<const N: usize> Kinematics<N> {
             else {
                 continue;
             };
-            let Some(pose) = self.gimbal_pose(params, i, p, t) else {
+            let Some(pose) = self.gimbal_pose(params, i, &GimbalTrig::of(p, t)) else {
                 continue;
             };
             let g = &link.gimbal;
@@ -389,10 +460,9 @@ impl<const N: usize> Kinematics<N> {
     }
 }
 
-/// `r Rx(angle)` column by column (the first column is r's own; the products with Rx's zeros
+/// `r Rx(φ)` (s = sin φ, c = cos φ) column by column (the first column is r's own; the products with Rx's zeros
 /// are not formed).
-fn times_rot_x(r: &Matrix3<f64>, angle: f64) -> Matrix3<f64> {
-    let (s, c) = crate::math::libm_sincos(angle);
+fn times_rot_x(r: &Matrix3<f64>, s: f64, c: f64) -> Matrix3<f64> {
     let (c1, c2) = (r.column(1), r.column(2));
     Matrix3::from_columns(&[
         r.column(0).into_owned(),
@@ -401,9 +471,8 @@ fn times_rot_x(r: &Matrix3<f64>, angle: f64) -> Matrix3<f64> {
     ])
 }
 
-/// `r Ry(angle)` column by column (the second column is r's own).
-fn times_rot_y(r: &Matrix3<f64>, angle: f64) -> Matrix3<f64> {
-    let (s, c) = crate::math::libm_sincos(angle);
+/// `r Ry(θ)` (s = sin θ, c = cos θ) column by column (the second column is r's own).
+fn times_rot_y(r: &Matrix3<f64>, s: f64, c: f64) -> Matrix3<f64> {
     let (c0, c2) = (r.column(0), r.column(2));
     Matrix3::from_columns(&[
         c0 * c + c2 * (-s),

@@ -68,6 +68,33 @@ impl<const N: usize> RobotModel<N> {
         Kinematics::compute(&self.params, q, phi, theta)
     }
 
+    /// [`Self::kinematics`] into `kin`, reusing its q-dependent part (link frames, the fixed
+    /// bodies' mass moments, eq. 127's q-only sums) when `q` is bit for bit the q of `kin`; the
+    /// gimbal part and I_Σ are always recomputed. The result equals `self.kinematics(q, φ, θ)`
+    /// exactly, provided `kin` came from this model. Encoders are quantised, so a held joint
+    /// reads the same q cycle after cycle.
+    pub fn update_kinematics(
+        &self,
+        kin: &mut Kinematics<N>,
+        q: &JointAngles<N>,
+        phi: &[f64; N],
+        theta: &[f64; N],
+    ) -> Result<(), Error> {
+        q.check_limits(&self.params)?;
+        let same_q = q
+            .pitch
+            .iter()
+            .chain(q.yaw.iter())
+            .zip(kin.q.pitch.iter().chain(kin.q.yaw.iter()))
+            .all(|(a, b)| a.to_bits() == b.to_bits());
+        if same_q {
+            kin.update_gimbals(&self.params, phi, theta)
+        } else {
+            *kin = Kinematics::compute(&self.params, q, phi, theta)?;
+            Ok(())
+        }
+    }
+
     /// The wrench that holds the robot in hover at attitude `{W}R_{CoG}` (eq. 25 without external
     /// forces): `[m_Σ g Rᵀ e_z; 0]` in the CoG frame.
     pub fn gravity_wrench(&self, attitude: &Matrix3<f64>) -> Vector6<f64> {

@@ -163,3 +163,38 @@ fn bad_input_is_refused_with_a_named_error() {
     negative.links[1].gimbal.pitch_module.mass = -1.0;
     assert!(RobotModel::new(negative).is_err());
 }
+
+/// `RobotModel::update_kinematics` (the per-step kinematics of `FlightController`, which keeps
+/// the q-dependent part while the encoders read the same q) gives exactly what a fresh
+/// `RobotModel::kinematics` gives, after a gimbal-only change, after a q change, and from a
+/// pose whose geometry the allocation moved (`update_gimbal_geometry`, I_Σ stale). The
+/// comparison is with the fresh computation, bit for bit, and with the transform chain.
+#[test]
+fn reused_joint_part_gives_the_fresh_kinematics_exactly() {
+    let model = RobotModel::new(DRAGON_QUAD).unwrap();
+    let params = *model.params();
+    let mut rng = Rng(29);
+    let q0 = random_joints(&mut rng, &params, 0.1);
+    let mut kin = model.kinematics(&q0, &[0.0; 4], &[0.0; 4]).unwrap();
+    for k in 0..40 {
+        let q = if k % 3 == 2 {
+            random_joints(&mut rng, &params, 0.1)
+        } else {
+            kin.q
+        };
+        let phi: [f64; 4] = random_angles(&mut rng, 1.0);
+        let theta: [f64; 4] = random_angles(&mut rng, 1.0);
+        if k % 2 == 1 {
+            // As after an allocation: the geometry moved, I_Σ not.
+            let p2: [f64; 4] = random_angles(&mut rng, 1.0);
+            kin.update_gimbal_geometry(&params, &p2, &theta).unwrap();
+        }
+        model.update_kinematics(&mut kin, &q, &phi, &theta).unwrap();
+        let fresh = model.kinematics(&q, &phi, &theta).unwrap();
+        assert_eq!(kin, fresh, "step {k}");
+        let segs = segments(&params, &q, &phi, &theta);
+        let m: f64 = segs.iter().map(|s| s.0).sum();
+        let c = segs.iter().map(|s| s.1 * s.0).sum::<Vector3<f64>>() / m;
+        assert!((kin.cog_in_root - c).norm() < 1e-12);
+    }
+}

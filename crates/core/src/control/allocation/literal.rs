@@ -38,7 +38,7 @@ pub fn literal_newton<const N: usize>(
         let shift = kin.cog_rotation_in_root.transpose() * (kin.cog_in_root - cog_reference);
         let w = target + stack(&Vector3::zeros(), &shift.cross(external_force));
         let epsilon = w - achieved_wrench(kin, lambda);
-        info.residual = epsilon.norm();
+        info.residual = crate::math::norm(&epsilon);
         if info.residual <= settings.residual_tolerance {
             info.converged = true;
             break;

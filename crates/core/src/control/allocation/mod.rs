@@ -270,24 +270,39 @@ impl<const N: usize> Allocator<N> {
         command: &mut Command<N>,
         probe: &mut P,
     ) -> Result<AllocationReport, Error> {
+        let mut work = *kin;
+        self.allocate_in_place(model, &mut work, request, command, probe)
+    }
+
+    /// [`Self::allocate_probed`] working on `work` itself (the measured pose on entry; on return
+    /// the pose of the command, its I_Σ unchanged), which saves the copy of the kinematics
+    /// when the caller no longer needs them ([`crate::control::FlightController::step`]).
+    pub(crate) fn allocate_in_place<P: FnMut(StageMark)>(
+        &mut self,
+        model: &RobotModel<N>,
+        work: &mut Kinematics<N>,
+        request: &AllocationRequest<N>,
+        command: &mut Command<N>,
+        probe: &mut P,
+    ) -> Result<AllocationReport, Error> {
         request.check()?;
         let params = model.params();
-        let cog_reference = kin.cog_in_root;
-        let mut work = *kin;
-        if let Some((phi, theta)) = self.warm_start {
-            // The encoders usually read the last command back: then `kin` is already at the
-            // warm-start geometry and recomputing it would give the same numbers.
-            if !same_bits(&phi, &kin.phi) || !same_bits(&theta, &kin.theta) {
-                work.update_gimbal_geometry(params, &phi, &theta)?;
-            }
-        }
+        let cog_reference = work.cog_in_root;
+        // `{CoG}R_{L_i}` depends on q only, which no stage changes.
         let mut reference = [Vector3::zeros(); N];
         for ((r, f), rot) in reference
             .iter_mut()
             .zip(request.internal_forces.iter())
-            .zip(kin.link_rotations.iter())
+            .zip(work.link_rotations.iter())
         {
             *r = rot.transpose() * f;
+        }
+        if let Some((phi, theta)) = self.warm_start {
+            // The encoders usually read the last command back: then `work` is already at the
+            // warm-start geometry and recomputing it would give the same numbers.
+            if !same_bits(&phi, &work.phi) || !same_bits(&theta, &work.theta) {
+                work.update_gimbal_geometry(params, &phi, &theta)?;
+            }
         }
         let settings = self.config.solve;
         let method = self.config.method;
@@ -302,7 +317,7 @@ impl<const N: usize> Allocator<N> {
         let mut stage1 = run_stage(
             method,
             params,
-            &mut work,
+            work,
             &StageTarget {
                 wrench: &stage1_target,
                 external_force: &request.external_force,
@@ -325,7 +340,7 @@ impl<const N: usize> Allocator<N> {
             singularity = singularity::avoid(
                 &self.config,
                 params,
-                &mut work,
+                work,
                 &stage1_target,
                 &request.external_force,
                 &cog_reference,
@@ -338,7 +353,8 @@ impl<const N: usize> Allocator<N> {
         probe(StageMark::SingularityAvoidance);
         let stage1_lambda = thrusts_of(&forces);
         let stage1_forces = forces;
-        let stage1_kin = work;
+        // Only Alg. 1 goes back to the stage-1 pose: copy it only when Alg. 1 can run.
+        let stage1_kin = self.config.large_thrust_avoidance.then(|| *work);
         let truncated_residual = stage1.residual;
         let mut stage2 = stage1;
         let mut sr_damping = None;
@@ -356,7 +372,7 @@ impl<const N: usize> Allocator<N> {
             stage2 = run_stage(
                 method,
                 params,
-                &mut work,
+                work,
                 &StageTarget {
                     wrench: &request.full,
                     external_force: &request.external_force,
@@ -369,12 +385,12 @@ impl<const N: usize> Allocator<N> {
             )?;
             if self.config.large_thrust_avoidance {
                 let gap = max_gap(&thrusts_of(&forces), &stage1_lambda);
-                if gap > self.config.thrust_gap_threshold {
-                    work = stage1_kin;
+                if let (true, Some(k)) = (gap > self.config.thrust_gap_threshold, stage1_kin) {
+                    *work = k;
                     let outcome = large_thrust::limit_thrust_jump(
                         &self.config,
                         params,
-                        &mut work,
+                        work,
                         &request.full,
                         &request.truncated,
                         &stage1_forces,
@@ -415,7 +431,7 @@ impl<const N: usize> Allocator<N> {
         }
         let shift = work.cog_rotation_in_root.transpose() * (work.cog_in_root - cog_reference);
         let target = request.full + stack(&Vector3::zeros(), &shift.cross(&request.external_force));
-        let residual = (target - achieved_wrench(&work, &lambda)).norm();
+        let residual = crate::math::norm(&(target - achieved_wrench(work, &lambda)));
         let all_finite = lambda
             .iter()
             .chain(phi.iter())
@@ -441,7 +457,7 @@ impl<const N: usize> Allocator<N> {
         command.theta = theta;
         self.warm_start = Some((phi, theta));
         let feasibility_now =
-            singularity::fixed_phi_feasibility(&work, &singularity::up_of(&request.truncated));
+            singularity::fixed_phi_feasibility(work, &singularity::up_of(&request.truncated));
         probe(StageMark::Output);
         Ok(AllocationReport {
             status,
@@ -535,7 +551,7 @@ fn same_bits<const N: usize>(a: &[f64; N], b: &[f64; N]) -> bool {
 pub fn thrusts_of<const N: usize>(forces: &[Vector3<f64>; N]) -> [f64; N] {
     let mut out = [0.0; N];
     for (slot, f) in out.iter_mut().zip(forces.iter()) {
-        *slot = f.norm();
+        *slot = crate::math::norm(&f);
     }
     out
 }

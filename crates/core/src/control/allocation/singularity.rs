@@ -55,7 +55,7 @@ pub fn fixed_phi_feasibility<const N: usize>(kin: &Kinematics<N>, up: &Vector3<f
 /// The "up" direction of a wrench: its force part, or z when it is zero.
 pub fn up_of(target: &Vector6<f64>) -> Vector3<f64> {
     let f = target.fixed_rows::<3>(0).into_owned();
-    if f.norm() > 1e-9 {
+    if crate::math::norm(&f) > 1e-9 {
         f
     } else {
         Vector3::z()

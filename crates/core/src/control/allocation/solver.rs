@@ -18,7 +18,7 @@
 use nalgebra::{Matrix3, Matrix6, Matrix6x3, Vector3, Vector6};
 
 use crate::math::{rot_x, SymmetricFactor};
-use crate::multilink::kinematics::Kinematics;
+use crate::multilink::kinematics::{GimbalTrig, Kinematics};
 use crate::multilink::params::RobotParams;
 use crate::multilink::wrench::{
     achieved_wrench, stack, thrust_gradients, vectored_force_block, vectored_force_to_thrust,
@@ -71,9 +71,84 @@ impl Default for SolveSettings {
     }
 }
 
-/// Unit normal of the roll plane of a rotor with roll φ, in the link frame (roll-frame y).
-fn roll_plane_normal(phi: f64) -> Vector3<f64> {
-    rot_x(phi).column(1).into_owned()
+/// A rotor's freedom with the sine and cosine of a fixed roll computed once per solve (the
+/// same libm values [`rot_x`] would compute at every use).
+#[derive(Debug, Clone, Copy)]
+enum Dof {
+    Free,
+    FixedRoll { phi: f64, sin: f64, cos: f64 },
+}
+
+impl Dof {
+    fn of(freedom: RotorFreedom) -> Self {
+        match freedom {
+            RotorFreedom::Free => Dof::Free,
+            RotorFreedom::FixedRoll(phi) => {
+                let (sin, cos) = crate::math::libm_sincos(phi);
+                Dof::FixedRoll { phi, sin, cos }
+            }
+        }
+    }
+
+    fn all<const N: usize>(freedom: &[RotorFreedom; N]) -> [Self; N] {
+        let mut out = [Dof::Free; N];
+        for (slot, f) in out.iter_mut().zip(freedom.iter()) {
+            *slot = Dof::of(*f);
+        }
+        out
+    }
+}
+
+/// `Rx(φ)` from its sine and cosine (the matrix of [`rot_x`]).
+fn rot_x_of(s: f64, c: f64) -> Matrix3<f64> {
+    Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c)
+}
+
+/// (λ, φ, θ) of a vectored force under the rotor's freedom (eq. 51–53, or eq. 66–67 with φ
+/// fixed) together with sin/cos of φ and θ, from the force's components instead of sin/cos
+/// of the angles: with ρ = √(f_y² + f_z²), sin φ = −f_y/ρ, cos φ = f_z/ρ, θ = atan2(f_x, ρ),
+/// sin θ = f_x/λ, cos θ = ρ/λ (the same angles as [`force_to_angles`] up to round-off). Where
+/// the spherical map is singular (ρ = 0) the angles of [`force_to_angles`] and libm sin/cos.
+fn force_to_angles_trig(f: &Vector3<f64>, dof: &Dof) -> (f64, f64, f64, GimbalTrig) {
+    match *dof {
+        Dof::Free => {
+            let lambda = crate::math::norm(&f);
+            let rho = crate::math::sqrt(f.y * f.y + f.z * f.z);
+            if rho > 0.0 && rho.is_finite() && lambda.is_finite() {
+                let phi = crate::math::atan2(-f.y, f.z);
+                let theta = crate::math::atan2(f.x, rho);
+                let trig = GimbalTrig {
+                    sin_phi: -f.y / rho,
+                    cos_phi: f.z / rho,
+                    sin_theta: f.x / lambda,
+                    cos_theta: rho / lambda,
+                };
+                (lambda, phi, theta, trig)
+            } else {
+                let (l, p, t) = vectored_force_to_thrust(f);
+                (l, p, t, GimbalTrig::of(p, t))
+            }
+        }
+        Dof::FixedRoll { phi, sin, cos } => {
+            // Roll-frame x and z components of f (Rx(φ)ᵀ f).
+            let x = f.x;
+            let z = -sin * f.y + cos * f.z;
+            let theta = crate::math::atan2(x, z);
+            let r = crate::math::sqrt(x * x + z * z);
+            let (sin_theta, cos_theta) = if r > 0.0 && r.is_finite() {
+                (x / r, z / r)
+            } else {
+                crate::math::libm_sincos(theta)
+            };
+            let trig = GimbalTrig {
+                sin_phi: sin,
+                cos_phi: cos,
+                sin_theta,
+                cos_theta,
+            };
+            (crate::math::norm(&f), phi, theta, trig)
+        }
+    }
 }
 
 /// (λ, φ, θ) of a vectored force under the rotor's freedom.
@@ -82,38 +157,80 @@ pub fn force_to_angles(f: &Vector3<f64>, freedom: RotorFreedom) -> (f64, f64, f6
         RotorFreedom::Free => vectored_force_to_thrust(f),
         RotorFreedom::FixedRoll(phi) => {
             let in_roll = rot_x(phi).transpose() * f;
-            (f.norm(), phi, crate::math::atan2(in_roll.x, in_roll.z))
+            (
+                crate::math::norm(&f),
+                phi,
+                crate::math::atan2(in_roll.x, in_roll.z),
+            )
         }
     }
 }
 
-/// Applies the angles of `forces` to `kin` and returns λ.
+/// Applies the angles of `forces` to `kin` and returns λ. The geometry is updated with the
+/// sines and cosines taken from the forces ([`force_to_angles_trig`]): no sin/cos call.
 fn apply<const N: usize>(
     params: &RobotParams<N>,
     kin: &mut Kinematics<N>,
     forces: &[Vector3<f64>; N],
-    freedom: &[RotorFreedom; N],
+    freedom: &[Dof; N],
+) -> Result<[f64; N], Error> {
+    let fallback = Angles::of(kin);
+    apply_from(params, kin, forces, freedom, &fallback)
+}
+
+/// The gimbal angles of a pose and their sines/cosines: what [`apply`] falls back to for a
+/// (near) zero force, and all that has to be restored to step back from a trial pose (the
+/// geometry follows from the forces, the q-part and I_Σ do not change in a solve).
+#[derive(Clone, Copy)]
+struct Angles<const N: usize> {
+    phi: [f64; N],
+    theta: [f64; N],
+    trig: [GimbalTrig; N],
+}
+
+impl<const N: usize> Angles<N> {
+    fn of(kin: &Kinematics<N>) -> Self {
+        Self {
+            phi: kin.phi,
+            theta: kin.theta,
+            trig: *kin.gimbal_trig(),
+        }
+    }
+}
+
+/// [`apply`] with the angles kept for (near) zero forces given by the caller.
+fn apply_from<const N: usize>(
+    params: &RobotParams<N>,
+    kin: &mut Kinematics<N>,
+    forces: &[Vector3<f64>; N],
+    freedom: &[Dof; N],
+    fallback: &Angles<N>,
 ) -> Result<[f64; N], Error> {
     let mut lambda = [0.0; N];
-    let mut phi = kin.phi;
-    let mut theta = kin.theta;
+    let mut phi = fallback.phi;
+    let mut theta = fallback.theta;
+    let mut trig = fallback.trig;
     for i in 0..N {
         let (Some(f), Some(fr)) = (forces.get(i), freedom.get(i)) else {
             continue;
         };
-        let (l, p, t) = force_to_angles(f, *fr);
-        if let (Some(ls), Some(ps), Some(ts)) =
-            (lambda.get_mut(i), phi.get_mut(i), theta.get_mut(i))
-        {
+        let (l, p, t, tr) = force_to_angles_trig(f, fr);
+        if let (Some(ls), Some(ps), Some(ts), Some(trs)) = (
+            lambda.get_mut(i),
+            phi.get_mut(i),
+            theta.get_mut(i),
+            trig.get_mut(i),
+        ) {
             *ls = l;
             // A (near) zero force keeps the previous angles: eq. 52–53 are undefined there.
             if l > 1e-9 {
                 *ps = p;
                 *ts = t;
+                *trs = tr;
             }
         }
     }
-    kin.update_gimbal_geometry(params, &phi, &theta)?;
+    kin.update_gimbal_geometry_trig(params, &phi, &theta, &trig)?;
     Ok(lambda)
 }
 
@@ -134,7 +251,7 @@ fn exact_blocks<const N: usize>(
     kin: &Kinematics<N>,
     forces: &[Vector3<f64>; N],
     lambda: &[f64; N],
-    freedom: &[RotorFreedom; N],
+    freedom: &[Dof; N],
     external_force: &Vector3<f64>,
 ) -> Option<[Matrix6x3<f64>; N]> {
     let jac = wrench_jacobian(kin, lambda, external_force);
@@ -142,23 +259,23 @@ fn exact_blocks<const N: usize>(
     for i in 0..N {
         let f = forces.get(i)?;
         let (jl, jp, jt) = (jac.d_lambda.get(i)?, jac.d_phi.get(i)?, jac.d_theta.get(i)?);
-        let block = match freedom.get(i)? {
-            RotorFreedom::Free => {
+        let block = match *freedom.get(i)? {
+            Dof::Free => {
                 let (gl, gp, gt) = thrust_gradients(f)?;
                 -(jl * gl.transpose() + jp * gp.transpose() + jt * gt.transpose())
             }
-            RotorFreedom::FixedRoll(phi) => {
-                let r = rot_x(*phi);
+            Dof::FixedRoll { sin, cos, .. } => {
+                let r = rot_x_of(sin, cos);
                 let fr = r.transpose() * f;
                 let n2 = fr.x * fr.x + fr.z * fr.z;
-                let n = f.norm();
+                let n = crate::math::norm(&f);
                 if !(n2 > 1e-18 && n > 1e-9) {
                     return None;
                 }
                 let gt = r * Vector3::new(fr.z, 0.0, -fr.x) / n2;
                 let gl = f / n;
                 let projector = Matrix3::identity() - {
-                    let a = roll_plane_normal(*phi);
+                    let a = Vector3::new(0.0, cos, sin);
                     a * a.transpose()
                 };
                 -(jl * gl.transpose() + jt * gt.transpose()) * projector
@@ -176,11 +293,18 @@ pub(crate) fn geometric_blocks<const N: usize>(
     kin: &Kinematics<N>,
     freedom: &[RotorFreedom; N],
 ) -> Option<[Matrix6x3<f64>; N]> {
+    geometric_blocks_of(kin, &Dof::all(freedom))
+}
+
+fn geometric_blocks_of<const N: usize>(
+    kin: &Kinematics<N>,
+    freedom: &[Dof; N],
+) -> Option<[Matrix6x3<f64>; N]> {
     let mut blocks = [Matrix6x3::zeros(); N];
     for i in 0..N {
         let mut b = vectored_force_block(kin, i)?;
-        if let RotorFreedom::FixedRoll(phi) = freedom.get(i)? {
-            let a = roll_plane_normal(*phi);
+        if let Dof::FixedRoll { sin, cos, .. } = *freedom.get(i)? {
+            let a = Vector3::new(0.0, cos, sin);
             b *= Matrix3::identity() - a * a.transpose();
         }
         if let Some(slot) = blocks.get_mut(i) {
@@ -289,8 +413,9 @@ pub fn solve_min_norm<const N: usize>(
     settings: &SolveSettings,
     forces: &mut [Vector3<f64>; N],
 ) -> Result<SolveInfo, Error> {
+    let freedom = &Dof::all(freedom);
     // Closed form at the incoming geometry (eq. 50 / eq. 65).
-    let blocks = geometric_blocks(kin, freedom).ok_or(Error::NumericalFailure {
+    let blocks = geometric_blocks_of(kin, freedom).ok_or(Error::NumericalFailure {
         what: "allocation blocks",
     })?;
     let w0 = target_at(kin, target, external_force, cog_reference);
@@ -314,7 +439,7 @@ pub fn solve_min_norm<const N: usize>(
     loop {
         let w = target_at(kin, target, external_force, cog_reference);
         let epsilon = w - achieved_wrench(kin, &lambda);
-        info.residual = epsilon.norm();
+        info.residual = crate::math::norm(&epsilon);
         let Some(blocks) = exact_blocks(kin, forces, &lambda, freedom, external_force) else {
             // Singular spherical map (zero thrust or thrust along the roll axis): stop here.
             info.kkt_residual = f64::INFINITY;
@@ -341,22 +466,22 @@ pub fn solve_min_norm<const N: usize>(
         }
         previous = (info.residual, info.kkt_residual);
         let previous_forces = *forces;
-        let previous_kin = *kin;
+        // Stepping back only needs the angles: the geometry follows from the forces.
+        let previous_angles = Angles::of(kin);
         rank_deficient |= !min_norm_step(&factor, &blocks, forces, reference, &epsilon)?;
         info.rank_deficient = rank_deficient;
         let full_step = *forces;
-        lambda = apply(params, kin, forces, freedom)?;
+        lambda = apply_from(params, kin, forces, freedom, &previous_angles)?;
         // Globalisation: halve the step while it increases the wrench residual markedly (far
         // from the solution the linearisation can overshoot); near the solution full steps.
         let mut alpha = 1.0;
         for _ in 0..8 {
             let w_new = target_at(kin, target, external_force, cog_reference);
-            let new_residual = (w_new - achieved_wrench(kin, &lambda)).norm();
+            let new_residual = crate::math::norm(&(w_new - achieved_wrench(kin, &lambda)));
             if new_residual <= info.residual.max(settings.residual_tolerance) * 1.5 {
                 break;
             }
             alpha *= 0.5;
-            *kin = previous_kin;
             for ((f, p), s) in forces
                 .iter_mut()
                 .zip(previous_forces.iter())
@@ -364,7 +489,7 @@ pub fn solve_min_norm<const N: usize>(
             {
                 *f = p + (s - p) * alpha;
             }
-            lambda = apply(params, kin, forces, freedom)?;
+            lambda = apply_from(params, kin, forces, freedom, &previous_angles)?;
         }
         info.iterations += 1;
     }
