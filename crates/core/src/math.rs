@@ -162,72 +162,105 @@ fn check_solve_input(v: &Vector6<f64>) -> Result<(), Error> {
 /// exactly what [`solve_symmetric`] gives for the same matrix and right-hand side.
 #[derive(Debug, Clone)]
 pub struct SymmetricFactor {
-    matrix: Matrix6<f64>,
-    /// The Cholesky factor L (row-major lower triangle, `A = L Lᵀ`) when `matrix` is well
-    /// conditioned (smallest pivot² > 1e-10 · scale).
-    cholesky: Option<[f64; 36]>,
+    factor: Factor,
 }
 
-/// Entry (r, c) of a row-major 6×6 array (0 outside, which the constant loop bounds exclude).
-#[inline(always)]
-fn at(m: &[f64; 36], r: usize, c: usize) -> f64 {
-    m.get(r * 6 + c).copied().unwrap_or(0.0)
+/// What [`SymmetricFactor`] keeps: the `L D Lᵀ` factors when the matrix is well conditioned
+/// (every pivot d_j > 1e-10 · scale; d_j is the square of the Cholesky pivot), otherwise the
+/// matrix itself for the eigenvalue pseudo-inverse.
+#[derive(Debug, Clone)]
+enum Factor {
+    Ldl(Ldl),
+    Matrix(Matrix6<f64>),
 }
 
-/// The Cholesky factor of the symmetric 6×6 `a` (lower triangle read), written out for 6×6:
-/// `l_jj = √(a_jj − Σ_k<j l_jk²)`, `l_ij = (a_ij − Σ_k<j l_ik l_jk) / l_jj`. `None` as soon as a
-/// pivot² `a_jj − Σ l_jk²` is not above `floor` (not positive definite, or nearly singular).
-fn cholesky_6x6(a: &Matrix6<f64>, floor: f64) -> Option<[f64; 36]> {
-    let mut l = [0.0; 36];
+/// `A = L D Lᵀ` of a symmetric positive definite 6×6 matrix: the square-root-free form of the
+/// Cholesky factorisation (`L_chol = L √D`); rows of L, the diagonal of D.
+#[derive(Debug, Clone, Copy)]
+struct Ldl {
+    l: [[f64; 6]; 6],
+    d: [f64; 6],
+}
+
+/// The `L D Lᵀ` factors of the symmetric 6×6 `a` (lower triangle read), written out for 6×6:
+/// `d_j = a_jj − Σ_k<j L_jk² d_k`, `L_ij = (a_ij − Σ_k<j L_ik L_jk d_k) / d_j`. `None` as soon as a
+/// pivot d_j is not above `floor` (not positive definite, or nearly singular).
+fn ldl_6x6(a: &Matrix6<f64>, floor: f64) -> Option<Ldl> {
+    let mut l = [[0.0; 6]; 6];
+    let mut d = [0.0; 6];
     for j in 0..6 {
-        let mut d = a.get((j, j)).copied().unwrap_or(0.0);
-        for k in 0..j {
-            let v = at(&l, j, k);
-            d -= v * v;
+        let row_j = l.get(j).copied().unwrap_or([0.0; 6]);
+        // w_k = L_jk d_k for k < j.
+        let mut w = [0.0; 6];
+        let mut dj = a.get((j, j)).copied().unwrap_or(0.0);
+        for ((wk, ljk), dk) in w.iter_mut().zip(row_j.iter()).zip(d.iter()).take(j) {
+            *wk = ljk * dk;
+            dj -= ljk * *wk;
         }
-        if !(d > floor) {
+        if !(dj > floor) {
             return None;
         }
-        let ljj = sqrt(d);
-        if let Some(slot) = l.get_mut(j * 6 + j) {
-            *slot = ljj;
+        if let Some(slot) = d.get_mut(j) {
+            *slot = dj;
         }
-        for i in (j + 1)..6 {
+        for (i, row_i) in l.iter_mut().enumerate().skip(j + 1) {
             let mut v = a.get((i, j)).copied().unwrap_or(0.0);
-            for k in 0..j {
-                v -= at(&l, i, k) * at(&l, j, k);
+            for (lik, wk) in row_i.iter().zip(w.iter()).take(j) {
+                v -= lik * wk;
             }
-            if let Some(slot) = l.get_mut(i * 6 + j) {
-                *slot = v / ljj;
+            if let Some(slot) = row_i.get_mut(j) {
+                *slot = v / dj;
             }
         }
     }
-    Some(l)
+    Some(Ldl { l, d })
 }
 
-/// Solves `L Lᵀ x = b` by forward and back substitution.
-fn cholesky_solve(l: &[f64; 36], b: &Vector6<f64>) -> Vector6<f64> {
-    let mut y = [0.0; 6];
-    for i in 0..6 {
-        let mut v = b.get(i).copied().unwrap_or(0.0);
-        for k in 0..i {
-            v -= at(l, i, k) * y.get(k).copied().unwrap_or(0.0);
-        }
-        if let Some(slot) = y.get_mut(i) {
-            *slot = v / at(l, i, i);
-        }
+impl Ldl {
+    /// `L D Lᵀ` (the factorised matrix up to round-off).
+    fn matrix(&self) -> Matrix6<f64> {
+        let l = Matrix6::from_fn(|r, c| match r.cmp(&c) {
+            core::cmp::Ordering::Greater => self
+                .l
+                .get(r)
+                .and_then(|row| row.get(c))
+                .copied()
+                .unwrap_or(0.0),
+            core::cmp::Ordering::Equal => 1.0,
+            core::cmp::Ordering::Less => 0.0,
+        });
+        l * Matrix6::from_diagonal(&Vector6::from(self.d)) * l.transpose()
     }
-    let mut x = Vector6::zeros();
-    for i in (0..6).rev() {
-        let mut v = y.get(i).copied().unwrap_or(0.0);
-        for k in (i + 1)..6 {
-            v -= at(l, k, i) * x.get(k).copied().unwrap_or(0.0);
+
+    /// Solves `L D Lᵀ x = b`: forward substitution, the diagonal, back substitution.
+    fn solve(&self, b: &Vector6<f64>) -> Vector6<f64> {
+        let mut y = [b.x, b.y, b.z, b.w, b.a, b.b];
+        for i in 1..6 {
+            let (done, rest) = y.split_at_mut(i);
+            let row = self.l.get(i).copied().unwrap_or([0.0; 6]);
+            let s: f64 = row.iter().zip(done.iter()).map(|(l, y)| l * y).sum();
+            if let Some(slot) = rest.first_mut() {
+                *slot -= s;
+            }
         }
-        if let Some(slot) = x.get_mut(i) {
-            *slot = v / at(l, i, i);
+        for (yi, di) in y.iter_mut().zip(self.d.iter()) {
+            *yi /= di;
         }
+        for i in (0..5).rev() {
+            let (head, solved) = y.split_at_mut(i + 1);
+            let s: f64 = self
+                .l
+                .iter()
+                .skip(i + 1)
+                .zip(solved.iter())
+                .map(|(row, x)| row.get(i).copied().unwrap_or(0.0) * x)
+                .sum();
+            if let Some(slot) = head.last_mut() {
+                *slot -= s;
+            }
+        }
+        Vector6::from(y)
     }
-    x
 }
 
 impl SymmetricFactor {
@@ -245,24 +278,29 @@ impl SymmetricFactor {
             });
         }
         // Reject Cholesky on nearly singular matrices: every pivot² must exceed 1e-10 · scale.
-        let cholesky = cholesky_6x6(a, scale * 1e-10);
-        Ok(Self {
-            matrix: *a,
-            cholesky,
-        })
+        let factor = match ldl_6x6(a, scale * 1e-10) {
+            Some(ldl) => Factor::Ldl(ldl),
+            None => Factor::Matrix(*a),
+        };
+        Ok(Self { factor })
     }
 
     /// `x` with `A x = b` (Cholesky) or the minimum-norm least-squares `x` (eigenvalues below
     /// [`PINV_RELATIVE_TOLERANCE`] times the largest dropped), and whether `A` had full rank.
     pub fn solve(&self, b: &Vector6<f64>) -> Result<(Vector6<f64>, bool), Error> {
         check_solve_input(b)?;
-        if let Some(l) = &self.cholesky {
-            let x = cholesky_solve(l, b);
-            if x.iter().all(|v| v.is_finite()) {
-                return Ok((x, true));
+        let matrix = match &self.factor {
+            Factor::Ldl(ldl) => {
+                let x = ldl.solve(b);
+                if x.iter().all(|v| v.is_finite()) {
+                    return Ok((x, true));
+                }
+                // Overflow in the substitutions (never seen): the pseudo-inverse of L D Lᵀ.
+                ldl.matrix()
             }
-        }
-        let eig = SymmetricEigen::new(self.matrix);
+            Factor::Matrix(m) => *m,
+        };
+        let eig = SymmetricEigen::new(matrix);
         let max_ev = eig.eigenvalues.iter().fold(0.0_f64, |m, v| m.max(*v));
         let floor = max_ev * PINV_RELATIVE_TOLERANCE;
         let coords = eig.eigenvectors.transpose() * b;
@@ -378,25 +416,30 @@ mod tests {
     }
 
     #[test]
-    fn hand_written_cholesky_solves_like_the_eigen_pseudo_inverse() {
-        // A well-conditioned SPD matrix: the Cholesky path against the eigen path of the same
-        // factor (forced by an all-but-singular copy) and against A x = b.
+    fn hand_written_ldl_factors_and_solves_like_the_eigen_pseudo_inverse() {
+        // A well-conditioned SPD matrix: the L D Lᵀ path against the eigen path of the same
+        // matrix, against A x = b, and L D Lᵀ against A.
         let m = nalgebra::Matrix6::from_fn(|r, c| ((r * 7 + c * 3) % 11) as f64 * 0.1 - 0.4);
         let a = m * m.transpose() + Matrix6::identity() * 0.5;
         let b = Vector6::new(1.0, -2.0, 0.5, 3.0, -1.0, 0.25);
         let f = SymmetricFactor::new(&a).unwrap();
-        assert!(f.cholesky.is_some());
+        let Factor::Ldl(ldl) = f.factor.clone() else {
+            panic!("not factorised")
+        };
         let (x, full) = f.solve(&b).unwrap();
         assert!(full);
         let eig = SymmetricFactor {
-            matrix: a,
-            cholesky: None,
+            factor: Factor::Matrix(a),
         };
         let (y, _) = eig.solve(&b).unwrap();
         assert!((x - y).norm() < 1e-12 * y.norm());
         assert!((a * x - b).norm() < 1e-12);
-        let l = f.cholesky.unwrap();
-        let l = nalgebra::Matrix6::from_fn(|r, c| if c <= r { l[r * 6 + c] } else { 0.0 });
-        assert!((l * l.transpose() - a).norm() < 1e-13 * a.norm());
+        assert!((ldl.matrix() - a).norm() < 1e-13 * a.norm());
+        let (z, _) = SymmetricFactor {
+            factor: Factor::Matrix(ldl.matrix()),
+        }
+        .solve(&b)
+        .unwrap();
+        assert!((z - x).norm() < 1e-11 * x.norm());
     }
 }

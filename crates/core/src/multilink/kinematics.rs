@@ -311,8 +311,16 @@ impl<const N: usize> Kinematics<N> {
         }
         let mut mass_moment = self.fixed_mass_moment;
         let mut second_moment = self.fixed_second_moment;
-        let mut poses: [Option<GimbalPose>; N] = [const { None }; N];
-        for (i, slot) in poses.iter_mut().enumerate() {
+        let rb = self.cog_rotation_in_root;
+        let rbt = rb.transpose();
+        let same_axes = self.cog_axes_are_root;
+        // Root axes → CoG axes (nothing to do when they are the same axes).
+        let v = |x: Vector3<f64>| if same_axes { x } else { rbt * x };
+        let m = |x: Matrix3<f64>| if same_axes { x } else { rbt * x };
+        // Everything but p_Fi (and v_i) is independent of the CoG: written in the first pass,
+        // which also sums the mass moments; p_Fi follows once the CoG is known.
+        let mut rotor_origins = [Vector3::zeros(); N];
+        for (i, origin_slot) in rotor_origins.iter_mut().enumerate() {
             let (Some(tr), Some(link)) = (trig.get(i), params.links.get(i)) else {
                 continue;
             };
@@ -322,29 +330,38 @@ impl<const N: usize> Kinematics<N> {
             let g = &link.gimbal;
             mass_moment +=
                 pose.roll_cog * g.roll_module.mass + pose.pitch_cog * g.pitch_module.mass;
-            *slot = Some(pose);
-            if !with_inertia {
-                continue;
+            if with_inertia {
+                second_moment += pose.roll_rotation
+                    * g.roll_module.inertia_matrix()
+                    * pose.roll_rotation.transpose()
+                    + point_inertia(g.roll_module.mass, &pose.roll_cog)
+                    + pose.rotor_rotation
+                        * g.pitch_module.inertia_matrix()
+                        * pose.rotor_rotation.transpose()
+                    + point_inertia(g.pitch_module.mass, &pose.pitch_cog);
             }
-            let Some(pose) = slot.as_ref() else {
-                continue;
-            };
-            second_moment += pose.roll_rotation
-                * g.roll_module.inertia_matrix()
-                * pose.roll_rotation.transpose()
-                + point_inertia(g.roll_module.mass, &pose.roll_cog)
-                + pose.rotor_rotation
-                    * g.pitch_module.inertia_matrix()
-                    * pose.rotor_rotation.transpose()
-                + point_inertia(g.pitch_module.mass, &pose.pitch_cog);
+            *origin_slot = pose.rotor_origin;
+            let u = v(pose.rotor_rotation.column(2).into_owned());
+            let a = pose.roll_axis;
+            let b = pose.pitch_axis;
+            let d_roll_cog = a.cross(&(pose.roll_cog - pose.roll_origin));
+            let d_pitch_cog_phi = a.cross(&(pose.pitch_cog - pose.roll_origin));
+            let d_pitch_cog_theta = b.cross(&(pose.pitch_cog - pose.rotor_origin));
+            let d_cog_phi = (d_roll_cog * g.roll_module.mass
+                + d_pitch_cog_phi * g.pitch_module.mass)
+                / total_mass;
+            let d_cog_theta = d_pitch_cog_theta * (g.pitch_module.mass / total_mass);
+            let d_rotor_phi = a.cross(&(pose.rotor_origin - pose.roll_origin));
+            set(&mut self.gimbal_rotations, i, m(pose.roll_rotation));
+            set(&mut self.rotor_rotations, i, m(pose.rotor_rotation));
+            set(&mut self.thrust_directions, i, u);
+            set(&mut self.roll_axes, i, v(a));
+            set(&mut self.pitch_axes, i, v(b));
+            set(&mut self.d_cog_d_phi, i, v(d_cog_phi));
+            set(&mut self.d_cog_d_theta, i, v(d_cog_theta));
+            set(&mut self.d_rotor_d_phi, i, v(d_rotor_phi));
         }
         let cog = mass_moment / total_mass;
-        let rb = self.cog_rotation_in_root;
-        let rbt = rb.transpose();
-        let same_axes = self.cog_axes_are_root;
-        // Root axes → CoG axes (nothing to do when they are the same axes).
-        let v = |x: Vector3<f64>| if same_axes { x } else { rbt * x };
-        let m = |x: Matrix3<f64>| if same_axes { x } else { rbt * x };
         self.cog_in_root = cog;
         if with_inertia {
             let inertia_root = second_moment - point_inertia(total_mass, &cog);
@@ -364,33 +381,15 @@ impl<const N: usize> Kinematics<N> {
         {
             *o = v(ol - cog);
         }
-        for (i, pose) in poses.iter().enumerate() {
-            let (Some(pose), Some(link)) = (pose, params.links.get(i)) else {
-                continue;
-            };
-            let g = &link.gimbal;
-            let u = v(pose.rotor_rotation.column(2).into_owned());
-            let p = v(pose.rotor_origin - cog);
-            let a = pose.roll_axis;
-            let b = pose.pitch_axis;
-            let d_roll_cog = a.cross(&(pose.roll_cog - pose.roll_origin));
-            let d_pitch_cog_phi = a.cross(&(pose.pitch_cog - pose.roll_origin));
-            let d_pitch_cog_theta = b.cross(&(pose.pitch_cog - pose.rotor_origin));
-            let d_cog_phi = (d_roll_cog * g.roll_module.mass
-                + d_pitch_cog_phi * g.pitch_module.mass)
-                / total_mass;
-            let d_cog_theta = d_pitch_cog_theta * (g.pitch_module.mass / total_mass);
-            let d_rotor_phi = a.cross(&(pose.rotor_origin - pose.roll_origin));
-            set(&mut self.gimbal_rotations, i, m(pose.roll_rotation));
-            set(&mut self.rotor_rotations, i, m(pose.rotor_rotation));
-            set(&mut self.rotor_positions, i, p);
-            set(&mut self.thrust_directions, i, u);
-            set(&mut self.thrust_torques, i, p.cross(&u));
-            set(&mut self.roll_axes, i, v(a));
-            set(&mut self.pitch_axes, i, v(b));
-            set(&mut self.d_cog_d_phi, i, v(d_cog_phi));
-            set(&mut self.d_cog_d_theta, i, v(d_cog_theta));
-            set(&mut self.d_rotor_d_phi, i, v(d_rotor_phi));
+        for ((p_slot, t_slot), (origin, u)) in self
+            .rotor_positions
+            .iter_mut()
+            .zip(self.thrust_torques.iter_mut())
+            .zip(rotor_origins.iter().zip(self.thrust_directions.iter()))
+        {
+            let p = v(origin - cog);
+            *p_slot = p;
+            *t_slot = p.cross(u);
         }
         if !self.inertia.iter().all(|v| v.is_finite()) || !cog.iter().all(|v| v.is_finite()) {
             return Err(Error::NumericalFailure {
