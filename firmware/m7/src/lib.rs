@@ -143,6 +143,11 @@ impl Runner {
         })
     }
 
+    /// The case's controller (e.g. to change allocator settings between steps).
+    pub fn controller_mut(&mut self) -> &mut FlightController<N> {
+        &mut self.controller
+    }
+
     /// Steps taken so far.
     pub fn steps(&self) -> u64 {
         self.k

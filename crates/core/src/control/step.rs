@@ -179,6 +179,11 @@ impl<const N: usize> FlightController<N> {
         self.method
     }
 
+    /// The allocator, e.g. to change its settings (`allocator_mut().config`) between steps.
+    pub fn allocator_mut(&mut self) -> &mut Allocator<N> {
+        &mut self.allocator
+    }
+
     /// Resets integrators, warm start and hysteresis.
     pub fn reset(&mut self) {
         self.pose.reset();

@@ -520,3 +520,61 @@ fn the_avoidance_offset_ramps_in_at_its_rate_and_holds() {
         "offset {previous}"
     );
 }
+
+/// The warm start (`AllocatorConfig::warm_start`, default on): along slowly varying wrenches
+/// (5e-4 relative per step, as between control cycles) on random poses, every warm-started
+/// allocation meets the same tolerances as the cold start (final residual ≤ 1e-6 when
+/// converged) and lies within 1e-4 N / rad of the cold start computed from the same state
+/// (the documented tolerance: docs/src/firmware.md measures ≤ 7.3e-5), while taking fewer
+/// iterations in total.
+#[test]
+fn warm_start_meets_the_tolerances_and_stays_near_the_cold_start() {
+    let model = RobotModel::new(DRAGON_QUAD).unwrap();
+    let mut rng = Rng(41);
+    let (mut warm_iterations, mut cold_iterations, mut compared) = (0, 0, 0);
+    for _ in 0..20 {
+        let q = random_joints(&mut rng, model.params(), 0.1);
+        let w0 = hover_wrench(&model, &mut rng, 0.3);
+        let drift = Vector6::new(1.0, -0.5, 0.3, 0.02, -0.01, 0.015) * (5e-4 * w0.norm() / 1.2);
+        let mut allocator = Allocator::new(AllocatorConfig::default());
+        let mut command = Command::default();
+        for k in 0..30 {
+            let kin = model.kinematics(&q, &command.phi, &command.theta).unwrap();
+            let request = AllocationRequest::wrench(w0 + drift * k as f64);
+            let mut cold = allocator;
+            cold.config.warm_start = false;
+            let mut cold_command = Command::default();
+            let cold_report = cold
+                .allocate(&model, &kin, &request, &mut cold_command)
+                .unwrap();
+            let report = allocator
+                .allocate(&model, &kin, &request, &mut command)
+                .unwrap();
+            if report.status != AllocationStatus::Converged
+                || cold_report.status != AllocationStatus::Converged
+            {
+                continue;
+            }
+            assert!(report.residual <= 1e-6, "residual {}", report.residual);
+            for i in 0..4 {
+                for (a, b) in [
+                    (command.lambda[i], cold_command.lambda[i]),
+                    (command.phi[i], cold_command.phi[i]),
+                    (command.theta[i], cold_command.theta[i]),
+                ] {
+                    assert!((a - b).abs() <= 1e-4, "step {k} rotor {i}: {a} vs {b}");
+                }
+            }
+            if k > 0 {
+                warm_iterations += report.iterations;
+                cold_iterations += cold_report.iterations;
+            }
+            compared += 1;
+        }
+    }
+    assert!(compared > 300, "{compared}");
+    assert!(
+        warm_iterations < cold_iterations,
+        "{warm_iterations} vs {cold_iterations}"
+    );
+}

@@ -27,7 +27,7 @@ use crate::multilink::kinematics::Kinematics;
 use crate::multilink::model::RobotModel;
 use crate::multilink::wrench::{achieved_wrench, stack};
 use crate::Error;
-use solver::{solve_min_norm, RotorFreedom, SolveInfo, SolveSettings};
+use solver::{solve_min_norm_from, RotorFreedom, SolveInfo, SolveSettings};
 
 /// Which allocation to run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -78,6 +78,19 @@ pub struct AllocatorConfig {
     /// Hysteresis: once engaged, avoidance stays on until τ'_min without it exceeds
     /// `tau_min_threshold · (1 + hysteresis)`, default 0.2.
     pub hysteresis: f64,
+    /// Warm start of the Gauss–Newton iterations ([`AllocationMethod::TwoStage`] and
+    /// [`AllocationMethod::Conventional`]; the paper's literal iterations always start from
+    /// the closed form): each stage starts from the previous cycle's converged vectored forces
+    /// instead of the closed form of eq. 50 / 65 when its wrench changed by at most
+    /// `warm_start_max_change`. Default **true**. The result meets the same tolerances
+    /// (`solve`), but is not the cold start's to the last digit: λ, φ, θ differ from it by up
+    /// to ≈ 1e-7 N / rad on the firmware cases (docs/src/firmware.md, "Warm start").
+    pub warm_start: bool,
+    /// Largest relative change of a stage's desired wrench, `‖w − w_prev‖ / max(‖w_prev‖, 1)`,
+    /// for which that stage (and the singularity avoidance's re-solve with the same roll
+    /// offset) is warm-started, default 2e-3: on the firmware's cases a change of 1.5e-3 still
+    /// saves an iteration, at 3.6e-3 the warm start needed one more than the closed form.
+    pub warm_start_max_change: f64,
 }
 
 impl Default for AllocatorConfig {
@@ -97,6 +110,8 @@ impl Default for AllocatorConfig {
             roll_offset_attempts: 3,
             roll_offset_rate: 0.02,
             hysteresis: 0.2,
+            warm_start: true,
+            warm_start_max_change: 2e-3,
         }
     }
 }
@@ -229,7 +244,29 @@ pub struct Allocator<const N: usize> {
     /// Settings.
     pub config: AllocatorConfig,
     warm_start: Option<([f64; N], [f64; N])>,
+    warm_forces: Option<WarmForces<N>>,
     avoidance: singularity::AvoidanceState,
+}
+
+/// The last converged cycle's stage wrenches and vectored forces (link frames), from which
+/// the next cycle's stages start ([`AllocatorConfig::warm_start`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct WarmForces<const N: usize> {
+    stage1_target: Vector6<f64>,
+    stage1: [Vector3<f64>; N],
+    full: Vector6<f64>,
+    stage2: [Vector3<f64>; N],
+    /// The singularity avoidance's converged re-solves (roll offset, forces).
+    avoided: [Option<(f64, [Vector3<f64>; N])>; AVOIDANCE_WARM_SLOTS],
+}
+
+/// Re-solves of the singularity avoidance kept for the warm start: the Δφ, 2Δφ, 3Δφ of the
+/// default three attempts and the rate-limited offset.
+const AVOIDANCE_WARM_SLOTS: usize = 4;
+
+/// Whether a stage whose wrench moved from `previous` to `now` is warm-started.
+fn small_change(now: &Vector6<f64>, previous: &Vector6<f64>, max_change: f64) -> bool {
+    crate::math::norm(&(now - previous)) <= max_change * crate::math::norm(previous).max(1.0)
 }
 
 impl<const N: usize> Allocator<N> {
@@ -238,6 +275,7 @@ impl<const N: usize> Allocator<N> {
         Self {
             config,
             warm_start: None,
+            warm_forces: None,
             avoidance: singularity::AvoidanceState::default(),
         }
     }
@@ -245,6 +283,7 @@ impl<const N: usize> Allocator<N> {
     /// Forgets the warm start and the hysteresis state.
     pub fn reset(&mut self) {
         self.warm_start = None;
+        self.warm_forces = None;
         self.avoidance = singularity::AvoidanceState::default();
     }
 
@@ -311,6 +350,22 @@ impl<const N: usize> Allocator<N> {
         } else {
             request.truncated
         };
+        // Warm start: only from a converged cycle, only for stages whose wrench moved little.
+        let warm = if self.config.warm_start && method != AllocationMethod::Paper {
+            self.warm_forces.take()
+        } else {
+            self.warm_forces = None;
+            None
+        };
+        let max_change = self.config.warm_start_max_change;
+        let start1 = warm
+            .as_ref()
+            .filter(|w| small_change(&stage1_target, &w.stage1_target, max_change))
+            .map(|w| w.stage1);
+        let start2 = warm
+            .as_ref()
+            .filter(|w| small_change(&request.full, &w.full, max_change))
+            .map(|w| w.stage2);
         // Stage 1 (or the single stage).
         let mut forces = [Vector3::zeros(); N];
         let free = [RotorFreedom::Free; N];
@@ -327,7 +382,9 @@ impl<const N: usize> Allocator<N> {
             &free,
             &settings,
             &mut forces,
+            start1.as_ref(),
         )?;
+        let stage1_free_forces = forces;
         probe(StageMark::Stage1);
         // Only `engaged` and `roll_offset` of the outcome enter the report (its τ'_min is
         // recomputed for the final command), so no τ'_min is computed when avoidance is off.
@@ -336,6 +393,7 @@ impl<const N: usize> Allocator<N> {
             roll_offset: 0.0,
             tau_min_fixed_phi: f64::NAN,
         };
+        let mut avoided = [None; AVOIDANCE_WARM_SLOTS];
         if method != AllocationMethod::Conventional && self.config.singularity_avoidance {
             singularity = singularity::avoid(
                 &self.config,
@@ -348,6 +406,11 @@ impl<const N: usize> Allocator<N> {
                 &mut forces,
                 &mut stage1,
                 &mut self.avoidance,
+                match (&warm, start1.is_some()) {
+                    (Some(w), true) => &w.avoided,
+                    _ => &[None; AVOIDANCE_WARM_SLOTS],
+                },
+                &mut avoided,
             )?;
         }
         probe(StageMark::SingularityAvoidance);
@@ -357,6 +420,7 @@ impl<const N: usize> Allocator<N> {
         let stage1_kin = self.config.large_thrust_avoidance.then(|| *work);
         let truncated_residual = stage1.residual;
         let mut stage2 = stage1;
+        let mut stage2_forces = forces;
         let mut sr_damping = None;
         if method != AllocationMethod::Conventional {
             // Stage 2: φ fixed at the stage-1 result (eq. 62–69).
@@ -382,7 +446,9 @@ impl<const N: usize> Allocator<N> {
                 &fixed,
                 &settings,
                 &mut forces,
+                start2.as_ref(),
             )?;
+            stage2_forces = forces;
             if self.config.large_thrust_avoidance {
                 let gap = max_gap(&thrusts_of(&forces), &stage1_lambda);
                 if let (true, Some(k)) = (gap > self.config.thrust_gap_threshold, stage1_kin) {
@@ -456,6 +522,15 @@ impl<const N: usize> Allocator<N> {
         command.phi = phi;
         command.theta = theta;
         self.warm_start = Some((phi, theta));
+        if status == AllocationStatus::Converged {
+            self.warm_forces = Some(WarmForces {
+                stage1_target,
+                stage1: stage1_free_forces,
+                full: request.full,
+                stage2: stage2_forces,
+                avoided,
+            });
+        }
         let feasibility_now =
             singularity::fixed_phi_feasibility(work, &singularity::up_of(&request.truncated));
         probe(StageMark::Output);
@@ -503,13 +578,14 @@ fn run_stage<const N: usize>(
     freedom: &[RotorFreedom; N],
     settings: &SolveSettings,
     forces: &mut [Vector3<f64>; N],
+    start: Option<&[Vector3<f64>; N]>,
 ) -> Result<SolveInfo, Error> {
     let literal = method == AllocationMethod::Paper;
     let first = SolveSettings {
         max_iterations: if literal { 1 } else { settings.max_iterations },
         ..*settings
     };
-    let info = solve_min_norm(
+    let info = solve_min_norm_from(
         params,
         work,
         target.wrench,
@@ -519,6 +595,7 @@ fn run_stage<const N: usize>(
         freedom,
         &first,
         forces,
+        if literal { None } else { start },
     )?;
     if !literal {
         return Ok(info);

@@ -10,7 +10,7 @@
 
 use nalgebra::{Vector3, Vector6};
 
-use super::solver::{solve_min_norm, RotorFreedom, SolveInfo};
+use super::solver::{solve_min_norm_from, RotorFreedom, SolveInfo};
 use super::AllocatorConfig;
 use crate::multilink::feasibility::{f_min_fixed_phi_with_up, tau_min_fixed_phi};
 use crate::multilink::kinematics::Kinematics;
@@ -74,6 +74,11 @@ pub struct AvoidanceState {
 
 /// Runs the avoidance after stage 1 (`kin`, `forces`, `stage1` hold the stage-1 result and are
 /// replaced when φ is moved). `state` is kept by the allocator between cycles.
+///
+/// Warm start ([`super::AllocatorConfig::warm_start`]): a re-solve whose roll offset is bit for
+/// bit that of an entry `(offset, forces)` of `warm` starts from those forces instead of the
+/// closed form; every converged re-solve of this call is written to `record` (first free
+/// slots, the rest `None`) for the next cycle.
 #[allow(clippy::too_many_arguments)]
 pub fn avoid<const N: usize>(
     config: &AllocatorConfig,
@@ -86,7 +91,21 @@ pub fn avoid<const N: usize>(
     forces: &mut [Vector3<f64>; N],
     stage1: &mut SolveInfo,
     state: &mut AvoidanceState,
+    warm: &[Option<(f64, [Vector3<f64>; N])>],
+    record: &mut [Option<(f64, [Vector3<f64>; N])>],
 ) -> Result<SingularityOutcome, Error> {
+    for slot in record.iter_mut() {
+        *slot = None;
+    }
+    let mut recorded = 0;
+    let mut keep = |attempt: &Attempt<N>| {
+        if attempt.4.converged {
+            if let Some(slot) = record.get_mut(recorded) {
+                *slot = Some((attempt.0, attempt.3));
+                recorded += 1;
+            }
+        }
+    };
     let up = up_of(target);
     let (f0, t0) = fixed_phi_feasibility(kin, &up);
     let margin = if state.engaged {
@@ -121,7 +140,12 @@ pub fn avoid<const N: usize>(
             *r -= normal * normal.dot(r);
         }
         let mut trial_forces = *forces;
-        let info = solve_min_norm(
+        let start = warm
+            .iter()
+            .flatten()
+            .find(|(o, _)| o.to_bits() == offset.to_bits())
+            .map(|(_, f)| f);
+        let info = solve_min_norm_from(
             params,
             &mut trial_kin,
             target,
@@ -131,6 +155,7 @@ pub fn avoid<const N: usize>(
             &freedom,
             &config.solve,
             &mut trial_forces,
+            start,
         )?;
         let (f1, t1) = fixed_phi_feasibility(&trial_kin, &up);
         Ok((offset, t1, trial_kin, trial_forces, info, f1))
@@ -151,6 +176,7 @@ pub fn avoid<const N: usize>(
         };
         for attempt in 1..=config.roll_offset_attempts.max(1) {
             let trial = solve_with(sign * config.roll_offset * attempt as f64)?;
+            keep(&trial);
             let (f1, t1) = (trial.5, trial.1);
             let better = wanted.as_ref().is_none_or(|b| trial.1 > b.1);
             let done = t1 >= config.tau_min_threshold && f1 >= config.f_min_threshold;
@@ -176,7 +202,11 @@ pub fn avoid<const N: usize>(
     }
     let chosen = match wanted {
         Some(w) if (w.0 - state.applied_offset).abs() < 1e-12 => w,
-        _ => solve_with(state.applied_offset)?,
+        _ => {
+            let trial = solve_with(state.applied_offset)?;
+            keep(&trial);
+            trial
+        }
     };
     let (offset, t1, k, f, info, _) = chosen;
     *kin = k;

@@ -413,21 +413,69 @@ pub fn solve_min_norm<const N: usize>(
     settings: &SolveSettings,
     forces: &mut [Vector3<f64>; N],
 ) -> Result<SolveInfo, Error> {
+    solve_min_norm_from(
+        params,
+        kin,
+        target,
+        external_force,
+        cog_reference,
+        reference,
+        freedom,
+        settings,
+        forces,
+        None,
+    )
+}
+
+/// [`solve_min_norm`], started from the vectored forces `start` (e.g. the previous cycle's
+/// solution: a warm start) instead of the closed form of eq. 50 / eq. 65 when `start` is
+/// `Some`. For a rotor with a fixed roll the start force is first projected into its roll plane.
+/// The iteration and its stopping test are the same, so the result meets the same tolerances
+/// (‖ε‖, KKT); it differs from the cold start's by at most about those tolerances (both lie
+/// within them of the same constrained minimum).
+#[allow(clippy::too_many_arguments)]
+pub fn solve_min_norm_from<const N: usize>(
+    params: &RobotParams<N>,
+    kin: &mut Kinematics<N>,
+    target: &Vector6<f64>,
+    external_force: &Vector3<f64>,
+    cog_reference: &Vector3<f64>,
+    reference: &[Vector3<f64>; N],
+    freedom: &[RotorFreedom; N],
+    settings: &SolveSettings,
+    forces: &mut [Vector3<f64>; N],
+    start: Option<&[Vector3<f64>; N]>,
+) -> Result<SolveInfo, Error> {
     let freedom = &Dof::all(freedom);
-    // Closed form at the incoming geometry (eq. 50 / eq. 65).
-    let blocks = geometric_blocks_of(kin, freedom).ok_or(Error::NumericalFailure {
-        what: "allocation blocks",
-    })?;
-    let w0 = target_at(kin, target, external_force, cog_reference);
-    // With F = F_ref as the linearisation point, the step gives F_ref + Q̃ᵀ(Q̃Q̃ᵀ)⁻¹(w − Q̃F_ref).
-    let mut start_residual = w0;
-    for (b, r) in blocks.iter().zip(reference.iter()) {
-        start_residual -= b * r;
-    }
-    *forces = *reference;
-    let factor = SymmetricFactor::new(&gram_of(&blocks))?;
-    let mut rank_deficient = !min_norm_step(&factor, &blocks, forces, reference, &start_residual)?;
-    let mut lambda = apply(params, kin, forces, freedom)?;
+    let mut rank_deficient = false;
+    let mut lambda = if let Some(start) = start {
+        for ((f, s), dof) in forces.iter_mut().zip(start.iter()).zip(freedom.iter()) {
+            *f = match *dof {
+                Dof::Free => *s,
+                Dof::FixedRoll { sin, cos, .. } => {
+                    let n = Vector3::new(0.0, cos, sin);
+                    s - n * n.dot(s)
+                }
+            };
+        }
+        apply(params, kin, forces, freedom)?
+    } else {
+        // Closed form at the incoming geometry (eq. 50 / eq. 65).
+        let blocks = geometric_blocks_of(kin, freedom).ok_or(Error::NumericalFailure {
+            what: "allocation blocks",
+        })?;
+        let w0 = target_at(kin, target, external_force, cog_reference);
+        // With F = F_ref as the linearisation point, the step gives
+        // F_ref + Q̃ᵀ(Q̃Q̃ᵀ)⁻¹(w − Q̃F_ref).
+        let mut start_residual = w0;
+        for (b, r) in blocks.iter().zip(reference.iter()) {
+            start_residual -= b * r;
+        }
+        *forces = *reference;
+        let factor = SymmetricFactor::new(&gram_of(&blocks))?;
+        rank_deficient = !min_norm_step(&factor, &blocks, forces, reference, &start_residual)?;
+        apply(params, kin, forces, freedom)?
+    };
     let mut info = SolveInfo {
         iterations: 1,
         residual: f64::INFINITY,
