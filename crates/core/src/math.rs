@@ -197,7 +197,8 @@ fn ldl_6x6(a: &Matrix6<f64>, floor: f64) -> Option<Ldl> {
             *wk = ljk * dk;
             dj -= ljk * *wk;
         }
-        if !(dj > floor) {
+        // Not above the floor, or NaN.
+        if dj <= floor || dj.is_nan() {
             return None;
         }
         if let Some(slot) = d.get_mut(j) {

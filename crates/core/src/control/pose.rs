@@ -506,7 +506,7 @@ fn check_rotation(what: &'static str, m: &Matrix3<f64>) -> Result<(), Error> {
 /// Checks the inertia tensor is finite, symmetric and positive definite.
 fn check_inertia(inertia: &Matrix3<f64>) -> Result<(), Error> {
     check_finite("inertia I_Σ", inertia.as_slice())?;
-    let scale = crate::math::norm(&inertia);
+    let scale = crate::math::norm(inertia);
     let asymmetry = crate::math::norm(&(inertia - inertia.transpose()));
     if asymmetry.is_nan() || asymmetry > INERTIA_SYMMETRY_TOLERANCE * scale {
         return Err(Error::InvalidParameter {

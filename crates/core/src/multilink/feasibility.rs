@@ -228,7 +228,7 @@ where
     F: Fn(usize) -> Option<Vector2<f64>>,
 {
     let Some((max_norm, sum_norm)) =
-        norms_by(count, &generator, |g: &Vector2<f64>| crate::math::norm(&g))
+        norms_by(count, &generator, |g: &Vector2<f64>| crate::math::norm(g))
     else {
         return (0.0, None);
     };
@@ -262,7 +262,7 @@ where
     F: Fn(usize) -> Option<Vector3<f64>>,
 {
     let Some((max_norm, sum_norm)) =
-        norms_by(count, &generator, |g: &Vector3<f64>| crate::math::norm(&g))
+        norms_by(count, &generator, |g: &Vector3<f64>| crate::math::norm(g))
     else {
         return (0.0, None);
     };
@@ -465,7 +465,7 @@ pub fn f_min_fixed_phi_thrust_projection<const N: usize>(
 
 fn unit_up(up: &Vector3<f64>) -> Result<Vector3<f64>, Error> {
     crate::error::check_finite("up direction", up.as_slice())?;
-    let len = crate::math::norm(&up);
+    let len = crate::math::norm(up);
     if !(len.is_finite() && len > 0.0) {
         return Err(Error::InvalidParameter {
             what: "up direction must be non-zero",

@@ -75,14 +75,14 @@ pub fn fixed_roll_block<const N: usize>(kin: &Kinematics<N>, i: usize) -> Option
 /// `{G_i}f̃ → (λ, θ)` of eq. 66–67: `λ = ‖f̃‖`, `θ = atan2(f̃_x, f̃_z)`.
 pub fn roll_plane_force_to_thrust(force: &nalgebra::Vector2<f64>) -> (f64, f64) {
     (
-        crate::math::norm(&force),
+        crate::math::norm(force),
         crate::math::atan2(force.x, force.y),
     )
 }
 
 /// `{L_i}f → (λ, φ, θ)` of eq. 51–53.
 pub fn vectored_force_to_thrust(f: &Vector3<f64>) -> (f64, f64, f64) {
-    let lambda = crate::math::norm(&f);
+    let lambda = crate::math::norm(f);
     let phi = crate::math::atan2(-f.y, f.z);
     let (s, c) = crate::math::libm_sincos(phi);
     let theta = crate::math::atan2(f.x, -f.y * s + f.z * c);

@@ -257,7 +257,7 @@ struct WarmForces<const N: usize> {
     full: Vector6<f64>,
     stage2: [Vector3<f64>; N],
     /// The singularity avoidance's converged re-solves (roll offset, forces).
-    avoided: [Option<(f64, [Vector3<f64>; N])>; AVOIDANCE_WARM_SLOTS],
+    avoided: [Option<singularity::WarmResolve<N>>; AVOIDANCE_WARM_SLOTS],
 }
 
 /// Re-solves of the singularity avoidance kept for the warm start: the Δφ, 2Δφ, 3Δφ of the
@@ -417,7 +417,7 @@ impl<const N: usize> Allocator<N> {
         let stage1_lambda = thrusts_of(&forces);
         let stage1_forces = forces;
         // Only Alg. 1 goes back to the stage-1 pose: copy it only when Alg. 1 can run.
-        let stage1_kin = self.config.large_thrust_avoidance.then(|| *work);
+        let stage1_kin = self.config.large_thrust_avoidance.then_some(*work);
         let truncated_residual = stage1.residual;
         let mut stage2 = stage1;
         let mut stage2_forces = forces;
@@ -570,6 +570,7 @@ struct StageTarget<'a, const N: usize> {
 /// One stage: the constrained minimum ([`solve_min_norm`]), or for [`AllocationMethod::Paper`]
 /// the closed form (eq. 50 / 65) followed by the literal Newton iteration (eq. 60–61 / 62–63;
 /// φ varies only where `freedom` leaves it free).
+#[allow(clippy::too_many_arguments)]
 fn run_stage<const N: usize>(
     method: AllocationMethod,
     params: &crate::multilink::params::RobotParams<N>,
@@ -628,7 +629,7 @@ fn same_bits<const N: usize>(a: &[f64; N], b: &[f64; N]) -> bool {
 pub fn thrusts_of<const N: usize>(forces: &[Vector3<f64>; N]) -> [f64; N] {
     let mut out = [0.0; N];
     for (slot, f) in out.iter_mut().zip(forces.iter()) {
-        *slot = crate::math::norm(&f);
+        *slot = crate::math::norm(f);
     }
     out
 }

@@ -39,6 +39,10 @@ impl SingularityOutcome {
     }
 }
 
+/// A converged re-solve of the avoidance kept for the next cycle's warm start: the pivot's
+/// roll offset \[rad\] and the vectored forces (link frames \[N\]).
+pub type WarmResolve<const N: usize> = (f64, [Vector3<f64>; N]);
+
 /// One tried roll offset: (offset, τ'_min, kinematics, forces, stage-1 info, f'_min).
 type Attempt<const N: usize> = (f64, f64, Kinematics<N>, [Vector3<f64>; N], SolveInfo, f64);
 
@@ -91,8 +95,8 @@ pub fn avoid<const N: usize>(
     forces: &mut [Vector3<f64>; N],
     stage1: &mut SolveInfo,
     state: &mut AvoidanceState,
-    warm: &[Option<(f64, [Vector3<f64>; N])>],
-    record: &mut [Option<(f64, [Vector3<f64>; N])>],
+    warm: &[Option<WarmResolve<N>>],
+    record: &mut [Option<WarmResolve<N>>],
 ) -> Result<SingularityOutcome, Error> {
     for slot in record.iter_mut() {
         *slot = None;

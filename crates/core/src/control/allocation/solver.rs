@@ -112,7 +112,7 @@ fn rot_x_of(s: f64, c: f64) -> Matrix3<f64> {
 fn force_to_angles_trig(f: &Vector3<f64>, dof: &Dof) -> (f64, f64, f64, GimbalTrig) {
     match *dof {
         Dof::Free => {
-            let lambda = crate::math::norm(&f);
+            let lambda = crate::math::norm(f);
             let rho = crate::math::sqrt(f.y * f.y + f.z * f.z);
             if rho > 0.0 && rho.is_finite() && lambda.is_finite() {
                 let phi = crate::math::atan2(-f.y, f.z);
@@ -146,7 +146,7 @@ fn force_to_angles_trig(f: &Vector3<f64>, dof: &Dof) -> (f64, f64, f64, GimbalTr
                 sin_theta,
                 cos_theta,
             };
-            (crate::math::norm(&f), phi, theta, trig)
+            (crate::math::norm(f), phi, theta, trig)
         }
     }
 }
@@ -158,7 +158,7 @@ pub fn force_to_angles(f: &Vector3<f64>, freedom: RotorFreedom) -> (f64, f64, f6
         RotorFreedom::FixedRoll(phi) => {
             let in_roll = rot_x(phi).transpose() * f;
             (
-                crate::math::norm(&f),
+                crate::math::norm(f),
                 phi,
                 crate::math::atan2(in_roll.x, in_roll.z),
             )
@@ -268,7 +268,7 @@ fn exact_blocks<const N: usize>(
                 let r = rot_x_of(sin, cos);
                 let fr = r.transpose() * f;
                 let n2 = fr.x * fr.x + fr.z * fr.z;
-                let n = crate::math::norm(&f);
+                let n = crate::math::norm(f);
                 if !(n2 > 1e-18 && n > 1e-9) {
                     return None;
                 }
