@@ -83,8 +83,9 @@ pub struct AllocatorConfig {
     /// the closed form): each stage starts from the previous cycle's converged vectored forces
     /// instead of the closed form of eq. 50 / 65 when its wrench changed by at most
     /// `warm_start_max_change`. Default **true**. The result meets the same tolerances
-    /// (`solve`), but is not the cold start's to the last digit: λ, φ, θ differ from it by up
-    /// to ≈ 1e-7 N / rad on the firmware cases (docs/src/firmware.md, "Warm start").
+    /// (`solve`), but is not the cold start's to the last digit: λ, φ, θ differ from it by at
+    /// most 1e-4 N / rad (measured ≤ 7.3e-5 N, 2.3e-5 rad over the firmware cases and random
+    /// poses; docs/src/firmware.md, "Warm start: the tolerance decision").
     pub warm_start: bool,
     /// Largest relative change of a stage's desired wrench, `‖w − w_prev‖ / max(‖w_prev‖, 1)`,
     /// for which that stage (and the singularity avoidance's re-solve with the same roll
