@@ -2,7 +2,7 @@
 //! solve that falls back from Cholesky to an eigenvalue pseudo-inverse when the matrix is
 //! rank-deficient (STYLE: fallible maths copes with rank deficiency).
 
-use nalgebra::{Cholesky, Matrix3, Matrix6, SymmetricEigen, Vector3, Vector6};
+use nalgebra::{Matrix3, Matrix6, SymmetricEigen, Vector3, Vector6};
 
 use crate::Error;
 
@@ -79,10 +79,58 @@ pub fn atan2(y: f64, x: f64) -> f64 {
     RealField::atan2(y, x)
 }
 
-/// Square root through `libm` in `no_std`.
+/// Square root, within 1 ulp of the correctly rounded one and almost always equal to it (exact for
+/// perfect squares and powers of two).
+///
+/// `libm`'s `sqrt` (what nalgebra's `norm()` calls in `no_std`) works on the integer bits and
+/// costs about 84 instructions per call on the Cortex-M7, whose `vsqrt.f64` the core cannot reach
+/// without `unsafe`. Here: the exponent halved on the bits (relative error < 6.1 %), then four
+/// Newton steps `y ← (y + x/y)/2` (errors 1.9e-3, 1.7e-6, 1.5e-12, then round-off) and one
+/// correction with the exact residual, about 40 instructions. 0 (either sign), +∞ and NaN are returned as they are, negative numbers give NaN;
+/// subnormal inputs are scaled by 2¹⁰⁸ first.
 pub fn sqrt(x: f64) -> f64 {
-    use nalgebra::ComplexField;
-    ComplexField::sqrt(x)
+    if !(x > 0.0 && x < f64::INFINITY) {
+        // ±0, +∞, NaN as they are; x < 0 (including −∞) → NaN.
+        return if x == 0.0 || x == f64::INFINITY || x.is_nan() {
+            x
+        } else {
+            f64::NAN
+        };
+    }
+    // 2¹⁰⁸ and 2⁻⁵⁴: a subnormal x becomes normal, and √(x 2¹⁰⁸) = √x 2⁵⁴.
+    let (x, scale) = if x < f64::MIN_POSITIVE {
+        (
+            x * f64::from_bits(0x46B0_0000_0000_0000),
+            f64::from_bits(0x3C90_0000_0000_0000),
+        )
+    } else {
+        (x, 1.0)
+    };
+    let mut y = f64::from_bits((x.to_bits() >> 1) + 0x1FF8_0000_0000_0000);
+    for _ in 0..4 {
+        y = 0.5 * (y + x / y);
+    }
+    // One correction with the residual x − y² formed exactly (Dekker's product through
+    // Veltkamp's split of y into 26-bit halves): y + (x − y²)/(2y) is the correctly rounded
+    // root except in rare near-midpoint cases, where it is 1 ulp off.
+    let split = y * 134_217_729.0;
+    let hi = split - (split - y);
+    let lo = y - hi;
+    let p = y * y;
+    let p_err = ((hi * hi - p) + 2.0 * hi * lo) + lo * lo;
+    let residual = (x - p) - p_err;
+    (y + residual / (2.0 * y)) * scale
+}
+
+/// The Euclidean (Frobenius) norm of a vector or matrix through [`sqrt`]; nalgebra's `norm()`
+/// is the same `√(Σ mᵢ²)` through libm's square root.
+pub fn norm<R, C, S>(m: &nalgebra::Matrix<f64, R, C, S>) -> f64
+where
+    R: nalgebra::Dim,
+    C: nalgebra::Dim,
+    S: nalgebra::Storage<f64, R, C>,
+{
+    sqrt(m.norm_squared())
 }
 
 /// Relative eigenvalue floor below which [`solve_symmetric`] treats a direction as singular.
@@ -114,15 +162,111 @@ fn check_solve_input(v: &Vector6<f64>) -> Result<(), Error> {
 /// exactly what [`solve_symmetric`] gives for the same matrix and right-hand side.
 #[derive(Debug, Clone)]
 pub struct SymmetricFactor {
-    matrix: Matrix6<f64>,
-    /// The Cholesky factor when `matrix` is well conditioned (smallest pivot² > 1e-10 · scale).
-    cholesky: Option<Cholesky<f64, nalgebra::U6>>,
+    factor: Factor,
+}
+
+/// What [`SymmetricFactor`] keeps: the `L D Lᵀ` factors when the matrix is well conditioned
+/// (every pivot d_j > 1e-10 · scale; d_j is the square of the Cholesky pivot), otherwise the
+/// matrix itself for the eigenvalue pseudo-inverse.
+#[derive(Debug, Clone)]
+enum Factor {
+    Ldl(Ldl),
+    Matrix(Matrix6<f64>),
+}
+
+/// `A = L D Lᵀ` of a symmetric positive definite 6×6 matrix: the square-root-free form of the
+/// Cholesky factorisation (`L_chol = L √D`); rows of L, the diagonal of D.
+#[derive(Debug, Clone, Copy)]
+struct Ldl {
+    l: [[f64; 6]; 6],
+    d: [f64; 6],
+}
+
+/// The `L D Lᵀ` factors of the symmetric 6×6 `a` (lower triangle read), written out for 6×6:
+/// `d_j = a_jj − Σ_k<j L_jk² d_k`, `L_ij = (a_ij − Σ_k<j L_ik L_jk d_k) / d_j`. `None` as soon as a
+/// pivot d_j is not above `floor` (not positive definite, or nearly singular).
+fn ldl_6x6(a: &Matrix6<f64>, floor: f64) -> Option<Ldl> {
+    let mut l = [[0.0; 6]; 6];
+    let mut d = [0.0; 6];
+    for j in 0..6 {
+        let row_j = l.get(j).copied().unwrap_or([0.0; 6]);
+        // w_k = L_jk d_k for k < j.
+        let mut w = [0.0; 6];
+        let mut dj = a.get((j, j)).copied().unwrap_or(0.0);
+        for ((wk, ljk), dk) in w.iter_mut().zip(row_j.iter()).zip(d.iter()).take(j) {
+            *wk = ljk * dk;
+            dj -= ljk * *wk;
+        }
+        // Not above the floor, or NaN.
+        if dj <= floor || dj.is_nan() {
+            return None;
+        }
+        if let Some(slot) = d.get_mut(j) {
+            *slot = dj;
+        }
+        for (i, row_i) in l.iter_mut().enumerate().skip(j + 1) {
+            let mut v = a.get((i, j)).copied().unwrap_or(0.0);
+            for (lik, wk) in row_i.iter().zip(w.iter()).take(j) {
+                v -= lik * wk;
+            }
+            if let Some(slot) = row_i.get_mut(j) {
+                *slot = v / dj;
+            }
+        }
+    }
+    Some(Ldl { l, d })
+}
+
+impl Ldl {
+    /// `L D Lᵀ` (the factorised matrix up to round-off).
+    fn matrix(&self) -> Matrix6<f64> {
+        let l = Matrix6::from_fn(|r, c| match r.cmp(&c) {
+            core::cmp::Ordering::Greater => self
+                .l
+                .get(r)
+                .and_then(|row| row.get(c))
+                .copied()
+                .unwrap_or(0.0),
+            core::cmp::Ordering::Equal => 1.0,
+            core::cmp::Ordering::Less => 0.0,
+        });
+        l * Matrix6::from_diagonal(&Vector6::from(self.d)) * l.transpose()
+    }
+
+    /// Solves `L D Lᵀ x = b`: forward substitution, the diagonal, back substitution.
+    fn solve(&self, b: &Vector6<f64>) -> Vector6<f64> {
+        let mut y = [b.x, b.y, b.z, b.w, b.a, b.b];
+        for i in 1..6 {
+            let (done, rest) = y.split_at_mut(i);
+            let row = self.l.get(i).copied().unwrap_or([0.0; 6]);
+            let s: f64 = row.iter().zip(done.iter()).map(|(l, y)| l * y).sum();
+            if let Some(slot) = rest.first_mut() {
+                *slot -= s;
+            }
+        }
+        for (yi, di) in y.iter_mut().zip(self.d.iter()) {
+            *yi /= di;
+        }
+        for i in (0..5).rev() {
+            let (head, solved) = y.split_at_mut(i + 1);
+            let s: f64 = self
+                .l
+                .iter()
+                .skip(i + 1)
+                .zip(solved.iter())
+                .map(|(row, x)| row.get(i).copied().unwrap_or(0.0) * x)
+                .sum();
+            if let Some(slot) = head.last_mut() {
+                *slot -= s;
+            }
+        }
+        Vector6::from(y)
+    }
 }
 
 impl SymmetricFactor {
     /// Factorises `a`; errors if it is not finite or all zero.
     pub fn new(a: &Matrix6<f64>) -> Result<Self, Error> {
-        const D: usize = 6;
         if !a.iter().all(|v| v.is_finite()) {
             return Err(Error::NumericalFailure {
                 what: "symmetric solve input",
@@ -134,32 +278,30 @@ impl SymmetricFactor {
                 what: "Gram matrix (all zero)",
             });
         }
-        // Reject Cholesky on nearly singular matrices: check the smallest pivot.
-        let cholesky = Cholesky::new(*a).filter(|chol| {
-            let l = chol.l_dirty();
-            let min_pivot = (0..D).fold(f64::INFINITY, |m, i| {
-                let p = l.get((i, i)).copied().unwrap_or(0.0);
-                m.min(p * p)
-            });
-            min_pivot > scale * 1e-10
-        });
-        Ok(Self {
-            matrix: *a,
-            cholesky,
-        })
+        // Reject Cholesky on nearly singular matrices: every pivot² must exceed 1e-10 · scale.
+        let factor = match ldl_6x6(a, scale * 1e-10) {
+            Some(ldl) => Factor::Ldl(ldl),
+            None => Factor::Matrix(*a),
+        };
+        Ok(Self { factor })
     }
 
     /// `x` with `A x = b` (Cholesky) or the minimum-norm least-squares `x` (eigenvalues below
     /// [`PINV_RELATIVE_TOLERANCE`] times the largest dropped), and whether `A` had full rank.
     pub fn solve(&self, b: &Vector6<f64>) -> Result<(Vector6<f64>, bool), Error> {
         check_solve_input(b)?;
-        if let Some(chol) = &self.cholesky {
-            let x = chol.solve(b);
-            if x.iter().all(|v| v.is_finite()) {
-                return Ok((x, true));
+        let matrix = match &self.factor {
+            Factor::Ldl(ldl) => {
+                let x = ldl.solve(b);
+                if x.iter().all(|v| v.is_finite()) {
+                    return Ok((x, true));
+                }
+                // Overflow in the substitutions (never seen): the pseudo-inverse of L D Lᵀ.
+                ldl.matrix()
             }
-        }
-        let eig = SymmetricEigen::new(self.matrix);
+            Factor::Matrix(m) => *m,
+        };
+        let eig = SymmetricEigen::new(matrix);
         let max_ev = eig.eigenvalues.iter().fold(0.0_f64, |m, v| m.max(*v));
         let floor = max_ev * PINV_RELATIVE_TOLERANCE;
         let coords = eig.eigenvectors.transpose() * b;
@@ -236,5 +378,69 @@ mod tests {
         let (x, full) = solve_symmetric(&a, &b).unwrap();
         assert!(full);
         assert!((a * x - b).norm() < 1e-12);
+    }
+    #[test]
+    fn sqrt_is_within_one_ulp_of_libm_and_exact_on_perfect_squares() {
+        use nalgebra::ComplexField;
+        let ulps = |a: f64, b: f64| (a.to_bits() as i64 - b.to_bits() as i64).unsigned_abs();
+        // A deterministic spread over the whole positive range, subnormals included.
+        let mut state = 0x9E37_79B9_7F4A_7C15_u64;
+        let mut worst = 0;
+        let mut exact = 0usize;
+        let n = 200_000;
+        for _ in 0..n {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let x = f64::from_bits(state >> 1);
+            if !x.is_finite() {
+                continue;
+            }
+            let d = ulps(sqrt(x), ComplexField::sqrt(x));
+            worst = worst.max(d);
+            exact += usize::from(d == 0);
+        }
+        assert!(worst <= 1, "worst {worst} ulp");
+        assert!(exact > n * 999 / 1000, "{exact} of {n} correctly rounded");
+        for k in 0..=3000_u32 {
+            let r = f64::from(k) * 0.25;
+            assert_eq!(sqrt(r * r), r);
+        }
+        for e in -1074..1024 {
+            let x = 2f64.powi(e);
+            assert!(ulps(sqrt(x), ComplexField::sqrt(x)) == 0, "2^{e}");
+        }
+        assert_eq!(sqrt(0.0).to_bits(), 0.0f64.to_bits());
+        assert_eq!(sqrt(-0.0).to_bits(), (-0.0f64).to_bits());
+        assert_eq!(sqrt(f64::INFINITY), f64::INFINITY);
+        assert!(sqrt(-1.0).is_nan() && sqrt(f64::NAN).is_nan() && sqrt(f64::NEG_INFINITY).is_nan());
+    }
+
+    #[test]
+    fn hand_written_ldl_factors_and_solves_like_the_eigen_pseudo_inverse() {
+        // A well-conditioned SPD matrix: the L D Lᵀ path against the eigen path of the same
+        // matrix, against A x = b, and L D Lᵀ against A.
+        let m = nalgebra::Matrix6::from_fn(|r, c| ((r * 7 + c * 3) % 11) as f64 * 0.1 - 0.4);
+        let a = m * m.transpose() + Matrix6::identity() * 0.5;
+        let b = Vector6::new(1.0, -2.0, 0.5, 3.0, -1.0, 0.25);
+        let f = SymmetricFactor::new(&a).unwrap();
+        let Factor::Ldl(ldl) = f.factor.clone() else {
+            panic!("not factorised")
+        };
+        let (x, full) = f.solve(&b).unwrap();
+        assert!(full);
+        let eig = SymmetricFactor {
+            factor: Factor::Matrix(a),
+        };
+        let (y, _) = eig.solve(&b).unwrap();
+        assert!((x - y).norm() < 1e-12 * y.norm());
+        assert!((a * x - b).norm() < 1e-12);
+        assert!((ldl.matrix() - a).norm() < 1e-13 * a.norm());
+        let (z, _) = SymmetricFactor {
+            factor: Factor::Matrix(ldl.matrix()),
+        }
+        .solve(&b)
+        .unwrap();
+        assert!((z - x).norm() < 1e-11 * x.norm());
     }
 }
