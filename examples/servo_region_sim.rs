@@ -23,7 +23,8 @@
 //! (default 6 s, the first 2 s not counted; bound 100 rad/s). Set-up changes to find where
 //! simulation and analysis differ: `--pitch-same` (pitch servos with the roll servos' gains),
 //! `--joint-stiffness K --joint-damping D` (link joint servos), `--ideal-sensors` or one part
-//! of it (`--no-sensor-noise`, `--no-mocap-latency`, `--exact-encoders`);
+//! of it (`--no-sensor-noise`, `--no-mocap-latency`, `--exact-encoders`), `--no-rotor-lag`
+//! (thrust without DRAGON (12)'s lag);
 //! `--grid-only` stops after the region table.
 
 #[path = "../crates/analysis/examples/common/servo_model.rs"]
@@ -88,6 +89,8 @@ struct Variant {
     no_latency: bool,
     /// `--exact-encoders`: joint and gimbal encoders not quantised.
     exact_encoders: bool,
+    /// `--no-rotor-lag`: the thrusts follow their commands at once (T_Ω = 0 in DRAGON (12)).
+    no_rotor_lag: bool,
 }
 
 static VARIANT: std::sync::OnceLock<Variant> = std::sync::OnceLock::new();
@@ -148,6 +151,9 @@ fn run_in(
     if v.exact_encoders {
         sensors.joint_encoder_resolution = 0.0;
         sensors.gimbal_encoder_resolution = 0.0;
+    }
+    if v.no_rotor_lag {
+        options.config.rotor.time_constant = 0.0;
     }
     if let Some(r) = max_rate {
         options.config.divergence.max_angular_rate = r;
@@ -256,6 +262,7 @@ fn main() -> Res<()> {
         no_noise: args.iter().any(|a| a == "--no-sensor-noise"),
         no_latency: args.iter().any(|a| a == "--no-mocap-latency"),
         exact_encoders: args.iter().any(|a| a == "--exact-encoders"),
+        no_rotor_lag: args.iter().any(|a| a == "--no-rotor-lag"),
     };
     println!("# set-up changes: {v:?}");
     VARIANT.set(v).map_err(|_| "variant set twice")?;
