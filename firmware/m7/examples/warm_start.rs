@@ -66,7 +66,8 @@ impl Lcg {
 
 fn main() {
     let mut all = Worst::default();
-    for case in CASES.iter() {
+    // The `…_warm` cases (warm start on) against the cold start from the same state.
+    for case in CASES.iter().filter(|c| c.warm_start) {
         let mut runner = Runner::new(case).expect("runner");
         let mut worst = Worst::default();
         for _ in 0..WARMUP_STEPS + TIMED_STEPS {
@@ -115,6 +116,7 @@ fn main() {
                 rng.uniform(-0.6, 0.6),
             );
             let mut controller = FlightController::with_defaults(model, method).expect("ctl");
+            controller.allocator_mut().config.warm_start = true;
             let mut estimate = RobotEstimate {
                 root_position: Vector3::new(0.01, -0.02, 0.005),
                 root_velocity: Vector3::new(0.01, 0.0, -0.01),

@@ -50,6 +50,9 @@ pub struct Case {
     pub method: ControlMethod,
     /// The pose.
     pub pose: Pose,
+    /// The allocation's warm start (`AllocatorConfig::warm_start`, off by default; the
+    /// `…_warm` cases turn it on).
+    pub warm_start: bool,
 }
 
 const fn case(
@@ -63,11 +66,20 @@ const fn case(
         pose_name,
         method,
         pose,
+        warm_start: false,
     }
 }
 
-/// Every case, in the order the firmware runs and prints them.
-pub const CASES: [Case; 6] = [
+/// `case` with the allocation's warm start on, named `<method>_warm`.
+const fn warm(method_name: &'static str, mut case: Case) -> Case {
+    case.method_name = method_name;
+    case.warm_start = true;
+    case
+}
+
+/// Every case, in the order the firmware runs and prints them: the three methods with the
+/// default settings, then the proposed and conventional ones with the warm start on.
+pub const CASES: [Case; 10] = [
     case(
         "proposed",
         ControlMethod::Proposed,
@@ -99,6 +111,27 @@ pub const CASES: [Case; 6] = [
         "fig6c",
         Pose::Fig6c,
     ),
+    warm(
+        "proposed_warm",
+        case("", ControlMethod::Proposed, "normal_form", Pose::NormalForm),
+    ),
+    warm(
+        "proposed_warm",
+        case("", ControlMethod::Proposed, "fig6c", Pose::Fig6c),
+    ),
+    warm(
+        "conventional_warm",
+        case(
+            "",
+            ControlMethod::Conventional,
+            "normal_form",
+            Pose::NormalForm,
+        ),
+    ),
+    warm(
+        "conventional_warm",
+        case("", ControlMethod::Conventional, "fig6c", Pose::Fig6c),
+    ),
 ];
 
 /// The root attitude `{W}R_{L_1}` of a pose (also the setpoint's attitude).
@@ -124,8 +157,10 @@ impl Runner {
         let model = RobotModel::new(DRAGON_QUAD)?;
         let q = JointAngles::from_slice(&NORMAL_FORM)?;
         let attitude = attitude(case.pose);
+        let mut controller = FlightController::with_defaults(model, case.method)?;
+        controller.allocator_mut().config.warm_start = case.warm_start;
         Ok(Self {
-            controller: FlightController::with_defaults(model, case.method)?,
+            controller,
             estimate: RobotEstimate {
                 root_position: Vector3::new(0.01, -0.02, 0.005),
                 root_velocity: Vector3::new(0.01, 0.0, -0.01),

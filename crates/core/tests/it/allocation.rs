@@ -521,7 +521,7 @@ fn the_avoidance_offset_ramps_in_at_its_rate_and_holds() {
     );
 }
 
-/// The warm start (`AllocatorConfig::warm_start`, default on): along slowly varying wrenches
+/// The warm start (`AllocatorConfig::warm_start`, opt-in): along slowly varying wrenches
 /// (5e-4 relative per step, as between control cycles) on random poses, every warm-started
 /// allocation meets the same tolerances as the cold start (final residual ≤ 1e-6 when
 /// converged) and lies within 1e-4 N / rad of the cold start computed from the same state
@@ -536,7 +536,10 @@ fn warm_start_meets_the_tolerances_and_stays_near_the_cold_start() {
         let q = random_joints(&mut rng, model.params(), 0.1);
         let w0 = hover_wrench(&model, &mut rng, 0.3);
         let drift = Vector6::new(1.0, -0.5, 0.3, 0.02, -0.01, 0.015) * (5e-4 * w0.norm() / 1.2);
-        let mut allocator = Allocator::new(AllocatorConfig::default());
+        let mut allocator = Allocator::new(AllocatorConfig {
+            warm_start: true,
+            ..AllocatorConfig::default()
+        });
         let mut command = Command::default();
         for k in 0..30 {
             let kin = model.kinematics(&q, &command.phi, &command.theta).unwrap();

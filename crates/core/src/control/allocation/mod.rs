@@ -82,10 +82,13 @@ pub struct AllocatorConfig {
     /// [`AllocationMethod::Conventional`]; the paper's literal iterations always start from
     /// the closed form): each stage starts from the previous cycle's converged vectored forces
     /// instead of the closed form of eq. 50 / 65 when its wrench changed by at most
-    /// `warm_start_max_change`. Default **true**. The result meets the same tolerances
+    /// `warm_start_max_change`. Default **false**: the result meets the same tolerances
     /// (`solve`), but is not the cold start's to the last digit: λ, φ, θ differ from it by at
     /// most 1e-4 N / rad (measured ≤ 7.3e-5 N, 2.3e-5 rad over the firmware cases and random
-    /// poses; docs/src/firmware.md, "Warm start: the tolerance decision").
+    /// poses), which moves the simulated scenarios' figures by up to about 1 % (grasp joint
+    /// torques, 2026-12-17). A flight computer that wants the cheaper step turns it on
+    /// (20–30 % fewer instructions on average; docs/src/firmware.md, "Warm start: the
+    /// tolerance decision").
     pub warm_start: bool,
     /// Largest relative change of a stage's desired wrench, `‖w − w_prev‖ / max(‖w_prev‖, 1)`,
     /// for which that stage (and the singularity avoidance's re-solve with the same roll
@@ -111,7 +114,7 @@ impl Default for AllocatorConfig {
             roll_offset_attempts: 3,
             roll_offset_rate: 0.02,
             hysteresis: 0.2,
-            warm_start: true,
+            warm_start: false,
             warm_start_max_change: 2e-3,
         }
     }
