@@ -160,18 +160,17 @@ fn check_solve_input(v: &Vector6<f64>) -> Result<(), Error> {
 /// A symmetric positive semi-definite 6×6 matrix factorised once for several solves, e.g. the
 /// 6×6 normal matrix `Q̃ Q̃ᵀ` of the minimum-norm allocation (DRAGON (50)). [`Self::solve`] gives
 /// exactly what [`solve_symmetric`] gives for the same matrix and right-hand side.
+///
+/// It keeps the `L D Lᵀ` factors when the matrix is well conditioned (every pivot
+/// d_j > 1e-10 · scale; d_j is the square of the Cholesky pivot), otherwise the matrix itself for
+/// the eigenvalue pseudo-inverse. [`Self::factorise`] refactorises in place, so a solver that
+/// factorises a new matrix in every iteration copies no factors around.
 #[derive(Debug, Clone)]
 pub struct SymmetricFactor {
-    factor: Factor,
-}
-
-/// What [`SymmetricFactor`] keeps: the `L D Lᵀ` factors when the matrix is well conditioned
-/// (every pivot d_j > 1e-10 · scale; d_j is the square of the Cholesky pivot), otherwise the
-/// matrix itself for the eigenvalue pseudo-inverse.
-#[derive(Debug, Clone)]
-enum Factor {
-    Ldl(Ldl),
-    Matrix(Matrix6<f64>),
+    ldl: Ldl,
+    /// Whether `ldl` holds the factors of the last matrix; when not, `matrix` holds the matrix.
+    factorised: bool,
+    matrix: Matrix6<f64>,
 }
 
 /// `A = L D Lᵀ` of a symmetric positive definite 6×6 matrix: the square-root-free form of the
@@ -184,10 +183,11 @@ struct Ldl {
 
 /// The `L D Lᵀ` factors of the symmetric 6×6 `a` (lower triangle read), written out for 6×6:
 /// `d_j = a_jj − Σ_k<j L_jk² d_k`, `L_ij = (a_ij − Σ_k<j L_ik L_jk d_k) / d_j`. `None` as soon as a
-/// pivot d_j is not above `floor` (not positive definite, or nearly singular).
-fn ldl_6x6(a: &Matrix6<f64>, floor: f64) -> Option<Ldl> {
-    let mut l = [[0.0; 6]; 6];
-    let mut d = [0.0; 6];
+/// pivot d_j is not above `floor` (not positive definite, or nearly singular). The factors are
+/// written into `out` (its strictly lower triangle and diagonal; the rest of `out.l` is never
+/// read), so nothing is copied.
+fn ldl_6x6_into(a: &Matrix6<f64>, floor: f64, out: &mut Ldl) -> bool {
+    let Ldl { l, d } = out;
     for j in 0..6 {
         let row_j = l.get(j).copied().unwrap_or([0.0; 6]);
         // w_k = L_jk d_k for k < j.
@@ -199,7 +199,7 @@ fn ldl_6x6(a: &Matrix6<f64>, floor: f64) -> Option<Ldl> {
         }
         // Not above the floor, or NaN.
         if dj <= floor || dj.is_nan() {
-            return None;
+            return false;
         }
         if let Some(slot) = d.get_mut(j) {
             *slot = dj;
@@ -214,7 +214,7 @@ fn ldl_6x6(a: &Matrix6<f64>, floor: f64) -> Option<Ldl> {
             }
         }
     }
-    Some(Ldl { l, d })
+    true
 }
 
 impl Ldl {
@@ -267,6 +267,27 @@ impl Ldl {
 impl SymmetricFactor {
     /// Factorises `a`; errors if it is not finite or all zero.
     pub fn new(a: &Matrix6<f64>) -> Result<Self, Error> {
+        let mut factor = Self::empty();
+        factor.factorise(a)?;
+        Ok(factor)
+    }
+
+    /// A factor of the zero matrix (solves nothing until [`Self::factorise`] succeeds).
+    pub fn empty() -> Self {
+        Self {
+            ldl: Ldl {
+                l: [[0.0; 6]; 6],
+                d: [0.0; 6],
+            },
+            factorised: false,
+            matrix: Matrix6::zeros(),
+        }
+    }
+
+    /// Factorises `a` in place of the previous factors; errors if it is not finite or all
+    /// zero (the previous factors are then no longer valid).
+    pub fn factorise(&mut self, a: &Matrix6<f64>) -> Result<(), Error> {
+        self.factorised = false;
         if !a.iter().all(|v| v.is_finite()) {
             return Err(Error::NumericalFailure {
                 what: "symmetric solve input",
@@ -279,27 +300,26 @@ impl SymmetricFactor {
             });
         }
         // Reject Cholesky on nearly singular matrices: every pivot² must exceed 1e-10 · scale.
-        let factor = match ldl_6x6(a, scale * 1e-10) {
-            Some(ldl) => Factor::Ldl(ldl),
-            None => Factor::Matrix(*a),
-        };
-        Ok(Self { factor })
+        self.factorised = ldl_6x6_into(a, scale * 1e-10, &mut self.ldl);
+        if !self.factorised {
+            self.matrix = *a;
+        }
+        Ok(())
     }
 
     /// `x` with `A x = b` (Cholesky) or the minimum-norm least-squares `x` (eigenvalues below
     /// [`PINV_RELATIVE_TOLERANCE`] times the largest dropped), and whether `A` had full rank.
     pub fn solve(&self, b: &Vector6<f64>) -> Result<(Vector6<f64>, bool), Error> {
         check_solve_input(b)?;
-        let matrix = match &self.factor {
-            Factor::Ldl(ldl) => {
-                let x = ldl.solve(b);
-                if x.iter().all(|v| v.is_finite()) {
-                    return Ok((x, true));
-                }
-                // Overflow in the substitutions (never seen): the pseudo-inverse of L D Lᵀ.
-                ldl.matrix()
+        let matrix = if self.factorised {
+            let x = self.ldl.solve(b);
+            if x.iter().all(|v| v.is_finite()) {
+                return Ok((x, true));
             }
-            Factor::Matrix(m) => *m,
+            // Overflow in the substitutions (never seen): the pseudo-inverse of L D Lᵀ.
+            self.ldl.matrix()
+        } else {
+            self.matrix
         };
         let eig = SymmetricEigen::new(matrix);
         let max_ev = eig.eigenvalues.iter().fold(0.0_f64, |m, v| m.max(*v));
@@ -424,20 +444,23 @@ mod tests {
         let a = m * m.transpose() + Matrix6::identity() * 0.5;
         let b = Vector6::new(1.0, -2.0, 0.5, 3.0, -1.0, 0.25);
         let f = SymmetricFactor::new(&a).unwrap();
-        let Factor::Ldl(ldl) = f.factor.clone() else {
-            panic!("not factorised")
-        };
+        assert!(f.factorised, "not factorised");
+        let ldl = f.ldl;
         let (x, full) = f.solve(&b).unwrap();
         assert!(full);
         let eig = SymmetricFactor {
-            factor: Factor::Matrix(a),
+            factorised: false,
+            matrix: a,
+            ..SymmetricFactor::empty()
         };
         let (y, _) = eig.solve(&b).unwrap();
         assert!((x - y).norm() < 1e-12 * y.norm());
         assert!((a * x - b).norm() < 1e-12);
         assert!((ldl.matrix() - a).norm() < 1e-13 * a.norm());
         let (z, _) = SymmetricFactor {
-            factor: Factor::Matrix(ldl.matrix()),
+            factorised: false,
+            matrix: ldl.matrix(),
+            ..SymmetricFactor::empty()
         }
         .solve(&b)
         .unwrap();

@@ -157,50 +157,78 @@ pub fn wrench_jacobian<const N: usize>(
     lambda: &[f64; N],
     external_force: &Vector3<f64>,
 ) -> WrenchJacobian<N> {
-    let mut total_force = Vector3::zeros();
-    for (u, l) in kin.thrust_directions.iter().zip(lambda.iter()) {
-        total_force += u * *l;
-    }
-    let moment_force = total_force + external_force;
+    let moment_force = moment_force(kin, lambda, external_force);
     let mut jac = WrenchJacobian {
         d_lambda: [Vector6::zeros(); N],
         d_phi: [Vector6::zeros(); N],
         d_theta: [Vector6::zeros(); N],
     };
     for i in 0..N {
-        let (Some(u), Some(p), Some(a), Some(b), Some(dr), Some(dcp), Some(dct), Some(&l)) = (
-            kin.thrust_directions.get(i),
-            kin.rotor_positions.get(i),
-            kin.roll_axes.get(i),
-            kin.pitch_axes.get(i),
-            kin.d_rotor_d_phi.get(i),
-            kin.d_cog_d_phi.get(i),
-            kin.d_cog_d_theta.get(i),
+        let (Some(&l), Some(dl), Some(dp), Some(dt)) = (
             lambda.get(i),
+            jac.d_lambda.get_mut(i),
+            jac.d_phi.get_mut(i),
+            jac.d_theta.get_mut(i),
         ) else {
             continue;
         };
-        let du_phi = a.cross(u);
-        let du_theta = b.cross(u);
-        // ∂(Qλ)/∂φ_i: force λ ∂u; torque λ (∂r_F × u + p × ∂u) − ∂c × Σf.
-        let force_phi = du_phi * l;
-        let torque_phi = (dr.cross(u) + p.cross(&du_phi)) * l;
-        let force_theta = du_theta * l;
-        let torque_theta = p.cross(&du_theta) * l;
-        // ε = w − Qλ: ∂w/∂φ_i = [0; ∂c × f_ex]; −∂(Qλ)/∂φ_i = −[λ∂u; …] + [0; ∂c × Σf].
-        let cog_phi = dcp.cross(&moment_force);
-        let cog_theta = dct.cross(&moment_force);
-        if let Some(col) = jac.d_lambda.get_mut(i) {
-            *col = -stack(u, &p.cross(u));
-        }
-        if let Some(col) = jac.d_phi.get_mut(i) {
-            *col = stack(&(-force_phi), &(cog_phi - torque_phi));
-        }
-        if let Some(col) = jac.d_theta.get_mut(i) {
-            *col = stack(&(-force_theta), &(cog_theta - torque_theta));
-        }
+        wrench_jacobian_columns(kin, i, l, &moment_force, dl, dp, dt);
     }
     jac
+}
+
+/// `Σ_i λ_i u_i + f_ex`: the force whose moment about the moving CoG enters J_w/φ and J_w/θ
+/// (eq. 58–59); the argument `moment_force` of [`wrench_jacobian_columns`].
+pub fn moment_force<const N: usize>(
+    kin: &Kinematics<N>,
+    lambda: &[f64; N],
+    external_force: &Vector3<f64>,
+) -> Vector3<f64> {
+    let mut total_force = Vector3::zeros();
+    for (u, l) in kin.thrust_directions.iter().zip(lambda.iter()) {
+        total_force += u * *l;
+    }
+    total_force + external_force
+}
+
+/// The three columns of J_w (eq. 57–59) of rotor `i` with thrust `l`, written into `d_lambda`,
+/// `d_phi`, `d_theta` (what [`wrench_jacobian`] holds for that rotor; the allocation iterations
+/// call it per rotor to build their blocks without the whole Jacobian). `moment_force` is
+/// [`moment_force`]. Leaves the columns unchanged when `i` is out of range.
+#[allow(clippy::too_many_arguments)]
+pub fn wrench_jacobian_columns<const N: usize>(
+    kin: &Kinematics<N>,
+    i: usize,
+    l: f64,
+    moment_force: &Vector3<f64>,
+    d_lambda: &mut Vector6<f64>,
+    d_phi: &mut Vector6<f64>,
+    d_theta: &mut Vector6<f64>,
+) {
+    let (Some(u), Some(p), Some(a), Some(b), Some(dr), Some(dcp), Some(dct)) = (
+        kin.thrust_directions.get(i),
+        kin.rotor_positions.get(i),
+        kin.roll_axes.get(i),
+        kin.pitch_axes.get(i),
+        kin.d_rotor_d_phi.get(i),
+        kin.d_cog_d_phi.get(i),
+        kin.d_cog_d_theta.get(i),
+    ) else {
+        return;
+    };
+    let du_phi = a.cross(u);
+    let du_theta = b.cross(u);
+    // ∂(Qλ)/∂φ_i: force λ ∂u; torque λ (∂r_F × u + p × ∂u) − ∂c × Σf.
+    let force_phi = du_phi * l;
+    let torque_phi = (dr.cross(u) + p.cross(&du_phi)) * l;
+    let force_theta = du_theta * l;
+    let torque_theta = p.cross(&du_theta) * l;
+    // ε = w − Qλ: ∂w/∂φ_i = [0; ∂c × f_ex]; −∂(Qλ)/∂φ_i = −[λ∂u; …] + [0; ∂c × Σf].
+    let cog_phi = dcp.cross(moment_force);
+    let cog_theta = dct.cross(moment_force);
+    *d_lambda = -stack(u, &p.cross(u));
+    *d_phi = stack(&(-force_phi), &(cog_phi - torque_phi));
+    *d_theta = stack(&(-force_theta), &(cog_theta - torque_theta));
 }
 
 /// `[a; b]`.

@@ -21,8 +21,8 @@ use crate::math::{rot_x, SymmetricFactor};
 use crate::multilink::kinematics::{GimbalTrig, Kinematics};
 use crate::multilink::params::RobotParams;
 use crate::multilink::wrench::{
-    achieved_wrench, stack, thrust_gradients, vectored_force_block, vectored_force_to_thrust,
-    wrench_jacobian,
+    achieved_wrench, moment_force, stack, thrust_gradients, vectored_force_block,
+    vectored_force_to_thrust, wrench_jacobian_columns,
 };
 use crate::Error;
 
@@ -246,23 +246,30 @@ fn target_at<const N: usize>(
     target + stack(&Vector3::zeros(), &shift.cross(external_force))
 }
 
-/// Blocks `A_i = ∂c/∂f_i` at the current forces (6×3, link frame columns).
-fn exact_blocks<const N: usize>(
+/// Blocks `A_i = ∂c/∂f_i` at the current forces (6×3, link frame columns), written into
+/// `blocks` (no copy of the block array; the columns of J_w, eq. 56–59, are formed per rotor).
+/// `false` where the spherical map is singular.
+fn exact_blocks_into<const N: usize>(
     kin: &Kinematics<N>,
     forces: &[Vector3<f64>; N],
     lambda: &[f64; N],
     freedom: &[Dof; N],
     external_force: &Vector3<f64>,
-) -> Option<[Matrix6x3<f64>; N]> {
-    let jac = wrench_jacobian(kin, lambda, external_force);
-    let mut blocks = [Matrix6x3::zeros(); N];
-    for i in 0..N {
-        let f = forces.get(i)?;
-        let (jl, jp, jt) = (jac.d_lambda.get(i)?, jac.d_phi.get(i)?, jac.d_theta.get(i)?);
-        let block = match *freedom.get(i)? {
+    blocks: &mut [Matrix6x3<f64>; N],
+) -> bool {
+    let moment_force = moment_force(kin, lambda, external_force);
+    for (i, slot) in blocks.iter_mut().enumerate() {
+        let (Some(f), Some(&l), Some(dof)) = (forces.get(i), lambda.get(i), freedom.get(i)) else {
+            return false;
+        };
+        let (mut jl, mut jp, mut jt) = (Vector6::zeros(), Vector6::zeros(), Vector6::zeros());
+        wrench_jacobian_columns(kin, i, l, &moment_force, &mut jl, &mut jp, &mut jt);
+        match *dof {
             Dof::Free => {
-                let (gl, gp, gt) = thrust_gradients(f)?;
-                -(jl * gl.transpose() + jp * gp.transpose() + jt * gt.transpose())
+                let Some((gl, gp, gt)) = thrust_gradients(f) else {
+                    return false;
+                };
+                *slot = -(jl * gl.transpose() + jp * gp.transpose() + jt * gt.transpose());
             }
             Dof::FixedRoll { sin, cos, .. } => {
                 let r = rot_x_of(sin, cos);
@@ -270,7 +277,7 @@ fn exact_blocks<const N: usize>(
                 let n2 = fr.x * fr.x + fr.z * fr.z;
                 let n = crate::math::norm(f);
                 if !(n2 > 1e-18 && n > 1e-9) {
-                    return None;
+                    return false;
                 }
                 let gt = r * Vector3::new(fr.z, 0.0, -fr.x) / n2;
                 let gl = f / n;
@@ -278,14 +285,11 @@ fn exact_blocks<const N: usize>(
                     let a = Vector3::new(0.0, cos, sin);
                     a * a.transpose()
                 };
-                -(jl * gl.transpose() + jt * gt.transpose()) * projector
+                *slot = -(jl * gl.transpose() + jt * gt.transpose()) * projector;
             }
-        };
-        if let Some(slot) = blocks.get_mut(i) {
-            *slot = block;
         }
     }
-    Some(blocks)
+    true
 }
 
 /// Blocks of the fixed-geometry map (eq. 49, or eq. 69 written in the link frame).
@@ -293,33 +297,35 @@ pub(crate) fn geometric_blocks<const N: usize>(
     kin: &Kinematics<N>,
     freedom: &[RotorFreedom; N],
 ) -> Option<[Matrix6x3<f64>; N]> {
-    geometric_blocks_of(kin, &Dof::all(freedom))
+    let mut blocks = [Matrix6x3::zeros(); N];
+    geometric_blocks_into(kin, &Dof::all(freedom), &mut blocks).then_some(blocks)
 }
 
-fn geometric_blocks_of<const N: usize>(
+/// [`geometric_blocks`] written into `blocks`; `false` when a rotor index is out of range.
+fn geometric_blocks_into<const N: usize>(
     kin: &Kinematics<N>,
     freedom: &[Dof; N],
-) -> Option<[Matrix6x3<f64>; N]> {
-    let mut blocks = [Matrix6x3::zeros(); N];
-    for i in 0..N {
-        let mut b = vectored_force_block(kin, i)?;
-        if let Dof::FixedRoll { sin, cos, .. } = *freedom.get(i)? {
+    blocks: &mut [Matrix6x3<f64>; N],
+) -> bool {
+    for (i, slot) in blocks.iter_mut().enumerate() {
+        let (Some(b), Some(dof)) = (vectored_force_block(kin, i), freedom.get(i)) else {
+            return false;
+        };
+        *slot = b;
+        if let Dof::FixedRoll { sin, cos, .. } = *dof {
             let a = Vector3::new(0.0, cos, sin);
-            b *= Matrix3::identity() - a * a.transpose();
-        }
-        if let Some(slot) = blocks.get_mut(i) {
-            *slot = b;
+            *slot *= Matrix3::identity() - a * a.transpose();
         }
     }
-    Some(blocks)
+    true
 }
 
 /// The Gram matrix `A Aᵀ = Σ_i A_i A_iᵀ` of per-rotor blocks (the 6×6 normal matrix of the
-/// minimum-norm problem, DRAGON (50)).
+/// minimum-norm problem, DRAGON (50)), written into `gram`.
 /// Only the upper triangle is formed and mirrored: each entry is the same sum, in the same
 /// order, as in `Σ_i A_i A_iᵀ`.
-fn gram_of<const N: usize>(blocks: &[Matrix6x3<f64>; N]) -> Matrix6<f64> {
-    let mut gram = Matrix6::zeros();
+fn gram_into<const N: usize>(blocks: &[Matrix6x3<f64>; N], gram: &mut Matrix6<f64>) {
+    gram.fill(0.0);
     for b in blocks.iter() {
         for r in 0..6 {
             for c in r..6 {
@@ -349,7 +355,30 @@ fn gram_of<const N: usize>(blocks: &[Matrix6x3<f64>; N]) -> Matrix6<f64> {
             }
         }
     }
-    gram
+}
+
+/// Working memory of one solve, allocated once on the stack and reused by every iteration:
+/// the blocks A_i, the Gram matrix and its factors (so that no iteration copies them).
+struct Workspace<const N: usize> {
+    blocks: [Matrix6x3<f64>; N],
+    gram: Matrix6<f64>,
+    factor: SymmetricFactor,
+}
+
+impl<const N: usize> Workspace<N> {
+    fn new() -> Self {
+        Self {
+            blocks: [Matrix6x3::zeros(); N],
+            gram: Matrix6::zeros(),
+            factor: SymmetricFactor::empty(),
+        }
+    }
+
+    /// Forms the Gram matrix of `self.blocks` and factorises it.
+    fn factorise(&mut self) -> Result<(), Error> {
+        gram_into(&self.blocks, &mut self.gram);
+        self.factor.factorise(&self.gram)
+    }
 }
 
 /// One minimum-norm step: `F⁺ = F_ref + Aᵀ (A Aᵀ)⁻¹ rhs` with `rhs = ε + A (F − F_ref)`,
@@ -447,6 +476,7 @@ pub fn solve_min_norm_from<const N: usize>(
     start: Option<&[Vector3<f64>; N]>,
 ) -> Result<SolveInfo, Error> {
     let freedom = &Dof::all(freedom);
+    let mut work = Workspace::new();
     let mut rank_deficient = false;
     let mut lambda = if let Some(start) = start {
         for ((f, s), dof) in forces.iter_mut().zip(start.iter()).zip(freedom.iter()) {
@@ -461,19 +491,27 @@ pub fn solve_min_norm_from<const N: usize>(
         apply(params, kin, forces, freedom)?
     } else {
         // Closed form at the incoming geometry (eq. 50 / eq. 65).
-        let blocks = geometric_blocks_of(kin, freedom).ok_or(Error::NumericalFailure {
-            what: "allocation blocks",
-        })?;
+        if !geometric_blocks_into(kin, freedom, &mut work.blocks) {
+            return Err(Error::NumericalFailure {
+                what: "allocation blocks",
+            });
+        }
         let w0 = target_at(kin, target, external_force, cog_reference);
         // With F = F_ref as the linearisation point, the step gives
         // F_ref + Q̃ᵀ(Q̃Q̃ᵀ)⁻¹(w − Q̃F_ref).
         let mut start_residual = w0;
-        for (b, r) in blocks.iter().zip(reference.iter()) {
+        for (b, r) in work.blocks.iter().zip(reference.iter()) {
             start_residual -= b * r;
         }
         *forces = *reference;
-        let factor = SymmetricFactor::new(&gram_of(&blocks))?;
-        rank_deficient = !min_norm_step(&factor, &blocks, forces, reference, &start_residual)?;
+        work.factorise()?;
+        rank_deficient = !min_norm_step(
+            &work.factor,
+            &work.blocks,
+            forces,
+            reference,
+            &start_residual,
+        )?;
         apply(params, kin, forces, freedom)?
     };
     let mut info = SolveInfo {
@@ -484,18 +522,32 @@ pub fn solve_min_norm_from<const N: usize>(
         rank_deficient,
     };
     let mut previous = (f64::INFINITY, f64::INFINITY);
+    // The residual of the point the line search accepted (it is the next iteration's ε).
+    let mut accepted_residual: Option<Vector6<f64>> = None;
     loop {
-        let w = target_at(kin, target, external_force, cog_reference);
-        let epsilon = w - achieved_wrench(kin, &lambda);
+        let epsilon = match accepted_residual.take() {
+            Some(epsilon) => epsilon,
+            None => {
+                let w = target_at(kin, target, external_force, cog_reference);
+                w - achieved_wrench(kin, &lambda)
+            }
+        };
         info.residual = crate::math::norm(&epsilon);
-        let Some(blocks) = exact_blocks(kin, forces, &lambda, freedom, external_force) else {
+        if !exact_blocks_into(
+            kin,
+            forces,
+            &lambda,
+            freedom,
+            external_force,
+            &mut work.blocks,
+        ) {
             // Singular spherical map (zero thrust or thrust along the roll axis): stop here.
             info.kkt_residual = f64::INFINITY;
             break;
-        };
+        }
         // One factorisation of A Aᵀ serves the KKT test and the step.
-        let factor = SymmetricFactor::new(&gram_of(&blocks))?;
-        info.kkt_residual = kkt_residual(&factor, &blocks, forces, reference)?;
+        work.factorise()?;
+        info.kkt_residual = kkt_residual(&work.factor, &work.blocks, forces, reference)?;
         if info.residual <= settings.residual_tolerance
             && info.kkt_residual <= settings.kkt_tolerance
         {
@@ -516,7 +568,7 @@ pub fn solve_min_norm_from<const N: usize>(
         let previous_forces = *forces;
         // Stepping back only needs the angles: the geometry follows from the forces.
         let previous_angles = Angles::of(kin);
-        rank_deficient |= !min_norm_step(&factor, &blocks, forces, reference, &epsilon)?;
+        rank_deficient |= !min_norm_step(&work.factor, &work.blocks, forces, reference, &epsilon)?;
         info.rank_deficient = rank_deficient;
         let full_step = *forces;
         lambda = apply_from(params, kin, forces, freedom, &previous_angles)?;
@@ -525,8 +577,10 @@ pub fn solve_min_norm_from<const N: usize>(
         let mut alpha = 1.0;
         for _ in 0..8 {
             let w_new = target_at(kin, target, external_force, cog_reference);
-            let new_residual = crate::math::norm(&(w_new - achieved_wrench(kin, &lambda)));
+            let epsilon_new = w_new - achieved_wrench(kin, &lambda);
+            let new_residual = crate::math::norm(&epsilon_new);
             if new_residual <= info.residual.max(settings.residual_tolerance) * 1.5 {
+                accepted_residual = Some(epsilon_new);
                 break;
             }
             alpha *= 0.5;
