@@ -144,7 +144,9 @@ pub const PINV_RELATIVE_TOLERANCE: f64 = 1e-12;
 /// sides with the same `A`: [`SymmetricFactor`].
 pub fn solve_symmetric(a: &Matrix6<f64>, b: &Vector6<f64>) -> Result<(Vector6<f64>, bool), Error> {
     check_solve_input(b)?;
-    SymmetricFactor::new(a)?.solve(b)
+    let mut factor = SymmetricFactor::empty();
+    factor.factorise(a)?;
+    factor.solve(b)
 }
 
 fn check_solve_input(v: &Vector6<f64>) -> Result<(), Error> {

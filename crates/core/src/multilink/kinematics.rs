@@ -257,7 +257,8 @@ impl<const N: usize> Kinematics<N> {
         phi: &[f64; N],
         theta: &[f64; N],
     ) -> Result<(), Error> {
-        self.update(params, phi, theta, &GimbalTrig::of_all(phi, theta), true)
+        self.set_angles(phi, theta, &GimbalTrig::of_all(phi, theta))?;
+        self.update(params, true)
     }
 
     /// [`Self::update_gimbals`] without the composite inertia: the CoG, rotations, rotor
@@ -270,20 +271,45 @@ impl<const N: usize> Kinematics<N> {
         phi: &[f64; N],
         theta: &[f64; N],
     ) -> Result<(), Error> {
-        self.update(params, phi, theta, &GimbalTrig::of_all(phi, theta), false)
+        self.set_angles(phi, theta, &GimbalTrig::of_all(phi, theta))?;
+        self.update(params, false)
     }
 
-    /// [`Self::update_gimbal_geometry`] with the sines and cosines of the angles given by the
-    /// caller (the allocation iterations have them from the vectored forces, eq. 51–53, without
-    /// any trigonometric call); `trig[i]` must be those of `phi[i]`, `theta[i]` to round-off.
-    pub(crate) fn update_gimbal_geometry_trig(
+    /// Stores the angles (after checking them: on an error nothing changes).
+    fn set_angles(
         &mut self,
-        params: &RobotParams<N>,
         phi: &[f64; N],
         theta: &[f64; N],
         trig: &[GimbalTrig; N],
     ) -> Result<(), Error> {
-        self.update(params, phi, theta, trig, false)
+        crate::error::check_finite("gimbal roll angles phi", phi)?;
+        crate::error::check_finite("gimbal pitch angles theta", theta)?;
+        self.phi = *phi;
+        self.theta = *theta;
+        self.trig = *trig;
+        Ok(())
+    }
+
+    /// The stored gimbal angles φ, θ and their sines/cosines, for a caller that writes new
+    /// ones in place and then calls [`Self::update_gimbal_geometry_stored`] (the allocation
+    /// iterations, which have the sines and cosines from the vectored forces, eq. 51–53,
+    /// without any trigonometric call); `trig[i]` must be those of `phi[i]`, `theta[i]` to
+    /// round-off.
+    pub(crate) fn gimbal_angles_mut(
+        &mut self,
+    ) -> (&mut [f64; N], &mut [f64; N], &mut [GimbalTrig; N]) {
+        (&mut self.phi, &mut self.theta, &mut self.trig)
+    }
+
+    /// [`Self::update_gimbal_geometry`] for the angles stored through
+    /// [`Self::gimbal_angles_mut`] (no copy of the angle arrays).
+    pub(crate) fn update_gimbal_geometry_stored(
+        &mut self,
+        params: &RobotParams<N>,
+    ) -> Result<(), Error> {
+        crate::error::check_finite("gimbal roll angles phi", &self.phi)?;
+        crate::error::check_finite("gimbal pitch angles theta", &self.theta)?;
+        self.update(params, false)
     }
 
     /// sin/cos of the gimbal angles of this pose, as the geometry used them.
@@ -291,16 +317,9 @@ impl<const N: usize> Kinematics<N> {
         &self.trig
     }
 
-    fn update(
-        &mut self,
-        params: &RobotParams<N>,
-        phi: &[f64; N],
-        theta: &[f64; N],
-        trig: &[GimbalTrig; N],
-        with_inertia: bool,
-    ) -> Result<(), Error> {
-        crate::error::check_finite("gimbal roll angles phi", phi)?;
-        crate::error::check_finite("gimbal pitch angles theta", theta)?;
+    /// The gimbal part of the kinematics for the stored angles (`self.phi`, `self.theta`,
+    /// `self.trig`, already checked finite).
+    fn update(&mut self, params: &RobotParams<N>, with_inertia: bool) -> Result<(), Error> {
         let total_mass = self.total_mass;
         if !(total_mass.is_finite() && total_mass > 0.0) {
             return Err(Error::InvalidParameter {
@@ -321,10 +340,10 @@ impl<const N: usize> Kinematics<N> {
         // which also sums the mass moments; p_Fi follows once the CoG is known.
         let mut rotor_origins = [Vector3::zeros(); N];
         for (i, origin_slot) in rotor_origins.iter_mut().enumerate() {
-            let (Some(tr), Some(link)) = (trig.get(i), params.links.get(i)) else {
+            let (Some(&tr), Some(link)) = (self.trig.get(i), params.links.get(i)) else {
                 continue;
             };
-            let Some(pose) = self.gimbal_pose(params, i, tr) else {
+            let Some(pose) = self.gimbal_pose(params, i, &tr) else {
                 continue;
             };
             let g = &link.gimbal;
@@ -371,9 +390,6 @@ impl<const N: usize> Kinematics<N> {
                 rbt * inertia_root * rb
             };
         }
-        self.phi = *phi;
-        self.theta = *theta;
-        self.trig = *trig;
         for (o, ol) in self
             .link_origins
             .iter_mut()
@@ -460,24 +476,36 @@ impl<const N: usize> Kinematics<N> {
 }
 
 /// `r Rx(φ)` (s = sin φ, c = cos φ) column by column (the first column is r's own; the products with Rx's zeros
-/// are not formed).
+/// are not formed). Written entry by entry (no array of columns to copy).
 fn times_rot_x(r: &Matrix3<f64>, s: f64, c: f64) -> Matrix3<f64> {
-    let (c1, c2) = (r.column(1), r.column(2));
-    Matrix3::from_columns(&[
-        r.column(0).into_owned(),
-        c1 * c + c2 * s,
-        c1 * (-s) + c2 * c,
-    ])
+    let (c0, c1, c2) = (r.column(0), r.column(1), r.column(2));
+    Matrix3::new(
+        c0.x,
+        c1.x * c + c2.x * s,
+        c1.x * (-s) + c2.x * c,
+        c0.y,
+        c1.y * c + c2.y * s,
+        c1.y * (-s) + c2.y * c,
+        c0.z,
+        c1.z * c + c2.z * s,
+        c1.z * (-s) + c2.z * c,
+    )
 }
 
 /// `r Ry(θ)` (s = sin θ, c = cos θ) column by column (the second column is r's own).
 fn times_rot_y(r: &Matrix3<f64>, s: f64, c: f64) -> Matrix3<f64> {
-    let (c0, c2) = (r.column(0), r.column(2));
-    Matrix3::from_columns(&[
-        c0 * c + c2 * (-s),
-        r.column(1).into_owned(),
-        c0 * s + c2 * c,
-    ])
+    let (c0, c1, c2) = (r.column(0), r.column(1), r.column(2));
+    Matrix3::new(
+        c0.x * c + c2.x * (-s),
+        c1.x,
+        c0.x * s + c2.x * c,
+        c0.y * c + c2.y * (-s),
+        c1.y,
+        c0.y * s + c2.y * c,
+        c0.z * c + c2.z * (-s),
+        c1.z,
+        c0.z * s + c2.z * c,
+    )
 }
 
 fn set<T: Copy, const N: usize>(array: &mut [T; N], i: usize, value: T) {

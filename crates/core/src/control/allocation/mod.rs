@@ -526,7 +526,9 @@ impl<const N: usize> Allocator<N> {
         command.phi = phi;
         command.theta = theta;
         self.warm_start = Some((phi, theta));
-        if status == AllocationStatus::Converged {
+        // Kept only when the warm start is on (the copy costs ≈ 900 M7 instructions a step);
+        // turning it on starts from the closed form until one converged cycle has been kept.
+        if status == AllocationStatus::Converged && self.config.warm_start {
             self.warm_forces = Some(WarmForces {
                 stage1_target,
                 stage1: stage1_free_forces,

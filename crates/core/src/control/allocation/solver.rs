@@ -167,18 +167,18 @@ pub fn force_to_angles(f: &Vector3<f64>, freedom: RotorFreedom) -> (f64, f64, f6
 }
 
 /// Applies the angles of `forces` to `kin` and returns λ. The geometry is updated with the
-/// sines and cosines taken from the forces ([`force_to_angles_trig`]): no sin/cos call.
+/// sines and cosines taken from the forces ([`force_to_angles_trig`]): no sin/cos call. A
+/// (near) zero force keeps the rotor's current angles.
 fn apply<const N: usize>(
     params: &RobotParams<N>,
     kin: &mut Kinematics<N>,
     forces: &[Vector3<f64>; N],
     freedom: &[Dof; N],
 ) -> Result<[f64; N], Error> {
-    let fallback = Angles::of(kin);
-    apply_from(params, kin, forces, freedom, &fallback)
+    apply_from(params, kin, forces, freedom, None)
 }
 
-/// The gimbal angles of a pose and their sines/cosines: what [`apply`] falls back to for a
+/// The gimbal angles of a pose and their sines/cosines: what [`apply_from`] falls back to for a
 /// (near) zero force, and all that has to be restored to step back from a trial pose (the
 /// geometry follows from the forces, the q-part and I_Σ do not change in a solve).
 #[derive(Clone, Copy)]
@@ -198,18 +198,17 @@ impl<const N: usize> Angles<N> {
     }
 }
 
-/// [`apply`] with the angles kept for (near) zero forces given by the caller.
+/// [`apply`] with the angles kept for (near) zero forces given by the caller (`None`: the
+/// angles `kin` holds). The angles are written into `kin` in place.
 fn apply_from<const N: usize>(
     params: &RobotParams<N>,
     kin: &mut Kinematics<N>,
     forces: &[Vector3<f64>; N],
     freedom: &[Dof; N],
-    fallback: &Angles<N>,
+    fallback: Option<&Angles<N>>,
 ) -> Result<[f64; N], Error> {
     let mut lambda = [0.0; N];
-    let mut phi = fallback.phi;
-    let mut theta = fallback.theta;
-    let mut trig = fallback.trig;
+    let (phi, theta, trig) = kin.gimbal_angles_mut();
     for i in 0..N {
         let (Some(f), Some(fr)) = (forces.get(i), freedom.get(i)) else {
             continue;
@@ -227,10 +226,18 @@ fn apply_from<const N: usize>(
                 *ps = p;
                 *ts = t;
                 *trs = tr;
+            } else if let Some(fb) = fallback {
+                if let (Some(&fp), Some(&ft), Some(&ftr)) =
+                    (fb.phi.get(i), fb.theta.get(i), fb.trig.get(i))
+                {
+                    *ps = fp;
+                    *ts = ft;
+                    *trs = ftr;
+                }
             }
         }
     }
-    kin.update_gimbal_geometry_trig(params, &phi, &theta, &trig)?;
+    kin.update_gimbal_geometry_stored(params)?;
     Ok(lambda)
 }
 
@@ -571,7 +578,7 @@ pub fn solve_min_norm_from<const N: usize>(
         rank_deficient |= !min_norm_step(&work.factor, &work.blocks, forces, reference, &epsilon)?;
         info.rank_deficient = rank_deficient;
         let full_step = *forces;
-        lambda = apply_from(params, kin, forces, freedom, &previous_angles)?;
+        lambda = apply_from(params, kin, forces, freedom, Some(&previous_angles))?;
         // Globalisation: halve the step while it increases the wrench residual markedly (far
         // from the solution the linearisation can overshoot); near the solution full steps.
         let mut alpha = 1.0;
@@ -591,7 +598,7 @@ pub fn solve_min_norm_from<const N: usize>(
             {
                 *f = p + (s - p) * alpha;
             }
-            lambda = apply_from(params, kin, forces, freedom, &previous_angles)?;
+            lambda = apply_from(params, kin, forces, freedom, Some(&previous_angles))?;
         }
         info.iterations += 1;
     }
