@@ -43,8 +43,9 @@ impl SingularityOutcome {
 /// roll offset \[rad\] and the vectored forces (link frames \[N\]).
 pub type WarmResolve<const N: usize> = (f64, [Vector3<f64>; N]);
 
-/// One tried roll offset: (offset, τ'_min, kinematics, forces, stage-1 info, f'_min).
-type Attempt<const N: usize> = (f64, f64, Kinematics<N>, [Vector3<f64>; N], SolveInfo, f64);
+/// One tried roll offset: (offset, τ'_min, forces, stage-1 info, f'_min). Its kinematics stay
+/// in the slot the attempt was solved in (see [`avoid`]), so no attempt copies them.
+type Attempt<const N: usize> = (f64, f64, [Vector3<f64>; N], SolveInfo, f64);
 
 /// `(f'_min(φ), τ'_min(φ))` for the φ in `kin` (eq. 77–78). The force polygon lies in the plane
 /// normal to `up`, the direction of the desired force (gravity compensation in hover); a zero
@@ -103,9 +104,9 @@ pub fn avoid<const N: usize>(
     }
     let mut recorded = 0;
     let mut keep = |attempt: &Attempt<N>| {
-        if attempt.4.converged {
+        if attempt.3.converged {
             if let Some(slot) = record.get_mut(recorded) {
-                *slot = Some((attempt.0, attempt.3));
+                *slot = Some((attempt.0, attempt.2));
                 recorded += 1;
             }
         }
@@ -125,15 +126,20 @@ pub fn avoid<const N: usize>(
     else {
         return Ok(SingularityOutcome::inactive(kin));
     };
-    let solve_with = |offset: f64| -> Result<Attempt<N>, Error> {
+    // The attempts are solved in two kinematics slots, filled from `kin` when first used: the
+    // best attempt so far keeps its slot, the next one is solved in the other. A slot that held
+    // an earlier attempt is as good as a fresh copy of `kin`: the geometry update rewrites every
+    // gimbal-dependent field from the angles, and the rest (q part, I_Σ) is the same.
+    let base_phi = kin.phi;
+    let base_theta = kin.theta;
+    let mut slots: [Option<Kinematics<N>>; 2] = [None, None];
+    let solve_with = |offset: f64, trial_kin: &mut Kinematics<N>| -> Result<Attempt<N>, Error> {
         let fixed_phi = phi_pivot + offset;
-        let mut trial_kin = *kin;
-        let mut phi = trial_kin.phi;
+        let mut phi = base_phi;
         if let Some(p) = phi.get_mut(pivot) {
             *p = fixed_phi;
         }
-        let theta = trial_kin.theta;
-        trial_kin.update_gimbal_geometry(params, &phi, &theta)?;
+        trial_kin.update_gimbal_geometry(params, &phi, &base_theta)?;
         let mut freedom = [RotorFreedom::Free; N];
         if let Some(f) = freedom.get_mut(pivot) {
             *f = RotorFreedom::FixedRoll(fixed_phi);
@@ -151,7 +157,7 @@ pub fn avoid<const N: usize>(
             .map(|(_, f)| f);
         let info = solve_min_norm_from(
             params,
-            &mut trial_kin,
+            trial_kin,
             target,
             external_force,
             cog_reference,
@@ -161,12 +167,22 @@ pub fn avoid<const N: usize>(
             &mut trial_forces,
             start,
         )?;
-        let (f1, t1) = fixed_phi_feasibility(&trial_kin, &up);
-        Ok((offset, t1, trial_kin, trial_forces, info, f1))
+        let (f1, t1) = fixed_phi_feasibility(trial_kin, &up);
+        Ok((offset, t1, trial_forces, info, f1))
     };
+    // The slot `index` (0 or 1), filled from `kin` on first use.
+    fn slot<'a, const N: usize>(
+        slots: &'a mut [Option<Kinematics<N>>; 2],
+        index: usize,
+        kin: &Kinematics<N>,
+    ) -> &'a mut Kinematics<N> {
+        let [first, second] = slots;
+        let chosen = if index == 0 { first } else { second };
+        chosen.get_or_insert_with(|| *kin)
+    }
     // The offset wanted this cycle: none, or the first of Δφ, 2Δφ, … that meets the bounds
     // (the best one when none does), away from the vertical roll ν (eq. 84–86).
-    let mut wanted: Option<Attempt<N>> = None;
+    let mut wanted: Option<(Attempt<N>, usize)> = None;
     if needed {
         let d = link_rotation.transpose() * up;
         let nu = crate::math::atan2(-d.y, d.z);
@@ -179,20 +195,24 @@ pub fn avoid<const N: usize>(
             -1.0
         };
         for attempt in 1..=config.roll_offset_attempts.max(1) {
-            let trial = solve_with(sign * config.roll_offset * attempt as f64)?;
+            let index = wanted.as_ref().map_or(0, |(_, i)| 1 - i);
+            let trial = solve_with(
+                sign * config.roll_offset * attempt as f64,
+                slot(&mut slots, index, kin),
+            )?;
             keep(&trial);
-            let (f1, t1) = (trial.5, trial.1);
-            let better = wanted.as_ref().is_none_or(|b| trial.1 > b.1);
+            let (f1, t1) = (trial.4, trial.1);
+            let better = wanted.as_ref().is_none_or(|(b, _)| trial.1 > b.1);
             let done = t1 >= config.tau_min_threshold && f1 >= config.f_min_threshold;
             if better {
-                wanted = Some(trial);
+                wanted = Some((trial, index));
             }
             if done {
                 break;
             }
         }
     }
-    let wanted_offset = wanted.as_ref().map_or(0.0, |w| w.0);
+    let wanted_offset = wanted.as_ref().map_or(0.0, |(w, _)| w.0);
     let rate = config.roll_offset_rate.max(0.0);
     let step = (wanted_offset - state.applied_offset).clamp(-rate, rate);
     state.applied_offset += step;
@@ -204,16 +224,17 @@ pub fn avoid<const N: usize>(
             tau_min_fixed_phi: t0,
         });
     }
-    let chosen = match wanted {
-        Some(w) if (w.0 - state.applied_offset).abs() < 1e-12 => w,
+    let (chosen, index) = match wanted {
+        Some((w, i)) if (w.0 - state.applied_offset).abs() < 1e-12 => (w, i),
         _ => {
-            let trial = solve_with(state.applied_offset)?;
+            let index = wanted.as_ref().map_or(0, |(_, i)| 1 - i);
+            let trial = solve_with(state.applied_offset, slot(&mut slots, index, kin))?;
             keep(&trial);
-            trial
+            (trial, index)
         }
     };
-    let (offset, t1, k, f, info, _) = chosen;
-    *kin = k;
+    let (offset, t1, f, info, _) = chosen;
+    *kin = *slot(&mut slots, index, kin);
     *forces = f;
     *stage1 = info;
     Ok(SingularityOutcome {
