@@ -170,9 +170,54 @@ fn check_solve_input(v: &Vector6<f64>) -> Result<(), Error> {
 #[derive(Debug, Clone)]
 pub struct SymmetricFactor {
     ldl: Ldl,
-    /// Whether `ldl` holds the factors of the last matrix; when not, `matrix` holds the matrix.
+    /// Whether `ldl` holds the factors of the last matrix; when not, `eigen` holds the
+    /// matrix's eigendecomposition (computed once in [`Self::factorise`], used by every solve).
     factorised: bool,
-    matrix: Matrix6<f64>,
+    eigen: Eigen,
+}
+
+/// Eigenvalues and eigenvectors (columns) of a symmetric 6×6 matrix.
+#[derive(Debug, Clone, Copy)]
+struct Eigen {
+    values: Vector6<f64>,
+    vectors: Matrix6<f64>,
+}
+
+impl Eigen {
+    fn of(matrix: Matrix6<f64>) -> Self {
+        let eig = SymmetricEigen::new(matrix);
+        Self {
+            values: eig.eigenvalues,
+            vectors: eig.eigenvectors,
+        }
+    }
+
+    /// The minimum-norm least-squares solution (eigenvalues below
+    /// [`PINV_RELATIVE_TOLERANCE`] times the largest dropped) and whether none was dropped.
+    fn solve(&self, b: &Vector6<f64>) -> Result<(Vector6<f64>, bool), Error> {
+        let max_ev = self.values.iter().fold(0.0_f64, |m, v| m.max(*v));
+        let floor = max_ev * PINV_RELATIVE_TOLERANCE;
+        let coords = self.vectors.transpose() * b;
+        let mut scaled = Vector6::<f64>::zeros();
+        let mut full_rank = true;
+        for (i, (c, ev)) in coords.iter().zip(self.values.iter()).enumerate() {
+            if *ev > floor {
+                if let Some(s) = scaled.get_mut(i) {
+                    *s = c / ev;
+                }
+            } else {
+                full_rank = false;
+            }
+        }
+        let x = self.vectors * scaled;
+        if x.iter().all(|v| v.is_finite()) {
+            Ok((x, full_rank))
+        } else {
+            Err(Error::NumericalFailure {
+                what: "symmetric pseudo-inverse",
+            })
+        }
+    }
 }
 
 /// `A = L D Lᵀ` of a symmetric positive definite 6×6 matrix: the square-root-free form of the
@@ -282,7 +327,21 @@ impl SymmetricFactor {
                 d: [0.0; 6],
             },
             factorised: false,
-            matrix: Matrix6::zeros(),
+            eigen: Eigen {
+                values: Vector6::zeros(),
+                vectors: Matrix6::zeros(),
+            },
+        }
+    }
+
+    /// A factor that solves through the eigendecomposition of `a` (the path of a matrix that
+    /// does not factorise).
+    #[cfg(test)]
+    fn pseudo_inverse_of(a: Matrix6<f64>) -> Self {
+        Self {
+            factorised: false,
+            eigen: Eigen::of(a),
+            ..Self::empty()
         }
     }
 
@@ -304,7 +363,7 @@ impl SymmetricFactor {
         // Reject Cholesky on nearly singular matrices: every pivot² must exceed 1e-10 · scale.
         self.factorised = ldl_6x6_into(a, scale * 1e-10, &mut self.ldl);
         if !self.factorised {
-            self.matrix = *a;
+            self.eigen = Eigen::of(*a);
         }
         Ok(())
     }
@@ -313,39 +372,15 @@ impl SymmetricFactor {
     /// [`PINV_RELATIVE_TOLERANCE`] times the largest dropped), and whether `A` had full rank.
     pub fn solve(&self, b: &Vector6<f64>) -> Result<(Vector6<f64>, bool), Error> {
         check_solve_input(b)?;
-        let matrix = if self.factorised {
-            let x = self.ldl.solve(b);
-            if x.iter().all(|v| v.is_finite()) {
-                return Ok((x, true));
-            }
-            // Overflow in the substitutions (never seen): the pseudo-inverse of L D Lᵀ.
-            self.ldl.matrix()
-        } else {
-            self.matrix
-        };
-        let eig = SymmetricEigen::new(matrix);
-        let max_ev = eig.eigenvalues.iter().fold(0.0_f64, |m, v| m.max(*v));
-        let floor = max_ev * PINV_RELATIVE_TOLERANCE;
-        let coords = eig.eigenvectors.transpose() * b;
-        let mut scaled = Vector6::<f64>::zeros();
-        let mut full_rank = true;
-        for (i, (c, ev)) in coords.iter().zip(eig.eigenvalues.iter()).enumerate() {
-            if *ev > floor {
-                if let Some(s) = scaled.get_mut(i) {
-                    *s = c / ev;
-                }
-            } else {
-                full_rank = false;
-            }
+        if !self.factorised {
+            return self.eigen.solve(b);
         }
-        let x = eig.eigenvectors * scaled;
+        let x = self.ldl.solve(b);
         if x.iter().all(|v| v.is_finite()) {
-            Ok((x, full_rank))
-        } else {
-            Err(Error::NumericalFailure {
-                what: "symmetric pseudo-inverse",
-            })
+            return Ok((x, true));
         }
+        // Overflow in the substitutions (never seen): the pseudo-inverse of L D Lᵀ.
+        Eigen::of(self.ldl.matrix()).solve(b)
     }
 }
 
@@ -450,22 +485,14 @@ mod tests {
         let ldl = f.ldl;
         let (x, full) = f.solve(&b).unwrap();
         assert!(full);
-        let eig = SymmetricFactor {
-            factorised: false,
-            matrix: a,
-            ..SymmetricFactor::empty()
-        };
+        let eig = SymmetricFactor::pseudo_inverse_of(a);
         let (y, _) = eig.solve(&b).unwrap();
         assert!((x - y).norm() < 1e-12 * y.norm());
         assert!((a * x - b).norm() < 1e-12);
         assert!((ldl.matrix() - a).norm() < 1e-13 * a.norm());
-        let (z, _) = SymmetricFactor {
-            factorised: false,
-            matrix: ldl.matrix(),
-            ..SymmetricFactor::empty()
-        }
-        .solve(&b)
-        .unwrap();
+        let (z, _) = SymmetricFactor::pseudo_inverse_of(ldl.matrix())
+            .solve(&b)
+            .unwrap();
         assert!((z - x).norm() < 1e-11 * x.norm());
     }
 }
