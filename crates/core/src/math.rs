@@ -311,6 +311,102 @@ impl Ldl {
     }
 }
 
+/// `A = L D Lᵀ` of the leading `m × m` block (m ≤ 6) of a symmetric matrix stored in a 6×6
+/// array: the normal matrix of a least-squares problem with fewer than six unknowns (the
+/// minimum-norm allocation of a robot with fewer than six free coordinates, e.g. two rotors
+/// with φ fixed, DRAGON (62)–(69)).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct SmallLdl {
+    l: [[f64; 6]; 6],
+    d: [f64; 6],
+    m: usize,
+}
+
+impl SmallLdl {
+    /// Empty factors (m = 0).
+    pub(crate) fn empty() -> Self {
+        Self {
+            l: [[0.0; 6]; 6],
+            d: [0.0; 6],
+            m: 0,
+        }
+    }
+
+    /// Factorises the leading `m × m` block of `a` (lower triangle read) in place; `false` when
+    /// `m > 6` or a pivot is not above `floor` relative to the largest diagonal entry (the
+    /// matrix is then treated as rank-deficient by the caller).
+    pub(crate) fn factorise(&mut self, a: &[[f64; 6]; 6], m: usize, relative_floor: f64) -> bool {
+        self.m = 0;
+        if m > 6 {
+            return false;
+        }
+        let scale = a.iter().enumerate().take(m).fold(0.0_f64, |s, (j, row)| {
+            s.max(row.get(j).map_or(0.0, |v| v.abs()))
+        });
+        if !(scale > 0.0 && scale.is_finite()) {
+            return false;
+        }
+        let floor = scale * relative_floor;
+        let (l, d) = (&mut self.l, &mut self.d);
+        for j in 0..m {
+            let row_j = l.get(j).copied().unwrap_or([0.0; 6]);
+            let mut w = [0.0; 6];
+            let mut dj = a.get(j).and_then(|r| r.get(j)).copied().unwrap_or(0.0);
+            for ((wk, ljk), dk) in w.iter_mut().zip(row_j.iter()).zip(d.iter()).take(j) {
+                *wk = ljk * dk;
+                dj -= ljk * *wk;
+            }
+            if dj <= floor || dj.is_nan() {
+                return false;
+            }
+            if let Some(slot) = d.get_mut(j) {
+                *slot = dj;
+            }
+            for (i, row_i) in l.iter_mut().enumerate().take(m).skip(j + 1) {
+                let mut v = a.get(i).and_then(|r| r.get(j)).copied().unwrap_or(0.0);
+                for (lik, wk) in row_i.iter().zip(w.iter()).take(j) {
+                    v -= lik * wk;
+                }
+                if let Some(slot) = row_i.get_mut(j) {
+                    *slot = v / dj;
+                }
+            }
+        }
+        self.m = m;
+        true
+    }
+
+    /// Solves `L D Lᵀ x = b` for the first `m` entries of `b` in place (the rest untouched).
+    pub(crate) fn solve_in_place(&self, b: &mut [f64; 6]) {
+        let m = self.m;
+        for i in 1..m {
+            let (done, rest) = b.split_at_mut(i);
+            let row = self.l.get(i).copied().unwrap_or([0.0; 6]);
+            let s: f64 = row.iter().zip(done.iter()).map(|(l, y)| l * y).sum();
+            if let Some(slot) = rest.first_mut() {
+                *slot -= s;
+            }
+        }
+        for (yi, di) in b.iter_mut().zip(self.d.iter()).take(m) {
+            *yi /= di;
+        }
+        for i in (0..m.saturating_sub(1)).rev() {
+            let (head, solved) = b.split_at_mut(i + 1);
+            let s: f64 = self
+                .l
+                .iter()
+                .take(m)
+                .skip(i + 1)
+                .zip(solved.iter())
+                .map(|(row, x)| row.get(i).copied().unwrap_or(0.0) * x)
+                .sum();
+            if let Some(slot) = head.last_mut() {
+                *slot -= s;
+            }
+        }
+    }
+}
+
 impl SymmetricFactor {
     /// Factorises `a`; errors if it is not finite or all zero.
     pub fn new(a: &Matrix6<f64>) -> Result<Self, Error> {

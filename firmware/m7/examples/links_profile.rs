@@ -3,14 +3,15 @@
 //! `control_step_links`), N from the first argument (2, 4, 6 or 8). Prints a hash of every
 //! command's bits and the total allocation iterations, so that two versions of the core can be
 //! compared for identical results; run under `valgrind --tool=callgrind` for a deterministic
-//! instruction count.
+//! instruction count. With `--dump` as the second argument it also prints every command value
+//! (one line per step: λ, φ, θ), to measure how far two versions' results lie apart.
 use aerolink_core::control::pose::PoseSetpoint;
 use aerolink_core::control::{ControlMethod, FlightController, RobotEstimate};
 use aerolink_core::multilink::{JointAngles, RobotModel, RobotParams};
 use aerolink_core::Error;
 use nalgebra::{Matrix3, Vector3};
 
-fn run<const N: usize>() -> Result<(), Error> {
+fn run<const N: usize>(dump: bool) -> Result<(), Error> {
     let model = RobotModel::new(RobotParams::<N>::dragon_like())?;
     let mut q = JointAngles::<N>::default();
     let yaw = (2.0 * std::f64::consts::PI / N as f64).min(1.5);
@@ -40,6 +41,16 @@ fn run<const N: usize>() -> Result<(), Error> {
         for v in c.lambda.iter().chain(c.phi.iter()).chain(c.theta.iter()) {
             hash = hash.rotate_left(5) ^ v.to_bits();
         }
+        if dump {
+            let values: Vec<String> = c
+                .lambda
+                .iter()
+                .chain(c.phi.iter())
+                .chain(c.theta.iter())
+                .map(|v| format!("{v:e}"))
+                .collect();
+            println!("step {k} {}", values.join(" "));
+        }
     }
     println!("N={N} hash={hash:016x} iterations={iterations}");
     Ok(())
@@ -50,11 +61,12 @@ fn main() {
         .nth(1)
         .and_then(|a| a.parse().ok())
         .unwrap_or(4);
+    let dump = std::env::args().nth(2).as_deref() == Some("--dump");
     let result = match n {
-        2 => run::<2>(),
-        4 => run::<4>(),
-        6 => run::<6>(),
-        8 => run::<8>(),
+        2 => run::<2>(dump),
+        4 => run::<4>(dump),
+        6 => run::<6>(dump),
+        8 => run::<8>(dump),
         _ => {
             eprintln!("N must be 2, 4, 6 or 8");
             std::process::exit(2);

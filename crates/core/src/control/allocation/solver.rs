@@ -17,7 +17,7 @@
 
 use nalgebra::{Matrix3, Matrix6, Matrix6x3, Vector3, Vector6};
 
-use crate::math::{rot_x, SymmetricFactor};
+use crate::math::{rot_x, SmallLdl, SymmetricFactor};
 use crate::multilink::kinematics::{GimbalTrig, Kinematics};
 use crate::multilink::params::RobotParams;
 use crate::multilink::wrench::{
@@ -365,43 +365,139 @@ fn gram_into<const N: usize>(blocks: &[Matrix6x3<f64>; N], gram: &mut Matrix6<f6
 }
 
 /// Working memory of one solve, allocated once on the stack and reused by every iteration:
-/// the blocks A_i, the Gram matrix and its factors (so that no iteration copies them).
+/// the blocks A_i, the Gram matrix and its factors (so that no iteration copies them), and for
+/// a solve with fewer than six free coordinates the reduced normal matrix.
 struct Workspace<const N: usize> {
     blocks: [Matrix6x3<f64>; N],
     gram: Matrix6<f64>,
     factor: SymmetricFactor,
+    /// Free coordinates of the solve: 3 per free rotor, 2 per rotor with φ fixed.
+    coordinates: usize,
+    /// The columns `A_i E_i` of the map from the free coordinates to the wrench (E_i: the
+    /// rotor's free directions in its link frame) and the `L D Lᵀ` of their normal matrix,
+    /// valid when `reduced` is set.
+    columns: [Vector6<f64>; 6],
+    reduced_factor: SmallLdl,
+    reduced: bool,
+}
+
+/// The free directions of a rotor in its link frame: x, y, z when free; the roll plane's x
+/// and z, `(1, 0, 0)` and `(0, −sin φ, cos φ)`, when φ is fixed (eq. 66–67).
+fn free_directions(dof: &Dof) -> ([Vector3<f64>; 3], usize) {
+    match *dof {
+        Dof::Free => ([Vector3::x(), Vector3::y(), Vector3::z()], 3),
+        Dof::FixedRoll { sin, cos, .. } => (
+            [Vector3::x(), Vector3::new(0.0, -sin, cos), Vector3::zeros()],
+            2,
+        ),
+    }
 }
 
 impl<const N: usize> Workspace<N> {
-    fn new() -> Self {
+    fn new(freedom: &[Dof; N]) -> Self {
         Self {
             blocks: [Matrix6x3::zeros(); N],
             gram: Matrix6::zeros(),
             factor: SymmetricFactor::empty(),
+            coordinates: freedom.iter().map(|d| free_directions(d).1).sum(),
+            columns: [Vector6::zeros(); 6],
+            reduced_factor: SmallLdl::empty(),
+            reduced: false,
         }
     }
 
-    /// Forms the Gram matrix of `self.blocks` and factorises it.
-    fn factorise(&mut self) -> Result<(), Error> {
+    /// Factorises the normal equations of `self.blocks`. With six or more free coordinates:
+    /// the Gram matrix `A Aᵀ` (6×6). With fewer (e.g. two rotors with φ fixed: the 6-D
+    /// wrench cannot be met, stage 2 is a least-squares problem), `A Aᵀ` is singular by
+    /// construction; then the `m × m` normal matrix `(A E)ᵀ (A E)` of the m free coordinates
+    /// is factorised instead, which gives the same minimum-norm least-squares step
+    /// `Aᵀ (A Aᵀ)⁺ = E (A E)⁺` without an eigendecomposition. If that matrix is singular too,
+    /// the 6×6 path (eigenvalue pseudo-inverse) is taken.
+    fn factorise(&mut self, freedom: &[Dof; N]) -> Result<(), Error> {
+        self.reduced = false;
+        if self.coordinates < 6 {
+            let mut k = 0;
+            for (b, dof) in self.blocks.iter().zip(freedom.iter()) {
+                let (directions, count) = free_directions(dof);
+                for e in directions.iter().take(count) {
+                    if let Some(c) = self.columns.get_mut(k) {
+                        *c = b * e;
+                    }
+                    k += 1;
+                }
+            }
+            let mut normal = [[0.0; 6]; 6];
+            for (row, ci) in normal.iter_mut().zip(self.columns.iter()).take(k) {
+                for (v, cj) in row.iter_mut().zip(self.columns.iter()).take(k) {
+                    *v = ci.dot(cj);
+                }
+            }
+            self.reduced = self.reduced_factor.factorise(&normal, k, 1e-10);
+            if self.reduced {
+                return Ok(());
+            }
+        }
         gram_into(&self.blocks, &mut self.gram);
         self.factor.factorise(&self.gram)
     }
+
+    /// `out = Aᵀ (A Aᵀ)⁺ y` (the minimum-norm least-squares solution of `A x = y`) through the
+    /// reduced factors; valid only when `self.reduced`.
+    fn reduced_solve(
+        &self,
+        freedom: &[Dof; N],
+        y: &Vector6<f64>,
+        out: &mut [Vector3<f64>; N],
+    ) -> Result<(), Error> {
+        let mut t = [0.0; 6];
+        for (ti, c) in t.iter_mut().zip(self.columns.iter()).take(self.coordinates) {
+            *ti = c.dot(y);
+        }
+        self.reduced_factor.solve_in_place(&mut t);
+        let mut k = 0;
+        for (o, dof) in out.iter_mut().zip(freedom.iter()) {
+            let (directions, count) = free_directions(dof);
+            *o = Vector3::zeros();
+            for e in directions.iter().take(count) {
+                *o += e * t.get(k).copied().unwrap_or(0.0);
+                k += 1;
+            }
+        }
+        if out.iter().all(|v| v.iter().all(|x| x.is_finite())) {
+            Ok(())
+        } else {
+            Err(Error::NumericalFailure {
+                what: "reduced least-squares solve",
+            })
+        }
+    }
 }
 
-/// One minimum-norm step: `F⁺ = F_ref + Aᵀ (A Aᵀ)⁻¹ rhs` with `rhs = ε + A (F − F_ref)`,
-/// `factor` the factorisation of `A Aᵀ`. Returns whether `A Aᵀ` had full rank.
+/// One minimum-norm step: `F⁺ = F_ref + Aᵀ (A Aᵀ)⁻¹ rhs` with `rhs = ε + A (F − F_ref)`
+/// (`Aᵀ (A Aᵀ)⁺` when `A Aᵀ` is singular), with the factors in `work`. Returns whether
+/// `A Aᵀ` had full rank.
 fn min_norm_step<const N: usize>(
-    factor: &SymmetricFactor,
-    blocks: &[Matrix6x3<f64>; N],
+    work: &Workspace<N>,
+    freedom: &[Dof; N],
     forces: &mut [Vector3<f64>; N],
     reference: &[Vector3<f64>; N],
     residual: &Vector6<f64>,
 ) -> Result<bool, Error> {
+    let blocks = &work.blocks;
     let mut rhs = *residual;
     for ((b, f), r) in blocks.iter().zip(forces.iter()).zip(reference.iter()) {
         rhs += b * (f - r);
     }
-    let (mu, full_rank) = factor.solve(&rhs)?;
+    if work.reduced {
+        let mut step = [Vector3::zeros(); N];
+        work.reduced_solve(freedom, &rhs, &mut step)?;
+        for ((f, r), d) in forces.iter_mut().zip(reference.iter()).zip(step.iter()) {
+            *f = r + d;
+        }
+        // Fewer than six free coordinates: A Aᵀ is rank-deficient by construction.
+        return Ok(false);
+    }
+    let (mu, full_rank) = work.factor.solve(&rhs)?;
     for ((b, f), r) in blocks.iter().zip(forces.iter_mut()).zip(reference.iter()) {
         *f = r + b.transpose() * mu;
     }
@@ -409,23 +505,33 @@ fn min_norm_step<const N: usize>(
 }
 
 /// KKT stationarity of `min ‖F − F_ref‖²` s.t. `c(F) = w`: ‖(F − F_ref) − Aᵀμ‖ with the
-/// least-squares multiplier μ, relative to max(‖F‖, 1); `factor` factorises `A Aᵀ`.
+/// least-squares multiplier μ, relative to max(‖F‖, 1); `work` holds the factors.
 fn kkt_residual<const N: usize>(
-    factor: &SymmetricFactor,
-    blocks: &[Matrix6x3<f64>; N],
+    work: &Workspace<N>,
+    freedom: &[Dof; N],
     forces: &[Vector3<f64>; N],
     reference: &[Vector3<f64>; N],
 ) -> Result<f64, Error> {
+    let blocks = &work.blocks;
     let mut rhs = Vector6::zeros();
     let mut norm_sq = 0.0;
     for ((b, f), r) in blocks.iter().zip(forces.iter()).zip(reference.iter()) {
         rhs += b * (f - r);
         norm_sq += f.norm_squared();
     }
-    let (mu, _) = factor.solve(&rhs)?;
     let mut s = 0.0;
-    for ((b, f), r) in blocks.iter().zip(forces.iter()).zip(reference.iter()) {
-        s += ((f - r) - b.transpose() * mu).norm_squared();
+    if work.reduced {
+        // Aᵀμ = Aᵀ (A Aᵀ)⁺ A (F − F_ref).
+        let mut projected = [Vector3::zeros(); N];
+        work.reduced_solve(freedom, &rhs, &mut projected)?;
+        for ((f, r), p) in forces.iter().zip(reference.iter()).zip(projected.iter()) {
+            s += ((f - r) - p).norm_squared();
+        }
+    } else {
+        let (mu, _) = work.factor.solve(&rhs)?;
+        for ((b, f), r) in blocks.iter().zip(forces.iter()).zip(reference.iter()) {
+            s += ((f - r) - b.transpose() * mu).norm_squared();
+        }
     }
     Ok(crate::math::sqrt(s) / crate::math::sqrt(norm_sq).max(1.0))
 }
@@ -483,7 +589,7 @@ pub fn solve_min_norm_from<const N: usize>(
     start: Option<&[Vector3<f64>; N]>,
 ) -> Result<SolveInfo, Error> {
     let freedom = &Dof::all(freedom);
-    let mut work = Workspace::new();
+    let mut work = Workspace::new(freedom);
     let mut rank_deficient = false;
     let mut lambda = if let Some(start) = start {
         for ((f, s), dof) in forces.iter_mut().zip(start.iter()).zip(freedom.iter()) {
@@ -511,14 +617,8 @@ pub fn solve_min_norm_from<const N: usize>(
             start_residual -= b * r;
         }
         *forces = *reference;
-        work.factorise()?;
-        rank_deficient = !min_norm_step(
-            &work.factor,
-            &work.blocks,
-            forces,
-            reference,
-            &start_residual,
-        )?;
+        work.factorise(freedom)?;
+        rank_deficient = !min_norm_step(&work, freedom, forces, reference, &start_residual)?;
         apply(params, kin, forces, freedom)?
     };
     let mut info = SolveInfo {
@@ -553,8 +653,8 @@ pub fn solve_min_norm_from<const N: usize>(
             break;
         }
         // One factorisation of A Aᵀ serves the KKT test and the step.
-        work.factorise()?;
-        info.kkt_residual = kkt_residual(&work.factor, &work.blocks, forces, reference)?;
+        work.factorise(freedom)?;
+        info.kkt_residual = kkt_residual(&work, freedom, forces, reference)?;
         if info.residual <= settings.residual_tolerance
             && info.kkt_residual <= settings.kkt_tolerance
         {
@@ -575,7 +675,7 @@ pub fn solve_min_norm_from<const N: usize>(
         let previous_forces = *forces;
         // Stepping back only needs the angles: the geometry follows from the forces.
         let previous_angles = Angles::of(kin);
-        rank_deficient |= !min_norm_step(&work.factor, &work.blocks, forces, reference, &epsilon)?;
+        rank_deficient |= !min_norm_step(&work, freedom, forces, reference, &epsilon)?;
         info.rank_deficient = rank_deficient;
         let full_step = *forces;
         lambda = apply_from(params, kin, forces, freedom, Some(&previous_angles))?;
@@ -608,4 +708,119 @@ pub fn solve_min_norm_from<const N: usize>(
         });
     }
     Ok(info)
+}
+
+#[cfg(test)]
+#[allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::indexing_slicing,
+    clippy::panic
+)]
+mod tests {
+    use super::*;
+
+    /// Deterministic pseudo-random numbers in [−1, 1).
+    fn numbers(seed: u64) -> impl FnMut() -> f64 {
+        let mut state = seed;
+        move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        }
+    }
+
+    /// A workspace with blocks `M_i (I − a_i a_iᵀ)` (as the geometric and exact blocks of a
+    /// rotor with φ fixed are), factorised; `six_by_six` forces the 6×6 path (the eigenvalue
+    /// pseudo-inverse of the singular A Aᵀ).
+    fn workspace(freedom: &[Dof; 2], seed: u64, six_by_six: bool) -> Workspace<2> {
+        let mut next = numbers(seed);
+        let mut work = Workspace::new(freedom);
+        for (b, dof) in work.blocks.iter_mut().zip(freedom.iter()) {
+            *b = Matrix6x3::from_fn(|_, _| next());
+            if let Dof::FixedRoll { sin, cos, .. } = *dof {
+                let a = Vector3::new(0.0, cos, sin);
+                *b *= Matrix3::identity() - a * a.transpose();
+            }
+        }
+        if six_by_six {
+            work.coordinates = 6;
+        }
+        work.factorise(freedom).unwrap();
+        work
+    }
+
+    #[test]
+    fn fewer_than_six_coordinates_solve_the_reduced_system_like_the_eigen_pseudo_inverse() {
+        // Two rotors with φ fixed (4 coordinates: stage 2 of N = 2) and one free, one fixed
+        // (5: the singularity avoidance's re-solve of N = 2): A Aᵀ is singular by construction.
+        let cases = [
+            [
+                Dof::of(RotorFreedom::FixedRoll(0.3)),
+                Dof::of(RotorFreedom::FixedRoll(-0.7)),
+            ],
+            [Dof::Free, Dof::of(RotorFreedom::FixedRoll(1.1))],
+        ];
+        for (c, freedom) in cases.iter().enumerate() {
+            for seed in 0..20 {
+                let reduced = workspace(freedom, seed, false);
+                let eigen = workspace(freedom, seed, true);
+                assert!(reduced.reduced && !eigen.reduced, "case {c} seed {seed}");
+                let mut next = numbers(1000 + seed);
+                let forces = [
+                    Vector3::new(next(), next(), next()),
+                    Vector3::new(next(), next(), next()),
+                ];
+                let reference = [Vector3::new(next(), next(), next()) * 0.1, Vector3::zeros()];
+                let residual = Vector6::from_fn(|_, _| next());
+                let (mut by_reduced, mut by_eigen) = (forces, forces);
+                let full_reduced =
+                    min_norm_step(&reduced, freedom, &mut by_reduced, &reference, &residual)
+                        .unwrap();
+                let full_eigen =
+                    min_norm_step(&eigen, freedom, &mut by_eigen, &reference, &residual).unwrap();
+                assert!(!full_reduced && !full_eigen, "rank-deficient either way");
+                for (x, y) in by_reduced.iter().zip(by_eigen.iter()) {
+                    assert!((x - y).norm() < 1e-10 * (1.0 + y.norm()), "{x} vs {y}");
+                }
+                let k1 = kkt_residual(&reduced, freedom, &forces, &reference).unwrap();
+                let k2 = kkt_residual(&eigen, freedom, &forces, &reference).unwrap();
+                assert!((k1 - k2).abs() < 1e-10 * (1.0 + k2), "{k1} vs {k2}");
+                // Least-squares optimality of the step, independently of either solver: the
+                // linearised residual r − A δ is orthogonal to every column of A E.
+                let mut rhs = residual;
+                for ((b, f), r) in reduced
+                    .blocks
+                    .iter()
+                    .zip(forces.iter())
+                    .zip(reference.iter())
+                {
+                    rhs += b * (f - r);
+                }
+                let mut achieved = Vector6::zeros();
+                for ((b, f), r) in reduced
+                    .blocks
+                    .iter()
+                    .zip(by_reduced.iter())
+                    .zip(reference.iter())
+                {
+                    achieved += b * (f - r);
+                }
+                for column in reduced.columns.iter().take(reduced.coordinates) {
+                    assert!(column.dot(&(rhs - achieved)).abs() < 1e-10 * (1.0 + rhs.norm()));
+                }
+                // The step F⁺ − F_ref stays in the free directions (the roll plane of a rotor
+                // with φ fixed).
+                for ((f, r), dof) in by_reduced.iter().zip(reference.iter()).zip(freedom.iter()) {
+                    if let Dof::FixedRoll { sin, cos, .. } = *dof {
+                        let d = f - r;
+                        assert!(
+                            Vector3::new(0.0, cos, sin).dot(&d).abs() < 1e-12 * (1.0 + d.norm())
+                        );
+                    }
+                }
+            }
+        }
+    }
 }
