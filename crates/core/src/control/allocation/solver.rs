@@ -373,12 +373,18 @@ struct Workspace<const N: usize> {
     factor: SymmetricFactor,
     /// Free coordinates of the solve: 3 per free rotor, 2 per rotor with φ fixed.
     coordinates: usize,
-    /// The columns `A_i E_i` of the map from the free coordinates to the wrench (E_i: the
-    /// rotor's free directions in its link frame) and the `L D Lᵀ` of their normal matrix,
-    /// valid when `reduced` is set.
-    columns: [Vector6<f64>; 6],
-    reduced_factor: SmallLdl,
+    /// Only for fewer than six free coordinates (so that the usual solve does not initialise
+    /// it): the reduced normal equations.
+    reduced_system: Option<ReducedSystem>,
+    /// Whether the last [`Self::factorise`] factorised the reduced system.
     reduced: bool,
+}
+
+/// The columns `A_i E_i` of the map from the free coordinates to the wrench (E_i: the rotor's
+/// free directions in its link frame) and the `L D Lᵀ` of their normal matrix.
+struct ReducedSystem {
+    columns: [Vector6<f64>; 6],
+    factor: SmallLdl,
 }
 
 /// The free directions of a rotor in its link frame: x, y, z when free; the roll plane's x
@@ -395,13 +401,16 @@ fn free_directions(dof: &Dof) -> ([Vector3<f64>; 3], usize) {
 
 impl<const N: usize> Workspace<N> {
     fn new(freedom: &[Dof; N]) -> Self {
+        let coordinates = freedom.iter().map(|d| free_directions(d).1).sum();
         Self {
             blocks: [Matrix6x3::zeros(); N],
             gram: Matrix6::zeros(),
             factor: SymmetricFactor::empty(),
-            coordinates: freedom.iter().map(|d| free_directions(d).1).sum(),
-            columns: [Vector6::zeros(); 6],
-            reduced_factor: SmallLdl::empty(),
+            coordinates,
+            reduced_system: (coordinates < 6).then(|| ReducedSystem {
+                columns: [Vector6::zeros(); 6],
+                factor: SmallLdl::empty(),
+            }),
             reduced: false,
         }
     }
@@ -414,31 +423,39 @@ impl<const N: usize> Workspace<N> {
     /// `Aᵀ (A Aᵀ)⁺ = E (A E)⁺` without an eigendecomposition. If that matrix is singular too,
     /// the 6×6 path (eigenvalue pseudo-inverse) is taken.
     fn factorise(&mut self, freedom: &[Dof; N]) -> Result<(), Error> {
-        self.reduced = false;
-        if self.coordinates < 6 {
-            let mut k = 0;
-            for (b, dof) in self.blocks.iter().zip(freedom.iter()) {
-                let (directions, count) = free_directions(dof);
-                for e in directions.iter().take(count) {
-                    if let Some(c) = self.columns.get_mut(k) {
-                        *c = b * e;
-                    }
-                    k += 1;
-                }
-            }
-            let mut normal = [[0.0; 6]; 6];
-            for (row, ci) in normal.iter_mut().zip(self.columns.iter()).take(k) {
-                for (v, cj) in row.iter_mut().zip(self.columns.iter()).take(k) {
-                    *v = ci.dot(cj);
-                }
-            }
-            self.reduced = self.reduced_factor.factorise(&normal, k, 1e-10);
-            if self.reduced {
-                return Ok(());
-            }
+        self.reduced = self.reduced_system.is_some() && self.factorise_reduced(freedom);
+        if self.reduced {
+            return Ok(());
         }
         gram_into(&self.blocks, &mut self.gram);
         self.factor.factorise(&self.gram)
+    }
+
+    /// The reduced normal equations of [`Self::factorise`]; `false` when there are none or
+    /// they do not factorise. Kept out of line: the usual solve (six or more coordinates)
+    /// never runs it.
+    #[inline(never)]
+    fn factorise_reduced(&mut self, freedom: &[Dof; N]) -> bool {
+        let Some(system) = self.reduced_system.as_mut() else {
+            return false;
+        };
+        let mut k = 0;
+        for (b, dof) in self.blocks.iter().zip(freedom.iter()) {
+            let (directions, count) = free_directions(dof);
+            for e in directions.iter().take(count) {
+                if let Some(c) = system.columns.get_mut(k) {
+                    *c = b * e;
+                }
+                k += 1;
+            }
+        }
+        let mut normal = [[0.0; 6]; 6];
+        for (row, ci) in normal.iter_mut().zip(system.columns.iter()).take(k) {
+            for (v, cj) in row.iter_mut().zip(system.columns.iter()).take(k) {
+                *v = ci.dot(cj);
+            }
+        }
+        system.factor.factorise(&normal, k, 1e-10)
     }
 
     /// `out = Aᵀ (A Aᵀ)⁺ y` (the minimum-norm least-squares solution of `A x = y`) through the
@@ -449,11 +466,20 @@ impl<const N: usize> Workspace<N> {
         y: &Vector6<f64>,
         out: &mut [Vector3<f64>; N],
     ) -> Result<(), Error> {
+        let Some(system) = self.reduced_system.as_ref().filter(|_| self.reduced) else {
+            return Err(Error::NumericalFailure {
+                what: "reduced least-squares solve without factors",
+            });
+        };
         let mut t = [0.0; 6];
-        for (ti, c) in t.iter_mut().zip(self.columns.iter()).take(self.coordinates) {
+        for (ti, c) in t
+            .iter_mut()
+            .zip(system.columns.iter())
+            .take(self.coordinates)
+        {
             *ti = c.dot(y);
         }
-        self.reduced_factor.solve_in_place(&mut t);
+        system.factor.solve_in_place(&mut t);
         let mut k = 0;
         for (o, dof) in out.iter_mut().zip(freedom.iter()) {
             let (directions, count) = free_directions(dof);
@@ -745,7 +771,7 @@ mod tests {
             }
         }
         if six_by_six {
-            work.coordinates = 6;
+            work.reduced_system = None;
         }
         work.factorise(freedom).unwrap();
         work
@@ -807,7 +833,8 @@ mod tests {
                 {
                     achieved += b * (f - r);
                 }
-                for column in reduced.columns.iter().take(reduced.coordinates) {
+                let columns = &reduced.reduced_system.as_ref().unwrap().columns;
+                for column in columns.iter().take(reduced.coordinates) {
                     assert!(column.dot(&(rhs - achieved)).abs() < 1e-10 * (1.0 + rhs.norm()));
                 }
                 // The step F⁺ − F_ref stays in the free directions (the roll plane of a rotor
