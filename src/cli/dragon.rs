@@ -346,9 +346,11 @@ pub fn run_allocation<const N: usize>(
     let kin = model
         .kinematics(q, &[0.0; N], &[0.0; N])
         .map_err(|e| CliError::input(format!("--joints: {e}")))?;
-    // A single allocation: the singularity-avoidance offset is applied at once, not ramped.
+    // A single allocation: the singularity-avoidance offset is applied at once, not ramped;
+    // τ'_min of the command is printed, so it is computed.
     let mut allocator = Allocator::new(AllocatorConfig {
         roll_offset_rate: f64::INFINITY,
+        report_fixed_phi_feasibility: true,
         ..config
     });
     let mut command = Command::default();
@@ -376,7 +378,7 @@ struct AllocationOutput {
     singularity_avoidance: bool,
     roll_offset: f64,
     sr_damping: Option<f64>,
-    tau_min_fixed_phi: f64,
+    tau_min_fixed_phi: Option<f64>,
 }
 
 impl AllocationOutput {

@@ -359,18 +359,37 @@ fn singularity_avoidance_raises_the_collapsed_tau_min_of_the_fig6c_pose() {
         fig6c_attitude().transpose() * Vector3::new(0.0, 0.0, model.total_mass() * model.gravity());
     let w = Vector6::new(f.x, f.y, f.z, 0.0, 0.0, 0.0);
     let run = |avoid: bool| {
-        let mut allocator = Allocator::new(AllocatorConfig {
+        let config = AllocatorConfig {
             singularity_avoidance: avoid,
             roll_offset_rate: f64::INFINITY,
+            report_fixed_phi_feasibility: true,
             ..AllocatorConfig::default()
-        });
+        };
+        let mut allocator = Allocator::new(config);
         let mut command = Command::default();
         let report = allocator
             .allocate(&model, &kin, &AllocationRequest::wrench(w), &mut command)
             .unwrap();
         let k = model.kinematics(&q, &command.phi, &command.theta).unwrap();
         let tau = aerolink_core::multilink::feasibility::tau_min_fixed_phi(&k);
-        assert!((tau - report.tau_min_fixed_phi).abs() < 1e-12);
+        let reported = report.tau_min_fixed_phi.expect("requested");
+        assert!((tau - reported).abs() < 1e-12, "{tau} vs {reported}");
+        // Off (the default): the same command without the diagnostic.
+        let mut plain = Allocator::new(AllocatorConfig {
+            report_fixed_phi_feasibility: false,
+            ..config
+        });
+        let mut plain_command = Command::default();
+        let plain_report = plain
+            .allocate(
+                &model,
+                &kin,
+                &AllocationRequest::wrench(w),
+                &mut plain_command,
+            )
+            .unwrap();
+        assert_eq!(plain_command, command);
+        assert!(plain_report.tau_min_fixed_phi.is_none() && plain_report.f_min_fixed_phi.is_none());
         (report, tau)
     };
     let (off, tau_off) = run(false);

@@ -91,8 +91,9 @@ fn allocation_object<const N: usize>(
         status: report.status.as_str().to_string(),
         singularity_avoidance: report.singularity_avoidance,
         roll_offset: report.roll_offset,
-        tau_min_fixed_phi: report.tau_min_fixed_phi,
-        f_min_fixed_phi: report.f_min_fixed_phi,
+        // Computed: `allocate_n` turns `report_fixed_phi_feasibility` on.
+        tau_min_fixed_phi: report.tau_min_fixed_phi.unwrap_or(f64::NAN),
+        f_min_fixed_phi: report.f_min_fixed_phi.unwrap_or(f64::NAN),
         sr_damping: report.sr_damping,
     }
 }
@@ -129,6 +130,8 @@ pub(super) fn allocate_n<const N: usize>(
         large_thrust_avoidance,
         // A single allocation: the singularity-avoidance offset is applied at once.
         roll_offset_rate: f64::INFINITY,
+        // The result carries τ'_min and f'_min of the command.
+        report_fixed_phi_feasibility: true,
         ..AllocatorConfig::default()
     };
     let mut request = AllocationRequest::wrench(full);

@@ -177,6 +177,11 @@ impl<const N: usize> CoreFlightController<N> {
         motion_start: f64,
         max_speed: f64,
     ) -> Result<Self, ScenarioError> {
+        // The log records τ'_min of every command (`allocation.tau_min_fixed_phi`).
+        let allocator = AllocatorConfig {
+            report_fixed_phi_feasibility: true,
+            ..allocator
+        };
         let controller = CoreController::new(model, method, PoseGains::default(), allocator)?;
         Ok(Self {
             controller,

@@ -95,6 +95,13 @@ pub struct AllocatorConfig {
     /// offset) is warm-started, default 2e-3: on the firmware's cases a change of 1.5e-3 still
     /// saves an iteration, at 3.6e-3 the warm start needed one more than the closed form.
     pub warm_start_max_change: f64,
+    /// Compute f'_min(φ) and τ'_min(φ) of the commanded φ (DRAGON (77)–(78)) for the report
+    /// ([`AllocationReport::f_min_fixed_phi`], [`AllocationReport::tau_min_fixed_phi`]),
+    /// default **false**: a diagnostic the control does not use (the singularity avoidance
+    /// computes its own at the stage-1 pose), and ≈ 6,200 Cortex-M7 instructions a step, 7–12 %
+    /// of the step (docs/src/firmware.md). The simulator, the CLI and Python, which log or print
+    /// it, turn it on.
+    pub report_fixed_phi_feasibility: bool,
 }
 
 impl Default for AllocatorConfig {
@@ -116,6 +123,7 @@ impl Default for AllocatorConfig {
             hysteresis: 0.2,
             warm_start: false,
             warm_start_max_change: 2e-3,
+            report_fixed_phi_feasibility: false,
         }
     }
 }
@@ -232,10 +240,12 @@ pub struct AllocationReport {
     pub singularity_avoidance: bool,
     /// Roll offset applied to the pivot rotor \[rad\] (0 when off).
     pub roll_offset: f64,
-    /// τ'_min(φ) of the commanded φ (eq. 78) \[m\].
-    pub tau_min_fixed_phi: f64,
-    /// f'_min(φ) of the commanded φ (eq. 77).
-    pub f_min_fixed_phi: f64,
+    /// τ'_min(φ) of the commanded φ (DRAGON (78)) \[m\]; `None` unless
+    /// [`AllocatorConfig::report_fixed_phi_feasibility`] is on.
+    pub tau_min_fixed_phi: Option<f64>,
+    /// f'_min(φ) of the commanded φ (DRAGON (77)); `None` unless
+    /// [`AllocatorConfig::report_fixed_phi_feasibility`] is on.
+    pub f_min_fixed_phi: Option<f64>,
     /// Whether a thrust was clamped to [λ_min, λ_max].
     pub thrust_clamped: bool,
     /// Whether a gimbal angle was clamped to its limits.
@@ -537,8 +547,9 @@ impl<const N: usize> Allocator<N> {
                 avoided,
             });
         }
-        let feasibility_now =
-            singularity::fixed_phi_feasibility(work, &singularity::up_of(&request.truncated));
+        let feasibility_now = self.config.report_fixed_phi_feasibility.then(|| {
+            singularity::fixed_phi_feasibility(work, &singularity::up_of(&request.truncated))
+        });
         probe(StageMark::Output);
         Ok(AllocationReport {
             status,
@@ -556,8 +567,8 @@ impl<const N: usize> Allocator<N> {
             thrust_gap,
             singularity_avoidance: singularity.engaged,
             roll_offset: singularity.roll_offset,
-            tau_min_fixed_phi: feasibility_now.1,
-            f_min_fixed_phi: feasibility_now.0,
+            tau_min_fixed_phi: feasibility_now.map(|f| f.1),
+            f_min_fixed_phi: feasibility_now.map(|f| f.0),
             thrust_clamped,
             gimbal_clamped,
         })
