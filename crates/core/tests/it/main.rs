@@ -11,4 +11,5 @@ mod kinematics_cross_check;
 mod manipulation;
 mod observer_response;
 mod payload;
+mod properties;
 mod stability_routh;
