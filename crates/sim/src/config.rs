@@ -6,6 +6,20 @@
 
 use crate::SimError;
 
+/// Smallest physics step [`SimConfig::validate`] accepts \[s\] (10 µs; the default is 1 ms).
+pub const MIN_PHYSICS_DT: f64 = 1e-5;
+/// Largest physics step [`SimConfig::validate`] accepts \[s\] (10 ms).
+pub const MAX_PHYSICS_DT: f64 = 0.01;
+/// Largest gimbal servo P gain k_p of eq. 13–14 [`SimConfig::validate`] accepts \[1/s²\]
+/// (ω_n = 1000 rad/s, 40 × the default; beyond it the servo is a step response within one
+/// physics step).
+pub const MAX_SERVO_KP: f64 = 1e6;
+/// Largest gimbal servo D gain k_d of eq. 13–14 [`SimConfig::validate`] accepts \[1/s\].
+pub const MAX_SERVO_KD: f64 = 1e4;
+/// Most physics steps of one run ([`SimConfig::check_duration`]): 10⁸, 27.8 simulated hours at
+/// the default 1 ms step.
+pub const MAX_STEPS: u64 = 100_000_000;
+
 /// Second-order PD servo of the vectoring apparatus, eq. 13–14 in acceleration form:
 /// `φ̈ = k_p (φ_des − φ) − k_d φ̇`. The torque applied between the link and the gimbal is this
 /// acceleration times the gimbal's actual inertia about the axis, so with the link held fixed the
@@ -394,6 +408,13 @@ impl SimConfig {
     /// Checks every value (positive steps and rates, non-negative gains and noise levels).
     pub fn validate(&self) -> Result<(), SimError> {
         positive("physics_dt", self.physics_dt)?;
+        if !(MIN_PHYSICS_DT..=MAX_PHYSICS_DT).contains(&self.physics_dt) {
+            return Err(crate::error::invalid(
+                "physics_dt",
+                self.physics_dt,
+                "in [1e-5, 0.01] s (MIN_PHYSICS_DT, MAX_PHYSICS_DT)",
+            ));
+        }
         positive("control_rate", self.control_rate)?;
         if self.solver_substeps == 0 {
             return Err(crate::error::invalid(
@@ -414,6 +435,20 @@ impl SimConfig {
         non_negative("gimbal roll_kd", g.roll_kd)?;
         non_negative("gimbal pitch_kp", g.pitch_kp)?;
         non_negative("gimbal pitch_kd", g.pitch_kd)?;
+        for (what, v, max) in [
+            ("gimbal roll_kp", g.roll_kp, MAX_SERVO_KP),
+            ("gimbal pitch_kp", g.pitch_kp, MAX_SERVO_KP),
+            ("gimbal roll_kd", g.roll_kd, MAX_SERVO_KD),
+            ("gimbal pitch_kd", g.pitch_kd, MAX_SERVO_KD),
+        ] {
+            if v > max {
+                return Err(crate::error::invalid(
+                    what,
+                    v,
+                    "at most MAX_SERVO_KP = 1e6 1/s² (k_p) or MAX_SERVO_KD = 1e4 1/s (k_d)",
+                ));
+            }
+        }
         match &self.gimbal_servo_model {
             GimbalServoModel::Pd => {}
             GimbalServoModel::SourcePid(s) => s.validate()?,
@@ -442,6 +477,23 @@ impl SimConfig {
             self.divergence.max_angular_rate,
         )?;
         Ok(())
+    }
+}
+
+impl SimConfig {
+    /// The physics steps of a run of `duration` \[s\]: errors unless the duration is finite,
+    /// > 0 and at most [`MAX_STEPS`] steps of `physics_dt` long (a run that would not end).
+    pub fn check_duration(&self, duration: f64) -> Result<u64, SimError> {
+        positive("duration", duration)?;
+        let steps = (duration / self.physics_dt).round();
+        if steps > MAX_STEPS as f64 {
+            return Err(crate::error::invalid(
+                "duration",
+                duration,
+                "at most MAX_STEPS = 1e8 physics steps (27.8 h at the 1 ms step)",
+            ));
+        }
+        Ok(steps.max(0.0) as u64)
     }
 }
 
