@@ -72,6 +72,12 @@ impl FlightMetrics {
         }
     }
 
+    /// Samples taken after the settle time (0 for a run that ended before it: its window
+    /// metrics are then undefined, not 0).
+    pub fn samples(&self) -> usize {
+        self.samples
+    }
+
     /// RMS of e_r per axis \[m\].
     pub fn rms_e_r(&self) -> [f64; 3] {
         let n = self.samples.max(1) as f64;

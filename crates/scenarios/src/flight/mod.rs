@@ -331,6 +331,10 @@ pub struct ScenarioSummary {
     pub sim_time: f64,
     /// Wall time \[s\].
     pub wall_time: f64,
+    /// Metric samples after the settle time (every 5 ms). 0 when the run ended within the
+    /// settle time: the window metrics (RMS errors, gimbal rate, gyro bands, maximum thrust,
+    /// saturation time, maximum and final errors) are then undefined, `null` in the JSON.
+    pub metric_samples: usize,
 }
 
 impl ScenarioSummary {
@@ -350,21 +354,22 @@ impl ScenarioSummary {
 struct ScenarioSummaryJson<'a> {
     scenario: &'a str,
     controller: &'a str,
-    rms_e_r: [f64; 3],
+    rms_e_r: Option<[f64; 3]>,
     #[serde(rename = "rms_e_R")]
-    rms_e_rot: [f64; 3],
-    gimbal_rate_rms: f64,
-    gyro_band_power: &'a [f64],
+    rms_e_rot: Option<[f64; 3]>,
+    gimbal_rate_rms: Option<f64>,
+    gyro_band_power: Option<&'a [f64]>,
     gyro_bands_hz: [[f64; 2]; GYRO_BANDS.len()],
-    max_thrust: f64,
+    max_thrust: Option<f64>,
     max_thrust_gap: f64,
     max_thrust_step: f64,
     large_thrust_cycles: u64,
     control_cycles: u64,
-    saturation_time: f64,
-    max_position_error: f64,
-    final_position_error: f64,
-    final_attitude_error: f64,
+    saturation_time: Option<f64>,
+    max_position_error: Option<f64>,
+    final_position_error: Option<f64>,
+    final_attitude_error: Option<f64>,
+    metric_samples: usize,
     diverged: bool,
     diverged_at: Option<f64>,
     outcome: &'a str,
@@ -375,23 +380,29 @@ struct ScenarioSummaryJson<'a> {
 
 impl Serialize for ScenarioSummary {
     fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        // The window metrics are undefined (null) without a sample after the settle time.
+        fn window<T>(samples: usize, v: T) -> Option<T> {
+            (samples > 0).then_some(v)
+        }
+        let n = self.metric_samples;
         ScenarioSummaryJson {
             scenario: self.scenario,
             controller: self.controller,
-            rms_e_r: self.rms_e_r,
-            rms_e_rot: self.rms_e_rot,
-            gimbal_rate_rms: self.gimbal_rate_rms,
-            gyro_band_power: &self.gyro_band_power,
+            rms_e_r: window(n, self.rms_e_r),
+            rms_e_rot: window(n, self.rms_e_rot),
+            gimbal_rate_rms: window(n, self.gimbal_rate_rms),
+            gyro_band_power: window(n, &self.gyro_band_power[..]),
             gyro_bands_hz: GYRO_BANDS.map(|(a, b)| [a, b]),
-            max_thrust: self.max_thrust,
+            max_thrust: window(n, self.max_thrust),
             max_thrust_gap: self.max_thrust_gap,
             max_thrust_step: self.max_thrust_step,
             large_thrust_cycles: self.large_thrust_cycles.0,
             control_cycles: self.large_thrust_cycles.1,
-            saturation_time: self.saturation_time,
-            max_position_error: self.max_position_error,
-            final_position_error: self.final_error.0,
-            final_attitude_error: self.final_error.1,
+            saturation_time: window(n, self.saturation_time),
+            max_position_error: window(n, self.max_position_error),
+            final_position_error: window(n, self.final_error.0),
+            final_attitude_error: window(n, self.final_error.1),
+            metric_samples: self.metric_samples,
             diverged: self.diverged.is_some(),
             diverged_at: self.diverged,
             outcome: &self.outcome,
@@ -621,5 +632,6 @@ pub fn scenario_summary<const N: usize>(
         outcome: outcome.to_string(),
         sim_time: end_time,
         wall_time,
+        metric_samples: metrics.samples(),
     }
 }
