@@ -64,6 +64,12 @@ pub enum IpcError {
         /// The refused name (at most 80 characters of it).
         name: String,
     },
+    /// Another process already serves a robot of this name ([`crate::IpcNode::claim_robot`]).
+    #[error("robot name {name:?} is already served by another process (aerolink/{name}/server exists); stop it or choose another name")]
+    RobotInUse {
+        /// The robot name.
+        name: String,
+    },
     /// iceoryx2 refused an operation; `reason` is iceoryx2's error, as it names it.
     #[error("iceoryx2: could not {operation}{}: {reason}", service.as_ref().map(|s| format!(" {s}")).unwrap_or_default())]
     Transport {

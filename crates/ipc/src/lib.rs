@@ -34,7 +34,7 @@ mod wire;
 pub use aerolink_core::messages::{PoseSetpointMsg, RvmSetpoint, RvmState, StateSample};
 pub use clock::{monotonic_ns, quiet_logs};
 pub use error::{IpcError, Operation};
-pub use node::{check_robot_name, service_name, IpcNode, SUBSCRIBER_BUFFER};
+pub use node::{check_robot_name, service_name, IpcNode, RobotClaim, SUBSCRIBER_BUFFER};
 pub use publisher::{Delivery, MessagePublisher, RELIABLE_GIVE_UP};
 pub use subscriber::MessageSubscriber;
 pub use wire::{Wire, WireMessage};

@@ -60,10 +60,46 @@ impl IpcNode {
         self.node.try_cleanup_dead_nodes().cleanups
     }
 
+    /// Claims `robot` for this process: creates the marker service `aerolink/<robot>/server`,
+    /// which exists while the returned [`RobotClaim`] lives. A second claim of the same name
+    /// (another `serve` process) fails with [`IpcError::RobotInUse`], so two servers never
+    /// publish the same robot's state. Call [`IpcNode::cleanup_dead_nodes`] first: the marker
+    /// of a process that died without cleaning up is then removed, not mistaken for a live one.
+    pub fn claim_robot(&self, robot: &str) -> Result<RobotClaim, IpcError> {
+        use iceoryx2::service::builder::event::EventCreateError;
+        let name = service_name(robot, "server")?;
+        match self
+            .node
+            .service_builder(&name)
+            .event()
+            .max_notifiers(1)
+            .max_listeners(1)
+            .create()
+        {
+            Ok(service) => Ok(RobotClaim { _service: service }),
+            Err(
+                EventCreateError::AlreadyExists | EventCreateError::IsBeingCreatedByAnotherInstance,
+            ) => Err(IpcError::RobotInUse {
+                name: robot.to_string(),
+            }),
+            Err(e) => Err(IpcError::service(
+                Operation::OpenEventService,
+                name.as_str(),
+                e,
+            )),
+        }
+    }
+
     /// The iceoryx2 node.
     pub fn node(&self) -> &Node<ipc::Service> {
         &self.node
     }
+}
+
+/// A robot name claimed by this process ([`IpcNode::claim_robot`]); the name is free again when
+/// it is dropped (or when the process dies and another node cleans up after it).
+pub struct RobotClaim {
+    _service: EventFactory,
 }
 
 pub(crate) type PubSubFactory<M> =

@@ -65,7 +65,7 @@ impl ScenarioError {
             ),
             ScenarioError::Analysis(e) => e.bad_input(),
             #[cfg(feature = "serve")]
-            ScenarioError::Ipc(IpcError::RobotName { .. }) => true,
+            ScenarioError::Ipc(IpcError::RobotName { .. } | IpcError::RobotInUse { .. }) => true,
             #[cfg(feature = "serve")]
             ScenarioError::Ipc(_) => false,
             ScenarioError::Journal { .. } | ScenarioError::Controller { .. } => false,

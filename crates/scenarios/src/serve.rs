@@ -282,6 +282,9 @@ pub fn serve(
     let node = IpcNode::new("serve")?;
     // Leftovers of crashed earlier runs would otherwise block the services.
     node.cleanup_dead_nodes();
+    // One server per robot name: a second one is refused before it touches anything (its
+    // journal, the services).
+    let _claim = node.claim_robot(&config.robot)?;
     let setpoints = SetpointSubscriber::new(&node, &config.robot)?;
     let state = StatePublisher::new(&node, &config.robot, Delivery::Latest)?;
     let journal = match &config.journal {
