@@ -439,6 +439,15 @@ pub fn sample_feasible_set(o: &DesignOptions) -> (f64, usize) {
     (best, feasible)
 }
 
+/// Largest r_max [`optimise_design`] accepts \[m\].
+pub const MAX_R_MAX: f64 = 10.0;
+/// Largest |γ| [`optimise_design`] accepts \[m\] (real rotors: about 0.01–0.05 m).
+pub const MAX_GAMMA: f64 = 1.0;
+/// Most random starts [`optimise_design`] accepts.
+pub const MAX_STARTS: usize = 1000;
+/// Most samples per angle or coordinate of the dense check [`optimise_design`] accepts.
+pub const MAX_CHECK_SAMPLES: usize = 30;
+
 /// Solves eq. (1)–(4) by multi-start augmented Lagrangian and checks it by dense sampling.
 pub fn optimise_design(o: &DesignOptions) -> Result<Design, RvmError> {
     for (name, v) in [("r_max", o.r_max), ("d_aero", o.d_aero)] {
@@ -449,11 +458,29 @@ pub fn optimise_design(o: &DesignOptions) -> Result<Design, RvmError> {
             )));
         }
     }
-    if !o.gamma.is_finite() {
-        return Err(RvmError::input("--gamma: must be finite"));
+    if o.r_max > MAX_R_MAX {
+        return Err(RvmError::input(format!(
+            "--r-max: at most {MAX_R_MAX} m (a module, not a vehicle), got {:e}",
+            o.r_max
+        )));
     }
-    if o.starts == 0 {
-        return Err(RvmError::input("--starts: must be >= 1"));
+    if !(o.gamma.is_finite() && o.gamma.abs() <= MAX_GAMMA) {
+        return Err(RvmError::input(format!(
+            "--gamma: must be a number in [-{MAX_GAMMA}, {MAX_GAMMA}] m, got {:e}",
+            o.gamma
+        )));
+    }
+    if !(1..=MAX_STARTS).contains(&o.starts) {
+        return Err(RvmError::input(format!(
+            "--starts: must be 1..={MAX_STARTS}, got {}",
+            o.starts
+        )));
+    }
+    if o.check_samples > MAX_CHECK_SAMPLES || o.check_position_samples > MAX_CHECK_SAMPLES {
+        return Err(RvmError::input(format!(
+            "--check-samples: at most {MAX_CHECK_SAMPLES}, got {}",
+            o.check_samples.max(o.check_position_samples)
+        )));
     }
     if o.d_aero > 2.0 * o.r_max {
         return Err(RvmError::input(format!(

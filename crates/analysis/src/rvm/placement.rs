@@ -12,6 +12,9 @@ use super::RvmError;
 /// Largest number of grid configurations a search accepts.
 pub const MAX_CONFIGURATIONS: usize = 3_000_000;
 
+/// Most worker threads a search accepts ([`PlacementOptions::threads`]).
+pub const MAX_THREADS: usize = 256;
+
 /// Which gramian the metrics use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum GramianKind {
@@ -43,7 +46,8 @@ pub struct PlacementOptions {
     /// Coordinates of the gramian (default: the state [δ̇; δ], which reproduces Fig. 4's
     /// trace optimum; det is nearly coordinate-independent).
     pub coordinates: Coordinates,
-    /// Worker threads; 0 = `available_parallelism`.
+    /// Worker threads; 0 = `available_parallelism`. At most [`MAX_THREADS`]; never more
+    /// than there are grid configurations ([`PlacementResult::threads`] says how many ran).
     pub threads: usize,
     /// Keep every grid point's metrics.
     pub keep_map: bool,
@@ -99,6 +103,8 @@ pub struct PlacementResult {
     pub failed: usize,
     /// Every grid point (empty unless `keep_map`).
     pub map: Vec<MapPoint>,
+    /// Worker threads that ran: the option (or the cores), capped at the configurations.
+    pub threads: usize,
 }
 
 impl PlacementResult {
@@ -292,6 +298,12 @@ pub fn place(spec: &BarSpec, options: &PlacementOptions) -> Result<PlacementResu
             options.step
         )));
     }
+    if options.threads > MAX_THREADS {
+        return Err(RvmError::input(format!(
+            "--threads: at most {MAX_THREADS} worker threads (0 = one per core), got {}",
+            options.threads
+        )));
+    }
     let n = (spec.max_position / options.step + 1e-9).floor() as usize;
     if n < options.count {
         return Err(RvmError::input(format!(
@@ -315,15 +327,16 @@ pub fn place(spec: &BarSpec, options: &PlacementOptions) -> Result<PlacementResu
         options.threads
     } else {
         std::thread::available_parallelism().map_or(1, |t| t.get())
-    };
+    }
+    .clamp(1, combos.len().max(1));
     // Grid positions step, 2·step, …, clamped so rounding never leaves (0, max_position].
     let position = |g: usize| ((g + 1) as f64 * options.step).min(spec.max_position);
     let mut values = vec![(f64::NAN, f64::NAN); combos.len()];
-    std::thread::scope(|scope| {
+    let spawned = std::thread::scope(|scope| {
         let handles: Vec<_> = (0..threads)
             .map(|t| {
                 let combos = &combos;
-                scope.spawn(move || {
+                std::thread::Builder::new().spawn_scoped(scope, move || {
                     let mut out = Vec::with_capacity(combos.len() / threads + 1);
                     for (idx, combo) in combos.iter().enumerate().skip(t).step_by(threads) {
                         let xs: Vec<f64> = combo.iter().map(|g| position(*g)).collect();
@@ -335,14 +348,26 @@ pub fn place(spec: &BarSpec, options: &PlacementOptions) -> Result<PlacementResu
                 })
             })
             .collect();
+        let mut spawn_error = None;
         for h in handles {
-            if let Ok(part) = h.join() {
-                for (idx, v) in part {
-                    values[idx] = v;
+            match h {
+                Ok(h) => {
+                    if let Ok(part) = h.join() {
+                        for (idx, v) in part {
+                            values[idx] = v;
+                        }
+                    }
                 }
+                Err(e) => spawn_error = Some(e),
             }
         }
+        spawn_error.map_or(Ok(()), Err)
     });
+    spawned.map_err(|e| {
+        RvmError::failure(format!(
+            "placement: cannot start {threads} worker threads ({e}); use fewer (--threads)"
+        ))
+    })?;
     let failed = values
         .iter()
         .filter(|(d, t)| !(d.is_finite() && t.is_finite()))
@@ -393,6 +418,7 @@ pub fn place(spec: &BarSpec, options: &PlacementOptions) -> Result<PlacementResu
         evaluated: combos.len(),
         failed,
         map,
+        threads,
     })
 }
 
