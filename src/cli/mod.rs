@@ -7,35 +7,24 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-/// `println!` that ignores a closed standard output (e.g. piped into `head`) instead of
-/// panicking.
+/// `println!` whose write errors are remembered instead of ignored or panicking: see
+/// [`output`] (a closed pipe ends the program quietly, another write error exits 1).
 macro_rules! outln {
-    ($($arg:tt)*) => {{
-        use std::io::Write as _;
-        let _ = writeln!(std::io::stdout(), $($arg)*);
-    }};
+    () => {
+        $crate::cli::output::emit(format_args!(""))
+    };
+    ($($arg:tt)*) => {
+        $crate::cli::output::emit(format_args!($($arg)*))
+    };
 }
 
-/// The stop flag of this process: raised by Ctrl-C (SIGINT) and SIGTERM, which end a run
-/// cleanly (logs finished) instead of killing it. Installed once; a failure to install the
-/// handler is not fatal (a second signal is then left to the default handler).
-pub fn stop_flag() -> std::sync::Arc<std::sync::atomic::AtomicBool> {
-    use std::sync::atomic::{AtomicBool, Ordering};
-    use std::sync::{Arc, OnceLock};
-    static FLAG: OnceLock<Arc<AtomicBool>> = OnceLock::new();
-    FLAG.get_or_init(|| {
-        let stop = Arc::new(AtomicBool::new(false));
-        let handler_flag = stop.clone();
-        let _ = ctrlc::set_handler(move || handler_flag.store(true, Ordering::Relaxed));
-        stop
-    })
-    .clone()
-}
+pub use output::stop_flag;
 
 pub mod demo;
 pub mod dragon;
 pub mod grasp_sim;
 pub mod ipc;
+pub mod output;
 pub mod plate_sim;
 pub mod rvm;
 pub mod rvm_sim;
@@ -150,7 +139,10 @@ impl LibraryError for aerolink::core::Error {
 
 impl LibraryError for aerolink::ipc::IpcError {
     fn bad_input(&self) -> bool {
-        matches!(self, aerolink::ipc::IpcError::RobotName { .. })
+        matches!(
+            self,
+            aerolink::ipc::IpcError::RobotName { .. } | aerolink::ipc::IpcError::RobotInUse { .. }
+        )
     }
 }
 
@@ -194,10 +186,23 @@ pub fn print_json<T: serde::Serialize + ?Sized>(value: &T) -> Result<(), CliErro
     Ok(())
 }
 
-/// Parses the arguments, runs the command and maps errors to exit codes.
+/// Parses the arguments, runs the command and maps errors to exit codes: 0 success, 1 a failed
+/// computation or a write error, 2 bad input, 130 / 143 a run stopped by SIGINT / SIGTERM, 141
+/// a closed output pipe. Every message is cut by [`output::shorten`].
 pub fn run() -> ExitCode {
-    let cli = Cli::parse();
-    let result = match cli.command {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if !e.use_stderr() => {
+            // --help, --version.
+            let _ = e.print();
+            return ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(0));
+        }
+        Err(e) => {
+            eprint!("{}", output::shorten(&e.render().to_string()));
+            return ExitCode::from(2);
+        }
+    };
+    let result = output::check_stdout_open().and_then(|()| match cli.command {
         Command::Dragon(cmd) => dragon::run(cmd),
         Command::Rvm(cmd) => rvm::run(cmd),
         Command::Sim(args) => sim::run(args),
@@ -205,12 +210,21 @@ pub fn run() -> ExitCode {
         Command::Serve(args) => ipc::run_serve(args),
         Command::Send(args) => ipc::run_send(args),
         Command::Watch(args) => ipc::run_watch(args),
-    };
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {}", e.message);
-            ExitCode::from(e.code)
-        }
+    });
+    let written = output::finish();
+    if let Err(e) = result {
+        eprintln!("error: {}", output::shorten(&e.message));
+        return ExitCode::from(e.code);
     }
+    if let Err((code, message)) = written {
+        if let Some(m) = message {
+            eprintln!("error: {m}");
+        }
+        return ExitCode::from(code);
+    }
+    if let Some((code, name)) = output::interrupted() {
+        eprintln!("error: interrupted by {name}; the run was stopped early (logs are complete up to the stop)");
+        return ExitCode::from(code);
+    }
+    ExitCode::SUCCESS
 }

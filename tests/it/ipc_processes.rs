@@ -14,6 +14,8 @@
 //! * The closed loop with setpoints arriving over IPC flies the `hover` scenario like the
 //!   in-process run (CoG trajectories within 1 mm RMS).
 //!
+//! A server stopped by SIGINT exits 130 (an interrupted run, issue 18 item 5).
+//!
 //! Robot names contain the process id and the test name so that parallel runs do not collide;
 //! every child is killed when its guard drops (also on a failed assertion).
 
@@ -198,7 +200,7 @@ fn ten_thousand_setpoints_none_lost_and_exactly_the_malformed_rejected() {
     };
     serve.signal("-INT");
     let (code, stdout, stderr) = serve.finish();
-    assert_eq!(code, Some(0), "serve failed: {stderr}");
+    assert_eq!(code, Some(130), "serve failed: {stderr}");
     let c = final_state.counters;
     assert_eq!(c.accepted, count(Expect::Accepted));
     assert_eq!(c.rejected_invalid, count(Expect::Invalid));
@@ -295,7 +297,7 @@ fn killing_the_publisher_falls_back_to_hover_within_the_timeout() {
     assert_eq!(v["status"], "tracking");
     serve.signal("-INT");
     let (code, _, err) = serve.finish();
-    assert_eq!(code, Some(0), "{err}");
+    assert_eq!(code, Some(130), "{err}");
 }
 
 #[test]
@@ -355,7 +357,7 @@ fn two_robot_names_do_not_see_each_other() {
     assert!(out.is_empty());
     serve.signal("-INT");
     let (code, _, err) = serve.finish();
-    assert_eq!(code, Some(0), "{err}");
+    assert_eq!(code, Some(130), "{err}");
 }
 
 /// The true CoG at every control update.
