@@ -33,8 +33,9 @@ pub struct DemoArgs {
     /// Skip the simulated flights (allocation tables only).
     #[arg(long)]
     pub no_sim: bool,
-    /// Simulated duration of each flight \[s\] (default: each scenario's own).
-    #[arg(long)]
+    /// Simulated duration of each flight \[s\] (default: each scenario's own; > 0, at most 10⁸
+    /// physics steps). Checked before anything is computed or written.
+    #[arg(long, allow_hyphen_values = true)]
     pub duration: Option<f64>,
 }
 
@@ -88,8 +89,19 @@ fn fmt_list(v: &[f64]) -> String {
     format!("[{}]", items.join(","))
 }
 
-/// Runs the demo.
+/// Runs the demo. Every option is checked first; each flight's MCAP log is written as
+/// `NAME.partial.mcap` in `--out` and renamed to `NAME.mcap` when the flight ends, so a run
+/// that fails or is interrupted never replaces an earlier log (an interrupted flight's partial
+/// log is kept, readable, under its `.partial.mcap` name).
 pub fn run(args: DemoArgs) -> Result<(), CliError> {
+    let physics_dt = aerolink::sim::SimConfig::default().physics_dt;
+    let duration = super::sim::duration_arg(args.duration, physics_dt)?;
+    if !args.no_sim && args.out.exists() && !args.out.is_dir() {
+        return Err(CliError::input(format!(
+            "--out {}: not a folder",
+            args.out.display()
+        )));
+    }
     let model = dragon_quad().map_err(|e| CliError::failure(e.to_string()))?;
     let q = JointAngles::from_slice(&NORMAL_FORM).map_err(|e| CliError::failure(e.to_string()))?;
     let poses = [
@@ -141,7 +153,7 @@ pub fn run(args: DemoArgs) -> Result<(), CliError> {
     let flights = if args.no_sim {
         Vec::new()
     } else {
-        flights(&args)?
+        flights(&args, duration)?
     };
     if args.json {
         print_json(&DemoOutput {
@@ -197,15 +209,23 @@ pub fn run(args: DemoArgs) -> Result<(), CliError> {
                 format!("[{}]", a.join(","))
             };
             let s = &f.summary;
+            // No metrics for a flight shorter than the settle time (they start after it).
+            let window = |text: String| {
+                if s.metric_samples > 0 {
+                    text
+                } else {
+                    "n/a".to_string()
+                }
+            };
             outln!(
-                "  {:<17} {:<12} {:<22} {:>27} {:>27} {:>9.3} {:>7.1}  {}",
+                "  {:<17} {:<12} {:<22} {:>27} {:>27} {:>9} {:>7}  {}",
                 s.scenario,
                 s.controller,
                 f.servo,
-                fmt3(&s.rms_e_r),
-                fmt3(&s.rms_e_rot),
-                s.gimbal_rate_rms,
-                s.max_thrust,
+                window(fmt3(&s.rms_e_r)),
+                window(fmt3(&s.rms_e_rot)),
+                window(format!("{:.3}", s.gimbal_rate_rms)),
+                window(format!("{:.1}", s.max_thrust)),
                 s.outcome,
             );
         }
@@ -214,8 +234,9 @@ pub fn run(args: DemoArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// The simulated flights of the demo.
-fn flights(args: &DemoArgs) -> Result<Vec<DemoFlight>, CliError> {
+/// The simulated flights of the demo, each `duration` long (`None`: the scenario's own); stops
+/// after a flight interrupted by SIGINT / SIGTERM.
+fn flights(args: &DemoArgs, duration: Option<f64>) -> Result<Vec<DemoFlight>, CliError> {
     use aerolink::core::control::ControlMethod;
     use aerolink::scenarios::flight::{method_name, Scenario, ScenarioOptions};
     std::fs::create_dir_all(&args.out).map_err(|e| {
@@ -224,17 +245,19 @@ fn flights(args: &DemoArgs) -> Result<Vec<DemoFlight>, CliError> {
             args.out.display()
         ))
     })?;
+    let stop = super::stop_flag();
     let mut rows = Vec::new();
     let runs = [
         (Scenario::Transform, None),
         (Scenario::VerticalRhombus, None),
         (Scenario::VerticalRhombus, Some(FAST_SERVO)),
     ];
-    for (scenario, servo) in runs {
+    'runs: for (scenario, servo) in runs {
         for method in [ControlMethod::Proposed, ControlMethod::Conventional] {
             let mut options = ScenarioOptions {
                 method,
-                duration: args.duration,
+                duration,
+                stop_flag: Some(stop.clone()),
                 ..ScenarioOptions::default()
             };
             let servo_name = match servo {
@@ -248,19 +271,42 @@ fn flights(args: &DemoArgs) -> Result<Vec<DemoFlight>, CliError> {
                     options.config.gimbal_servo.roll_kp, options.config.gimbal_servo.roll_kd
                 ),
             };
-            let file = args.out.join(format!(
-                "{}-{}{}.mcap",
+            let stem = format!(
+                "{}-{}{}",
                 scenario.name(),
                 method_name(method),
                 if servo.is_some() { "-fast-servo" } else { "" }
-            ));
-            let summary = super::sim::run_one(
+            );
+            let file = args.out.join(format!("{stem}.mcap"));
+            let partial = args.out.join(format!("{stem}.partial.mcap"));
+            let summary = match super::sim::run_one(
                 super::quad_model(None)?,
                 scenario,
                 &options,
-                Some(&file),
+                Some(&partial),
                 false,
-            )?;
+            ) {
+                Ok(summary) => summary,
+                Err(e) => {
+                    let _ = std::fs::remove_file(&partial);
+                    return Err(e);
+                }
+            };
+            if stop.load(std::sync::atomic::Ordering::Relaxed) {
+                eprintln!(
+                    "demo: interrupted; the partial log of {stem} is {} (the earlier {}, if any, is kept)",
+                    partial.display(),
+                    file.display()
+                );
+                break 'runs;
+            }
+            std::fs::rename(&partial, &file).map_err(|e| {
+                CliError::failure(format!(
+                    "--out: cannot rename {} to {}: {e}",
+                    partial.display(),
+                    file.display()
+                ))
+            })?;
             rows.push(DemoFlight {
                 summary,
                 servo: servo_name,

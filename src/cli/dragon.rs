@@ -140,13 +140,16 @@ pub struct OscillationArgs {
     /// Attitude {W}R_{CoG} as roll,pitch,yaw \[rad\] (Z-Y-X), or `fig6c` (Rx(π/2) Rz(π/4)); default level.
     #[arg(long, allow_hyphen_values = true, value_name = "R,P,Y")]
     attitude: Option<String>,
-    /// Gimbal servo P gain k_φ,p [1/s²] (eq. 13); default 625 (assumed, see README).
-    #[arg(long, allow_hyphen_values = true, default_value_t = aerolink::core::control::actuators::ServoParams::default().kp)]
-    servo_kp: f64,
-    /// Gimbal servo D gain k_φ,d [1/s] (eq. 13); default 35 (assumed).
-    #[arg(long, allow_hyphen_values = true, default_value_t = aerolink::core::control::actuators::ServoParams::default().kd)]
-    servo_kd: f64,
-    /// Roll inertia I_φ [kg m²] (eq. 15); default 2 m_rotor l² of the robot model.
+    /// Gimbal servo P gain k_φ,p [1/s²] (eq. 13), in (0, 1e6]; default 625 (assumed, see
+    /// README). Not with --map, which sets its own.
+    #[arg(long, allow_hyphen_values = true)]
+    servo_kp: Option<f64>,
+    /// Gimbal servo D gain k_φ,d [1/s] (eq. 13), in (0, 1e4]; default 35 (assumed). Not with
+    /// --map.
+    #[arg(long, allow_hyphen_values = true)]
+    servo_kd: Option<f64>,
+    /// Roll inertia I_φ [kg m²] (eq. 15), in [0, 1e3]; default 2 m_rotor l² of the robot model
+    /// (with --map: the base that the map scales).
     #[arg(long, allow_hyphen_values = true)]
     roll_inertia: Option<f64>,
     /// Instead of one servo, map the region: servo natural frequency ω_n ∈ {10, 20, 30, 50, 80}
@@ -197,7 +200,8 @@ impl From<MethodArg> for AllocationMethod {
 pub struct AllocateArgs {
     #[command(flatten)]
     robot: RobotArgs,
-    /// Desired wrench [fx, fy, fz, tx, ty, tz] in the CoG frame [N, N m].
+    /// Desired wrench [fx, fy, fz, tx, ty, tz] in the CoG frame [N, N m], each |component|
+    /// ≤ 1e6.
     #[arg(long, allow_hyphen_values = true, value_name = "FX,FY,FZ,TX,TY,TZ")]
     wrench: String,
     /// Truncated wrench for stage 1 (eq. 44); default: the same as --wrench.
@@ -219,7 +223,8 @@ pub struct AllocateArgs {
 pub struct FeasibilityArgs {
     #[command(flatten)]
     robot: RobotArgs,
-    /// Fixed roll angles φ \[rad\] for f'_min, τ'_min; default: the hover allocation's φ.
+    /// Fixed roll angles φ \[rad\] for f'_min, τ'_min, within the model's roll limits; default:
+    /// the hover allocation's φ.
     #[arg(long, allow_hyphen_values = true, value_name = "PHI1,…")]
     phi: Option<String>,
     /// Attitude {W}R_{CoG} as roll,pitch,yaw \[rad\] (Z-Y-X) or `fig6c`, for gravity and "up"; default level.
@@ -294,12 +299,22 @@ fn joints<const N: usize>(model: &RobotModel<N>, text: &str) -> Result<JointAngl
     Ok(q)
 }
 
+/// Largest |component| of a wrench argument [N, N m]: far beyond any robot of this kind (the
+/// quad's rotors give at most 120 N), small enough that squares and norms stay finite.
+pub const MAX_WRENCH: f64 = 1e6;
+
 fn wrench_arg(name: &str, text: &str) -> Result<Vector6<f64>, CliError> {
     let w = parse_list(name, text)?;
     if w.len() != 6 {
         return Err(CliError::input(format!(
             "--{name}: expected 6 values [fx,fy,fz,tx,ty,tz], got {}",
             w.len()
+        )));
+    }
+    if let Some((i, v)) = w.iter().enumerate().find(|(_, v)| v.abs() > MAX_WRENCH) {
+        return Err(CliError::input(format!(
+            "--{name}: element {i} ({}) exceeds ±{MAX_WRENCH:e} N or N m",
+            super::output::num(*v)
         )));
     }
     Ok(Vector6::from_column_slice(&w))
@@ -316,6 +331,25 @@ fn attitude_arg(text: Option<&String>) -> Result<nalgebra::Matrix3<f64>, CliErro
                     "--attitude: expected roll,pitch,yaw (3 values) or fig6c, got {}",
                     a.len()
                 )));
+            }
+            use std::f64::consts::{FRAC_PI_2, PI};
+            // Z-Y-X angles: roll and yaw in [−π, π], pitch in [−π/2, π/2] (each rotation has
+            // one such triple; larger angles are most likely degrees or a typo).
+            let tol = 1e-9;
+            for (i, (name, v, max)) in [
+                ("roll", a[0], PI),
+                ("pitch", a[1], FRAC_PI_2),
+                ("yaw", a[2], PI),
+            ]
+            .into_iter()
+            .enumerate()
+            {
+                if v.abs() > max + tol {
+                    return Err(CliError::input(format!(
+                        "--attitude: element {i} ({name} {} rad) must be in [−{max:.4}, {max:.4}] rad",
+                        super::output::num(v)
+                    )));
+                }
             }
             Ok(rpy_rotation(a[0], a[1], a[2]))
         }
@@ -450,6 +484,9 @@ struct OscillationAxisOutput {
     margin: f64,
     conventional_actuator_stable: bool,
     proposed_attitude_stable: bool,
+    /// I_φ at which the conventional loop turns unstable (eq. 157); `"inf"` when it is stable
+    /// at every I_φ.
+    #[serde(serialize_with = "super::output::number_or_text")]
     critical_roll_inertia: f64,
 }
 
@@ -524,7 +561,20 @@ fn feasibility<const N: usize>(
     let request = AllocationRequest::wrench(model.gravity_wrench(&attitude));
     let (command, _, hover_kin) = run_allocation(model, &q, &request, AllocatorConfig::default())?;
     let (phi, theta) = match &a.phi {
-        Some(t) => (gimbal_arg::<N>("phi", t)?, command.theta),
+        Some(t) => {
+            let phi = gimbal_arg::<N>("phi", t)?;
+            for (i, (p, link)) in phi.iter().zip(model.params().links.iter()).enumerate() {
+                let [lo, hi] = link.gimbal.roll_limits;
+                if !(lo..=hi).contains(p) {
+                    return Err(CliError::input(format!(
+                        "--phi: element {i} ({} rad) is outside gimbal {}'s roll limits [{lo}, {hi}] rad",
+                        super::output::num(*p),
+                        i + 1
+                    )));
+                }
+            }
+            (phi, command.theta)
+        }
         None => (command.phi, command.theta),
     };
     let kin = model
@@ -562,6 +612,9 @@ fn hover<const N: usize>(model: &RobotModel<N>, a: &HoverArgs) -> Result<Value, 
     })
 }
 
+/// Largest `--roll-inertia` of `dragon oscillation` \[kg m²\] (the quad's is about 1e-3).
+pub const MAX_ROLL_INERTIA: f64 = 1e3;
+
 fn oscillation<const N: usize>(
     model: &RobotModel<N>,
     a: &OscillationArgs,
@@ -570,18 +623,30 @@ fn oscillation<const N: usize>(
     use aerolink::core::control::pose::PoseGains;
     let q = joints(model, &a.robot.joints)?;
     let attitude = attitude_arg(a.attitude.as_ref())?;
-    for (name, v) in [("servo-kp", a.servo_kp), ("servo-kd", a.servo_kd)] {
-        if !(v.is_finite() && v > 0.0) {
-            return Err(CliError::input(format!(
-                "--{name}: must be a positive number, got {v}"
-            )));
+    use aerolink::sim::config::{MAX_SERVO_KD, MAX_SERVO_KP};
+    if a.map {
+        for (flag, given) in [
+            ("servo-kp", a.servo_kp.is_some()),
+            ("servo-kd", a.servo_kd.is_some()),
+        ] {
+            if given {
+                return Err(CliError::input(format!(
+                    "--{flag}: not used with --map (the map sets k_φ,p = ω_n², k_φ,d = 2ζω_n)"
+                )));
+            }
         }
     }
+    let defaults = aerolink::core::control::actuators::ServoParams::default();
+    let servo_kp = super::sim::bounded("servo-kp", a.servo_kp, 0.0, MAX_SERVO_KP, "1/s²")?
+        .unwrap_or(defaults.kp);
+    let servo_kd = super::sim::bounded("servo-kd", a.servo_kd, 0.0, MAX_SERVO_KD, "1/s")?
+        .unwrap_or(defaults.kd);
     let i_phi = match a.roll_inertia {
-        Some(v) if v.is_finite() && v >= 0.0 => v,
+        Some(v) if v.is_finite() && (0.0..=MAX_ROLL_INERTIA).contains(&v) => v,
         Some(v) => {
             return Err(CliError::input(format!(
-                "--roll-inertia: must be a non-negative number, got {v}"
+                "--roll-inertia: must be a number in [0, {MAX_ROLL_INERTIA:e}] kg m², got {}",
+                super::output::num(v)
             )))
         }
         None => model.roll_inertia().first().copied().unwrap_or(0.0),
@@ -627,8 +692,8 @@ fn oscillation<const N: usize>(
         &q,
         &attitude,
         &PoseGains::default(),
-        a.servo_kp,
-        a.servo_kd,
+        servo_kp,
+        servo_kd,
         i_phi,
     )
     .map_err(|e| CliError::failure(format!("oscillation analysis: {e}")))?;
@@ -650,13 +715,17 @@ fn oscillation<const N: usize>(
     to_value(&OscillationOutput {
         beta: report.beta.to_vec(),
         roll_inertia: i_phi,
-        servo_kp: a.servo_kp,
-        servo_kd: a.servo_kd,
+        servo_kp,
+        servo_kd,
         axes,
         conventional_oscillates: report.conventional_oscillates,
         proposed_stable: report.proposed_stable,
     })
 }
+
+/// Largest |`--thrust-max`|, |`--torque-max`|, |`--torque-min`| of `dragon max-contact-force`
+/// [N, N m]: beyond it the SOCP's scaling fails.
+pub const MAX_CONTACT_LIMIT: f64 = 1e4;
 
 /// The paper's grasp of Sec. 5.4.1: pitch joints 0, yaw joints [1.53, π/2, 1.36] rad.
 const PAPER_GRASP_JOINTS: [f64; 6] = [0.0, 1.53, 0.0, std::f64::consts::FRAC_PI_2, 0.0, 1.36];
@@ -681,6 +750,18 @@ fn max_contact<const N: usize>(
             "--width: must be a positive number [m], got {}",
             a.width
         )));
+    }
+    for (flag, v) in [
+        ("thrust-max", a.thrust_max),
+        ("torque-max", a.torque_max),
+        ("torque-min", a.torque_min),
+    ] {
+        if v.abs() > MAX_CONTACT_LIMIT {
+            return Err(CliError::input(format!(
+                "--{flag}: |value| at most {MAX_CONTACT_LIMIT:e} (N or N m), got {}",
+                super::output::num(v)
+            )));
+        }
     }
     if !(a.thrust_max.is_finite() && a.thrust_max >= 0.0) {
         return Err(CliError::input(format!(

@@ -32,12 +32,7 @@ pub fn manipulation_duration(family: &str, args: &SimArgs) -> Result<Option<f64>
             ("segments", args.segments.is_some()),
         ],
     )?;
-    match args.duration {
-        Some(d) if !(d.is_finite() && d > 0.0) => Err(CliError::input(format!(
-            "--duration: must be a positive number, got {d}"
-        ))),
-        d => Ok(d),
-    }
+    super::sim::duration_arg(args.duration, SimConfig::default().physics_dt)
 }
 
 /// Sets the seed and checks the simulator settings of a manipulation run.

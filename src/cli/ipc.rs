@@ -72,7 +72,8 @@ pub struct ServeArgs {
     /// Pace the simulation at real time (1 simulated second per wall second).
     #[arg(long, conflicts_with = "rate")]
     pub realtime: bool,
-    /// Pace the simulation at X simulated seconds per wall second (default: as fast as it runs).
+    /// Pace the simulation at X simulated seconds per wall second, in [0.001, 1e6] (default: as
+    /// fast as it runs).
     #[arg(long, value_name = "X", allow_hyphen_values = true)]
     pub rate: Option<f64>,
     /// Simulated duration \[s\] (default: the scenario's).
@@ -98,7 +99,7 @@ pub struct ServeArgs {
     #[arg(long, value_enum, default_value = "proposed")]
     pub controller: ControllerArg,
     /// Seed of the sensor noise.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
     pub seed: u64,
     /// Control rate \[Hz\] (default 40).
     #[arg(long, allow_hyphen_values = true)]
@@ -117,18 +118,18 @@ pub fn run_serve(args: ServeArgs) -> Result<(), CliError> {
     })?;
     let pacing = match (args.realtime, args.rate) {
         (true, _) => Pacing::RealTimeFactor(1.0),
-        (false, Some(x)) => Pacing::RealTimeFactor(positive("rate", x)?),
+        (false, Some(x)) => Pacing::RealTimeFactor(
+            super::sim::bounded("rate", Some(x), 1e-3, 1e6, "simulated s per wall s")?
+                .unwrap_or(1.0),
+        ),
         (false, None) => Pacing::Unpaced,
     };
     // The options of `aerolink sim` (singularity avoidance on), so both fly alike.
     let mut options = ScenarioOptions {
         method: args.controller.into(),
-        duration: match args.duration {
-            Some(d) => Some(positive("duration", d)?),
-            None => None,
-        },
         ..ScenarioOptions::default()
     };
+    options.duration = super::sim::duration_arg(args.duration, options.config.physics_dt)?;
     options.config.seed = args.seed;
     if let Some(rate) = args.control_rate {
         options.config.control_rate = positive("control-rate", rate)?;
@@ -201,17 +202,22 @@ pub struct SendArgs {
     /// Desired CoG velocity x,y,z [m/s].
     #[arg(long, allow_hyphen_values = true)]
     pub velocity: Option<String>,
-    /// Joint targets pitch_1,yaw_1,…,pitch_3,yaw_3 \[rad\] (6 values for the quad).
+    /// Joint targets pitch_1,yaw_1,…,pitch_3,yaw_3 \[rad\] (6 values for the quad), checked
+    /// against the joint limits of --robot before sending.
     #[arg(long, allow_hyphen_values = true)]
     pub joints: Option<String>,
+    /// The robot whose joint limits --joints must respect, a 4-link TOML or URDF file (default
+    /// the built-in quad; the served robot refuses targets beyond its own limits anyway).
+    #[arg(long, value_name = "FILE")]
+    pub robot: Option<std::path::PathBuf>,
     /// Sequence number (default: the monotonic clock in ns, which always increases).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub seq: Option<u64>,
     /// Stamp the setpoint this many seconds in the past (to try the max-age rule) \[s\].
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub age: f64,
     /// Number of setpoints to send (0 = until killed).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_hyphen_values = true)]
     pub repeat: u64,
     /// Interval between repeated setpoints \[s\].
     #[arg(long, default_value_t = 0.02, allow_hyphen_values = true)]
@@ -251,6 +257,9 @@ fn setpoint_message(args: &SendArgs) -> Result<PoseSetpointMsg, CliError> {
     }
     if let Some(j) = &args.joints {
         let q = JointAngles::<4>::from_slice(&parse_list("joints", j)?)
+            .map_err(|e| CliError::input(format!("--joints: {e}")))?;
+        let model = super::quad_model(args.robot.as_ref())?;
+        q.check_limits(model.params())
             .map_err(|e| CliError::input(format!("--joints: {e}")))?;
         msg.set_joint_targets(&q)
             .map_err(|e| CliError::input(format!("--joints: {e}")))?;
@@ -372,7 +381,7 @@ pub struct WatchArgs {
     #[arg(long, default_value = DEFAULT_ROBOT)]
     pub name: String,
     /// Stop after K samples (0 = until Ctrl-C or --timeout).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
     pub count: u64,
     /// Give up when no sample arrives for this long \[s\] (exit code 1).
     #[arg(long, default_value_t = 10.0, allow_hyphen_values = true)]
@@ -390,7 +399,12 @@ pub fn run_watch(args: WatchArgs) -> Result<(), CliError> {
     let state = StateSubscriber::new(&node, &args.name).map_err(fail)?;
     let mut printed = 0u64;
     let mut last = Instant::now();
-    while !stop.load(Ordering::Relaxed) && (args.count == 0 || printed < args.count) {
+    // Stops on Ctrl-C / SIGTERM, after --count samples, or when standard output is gone (e.g.
+    // `watch | head -n 1`: the closed pipe ends the program quietly, see `output`).
+    while !stop.load(Ordering::Relaxed)
+        && !super::output::output_failed()
+        && (args.count == 0 || printed < args.count)
+    {
         match state
             .receive_timeout(Duration::from_millis(200))
             .map_err(fail)?

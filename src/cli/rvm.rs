@@ -51,9 +51,9 @@ pub struct BarArgs {
     #[arg(long, value_name = "X:M:I,…", allow_hyphen_values = true)]
     modules: Option<String>,
     /// Number of modes m (1..=8), replaces the file's `modes`.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     modes: Option<usize>,
-    /// Damping ratio ζ for every mode, replaces the file's damping.
+    /// Damping ratio ζ for every mode, 0 or in [1e-6, 100]; replaces the file's damping.
     #[arg(long, allow_hyphen_values = true)]
     damping_ratio: Option<f64>,
     /// Print JSON.
@@ -74,7 +74,7 @@ pub struct PlaceArgs {
     #[command(flatten)]
     bar: BarArgs,
     /// Number of modules K (1..=4).
-    #[arg(long, default_value_t = 2)]
+    #[arg(long, default_value_t = 2, allow_hyphen_values = true)]
     count: usize,
     /// Metric to report.
     #[arg(long, value_enum, default_value_t = MetricArg::Det)]
@@ -89,13 +89,14 @@ pub struct PlaceArgs {
     #[arg(long, value_enum, default_value_t = CoordinatesArg::State)]
     coordinates: CoordinatesArg,
     /// Upper end of the admissible range \[m\] (replaces the file's max_position).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     max_position: Option<f64>,
     /// Write the whole map (l1,…,lK,det,trace) as CSV to FILE (.json for JSON).
     #[arg(long, value_name = "FILE")]
     map: Option<PathBuf>,
-    /// Worker threads (default: all cores).
-    #[arg(long, default_value_t = 0)]
+    /// Worker threads (default 0: one per core; at most 256, and never more than the grid
+    /// configurations: a larger count is capped and the JSON's `threads` says how many ran).
+    #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
     threads: usize,
 }
 
@@ -104,11 +105,11 @@ pub struct PlaceArgs {
 pub struct FeedforwardArgs {
     #[command(flatten)]
     bar: BarArgs,
-    /// Bar angle above the horizontal \[rad\].
+    /// Bar angle above the horizontal \[rad\], in [-π, π].
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     angle: f64,
-    /// Gravity [m/s²].
-    #[arg(long, default_value_t = aerolink::core::beam::feedforward::STANDARD_GRAVITY)]
+    /// Gravity [m/s²], |g| ≤ 98.1.
+    #[arg(long, default_value_t = aerolink::core::beam::feedforward::STANDARD_GRAVITY, allow_hyphen_values = true)]
     gravity: f64,
 }
 
@@ -117,31 +118,31 @@ pub struct FeedforwardArgs {
 pub struct LqrArgs {
     #[command(flatten)]
     bar: BarArgs,
-    /// State weight Q = q I (state [δ̇; δ]).
-    #[arg(long, default_value_t = 1.0)]
+    /// State weight Q = q I (state [δ̇; δ]), in [1e-12, 1e12].
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     q_weight: f64,
-    /// Input weight R = r I.
-    #[arg(long, default_value_t = 0.1)]
+    /// Input weight R = r I, in [1e-12, 1e12].
+    #[arg(long, default_value_t = 0.1, allow_hyphen_values = true)]
     r_weight: f64,
 }
 
 /// `rvm design`.
 #[derive(Debug, Args)]
 pub struct DesignArgs {
-    /// Maximum rotor distance r_max \[m\] (paper: 0.15).
-    #[arg(long, default_value_t = DesignOptions::default().r_max)]
+    /// Maximum rotor distance r_max \[m\] (paper: 0.15), at most 10.
+    #[arg(long, default_value_t = DesignOptions::default().r_max, allow_hyphen_values = true)]
     r_max: f64,
-    /// Rotor moment-to-thrust ratio γ \[m\] (assumed; the paper gives no value).
+    /// Rotor moment-to-thrust ratio γ \[m\] (assumed; the paper gives no value), |γ| ≤ 1.
     #[arg(long, default_value_t = DesignOptions::default().gamma, allow_hyphen_values = true)]
     gamma: f64,
     /// Minimum airflow-axis distance d_aero \[m\] (assumed).
-    #[arg(long, default_value_t = DesignOptions::default().d_aero)]
+    #[arg(long, default_value_t = DesignOptions::default().d_aero, allow_hyphen_values = true)]
     d_aero: f64,
-    /// Multi-start count.
-    #[arg(long, default_value_t = DesignOptions::default().starts)]
+    /// Multi-start count (1..=1000).
+    #[arg(long, default_value_t = DesignOptions::default().starts, allow_hyphen_values = true)]
     starts: usize,
-    /// Angle samples per direction angle for the dense feasibility check.
-    #[arg(long, default_value_t = DesignOptions::default().check_samples)]
+    /// Angle samples per direction angle for the dense feasibility check (at most 30).
+    #[arg(long, default_value_t = DesignOptions::default().check_samples, allow_hyphen_values = true)]
     check_samples: usize,
     /// Print JSON.
     #[arg(long)]
@@ -218,6 +219,16 @@ fn parse_modules(text: &str) -> Result<Vec<RvmModule>, CliError> {
         .collect()
 }
 
+/// Largest |`--gravity`| of `rvm feedforward` [m/s²] (10 g).
+pub const MAX_GRAVITY: f64 = 98.1;
+/// Smallest non-zero `--damping-ratio`.
+pub const MIN_DAMPING_RATIO: f64 = 1e-6;
+/// Largest `--damping-ratio`.
+pub const MAX_DAMPING_RATIO: f64 = 100.0;
+/// Bounds of the LQR weights `--q-weight`, `--r-weight` (checked: the Riccati solve converges
+/// over the whole square).
+pub const LQR_WEIGHT_RANGE: (f64, f64) = (1e-12, 1e12);
+
 /// Loads the bar and applies the overrides; validates the modules against the bar.
 fn load_spec(args: &BarArgs) -> Result<BarSpec, CliError> {
     let mut spec = match &args.bar {
@@ -242,9 +253,12 @@ fn load_spec(args: &BarArgs) -> Result<BarSpec, CliError> {
         spec.modes = m;
     }
     if let Some(z) = args.damping_ratio {
-        if !(z.is_finite() && z >= 0.0) {
+        // Below 1e-6 the modal Lyapunov blocks are singular in f64, above 100 the overdamped
+        // eigenvalues spread beyond what the solvers resolve.
+        if !(z == 0.0 || (MIN_DAMPING_RATIO..=MAX_DAMPING_RATIO).contains(&z)) {
             return Err(CliError::input(format!(
-                "--damping-ratio: must be a finite number >= 0, got {z}"
+                "--damping-ratio: must be 0 or in [{MIN_DAMPING_RATIO:e}, {MAX_DAMPING_RATIO}], got {}",
+                super::output::num(z)
             )));
         }
         spec.damping = Damping::Ratio(z);
@@ -336,6 +350,7 @@ struct PlacementOutput<'a> {
     modes: usize,
     evaluated: usize,
     failed: usize,
+    threads: usize,
     map: Option<String>,
 }
 
@@ -538,6 +553,12 @@ fn place_cmd(args: PlaceArgs) -> Result<(), CliError> {
         keep_map: args.map.is_some(),
     };
     let result = place(&spec, &options).map_err(rvm_error)?;
+    if args.threads > result.threads {
+        eprintln!(
+            "note: --threads {} capped at {}, the number of grid configurations",
+            args.threads, result.threads
+        );
+    }
     let metric = match args.metric {
         MetricArg::Det => Metric::Det,
         MetricArg::Trace => Metric::Trace,
@@ -582,6 +603,7 @@ fn place_cmd(args: PlaceArgs) -> Result<(), CliError> {
         modes: spec.modes,
         evaluated: result.evaluated,
         failed: result.failed,
+        threads: result.threads,
         map: args.map.as_ref().map(|p| p.display().to_string()),
     };
     if args.bar.json {
@@ -601,11 +623,17 @@ fn place_cmd(args: PlaceArgs) -> Result<(), CliError> {
 fn feedforward_cmd(args: FeedforwardArgs) -> Result<(), CliError> {
     let spec = load_spec(&args.bar)?;
     require_modules(&spec)?;
-    if !args.angle.is_finite() {
-        return Err(CliError::input("--angle: must be finite"));
+    if !(args.angle.is_finite() && args.angle.abs() <= std::f64::consts::PI) {
+        return Err(CliError::input(format!(
+            "--angle: must be a number in [-π, π] rad, got {}",
+            super::output::num(args.angle)
+        )));
     }
-    if !args.gravity.is_finite() {
-        return Err(CliError::input("--gravity: must be finite"));
+    if !(args.gravity.is_finite() && args.gravity.abs() <= MAX_GRAVITY) {
+        return Err(CliError::input(format!(
+            "--gravity: must be a number in [-{MAX_GRAVITY}, {MAX_GRAVITY}] m/s², got {}",
+            super::output::num(args.gravity)
+        )));
     }
     let ff = feedforward(&spec, &spec.modules, args.angle, args.gravity).map_err(rvm_error)?;
     let out = FeedforwardOutput {
@@ -633,11 +661,14 @@ fn feedforward_cmd(args: FeedforwardArgs) -> Result<(), CliError> {
 fn lqr_cmd(args: LqrArgs) -> Result<(), CliError> {
     let spec = load_spec(&args.bar)?;
     require_modules(&spec)?;
-    if !(args.q_weight.is_finite() && args.q_weight > 0.0) {
-        return Err(CliError::input("--q-weight: must be > 0"));
-    }
-    if !(args.r_weight.is_finite() && args.r_weight > 0.0) {
-        return Err(CliError::input("--r-weight: must be > 0"));
+    let (lo, hi) = LQR_WEIGHT_RANGE;
+    for (flag, v) in [("q-weight", args.q_weight), ("r-weight", args.r_weight)] {
+        if !(lo..=hi).contains(&v) {
+            return Err(CliError::input(format!(
+                "--{flag}: must be a number in [{lo:e}, {hi:e}], got {}",
+                super::output::num(v)
+            )));
+        }
     }
     let model = modal_summary(&spec, &spec.modules).map_err(rvm_error)?;
     let n = model.a_state.nrows();
@@ -651,6 +682,12 @@ fn lqr_cmd(args: LqrArgs) -> Result<(), CliError> {
         r.as_ref(),
     )
     .map_err(rvm_error)?;
+    if !sol.residual.is_finite() {
+        return Err(CliError::failure(format!(
+            "LQR: the Riccati residual is not finite ({}); the solution is not usable",
+            sol.residual
+        )));
+    }
     let out = LqrOutput {
         gain: mat_rows(&sol.gain),
         riccati_residual: sol.residual,

@@ -26,14 +26,6 @@ pub fn options(args: &SimArgs) -> Result<RvmOptions, CliError> {
         mcap: args.mcap.clone(),
         ..RvmOptions::default()
     };
-    if let Some(d) = args.duration {
-        if !(d.is_finite() && d > 0.0) {
-            return Err(CliError::input(format!(
-                "--duration: must be a positive number, got {d}"
-            )));
-        }
-        options.duration = Some(d);
-    }
     if let Some(text) = args.modules.as_deref() {
         let positions = parse_list("modules", text)?;
         if !(1..=4).contains(&positions.len()) {
@@ -52,14 +44,11 @@ pub fn options(args: &SimArgs) -> Result<RvmOptions, CliError> {
         }
         options.modules = positions;
     }
-    if let Some(dt) = args.dt {
-        if !(dt.is_finite() && dt > 0.0 && dt <= 0.01) {
-            return Err(CliError::input(format!(
-                "--dt: must be in (0, 0.01] s, got {dt}"
-            )));
-        }
+    use aerolink::sim::config::{MAX_PHYSICS_DT, MIN_PHYSICS_DT};
+    if let Some(dt) = super::sim::bounded("dt", args.dt, MIN_PHYSICS_DT, MAX_PHYSICS_DT, "s")? {
         options.dt = dt;
     }
+    options.duration = super::sim::duration_arg(args.duration, options.dt)?;
     if let Some(rate) = args.rate {
         if !(rate.is_finite() && rate > 0.0) {
             return Err(CliError::input(format!(

@@ -27,10 +27,54 @@ impl<const N: usize> SimObserver<N> for Progress {
     }
 }
 
+/// `--duration` of a run at the physics step `physics_dt` \[s\]: finite, > 0 and at most
+/// `aerolink_sim::config::MAX_STEPS` physics steps (a run that ends).
+pub fn duration_arg(v: Option<f64>, physics_dt: f64) -> Result<Option<f64>, CliError> {
+    let Some(d) = v else { return Ok(None) };
+    let config = aerolink::sim::SimConfig {
+        physics_dt,
+        ..aerolink::sim::SimConfig::default()
+    };
+    match config.check_duration(d) {
+        Ok(_) => Ok(Some(d)),
+        Err(_) => Err(CliError::input(format!(
+            "--duration: must be a positive number of seconds of at most 1e8 physics steps ({} s at the {physics_dt} s step), got {}",
+            aerolink::sim::config::MAX_STEPS as f64 * physics_dt,
+            super::output::num(d)
+        ))),
+    }
+}
+
+/// `--{name}` within `[min, max]` (inclusive; `0` as `min` means > 0; `unit` for the
+/// message).
+pub fn bounded(
+    name: &str,
+    v: Option<f64>,
+    min: f64,
+    max: f64,
+    unit: &str,
+) -> Result<Option<f64>, CliError> {
+    use super::output::num;
+    let ok = |x: f64| x.is_finite() && x <= max && (x >= min && (min > 0.0 || x > 0.0));
+    match v {
+        Some(x) if !ok(x) => {
+            let low = if min > 0.0 { "[" } else { "(" };
+            Err(CliError::input(format!(
+                "--{name}: must be a number in {low}{}, {}] {unit}, got {}",
+                num(min),
+                num(max),
+                num(x)
+            )))
+        }
+        other => Ok(other),
+    }
+}
+
 fn positive(name: &str, v: Option<f64>) -> Result<Option<f64>, CliError> {
     match v {
         Some(x) if !(x.is_finite() && x > 0.0) => Err(CliError::input(format!(
-            "--{name}: must be a positive number, got {x}"
+            "--{name}: must be a positive number, got {}",
+            super::output::num(x)
         ))),
         other => Ok(other),
     }
@@ -48,7 +92,6 @@ pub fn options(args: &SimArgs, scenario: Scenario) -> Result<ScenarioOptions, Cl
     )?;
     let mut options = ScenarioOptions {
         method: args.controller.unwrap_or(ControllerArg::Proposed).into(),
-        duration: positive("duration", args.duration)?,
         ..ScenarioOptions::default()
     };
     options.config.seed = args.seed;
@@ -86,18 +129,26 @@ pub fn options(args: &SimArgs, scenario: Scenario) -> Result<ScenarioOptions, Cl
             GimbalServoModel::Position(p)
         }
     };
-    if let Some(kp) = positive("servo-kp", args.servo_kp)? {
+    use aerolink::sim::config::{MAX_PHYSICS_DT, MAX_SERVO_KD, MAX_SERVO_KP, MIN_PHYSICS_DT};
+    if let Some(kp) = bounded("servo-kp", args.servo_kp, 0.0, MAX_SERVO_KP, "1/s²")? {
         options.config.gimbal_servo.roll_kp = kp;
     }
-    if let Some(kd) = positive("servo-kd", args.servo_kd)? {
+    if let Some(kd) = bounded("servo-kd", args.servo_kd, 0.0, MAX_SERVO_KD, "1/s")? {
         options.config.gimbal_servo.roll_kd = kd;
     }
-    if let Some(rate) = positive("rate", args.rate)? {
-        options.config.control_rate = rate;
-    }
-    if let Some(dt) = positive("dt", args.dt)? {
+    if let Some(dt) = bounded("dt", args.dt, MIN_PHYSICS_DT, MAX_PHYSICS_DT, "s")? {
         options.config.physics_dt = dt;
     }
+    if let Some(rate) = positive("rate", args.rate)? {
+        if rate * options.config.physics_dt > 1.0 + 1e-9 {
+            return Err(CliError::input(format!(
+                "--rate: at most 1 / --dt = {} Hz (one control update per physics step), got {rate}",
+                1.0 / options.config.physics_dt
+            )));
+        }
+        options.config.control_rate = rate;
+    }
+    options.duration = duration_arg(args.duration, options.config.physics_dt)?;
     options.allocator.large_thrust_avoidance = args.large_thrust_avoidance;
     options.allocator.singularity_avoidance = true;
     let _ = scenario;
@@ -186,6 +237,15 @@ pub fn run(args: SimArgs) -> Result<(), CliError> {
     )?;
     if args.json {
         print_json(&summary)?;
+    } else if summary.metric_samples == 0 {
+        outln!(
+            "{} / {}: {}, {} s simulated: shorter than the {} s settle time, no metrics (they start after it)",
+            summary.scenario,
+            summary.controller,
+            summary.outcome,
+            summary.sim_time,
+            options.settle_time
+        );
     } else {
         let j = summary.to_json();
         outln!(

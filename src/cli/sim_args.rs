@@ -72,7 +72,7 @@ pub struct SimArgs {
     #[arg(long, allow_hyphen_values = true)]
     pub duration: Option<f64>,
     /// Seed of the sensor noise.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
     pub seed: u64,
     /// Write an MCAP log (Foxglove) to FILE.
     #[arg(long, value_name = "FILE")]
@@ -109,7 +109,7 @@ pub struct SimArgs {
     #[arg(long, value_name = "X1,X2,...")]
     pub modules: Option<String>,
     /// rvm-* scenarios: number of rigid bar segments (default 20).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub segments: Option<usize>,
     /// Flight, grasp and plate scenarios: the robot, a 4-link TOML or URDF file (default the
     /// built-in quad; see `aerolink dragon --help` for the formats).
