@@ -27,7 +27,9 @@ pub struct DemoArgs {
     /// Print the results as JSON instead of a table.
     #[arg(long)]
     pub json: bool,
-    /// Folder for the MCAP files of the simulated runs.
+    /// Folder for the MCAP files of the simulated runs (each written as NAME.partial.mcap and
+    /// renamed to NAME.mcap when its flight ends: an interrupted or failed demo never replaces
+    /// an earlier log; SIGINT/SIGTERM stop it with exit code 130/143).
     #[arg(long, default_value = "out")]
     pub out: std::path::PathBuf,
     /// Skip the simulated flights (allocation tables only).
@@ -293,7 +295,7 @@ fn flights(args: &DemoArgs, duration: Option<f64>) -> Result<Vec<DemoFlight>, Cl
                 }
             };
             if stop.load(std::sync::atomic::Ordering::Relaxed) {
-                eprintln!(
+                errln!(
                     "demo: interrupted; the partial log of {stem} is {} (the earlier {}, if any, is kept)",
                     partial.display(),
                     file.display()

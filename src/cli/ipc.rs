@@ -60,7 +60,8 @@ the setpoints that arrived on the iceoryx2 service aerolink/<name>/setpoint go t
 sequence number); the last accepted one is tracked. If no setpoint is accepted for --timeout \
 seconds, the robot holds the last valid pose (hover) and the state says `hover_timeout`. A \
 StateSample is published on aerolink/<name>/state after every control update. Before the first \
-setpoint the scenario's own hover pose is held.\n\nExample:\n  aerolink serve hover --name r1 \
+setpoint the scenario's own hover pose is held. One server per robot name: a second `serve` \
+of a name in use exits 2. Ctrl-C / SIGTERM end the run (exit 130 / 143).\n\nExample:\n  aerolink serve hover --name r1 \
 --realtime &\n  aerolink send --name r1 --position 0,0,1.2\n  aerolink watch --name r1 --count 5"
 )]
 pub struct ServeArgs {
@@ -76,7 +77,7 @@ pub struct ServeArgs {
     /// fast as it runs).
     #[arg(long, value_name = "X", allow_hyphen_values = true)]
     pub rate: Option<f64>,
-    /// Simulated duration \[s\] (default: the scenario's).
+    /// Simulated duration \[s\] (default: the scenario's; > 0, at most 1e8 physics steps).
     #[arg(long, allow_hyphen_values = true)]
     pub duration: Option<f64>,
     /// Hold the last valid pose when no setpoint was accepted for this long [s, wall clock].
@@ -373,7 +374,8 @@ pub fn run_send(args: SendArgs) -> Result<(), CliError> {
 #[command(
     after_help = "Subscribe to aerolink/<name>/state and print each StateSample as one JSON line \
 (time, status, root pose and twist, CoG, q, φ, θ, λ, setpoint in use, setpoint counters). Sleeps \
-on the iceoryx2 event between samples (no busy polling).\n\nExample:\n  aerolink watch --name r1 \
+on the iceoryx2 event between samples (no busy polling). Stops quietly (exit 141) when its \
+output pipe closes (`watch | head -n 1`), with 130 / 143 on Ctrl-C / SIGTERM.\n\nExample:\n  aerolink watch --name r1 \
 --count 10"
 )]
 pub struct WatchArgs {

@@ -1,7 +1,8 @@
 //! Command-line interface: argument parsing (clap), dispatch, errors and exit codes.
 //!
 //! Exit codes: 0 success, 2 bad input (a message names the argument), 1 a failure of the
-//! computation itself.
+//! computation itself or a write error on standard output, 130 / 143 a run stopped by SIGINT /
+//! SIGTERM (its logs finished), 141 a closed output pipe (see [`output`]).
 
 use std::process::ExitCode;
 
@@ -16,6 +17,23 @@ macro_rules! outln {
     ($($arg:tt)*) => {
         $crate::cli::output::emit(format_args!($($arg)*))
     };
+}
+
+/// `eprintln!` that ignores a failing standard error (`2>/dev/full`) instead of panicking: there
+/// is nowhere left to report it, and the exit code still says what happened.
+macro_rules! errln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+
+/// `eprint!` that ignores a failing standard error (see `errln!`).
+macro_rules! errprint {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = write!(std::io::stderr(), $($arg)*);
+    }};
 }
 
 pub use output::stop_flag;
@@ -33,7 +51,16 @@ pub mod sim_args;
 
 /// aerolink: flight control and simulation for distributed-rotor robots.
 #[derive(Debug, Parser)]
-#[command(name = "aerolink", version, about, long_about = None)]
+#[command(
+    name = "aerolink",
+    version,
+    about,
+    long_about = None,
+    after_help = "Exit codes: 0 done; 1 a computation failed or standard output could not be \
+written (\"write error\"); 2 bad input (the message names the option); 130 / 143 a run stopped \
+by Ctrl-C / SIGTERM (it stops at the next step, its MCAP log is finished); 141 the output pipe \
+closed (e.g. `| head`)."
+)]
 pub struct Cli {
     /// What to do.
     #[command(subcommand)]
@@ -198,7 +225,7 @@ pub fn run() -> ExitCode {
             return ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(0));
         }
         Err(e) => {
-            eprint!("{}", output::shorten(&e.render().to_string()));
+            errprint!("{}", output::shorten(&e.render().to_string()));
             return ExitCode::from(2);
         }
     };
@@ -213,17 +240,17 @@ pub fn run() -> ExitCode {
     });
     let written = output::finish();
     if let Err(e) = result {
-        eprintln!("error: {}", output::shorten(&e.message));
+        errln!("error: {}", output::shorten(&e.message));
         return ExitCode::from(e.code);
     }
     if let Err((code, message)) = written {
         if let Some(m) = message {
-            eprintln!("error: {m}");
+            errln!("error: {m}");
         }
         return ExitCode::from(code);
     }
     if let Some((code, name)) = output::interrupted() {
-        eprintln!("error: interrupted by {name}; the run was stopped early (logs are complete up to the stop)");
+        errln!("error: interrupted by {name}; the run was stopped early (logs are complete up to the stop)");
         return ExitCode::from(code);
     }
     ExitCode::SUCCESS

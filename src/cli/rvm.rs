@@ -554,9 +554,10 @@ fn place_cmd(args: PlaceArgs) -> Result<(), CliError> {
     };
     let result = place(&spec, &options).map_err(rvm_error)?;
     if args.threads > result.threads {
-        eprintln!(
+        errln!(
             "note: --threads {} capped at {}, the number of grid configurations",
-            args.threads, result.threads
+            args.threads,
+            result.threads
         );
     }
     let metric = match args.metric {

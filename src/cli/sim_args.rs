@@ -68,19 +68,20 @@ pub struct SimArgs {
     /// scenarios always use proposed, the rvm-* scenarios have their own).
     #[arg(long, value_enum)]
     pub controller: Option<ControllerArg>,
-    /// Simulated duration \[s\] (default: the scenario's).
+    /// Simulated duration \[s\] (default: the scenario's; > 0, at most 1e8 physics steps).
     #[arg(long, allow_hyphen_values = true)]
     pub duration: Option<f64>,
     /// Seed of the sensor noise.
     #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
     pub seed: u64,
-    /// Write an MCAP log (Foxglove) to FILE.
+    /// Write an MCAP log (Foxglove) to FILE (finished also when SIGINT/SIGTERM stops the run,
+    /// which then exits 130/143).
     #[arg(long, value_name = "FILE")]
     pub mcap: Option<PathBuf>,
-    /// Gimbal roll servo P gain k_φ,p [1/s²] (eq. 13).
+    /// Gimbal roll servo P gain k_φ,p [1/s²] (eq. 13), in (0, 1e6].
     #[arg(long, allow_hyphen_values = true)]
     pub servo_kp: Option<f64>,
-    /// Gimbal roll servo D gain k_φ,d [1/s] (eq. 13).
+    /// Gimbal roll servo D gain k_φ,d [1/s] (eq. 13), in (0, 1e4].
     #[arg(long, allow_hyphen_values = true)]
     pub servo_kd: Option<f64>,
     /// Gimbal servo model of the flight scenarios (default pd).
@@ -90,10 +91,10 @@ pub struct SimArgs {
     /// \[s\] (default 0.01; 0 = none), rounded to physics steps.
     #[arg(long, allow_hyphen_values = true, value_name = "SECONDS")]
     pub servo_delay: Option<f64>,
-    /// Control rate \[Hz\] (default 40).
+    /// Control rate \[Hz\] (default 40; at most 1 / --dt).
     #[arg(long, allow_hyphen_values = true)]
     pub rate: Option<f64>,
-    /// Physics step \[s\] (default 0.001).
+    /// Physics step \[s\] (default 0.001; in [1e-5, 0.01]).
     #[arg(long, allow_hyphen_values = true)]
     pub dt: Option<f64>,
     /// Enable Alg. 1 (large-thrust avoidance).
