@@ -1,7 +1,8 @@
 //! `aerolink sim grasp-box` end to end: the JSON summary has the issue's metric keys with
 //! values of the right kind, the MCAP log is written with the grasp channels, and a bad
 //! `--duration` exits with code 2 naming the argument. (A 3 s run: the robot is still closing,
-//! so no contact and no estimate yet, `mass_estimate` and `recovery_time` are null; the grasp
+//! so no contact and no estimate yet, `mass_estimate`, `recovery_time` and the hold means are
+//! null; the grasp
 //! itself is tested in `crates/sim/tests/grasp_scenarios.rs`.)
 
 use serde_json::Value;
@@ -43,7 +44,13 @@ fn grasp_box_json_has_the_metric_keys_and_mcap_has_the_grasp_channels() {
         assert!(j.get(key).is_some_and(Value::is_null), "{key} = {}", j[key]);
     }
     assert!(j["object_slipped"].is_boolean());
-    assert_eq!(j["joint_torque_mean"].as_array().map(Vec::len), Some(3));
+    // No hold yet: the hold means are null, not placeholder zeros (issue 18 item 5).
+    assert_eq!(j["hold_samples"], 0);
+    assert!(
+        j["joint_torque_mean"].is_null(),
+        "{}",
+        j["joint_torque_mean"]
+    );
     assert_eq!(j["object_mass"].as_f64(), Some(0.32));
     // Before the hand-over: no contact yet.
     assert!(j["contact_time"].is_null());

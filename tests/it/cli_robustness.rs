@@ -343,6 +343,17 @@ fn short_runs_have_null_metrics_and_infinite_diagnostics_say_so() {
     let long = json(&["sim", "hover", "--duration", "2.5", "--json"]);
     assert!(long["metric_samples"].as_u64().unwrap() > 0);
     assert_eq!(long["rms_e_r"].as_array().map(Vec::len), Some(3));
+    // A grasp run that ends before the release: its after-release metrics are null.
+    let grasp = json(&["sim", "grasp-box", "--duration", "0.1", "--json"]);
+    assert_eq!(grasp["hold_samples"], 0);
+    for key in [
+        "joint_torque_mean",
+        "contact_force_mean",
+        "max_attitude_error_after_release",
+        "max_position_error_after_release",
+    ] {
+        assert!(grasp[key].is_null(), "{key}: {}", grasp[key]);
+    }
     // The level normal form never reaches a critical roll inertia: "inf", not null.
     let osc = json(&["dragon", "oscillation", "--joints", Q, "--json"]);
     assert_eq!(osc["axes"][0]["critical_roll_inertia"], "inf");

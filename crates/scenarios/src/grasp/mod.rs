@@ -333,6 +333,9 @@ pub struct GraspSummary {
     pub planned_joint_torque: ([f64; 3], [f64; 3]),
     /// Mean normal contact force on each ball while holding (after the release) \[N\].
     pub contact_force_mean: [f64; 2],
+    /// Samples of the hold (after the release): 0 when the run ended before it, and the hold
+    /// means are then undefined (`null` in the JSON, not 0).
+    pub hold_samples: u64,
     /// The object moved more than 3 cm relative to the grasp centre (midpoint of the two
     /// sponges, root-link axes; from 1.5 s after the release), or a sponge lost contact for
     /// more than a tenth of the hold.
@@ -369,7 +372,7 @@ impl serde::Serialize for GraspSummary {
         use serde::ser::SerializeStruct as _;
         let estimate =
             (self.release_time.is_some() && self.mass_estimate > 0.0).then_some(self.mass_estimate);
-        let mut out = serializer.serialize_struct("GraspSummary", 30)?;
+        let mut out = serializer.serialize_struct("GraspSummary", 31)?;
         out.serialize_field("scenario", &(self.scenario))?;
         out.serialize_field("controller", &(self.controller))?;
         out.serialize_field("thrust_grasping", &(self.thrust_grasping))?;
@@ -386,19 +389,26 @@ impl serde::Serialize for GraspSummary {
             "recovery_time",
             &(self.release_time.map(|_| self.recovery_time)),
         )?;
+        // Metrics of the time after the release are undefined (null) for a run that ended
+        // before it; the hold means without a hold sample.
+        let after_release = |v: f64| self.release_time.map(|_| v);
+        let held = |v| (self.hold_samples > 0).then_some(v);
         out.serialize_field(
             "max_attitude_error_after_release",
-            &(self.max_attitude_error_after_release),
+            &after_release(self.max_attitude_error_after_release),
         )?;
         out.serialize_field("attitude_error_onset", &(self.attitude_error_onset))?;
-        out.serialize_field("peak_attitude_error_time", &(self.peak_attitude_error_time))?;
+        out.serialize_field(
+            "peak_attitude_error_time",
+            &after_release(self.peak_attitude_error_time),
+        )?;
         out.serialize_field("mass_estimate_rise_time", &(self.mass_estimate_rise_time))?;
         out.serialize_field("weight_reading", &(self.weight_reading.name()))?;
         out.serialize_field(
             "max_position_error_after_release",
-            &(self.max_position_error_after_release),
+            &after_release(self.max_position_error_after_release),
         )?;
-        out.serialize_field("joint_torque_mean", &(self.joint_torque_mean))?;
+        out.serialize_field("joint_torque_mean", &held(self.joint_torque_mean))?;
         out.serialize_field(
             "planned_joint_torque_thrust",
             &(self.planned_joint_torque.0),
@@ -407,7 +417,11 @@ impl serde::Serialize for GraspSummary {
             "planned_joint_torque_joint_only",
             &(self.planned_joint_torque.1),
         )?;
-        out.serialize_field("contact_force_mean", &(self.contact_force_mean))?;
+        out.serialize_field(
+            "contact_force_mean",
+            &(self.hold_samples > 0).then_some(self.contact_force_mean),
+        )?;
+        out.serialize_field("hold_samples", &self.hold_samples)?;
         out.serialize_field("object_slipped", &(self.object_slipped))?;
         out.serialize_field("object_drift", &(self.object_drift))?;
         out.serialize_field("final_orientation_error", &(self.final_orientation_error))?;
@@ -561,6 +575,7 @@ pub fn run_grasp_scenario(
         joint_torque_mean: metrics.torque_sum.map(|s| s / hold),
         planned_joint_torque: planned,
         contact_force_mean: metrics.force_sum.map(|s| s / hold),
+        hold_samples: metrics.hold_samples,
         object_slipped: metrics.slipped(),
         object_drift: metrics.max_drift,
         final_orientation_error: metrics.final_errors.1,
