@@ -5,8 +5,8 @@
 //!   (EPIPE, e.g. `aerolink watch | head -n 1`) ends the program quietly with 141 like a
 //!   standard tool killed by SIGPIPE, any other write error is reported as `write error` with
 //!   exit code 1. A standard output that is not open at all is refused before the command runs
-//!   ([`check_stdout_open`]): the standard library drops writes to a closed descriptor silently,
-//!   and the next file the program opened would take descriptor 1.
+//!   ([`check_stdout_open`]): the standard library puts `/dev/null` in place of a closed
+//!   descriptor, so the result would vanish without an error.
 //! * Signals: [`stop_flag`] installs handlers for SIGINT and SIGTERM that raise the flag (runs
 //!   stop at the next step and finish their logs) and remember the signal; the process then
 //!   exits with 128 + the signal number (130, 143). A second signal of the same kind ends the
