@@ -8,6 +8,8 @@
 //! The case count is proptest's `PROPTEST_CASES` (default here 256 per property, a few seconds
 //! in the test profile); `scripts/fuzz` runs the same properties with 10⁶ cases each.
 
+#![allow(clippy::indexing_slicing, clippy::unwrap_used, clippy::panic)]
+
 use aerolink_core::control::allocation::{AllocationRequest, Allocator, AllocatorConfig, Command};
 use aerolink_core::control::pose::PoseSetpoint;
 use aerolink_core::control::{ControlMethod, FlightController, RobotEstimate};
