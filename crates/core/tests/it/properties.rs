@@ -1,9 +1,10 @@
-//! Property-based tests of the core's inputs (issue 18 item 1): the control step, the
-//! allocator, the momentum observer and the beam controller over random inputs within and
-//! beyond their ranges, with NaN, ±∞, subnormals, ±0, 1e±300 mixed in. Each property: no
-//! panic (proptest reports one as a failure), and either a command that is finite and within
-//! the thrust and gimbal limits, or an `Err` whose message names something; a non-finite input
-//! is never accepted.
+//! Property-based tests of the core's inputs (issue 18 item 1): the control step and the
+//! allocator over random inputs within and beyond their ranges, with NaN, ±∞, subnormals, ±0,
+//! 1e±300 mixed in, and the setpoint message's `validate` over messages as they may arrive
+//! (any bit pattern in any field) against an oracle written from its documentation. Each
+//! property: no panic (proptest reports one as a failure), and either a result that is finite
+//! and within its limits, or an `Err` whose message names something; a non-finite input is
+//! never accepted, a valid one never refused.
 //!
 //! The case count is proptest's `PROPTEST_CASES` (default here 256 per property, a few seconds
 //! in the test profile); `scripts/fuzz` runs the same properties with 10⁶ cases each.
@@ -332,6 +333,153 @@ proptest! {
                 check_command(&command)?;
                 prop_assert!(report.residual.is_finite());
                 prop_assert!(report.tau_min_fixed_phi.is_some_and(f64::is_finite));
+            }
+            Err(e) => prop_assert!(!e.to_string().is_empty()),
+        }
+    }
+}
+
+/// An f64 field of a message: a plausible value, or any bit pattern (what random bytes on the
+/// wire give), or a special value.
+fn wire_f64(range: f64) -> BoxedStrategy<f64> {
+    prop_oneof![
+        17 => -range..range,
+        2 => any::<u64>().prop_map(f64::from_bits),
+        1 => special(),
+    ]
+    .boxed()
+}
+
+fn wire_array<const K: usize>(range: f64) -> BoxedStrategy<[f64; K]> {
+    prop::collection::vec(wire_f64(range), K)
+        .prop_map(|v| {
+            let mut out = [0.0; K];
+            for (o, x) in out.iter_mut().zip(v) {
+                *o = x;
+            }
+            out
+        })
+        .boxed()
+}
+
+/// A setpoint message as it may arrive: header, counts and flags mostly right, sometimes any
+/// value; numbers from [`wire_f64`]; the quaternion mostly a unit one.
+fn setpoint_message() -> BoxedStrategy<aerolink_core::messages::PoseSetpointMsg> {
+    use aerolink_core::messages::{MessageHeader, MessageKind, PoseSetpointMsg, MAX_LINKS};
+    let header = prop_oneof![
+        8 => (any::<u64>(), any::<u64>())
+            .prop_map(|(s, t)| MessageHeader::new(MessageKind::PoseSetpoint, s, t)),
+        1 => (any::<u32>(), any::<u32>(), any::<u64>()).prop_map(|(v, k, s)| MessageHeader {
+            version: v,
+            kind: k,
+            sequence: s,
+            timestamp_ns: 0,
+        }),
+        1 => Just(MessageHeader::new(MessageKind::StateSample, 1, 1)),
+    ];
+    let quaternion = prop_oneof![
+        8 => [-1.0..1.0f64, -1.0..1.0, -1.0..1.0, -1.0..1.0].prop_map(|q| {
+            let n = q.iter().map(|v| v * v).sum::<f64>().sqrt().max(1e-3);
+            [q[0] / n, q[1] / n, q[2] / n, q[3] / n]
+        }),
+        2 => wire_array::<4>(1.5),
+    ];
+    let forces = prop::collection::vec(wire_array::<3>(600.0), MAX_LINKS).prop_map(|v| {
+        let mut out = [[0.0; 3]; MAX_LINKS];
+        for (o, x) in out.iter_mut().zip(v) {
+            *o = x;
+        }
+        out
+    });
+    (
+        header,
+        prop_oneof![8 => 1..=MAX_LINKS as u32, 1 => any::<u32>()],
+        prop_oneof![8 => 0..8u32, 1 => any::<u32>()],
+        (
+            wire_array::<3>(1200.0),
+            wire_array::<3>(12.0),
+            quaternion,
+            wire_array::<3>(12.0),
+        ),
+        (wire_array::<MAX_LINKS>(3.0), wire_array::<MAX_LINKS>(3.0)),
+        (wire_array::<3>(600.0), wire_array::<3>(250.0), forces),
+    )
+        .prop_map(
+            |(header, link_count, flags, (p, v, q, w), (jp, jy), (ef, et, fi))| PoseSetpointMsg {
+                header,
+                link_count,
+                flags,
+                position: p,
+                velocity: v,
+                attitude: q,
+                angular_velocity: w,
+                joint_pitch: jp,
+                joint_yaw: jy,
+                external_force_world: ef,
+                external_torque_cog: et,
+                internal_forces: fi,
+            },
+        )
+        .boxed()
+}
+
+/// What `PoseSetpointMsg::validate` must accept, written from its documentation (the message
+/// module's doc and `SetpointLimits::default`), independently of its code.
+fn setpoint_message_is_valid(m: &aerolink_core::messages::PoseSetpointMsg) -> bool {
+    use aerolink_core::messages::{
+        FLAG_EXTERNAL_WRENCH, FLAG_INTERNAL_FORCES, FLAG_JOINT_TARGETS, MAX_LINKS, MESSAGE_VERSION,
+        QUATERNION_NORM_TOLERANCE,
+    };
+    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let known = FLAG_JOINT_TARGETS | FLAG_EXTERNAL_WRENCH | FLAG_INTERNAL_FORCES;
+    let links = m.link_count as usize;
+    let header = m.header.version == MESSAGE_VERSION && m.header.kind == 1;
+    let counts = (1..=MAX_LINKS).contains(&links) && m.flags & !known == 0;
+    if !(header && counts) {
+        return false;
+    }
+    let pose = finite(&m.position)
+        && m.position.iter().all(|p| p.abs() <= 1000.0)
+        && finite(&m.velocity)
+        && norm(&m.velocity) <= 10.0
+        && finite(&m.attitude)
+        && (norm(&m.attitude) - 1.0).abs() <= QUATERNION_NORM_TOLERANCE
+        && finite(&m.angular_velocity)
+        && norm(&m.angular_velocity) <= 10.0;
+    let joints = m.flags & FLAG_JOINT_TARGETS == 0
+        || (finite(&m.joint_pitch[..links - 1]) && finite(&m.joint_yaw[..links - 1]));
+    let external = m.flags & FLAG_EXTERNAL_WRENCH == 0
+        || (finite(&m.external_force_world)
+            && finite(&m.external_torque_cog)
+            && norm(&m.external_force_world) <= 500.0
+            && norm(&m.external_torque_cog) <= 200.0);
+    let internal = m.flags & FLAG_INTERNAL_FORCES == 0
+        || m.internal_forces[..links]
+            .iter()
+            .all(|f| finite(f) && norm(f) <= 500.0);
+    pose && joints && external && internal
+}
+
+proptest! {
+    #![proptest_config(config())]
+
+    /// Setpoint messages as they may arrive: `validate` accepts exactly the valid ones (the
+    /// oracle above), never panics, and an accepted message converts to a finite setpoint.
+    #[test]
+    fn setpoint_messages_are_accepted_exactly_when_valid(message in setpoint_message()) {
+        let verdict = message.validate();
+        let valid = setpoint_message_is_valid(&message);
+        prop_assert_eq!(verdict.is_ok(), valid, "{:?}: {:?}", verdict, message);
+        match verdict {
+            Ok(()) => {
+                let limits = aerolink_core::messages::SetpointLimits::default();
+                let setpoint = message.to_pose_setpoint(&limits);
+                prop_assert!(setpoint.is_ok(), "{setpoint:?}");
+                let s = setpoint.unwrap();
+                prop_assert!(matrix_finite(&s.attitude));
+                prop_assert!((s.attitude.transpose() * s.attitude - Matrix3::identity()).norm() < 1e-9);
+                prop_assert!(all_finite(s.position.as_slice()) && all_finite(s.velocity.as_slice()));
             }
             Err(e) => prop_assert!(!e.to_string().is_empty()),
         }
