@@ -4,7 +4,8 @@
 
 1. One full control step of the quad (kinematics -> splitted pose control -> two-stage
    allocation) called from Python: aerolink.dragon.FlightController.step, same inputs as the
-   criterion bench `control_step_quad/*/normal_form` (benches/control_step.rs).
+   criterion bench `control_step_quad/*/normal_form` (benches/control_step.rs), and the same
+   step through FlightController.step_into with preallocated buffers (dragon.StepBuffers).
 2. The same step in Rust: criterion's median from target/criterion/control_step_quad/
    <method>/normal_form/new/estimates.json. `--cargo` first runs
    `cargo bench --bench control_step -- control_step_quad/` (a few minutes); without it the
@@ -277,6 +278,26 @@ def main():
 
         results[method] = best_per_call(py_step)
 
+        # The same step through step_into: preallocated buffers, no conversion per call.
+        fc_into = dragon.FlightController(robot, method)
+        buffers = dragon.StepBuffers(fc_into)
+        buffers.inp.root_position[:] = [0.01, -0.02, 0.005]
+        buffers.inp.root_velocity[:] = root_v
+        buffers.inp.root_angular_velocity[:] = root_w
+        buffers.inp.q[:] = NORMAL_FORM
+        buffers.inp.dt[0] = DT
+        into_state = {"k": 0}
+        inputs, outputs, inp, out = buffers.inputs, buffers.outputs, buffers.inp, buffers.out
+
+        def py_step_into(fc=fc_into, s=into_state):
+            s["k"] += 1
+            inp.root_position[0] = 0.01 * ((s["k"] % 100) / 100.0)
+            fc.step_into(inputs, outputs)
+            inp.phi[:] = out.phi
+            inp.theta[:] = out.theta
+
+        results[method + "_into"] = best_per_call(py_step_into)
+
     # --- 3. numpy step, checked first
     nd = NumpyDragon(ROOT / "models" / "dragon_quad.toml")
     rng = np.random.default_rng(0)
@@ -311,6 +332,9 @@ def main():
         t_rust, when = rust[method]
         ratio = f"{results[method] / t_rust:.2f}x" if t_rust else "-"
         print(f"  Python -> Rust, {method:<15} {results[method] * 1e6:8.1f} µs  {ratio:>13}")
+        t_into = results[method + "_into"]
+        ratio_into = f"{t_into / t_rust:.2f}x" if t_rust else "-"
+        print(f"  step_into, {method:<20} {t_into * 1e6:8.1f} µs  {ratio_into:>13}")
         if t_rust:
             print(f"  Rust (criterion), {method:<13} {t_rust * 1e6:8.1f} µs  {'1.00x':>13}   (criterion run of {when:%Y-%m-%d %H:%M} UTC)")
     t_rust_paper = rust["paper"][0]

@@ -125,6 +125,47 @@ def test_flight_controller_step_at_hover(quad):
     assert s.residual < 1e-6 and s.status == "converged"
 
 
+def test_step_into_equals_step_without_conversion(quad):
+    # Two controllers fed the same sequence: one through step (arrays converted per call),
+    # one through step_into (preallocated buffers); commands and diagnostics must agree.
+    a = dragon.FlightController(quad, "proposed")
+    b = dragon.FlightController(quad, "proposed")
+    buffers = dragon.StepBuffers(b)
+    assert buffers.inputs.shape == (35 + 4 * 4,) and buffers.outputs.shape == (3 * 4 + 7,)
+    rng = np.random.default_rng(3)
+    phi = theta = np.zeros(4)
+    for k in range(30):
+        root_p = np.array([0.01 * k, -0.02, 0.005]) + 0.01 * rng.standard_normal(3)
+        root_v = 0.05 * rng.standard_normal(3)
+        root_w = 0.05 * rng.standard_normal(3)
+        target = np.array([0.1, 0.0, 0.2])
+        s = a.step(root_p, root_v, np.eye(3), root_w, NORMAL_FORM, phi, theta, 0.025, position_des=target)
+        buffers.inp.root_position[:] = root_p
+        buffers.inp.root_velocity[:] = root_v
+        buffers.inp.root_angular_velocity[:] = root_w
+        buffers.inp.q[:] = NORMAL_FORM
+        buffers.inp.phi[:] = phi
+        buffers.inp.theta[:] = theta
+        buffers.inp.position_des[:] = target
+        b.step_into(buffers.inputs, buffers.outputs)
+        np.testing.assert_array_equal(buffers.out.lambda_, s.lambda_)
+        np.testing.assert_array_equal(buffers.out.phi, s.phi)
+        np.testing.assert_array_equal(buffers.out.theta, s.theta)
+        np.testing.assert_array_equal(buffers.out.cog_position, s.cog_position)
+        assert buffers.out.residual[0] == s.residual and buffers.status() == s.status
+        assert buffers.out.thrust_gap[0] == s.thrust_gap
+        phi, theta = s.phi, s.theta
+    with pytest.raises(ValueError, match="inputs: 51 values expected for 4 links"):
+        b.step_into(np.zeros(50), buffers.outputs)
+    with pytest.raises(ValueError, match="outputs: 19 values expected"):
+        b.step_into(buffers.inputs, np.zeros(3))
+    with pytest.raises(ValueError, match="contiguous"):
+        b.step_into(np.zeros(102)[::2], buffers.outputs)
+    buffers.inp.dt[0] = np.nan
+    with pytest.raises(ValueError, match="dt"):
+        b.step_into(buffers.inputs, buffers.outputs)
+
+
 def test_bad_inputs_raise_clear_errors(quad):
     w = quad.gravity_wrench()
     with pytest.raises(ValueError, match=r"q: expected shape \(6,\), got \(5,\)"):

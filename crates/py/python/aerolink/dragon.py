@@ -42,4 +42,45 @@ __all__ = [
     "fig6c_attitude",
     "normal_form",
     "rpy_rotation",
+    "StepBuffers",
 ]
+
+
+class StepBuffers:
+    """Preallocated buffers for :meth:`FlightController.step_into`: one float64 array of inputs
+    and one of outputs, with named numpy views into them (``buffers.inp.root_position``,
+    ``buffers.inp.root_attitude`` (3, 3), ``buffers.inp.dt`` (1,), ...; ``buffers.out.lambda_``,
+    ``buffers.out.phi``, ``buffers.out.status`` (1,), ...). Write the views in place (``[:] =``),
+    call ``controller.step_into(buffers.inputs, buffers.outputs)``, read the output views: no
+    array is converted or allocated per call. The attitudes start as identities, dt as 0.025 s.
+    """
+
+    def __init__(self, controller: "FlightController"):
+        import types
+
+        import numpy as np
+
+        layouts = (controller.input_layout(), controller.output_layout())
+        self.inputs, self.outputs = (
+            np.zeros(max(stop for _, stop in layout.values())) for layout in layouts
+        )
+        self.inp = types.SimpleNamespace()
+        self.out = types.SimpleNamespace()
+        for buffer, layout, names in (
+            (self.inputs, layouts[0], self.inp),
+            (self.outputs, layouts[1], self.out),
+        ):
+            for name, (start, stop) in layout.items():
+                view = buffer[start:stop]
+                if stop - start == 9:
+                    view = view.reshape(3, 3)
+                setattr(names, name, view)
+        self.inp.root_attitude[:] = np.eye(3)
+        self.inp.attitude_des[:] = np.eye(3)
+        self.inp.dt[0] = 0.025
+        self.status_names = list(controller.STATUS_NAMES)
+
+    def status(self) -> str:
+        """The allocation status of the last :meth:`FlightController.step_into`."""
+        code = int(self.out.status[0])
+        return self.status_names[code] if 0 <= code < len(self.status_names) else "unknown"

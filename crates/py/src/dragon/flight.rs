@@ -8,7 +8,8 @@ use aerolink_core::control::{ControlMethod, FlightController as CoreFlightContro
 use aerolink_core::control::{RobotEstimate, StepOutput};
 use aerolink_core::multilink::JointAngles;
 use nalgebra::{Matrix3, Vector3};
-use numpy::PyArray1;
+use numpy::{PyArray1, PyReadonlyArray1, PyReadwriteArray1};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 use super::core_error;
@@ -65,6 +66,11 @@ macro_rules! with_flight {
             AnyFlight::L8($c) => $body,
         }
     };
+}
+
+/// The link count of a controller.
+fn links_of<const N: usize>(_: &CoreFlightController<N>) -> usize {
+    N
 }
 
 /// The full control step of the robot (core `FlightController`): kinematics → pose control →
@@ -135,6 +141,171 @@ fn step_n<const N: usize>(
         thrust_gap: out.report.thrust_gap,
         large_thrust_engaged: out.report.sr_damping.is_some(),
     })
+}
+
+/// Fields of `step_into`'s input buffer in order, with their lengths for N links: the estimate
+/// (root link state in the world frame, attitude row-major), the encoders, dt, the setpoint.
+fn input_fields(n: usize) -> [(&'static str, usize); 12] {
+    [
+        ("root_position", 3),
+        ("root_velocity", 3),
+        ("root_attitude", 9),
+        ("root_angular_velocity", 3),
+        ("q", 2 * (n - 1)),
+        ("phi", n),
+        ("theta", n),
+        ("dt", 1),
+        ("position_des", 3),
+        ("velocity_des", 3),
+        ("attitude_des", 9),
+        ("angular_velocity_des", 3),
+    ]
+}
+
+/// Fields of `step_into`'s output buffer in order, with their lengths for N links.
+fn output_fields(n: usize) -> [(&'static str, usize); 8] {
+    [
+        ("lambda_", n),
+        ("phi", n),
+        ("theta", n),
+        ("residual", 1),
+        ("status", 1),
+        ("thrust_gap", 1),
+        ("large_thrust_engaged", 1),
+        ("cog_position", 3),
+    ]
+}
+
+/// The allocation status codes of `step_into`'s `status` output, in order.
+const STATUS_NAMES: [&str; 4] = [
+    "converged",
+    "large_thrust_avoidance",
+    "saturated",
+    "not_converged",
+];
+
+/// Takes the next `len` values of `values` (the layout has been length-checked).
+fn take<'a>(values: &mut &'a [f64], len: usize) -> &'a [f64] {
+    let (head, rest) = values.split_at(len.min(values.len()));
+    *values = rest;
+    head
+}
+
+fn vec3(values: &[f64]) -> Vector3<f64> {
+    Vector3::from_iterator(
+        values
+            .iter()
+            .copied()
+            .chain(core::iter::repeat(0.0))
+            .take(3),
+    )
+}
+
+fn mat3(values: &[f64]) -> Matrix3<f64> {
+    let mut m = Matrix3::zeros();
+    for (k, v) in values.iter().take(9).enumerate() {
+        if let Some(slot) = m.get_mut((k / 3, k % 3)) {
+            *slot = *v;
+        }
+    }
+    m
+}
+
+fn array_of<const N: usize>(values: &[f64]) -> [f64; N] {
+    let mut out = [0.0; N];
+    for (o, v) in out.iter_mut().zip(values.iter()) {
+        *o = *v;
+    }
+    out
+}
+
+/// [`FlightController::step_into`] for N links: reads the estimate, dt and setpoint from
+/// `inputs` (layout [`input_fields`]), steps, writes the command and diagnostics into
+/// `outputs` (layout [`output_fields`]).
+fn step_into_n<const N: usize>(
+    controller: &mut CoreFlightController<N>,
+    inputs: &[f64],
+    outputs: &mut [f64],
+) -> PyResult<()> {
+    let expected_in: usize = input_fields(N).iter().map(|f| f.1).sum();
+    let expected_out: usize = output_fields(N).iter().map(|f| f.1).sum();
+    if inputs.len() != expected_in {
+        return Err(PyValueError::new_err(format!(
+            "inputs: {expected_in} values expected for {N} links (FlightController.input_layout()), got {}",
+            inputs.len()
+        )));
+    }
+    if outputs.len() != expected_out {
+        return Err(PyValueError::new_err(format!(
+            "outputs: {expected_out} values expected for {N} links (FlightController.output_layout()), got {}",
+            outputs.len()
+        )));
+    }
+    let mut rest = inputs;
+    let root_position = vec3(take(&mut rest, 3));
+    let root_velocity = vec3(take(&mut rest, 3));
+    let root_attitude = mat3(take(&mut rest, 9));
+    let root_angular_velocity = vec3(take(&mut rest, 3));
+    let q = JointAngles::<N>::from_slice(take(&mut rest, 2 * (N - 1)))
+        .map_err(|e| core_error("inputs q", e))?;
+    let phi = array_of::<N>(take(&mut rest, N));
+    let theta = array_of::<N>(take(&mut rest, N));
+    let dt = take(&mut rest, 1).first().copied().unwrap_or(f64::NAN);
+    let setpoint = PoseSetpoint {
+        position: vec3(take(&mut rest, 3)),
+        velocity: vec3(take(&mut rest, 3)),
+        attitude: mat3(take(&mut rest, 9)),
+        angular_velocity: vec3(take(&mut rest, 3)),
+        external_force_world: Vector3::zeros(),
+        external_torque_cog: Vector3::zeros(),
+    };
+    let estimate = RobotEstimate {
+        root_position,
+        root_velocity,
+        root_attitude,
+        root_angular_velocity,
+        q,
+        phi,
+        theta,
+    };
+    let out = controller
+        .step(&estimate, &setpoint, &[Vector3::zeros(); N], dt)
+        .map_err(|e| core_error("FlightController.step_into", e))?;
+    let status = STATUS_NAMES
+        .iter()
+        .position(|s| *s == out.report.status.as_str())
+        .unwrap_or(STATUS_NAMES.len()) as f64;
+    let values = out
+        .command
+        .lambda
+        .iter()
+        .chain(out.command.phi.iter())
+        .chain(out.command.theta.iter())
+        .copied()
+        .chain([
+            out.report.residual,
+            status,
+            out.report.thrust_gap,
+            f64::from(u8::from(out.report.sr_damping.is_some())),
+        ])
+        .chain(out.state.position.iter().copied());
+    for (o, v) in outputs.iter_mut().zip(values) {
+        *o = v;
+    }
+    Ok(())
+}
+
+fn layout_dict<'py>(
+    py: Python<'py>,
+    fields: &[(&'static str, usize)],
+) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+    let dict = pyo3::types::PyDict::new(py);
+    let mut start = 0;
+    for (name, len) in fields {
+        dict.set_item(*name, (start, start + len))?;
+        start += len;
+    }
+    Ok(dict)
 }
 
 #[pymethods]
@@ -219,6 +390,46 @@ impl FlightController {
             py, c, root_position, root_velocity, root_attitude, root_angular_velocity,
             q, phi, theta, dt, &setpoint,
         ))
+    }
+
+    /// One control step without per-call conversion (issue 19): reads the estimate, dt and the
+    /// setpoint from the float64 array `inputs` and writes λ, φ, θ, the residual, the status
+    /// code, the thrust gap, whether Alg. 1 engaged and the CoG position into the float64 array
+    /// `outputs`, both 1-D and contiguous, laid out as [`Self::input_layout`] /
+    /// [`Self::output_layout`] say (`aerolink.dragon.StepBuffers` names the parts). The same
+    /// step as [`Self::step`] (no external or internal wrench); the status code indexes
+    /// `STATUS_NAMES`.
+    fn step_into(
+        &mut self,
+        inputs: PyReadonlyArray1<'_, f64>,
+        mut outputs: PyReadwriteArray1<'_, f64>,
+    ) -> PyResult<()> {
+        let inputs = inputs.as_slice().map_err(|e| {
+            PyValueError::new_err(format!("inputs: {e} (a contiguous float64 array)"))
+        })?;
+        let outputs = outputs.as_slice_mut().map_err(|e| {
+            PyValueError::new_err(format!("outputs: {e} (a contiguous float64 array)"))
+        })?;
+        with_flight!(&mut self.inner, c => step_into_n(c, inputs, outputs))
+    }
+
+    /// The input buffer of [`Self::step_into`]: field name → (start, stop) indices.
+    fn input_layout<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+        let n = with_flight!(&self.inner, c => links_of(c));
+        layout_dict(py, &input_fields(n))
+    }
+
+    /// The output buffer of [`Self::step_into`]: field name → (start, stop) indices.
+    fn output_layout<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+        let n = with_flight!(&self.inner, c => links_of(c));
+        layout_dict(py, &output_fields(n))
+    }
+
+    /// The names of [`Self::step_into`]'s status codes, in order.
+    #[classattr]
+    #[allow(non_snake_case)] // reason: a Python class constant
+    fn STATUS_NAMES() -> Vec<&'static str> {
+        STATUS_NAMES.to_vec()
     }
 
     /// Clears integrators, warm start and hysteresis.
