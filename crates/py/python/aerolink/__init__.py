@@ -13,6 +13,10 @@ rvm
 sim
     The rapier3d flight simulator with the core controller: scenarios, metrics, time series,
     MCAP logs.
+sweep
+    Studies: a function of one parameter point over a grid or a seeded Monte Carlo sample, on a
+    local process pool or on Ray, with retries, Parquet output and resume (``import
+    aerolink.sweep``; not imported here).
 
 All quantities are SI, float64 numpy arrays in and out.
 """

@@ -90,7 +90,7 @@ __all__ = [
 ]
 
 #: Columns the sweep adds to every row (the function's parameters and results follow).
-META_COLUMNS = ("index", "attempts", "worker", "wall_time")
+META_COLUMNS = ("index", "attempts", "worker", "wall_time", "cpu_time")
 _FINGERPRINT_KEY = b"aerolink.sweep.function"
 _RAY_HINT = "the ray backend needs ray: pip install './crates/py[ray]' (or pip install ray)"
 _ARROW_HINT = "writing results (out=...) needs pyarrow: pip install './crates/py[ray]' (or pip install pyarrow)"
@@ -499,7 +499,7 @@ def _evaluate(function: Callable[..., Any], params: Dict[str, Any]) -> Dict[str,
 
 
 def _local_worker(conn) -> None:  # pragma: no cover - runs in the worker processes
-    """Worker process loop: (index, function, params) in, ("ok"|"error", index, payload, wall) out."""
+    """Worker process loop: (index, function, params) in, ("ok"|"error", index, payload, (wall, cpu) s) out."""
     while True:
         try:
             task = conn.recv()
@@ -508,24 +508,25 @@ def _local_worker(conn) -> None:  # pragma: no cover - runs in the worker proces
         if task is None:
             return
         index, function, params = task
-        started = time.perf_counter()
+        started, cpu = time.perf_counter(), time.process_time()
         try:
             result = _evaluate(function, params)
-            msg = ("ok", index, result, time.perf_counter() - started)
+            msg = ("ok", index, result, (time.perf_counter() - started, time.process_time() - cpu))
         except BaseException as e:  # noqa: BLE001 - reported to the driver, retried there
-            msg = ("error", index, f"{type(e).__name__}: {e}\n{traceback.format_exc(limit=8)}", time.perf_counter() - started)
+            msg = ("error", index, f"{type(e).__name__}: {e}\n{traceback.format_exc(limit=8)}", None)
         try:
             conn.send(msg)
         except Exception as e:  # noqa: BLE001 - e.g. an unpicklable result
-            conn.send(("error", index, f"result not picklable: {type(e).__name__}: {e}", 0.0))
+            conn.send(("error", index, f"result not picklable: {type(e).__name__}: {e}", None))
 
 
 def _ray_point(function, params):  # pragma: no cover - runs in Ray workers
-    started = time.perf_counter()
-    result = _evaluate(function, params)
     import socket
 
-    return result, f"ray:{socket.gethostname()}:{os.getpid()}", time.perf_counter() - started
+    started, cpu = time.perf_counter(), time.process_time()
+    result = _evaluate(function, params)
+    times = (time.perf_counter() - started, time.process_time() - cpu)
+    return result, f"ray:{socket.gethostname()}:{os.getpid()}", times
 
 
 # ---------------------------------------------------------------------------------- results
@@ -533,6 +534,10 @@ def _ray_point(function, params):  # pragma: no cover - runs in Ray workers
 
 class Results:
     """The rows of a study (one dict per point, sorted by index) and what the run did.
+
+    Each row: ``index``, the parameters, the function's results, and the sweep's ``attempts``,
+    ``worker``, ``wall_time`` and ``cpu_time`` [s] of the successful attempt (cpu_time well
+    below wall_time: the point waited for a CPU).
 
     ``ran``: points evaluated in this run; ``skipped``: points found in the output file;
     ``retried``: extra attempts; ``wall_time`` [s]; ``path``: the Parquet file or None.
@@ -561,7 +566,7 @@ class Results:
             return np.asarray(values, dtype=object)
 
     def results(self) -> List[Dict[str, Any]]:
-        """Rows without the sweep's own columns (``attempts``, ``worker``, ``wall_time``) --
+        """Rows without the sweep's own columns (``attempts``, ``worker``, ``wall_time``, ``cpu_time``) --
         what must be equal between backends and runs."""
         drop = set(META_COLUMNS) - {"index"}
         return [{k: v for k, v in r.items() if k not in drop} for r in self.rows]
@@ -719,7 +724,7 @@ class _LocalPool:
 
     def run(self, function, queue: deque, on_done, on_fail) -> None:
         """Evaluate the indices of ``queue`` (a deque of (index, params)); ``on_done(index,
-        result, worker, wall)``; ``on_fail(index, error) -> bool`` (True = put back)."""
+        result, worker, (wall, cpu))``; ``on_fail(index, error) -> bool`` (True = put back)."""
         while queue or any(s["task"] is not None for s in self.slots):
             for s in self.slots:
                 if s["task"] is None and queue:
@@ -744,9 +749,9 @@ class _LocalPool:
                     msg = None
                 if msg is not None:
                     s["task"] = None
-                    status, _, payload, wall = msg
+                    status, _, payload, times = msg
                     if status == "ok":
-                        on_done(index, payload, f"local:{s['proc'].pid}", wall)
+                        on_done(index, payload, f"local:{s['proc'].pid}", times)
                     elif on_fail(index, payload):
                         queue.append((index, params))
                     continue
@@ -820,12 +825,12 @@ def _run_ray(function, queue: deque, on_done, on_fail, address, workers, ray_ini
             for ref in ready:
                 index, params = inflight.pop(ref)
                 try:
-                    result, worker, wall = ray.get(ref)
+                    result, worker, times = ray.get(ref)
                 except Exception as e:  # noqa: BLE001 - task error or a dead worker: retried
                     if on_fail(index, f"{type(e).__name__}: {e}"):
                         queue.append((index, params))
                     continue
-                on_done(index, result, worker, wall)
+                on_done(index, result, worker, times)
         return cpus
     finally:
         if started_here:
@@ -893,7 +898,7 @@ def run(
     counters = {"retried": 0}
     bar = _Progress(len(points), skipped, progress)
 
-    def on_done(index, result, worker, wall):
+    def on_done(index, result, worker, times):
         params = by_index[index].params
         row: Dict[str, Any] = {"index": index}
         row.update(params)
@@ -901,7 +906,8 @@ def run(
             row[k if k not in row and k not in META_COLUMNS else f"result_{k}"] = v
         row["attempts"] = attempts.get(index, 0) + 1
         row["worker"] = worker
-        row["wall_time"] = float(wall)
+        row["wall_time"] = float(times[0])
+        row["cpu_time"] = float(times[1])
         rows[index] = row
         if sink is not None:
             sink.dirty = True
