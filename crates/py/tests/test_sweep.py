@@ -239,6 +239,30 @@ def test_the_ray_backend_without_ray_says_what_to_install(monkeypatch):
         sweep.run(sweep.Study(sweep.allocate), backend="ray", progress=False)
 
 
+def test_the_module_and_the_local_pool_work_without_ray_and_pyarrow(tmp_path):
+    script = textwrap.dedent(
+        f"""
+        import sys
+        sys.modules["ray"] = None        # import ray / pyarrow -> ImportError
+        sys.modules["pyarrow"] = None
+        from aerolink import sweep
+        if __name__ == "__main__":
+            r = sweep.run(sweep.Study("allocate", grid={{"fz": [60.0, 70.0]}}), workers=1, progress=False)
+            print(len(r), r.rows[1]["status"])
+            try:
+                sweep.run(sweep.Study("allocate"), workers=1, out={str(tmp_path / "x.parquet")!r}, progress=False)
+            except ImportError as e:
+                print("ImportError:", e)
+        """
+    )
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    lines = proc.stdout.splitlines()
+    assert lines[0] in ("2 converged", "2 saturated")
+    assert lines[1].startswith("ImportError: writing results (out=...) needs pyarrow: pip install")
+    assert not (tmp_path / "x.parquet").exists()
+
+
 GOOD_TOML = """
 function = "allocate"
 seed = 1
