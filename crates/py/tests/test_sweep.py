@@ -211,6 +211,9 @@ def test_failing_points_are_retried_then_reported_and_the_rest_kept(tmp_path):
         ({"function": "no-such-study"}, "function"),
         ({"function": sweep.allocate, "grid": {"fz": [60.0]}, "fixed": {"fz": 1.0}}, "fz"),  # twice
         ({"function": sweep.allocate, "samples": 0}, "samples"),
+        ({"function": "flight", "grid": {"scenario": ["hover", "hovering"]}}, "scenario"),  # unknown scenario
+        ({"function": "grasp", "fixed": {"scenario": "push-plate-side"}}, "scenario"),
+        ({"function": "oscillation", "fixed": {"omega_n": 25.0, "zeta": 0.7}, "sample": {"controller": sweep.Choice(("pid",))}}, "controller"),
     ],
 )
 def test_bad_studies_raise_naming_the_key_and_write_nothing(kwargs, key, tmp_path):
@@ -278,6 +281,7 @@ method = ["two-stage", "conventional"]
     "text, key",
     [
         ('function = "nope"\n', "function"),  # unknown scenario
+        ('function = "flight"\n[grid]\nscenario = ["hover", "nope"]\n', "scenario"),
         ('function = "allocate"\n[grid]\nfz = { start = 60.0, stop = 70.0, num = 0 }\n', "fz.num"),
         ('function = "allocate"\n[grid]\nfz = { start = 70.0, stop = 60.0, step = 1.0 }\n', "fz"),
         ('function = "allocate"\n[grid]\nfz = [60.0, nan]\n', "fz"),

@@ -316,6 +316,17 @@ class Study:
         for key, part in seen.items():
             if not takes_any and key not in params:
                 raise StudyError(key, f"{self.function_name()} takes no parameter {key!r} (it takes {', '.join(params) or 'none'})")
+        for key, allowed in _builtin_choices(f).items():
+            values = []
+            if key in self.grid:
+                values = list(self.grid[key])
+            elif key in self.fixed:
+                values = [self.fixed[key]]
+            elif key in self.sample and isinstance(self.sample[key], Choice):
+                values = list(self.sample[key].values)
+            for v in values:
+                if v not in allowed:
+                    raise StudyError(key, f"expected one of {', '.join(map(repr, allowed))}, got {v!r}")
         given = set(seen) | ({self.seed_parameter} if self._passes_seed(params, takes_any) else set())
         for key, p in params.items():
             if p.default is inspect.Parameter.empty and key not in given:
@@ -1131,6 +1142,27 @@ def allocate(
         "status": a.status,
         "iterations": int(a.iterations),
     }
+
+
+def _builtin_choices(f: Callable[..., Any]) -> Dict[str, List[str]]:
+    """The allowed values of the built-ins' name parameters (checked before anything runs)."""
+    controllers = ["proposed", "conventional", "paper"]
+    if f is flight or f is oscillation or f is manipulation or f is grasp:
+        from . import sim
+
+        flights = [n for n, _ in sim.scenarios()]
+        manip = [n for n, _ in sim.manipulation_scenarios()]
+        return {
+            flight: {"scenario": flights, "controller": controllers},
+            oscillation: {"controller": controllers},
+            manipulation: {"scenario": manip},
+            grasp: {"scenario": [n for n in manip if n.startswith("grasp-")]},
+        }[f]
+    if f is placement:
+        return {"metric": ["det", "trace"], "gramian": ["exact", "theorem2"]}
+    if f is allocate:
+        return {"method": ["two-stage", "paper", "conventional"]}
+    return {}
 
 
 #: Built-in study functions by name (the ``function`` of a study file).
