@@ -52,6 +52,18 @@ def point(a, b, seed, marker_dir="", kill_at=None, kill="worker"):
     return {"max_thrust": r["max_thrust"], "lambda": r["lambda"], "status": r["status"], "noise0": float(noise[0])}
 
 
+def hanging(a, marker_dir):
+    """Hangs (60 s) on the first call with a == 2, then returns a."""
+    flag = pathlib.Path(marker_dir) / "hung"
+    if a == 2 and not flag.exists():
+        flag.touch()
+        import time
+
+        time.sleep(60)
+    _mark(marker_dir, "calls", a, 0)
+    return float(a)
+
+
 def failing(a, marker_dir):
     """Fails on every call when a == 1 (marker per call)."""
     _mark(marker_dir, "calls", a, 0)
@@ -196,6 +208,29 @@ def test_failing_points_are_retried_then_reported_and_the_rest_kept(tmp_path):
     assert calls(tmp_path).count("1_0") == 3  # 1 + 2 retries
     table = pq.read_table(out).to_pylist()
     assert [r["index"] for r in table] == [0, 2] and [r["value"] for r in table] == [0.0, 4.0]
+
+
+def test_a_hanging_point_is_stopped_at_the_timeout_and_retried(tmp_path):
+    import time
+
+    s = sweep.Study(hanging, grid={"a": [0, 1, 2, 3]}, fixed={"marker_dir": str(tmp_path)})
+    started = time.monotonic()
+    r = sweep.run(s, workers=2, timeout=1.5, progress=False)
+    assert time.monotonic() - started < 20  # not the 60 s of the hang
+    assert (tmp_path / "hung").exists() and r.retried == 1
+    assert [row["value"] for row in r.rows] == [0.0, 1.0, 2.0, 3.0]
+    assert [row["attempts"] for row in r.rows] == [1, 1, 2, 1]
+
+
+def test_a_hanging_ray_task_is_cancelled_at_the_timeout_and_retried(ray_instance, tmp_path):
+    import time
+
+    s = sweep.Study(hanging, grid={"a": [0, 1, 2, 3]}, fixed={"marker_dir": str(tmp_path)})
+    started = time.monotonic()
+    r = sweep.run(s, backend="ray", timeout=1.5, progress=False)
+    assert time.monotonic() - started < 30
+    assert (tmp_path / "hung").exists() and r.retried == 1
+    assert [row["value"] for row in r.rows] == [0.0, 1.0, 2.0, 3.0]
 
 
 @pytest.mark.parametrize(

@@ -731,23 +731,34 @@ class _LocalPool:
         proc = self.ctx.Process(target=_local_worker, args=(child,), daemon=True, name="aerolink-sweep-worker")
         proc.start()
         child.close()
-        return {"proc": proc, "conn": parent, "task": None}
+        return {"proc": proc, "conn": parent, "task": None, "started": 0.0, "timed_out": False}
 
-    def run(self, function, queue: deque, on_done, on_fail) -> None:
+    def run(self, function, queue: deque, on_done, on_fail, timeout: Optional[float] = None) -> None:
         """Evaluate the indices of ``queue`` (a deque of (index, params)); ``on_done(index,
-        result, worker, (wall, cpu))``; ``on_fail(index, error) -> bool`` (True = put back)."""
+        result, worker, (wall, cpu))``; ``on_fail(index, error) -> bool`` (True = put back).
+        A point running longer than ``timeout`` s has its worker killed (and counts as failed)."""
         while queue or any(s["task"] is not None for s in self.slots):
             for s in self.slots:
                 if s["task"] is None and queue:
                     index, params = queue.popleft()
                     s["task"] = (index, params)
+                    s["started"] = time.monotonic()
                     try:
                         s["conn"].send((index, function, params))
                     except (BrokenPipeError, OSError):
                         pass  # the worker died already; its sentinel says so below
             busy = [s for s in self.slots if s["task"] is not None]
             waitables = [s["conn"] for s in busy] + [s["proc"].sentinel for s in busy]
-            ready = set(multiprocessing.connection.wait(waitables, timeout=1.0))
+            wait = 1.0 if timeout is None else max(0.01, min(1.0, timeout / 4))
+            ready = set(multiprocessing.connection.wait(waitables, timeout=wait))
+            if timeout is not None:
+                now = time.monotonic()
+                for s in busy:
+                    if now - s["started"] > timeout and s["proc"].is_alive() and s["conn"] not in ready:
+                        s["timed_out"] = True
+                        s["proc"].kill()
+                        s["proc"].join(5.0)
+                        ready.add(s["proc"].sentinel)
             for i, s in enumerate(self.slots):
                 if s["task"] is None or (s["conn"] not in ready and s["proc"].sentinel not in ready):
                     continue
@@ -772,9 +783,12 @@ class _LocalPool:
                 s["task"] = None
                 s["conn"].close()
                 self.slots[i] = self._start()
-                reason = f"worker process {s['proc'].pid} died (exit code {code}" + (
-                    f", signal {-code})" if code is not None and code < 0 else ")"
-                )
+                if s.get("timed_out"):
+                    reason = f"timed out after {timeout} s (worker process {s['proc'].pid} killed)"
+                else:
+                    reason = f"worker process {s['proc'].pid} died (exit code {code}" + (
+                        f", signal {-code})" if code is not None and code < 0 else ")"
+                    )
                 if on_fail(index, reason):
                     queue.appendleft((index, params))
 
@@ -805,6 +819,8 @@ def init_ray(address: Optional[str] = None, workers: Optional[int] = None, **kwa
         raise ImportError(_RAY_HINT) from None
     options: Dict[str, Any] = {"include_dashboard": False, "log_to_driver": False, "configure_logging": False}
     if address is None:
+        # "local": a new instance even where RAY_ADDRESS or a running `ray start` would be found.
+        options["address"] = "local"
         options["num_cpus"] = workers or os.cpu_count() or 1
         paths = [p for p in sys.path if p and os.path.isdir(p)]
         options["runtime_env"] = {"env_vars": {"PYTHONPATH": os.pathsep.join(paths)}}
@@ -814,7 +830,7 @@ def init_ray(address: Optional[str] = None, workers: Optional[int] = None, **kwa
     ray.init(**options)
 
 
-def _run_ray(function, queue: deque, on_done, on_fail, address, workers, ray_init) -> int:
+def _run_ray(function, queue: deque, on_done, on_fail, address, workers, ray_init, timeout=None) -> int:
     try:
         import ray
     except ImportError:
@@ -827,18 +843,28 @@ def _run_ray(function, queue: deque, on_done, on_fail, address, workers, ray_ini
         remote = ray.remote(num_cpus=1, max_retries=0)(_ray_point)
         fn_ref = ray.put(function)
         inflight: Dict[Any, Any] = {}
-        limit = max(2 * cpus, 2)
+        # With a timeout, no more tasks than CPUs, so that a task's clock starts about when it does.
+        limit = max(cpus, 1) if timeout is not None else max(2 * cpus, 2)
+        cancelled = set()
         while queue or inflight:
             while queue and len(inflight) < limit:
                 index, params = queue.popleft()
-                inflight[remote.remote(fn_ref, params)] = (index, params)
-            ready, _ = ray.wait(list(inflight), num_returns=1, timeout=1.0)
+                inflight[remote.remote(fn_ref, params)] = (index, params, time.monotonic())
+            wait = 1.0 if timeout is None else max(0.01, min(1.0, timeout / 4))
+            ready, _ = ray.wait(list(inflight), num_returns=1, timeout=wait)
+            if timeout is not None:
+                now = time.monotonic()
+                for ref, (_, _, submitted) in inflight.items():
+                    if ref not in cancelled and now - submitted > timeout:
+                        ray.cancel(ref, force=True)
+                        cancelled.add(ref)
             for ref in ready:
-                index, params = inflight.pop(ref)
+                index, params, _ = inflight.pop(ref)
                 try:
                     result, worker, times = ray.get(ref)
                 except Exception as e:  # noqa: BLE001 - task error or a dead worker: retried
-                    if on_fail(index, f"{type(e).__name__}: {e}"):
+                    why = f"timed out after {timeout} s" if ref in cancelled else f"{type(e).__name__}: {e}"
+                    if on_fail(index, why):
                         queue.append((index, params))
                     continue
                 on_done(index, result, worker, times)
@@ -862,6 +888,7 @@ def run(
     resume: bool = True,
     progress: bool = True,
     flush_interval: float = 1.0,
+    timeout: Optional[float] = None,
     start_method: str = "spawn",
     ray_init: Optional[Mapping[str, Any]] = None,
 ) -> Results:
@@ -874,7 +901,9 @@ def run(
     attempt raise :class:`SweepError` at the end (the others are kept). ``out``: Parquet file,
     published atomically at most every ``flush_interval`` s and at the end; with ``resume`` the
     points already in it are skipped (a file of another study is a :class:`StudyError`;
-    ``resume=False`` overwrites it). ``progress``: a progress line on stderr.
+    ``resume=False`` overwrites it). ``progress``: a progress line on stderr. ``timeout`` [s]:
+    a point running longer is stopped (local: its worker is killed; Ray: the task is cancelled)
+    and counts as a failed attempt.
     """
     points = study.points()  # validates: nothing is written for an invalid study
     function = study.resolve()
@@ -884,6 +913,8 @@ def run(
         raise StudyError("address", "only the ray backend takes an address")
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise StudyError("workers", f"must be an integer >= 1, got {workers!r}")
+    if timeout is not None and not (isinstance(timeout, (int, float)) and math.isfinite(timeout) and timeout > 0):
+        raise StudyError("timeout", f"must be a number > 0 [s], got {timeout!r}")
     if isinstance(retries, bool) or not isinstance(retries, int) or retries < 0:
         raise StudyError("retries", f"must be an integer >= 0, got {retries!r}")
     if backend == "ray":
@@ -940,13 +971,13 @@ def run(
             if backend == "local":
                 pool = _LocalPool(min(n_workers, len(queue)), start_method)
                 try:
-                    pool.run(function, queue, on_done, on_fail)
+                    pool.run(function, queue, on_done, on_fail, timeout)
                 finally:
                     pool.close()
             else:
-                used = _run_ray(function, queue, on_done, on_fail, address, workers, ray_init)
+                used = _run_ray(function, queue, on_done, on_fail, address, workers, ray_init, timeout)
     finally:
-        if sink is not None and (sink.dirty or not os.path.exists(sink.path)):
+        if sink is not None and sink.dirty:
             sink.publish(rows.values())
         bar.update(len(rows), counters["retried"], len(failed), final=True)
     results = Results(
@@ -1182,7 +1213,8 @@ BUILTINS: Dict[str, Callable[..., Any]] = {
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """``python -m aerolink.sweep STUDY.toml [--backend local|ray] [--address A] [--workers N]
     [--out results.parquet] [--no-resume] [--retries K] [--quiet]``. Exit status 0 when every
-    point is done, 1 when points failed on every attempt, 2 on a bad study file or argument."""
+    point is done, 1 when points failed on every attempt or no Ray cluster answered at
+    ``--address``, 2 on a bad study file or argument (also ``--backend ray`` without ray)."""
     parser = argparse.ArgumentParser(
         prog="python -m aerolink.sweep", description="Run a study file (TOML) of a built-in study function."
     )
@@ -1192,6 +1224,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument("--workers", type=int, default=None, help="worker processes / local Ray CPUs (default: CPU count)")
     parser.add_argument("--out", default=None, help="Parquet file (default: STUDY.parquet beside the study file)")
     parser.add_argument("--retries", type=int, default=2)
+    parser.add_argument("--timeout", type=float, default=None, help="seconds per point before it is stopped and retried")
     parser.add_argument("--no-resume", action="store_true", help="overwrite --out instead of skipping its points")
     parser.add_argument("--quiet", action="store_true", help="no progress line")
     args = parser.parse_args(argv)
@@ -1207,11 +1240,17 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     try:
         results = run(
             study, backend=args.backend, address=args.address, workers=args.workers, out=out,
-            retries=args.retries, resume=not args.no_resume, progress=not args.quiet,
+            retries=args.retries, resume=not args.no_resume, progress=not args.quiet, timeout=args.timeout,
         )
     except StudyError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
+    except ImportError as e:  # the ray backend without ray
+        print(f"error: backend: {e}", file=sys.stderr)
+        return 2
+    except ConnectionError as e:  # ray.init(address=...) found no cluster
+        print(f"error: address: {e}", file=sys.stderr)
+        return 1
     except SweepError as e:
         print(f"error: {e}", file=sys.stderr)
         return 1
