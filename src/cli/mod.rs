@@ -48,6 +48,7 @@ pub mod rvm;
 pub mod rvm_sim;
 pub mod sim;
 pub mod sim_args;
+pub mod sweep;
 
 /// aerolink: flight control and simulation for distributed-rotor robots.
 #[derive(Debug, Parser)]
@@ -87,6 +88,9 @@ pub enum Command {
     Send(ipc::SendArgs),
     /// Print a served robot's state as JSON lines (iceoryx2).
     Watch(ipc::WatchArgs),
+    /// A study (grid or Monte Carlo sample) of the built-in scenarios on a local process pool
+    /// or on Ray, with resumable Parquet results (runs the Python package's aerolink.sweep).
+    Sweep(sweep::SweepArgs),
 }
 
 /// An error of a CLI command with its exit code.
@@ -237,6 +241,7 @@ pub fn run() -> ExitCode {
         Command::Serve(args) => ipc::run_serve(args),
         Command::Send(args) => ipc::run_send(args),
         Command::Watch(args) => ipc::run_watch(args),
+        Command::Sweep(args) => sweep::run(args),
     });
     let written = output::finish();
     if let Err(e) = result {

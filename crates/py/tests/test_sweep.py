@@ -351,3 +351,46 @@ def test_the_entry_point_runs_a_study_file_and_exits_2_on_a_bad_one(tmp_path):
     proc = subprocess.run(cmd[:3] + [str(bad), "--out", str(tmp_path / "bad.parquet")], capture_output=True, text=True, timeout=60)
     assert proc.returncode == 2 and "tx: must be finite" in proc.stderr
     assert not (tmp_path / "bad.parquet").exists()
+
+
+def _aerolink_binary():
+    """The `aerolink` binary `cargo test` built (the test command runs it before pytest)."""
+    root = pathlib.Path(__file__).resolve().parents[3]
+    target = pathlib.Path(os.environ.get("CARGO_TARGET_DIR", root / "target"))
+    binary = target / "debug" / "aerolink"
+    assert binary.is_file(), f"no {binary}: build it first (cargo build --bin aerolink, or cargo test)"
+    return binary
+
+
+def test_the_cli_sweep_hands_over_to_the_entry_point(tmp_path):
+    # `aerolink sweep STUDY.toml` runs the same study through this interpreter's package, with
+    # its exit codes: 0 and the rows; 2 naming the key for a bad file; 2 for its own options.
+    binary = _aerolink_binary()
+    env = dict(os.environ, AEROLINK_PYTHON=sys.executable)
+    good = tmp_path / "good.toml"
+    good.write_text(GOOD_TOML)
+    out = tmp_path / "cli.parquet"
+    proc = subprocess.run([str(binary), "sweep", str(good), "--workers", "2", "--out", str(out)],
+                          capture_output=True, text=True, timeout=120, env=env)
+    assert proc.returncode == 0, proc.stderr
+    rows = pq.read_table(out).to_pylist()
+    assert len(rows) == 6 and all(r["residual"] < 1e-6 for r in rows)
+    # A rerun resumes: nothing left to run, the file keeps its 6 rows.
+    proc = subprocess.run([str(binary), "sweep", str(good), "--out", str(out)],
+                          capture_output=True, text=True, timeout=120, env=env)
+    assert proc.returncode == 0, proc.stderr
+    assert len(pq.read_table(out).to_pylist()) == 6
+    bad = tmp_path / "bad.toml"
+    bad.write_text(GOOD_TOML.replace("tx = 0.1", "tx = nan"))
+    proc = subprocess.run([str(binary), "sweep", str(bad), "--out", str(tmp_path / "bad.parquet")],
+                          capture_output=True, text=True, timeout=120, env=env)
+    assert proc.returncode == 2 and "tx: must be finite" in proc.stderr
+    assert not (tmp_path / "bad.parquet").exists()
+    for args, message in [
+        ([str(tmp_path / "missing.toml")], "STUDY: no study file"),
+        ([str(good), "--workers", "0"], "--workers"),
+        ([str(good), "--address", "x:1"], "--address: only with --backend ray"),
+        ([str(good), "--python", str(tmp_path / "no-python")], "--python"),
+    ]:
+        proc = subprocess.run([str(binary), "sweep", *args], capture_output=True, text=True, timeout=60, env=env)
+        assert proc.returncode == 2 and message in proc.stderr, (args, proc.returncode, proc.stderr)
