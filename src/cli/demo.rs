@@ -97,7 +97,7 @@ fn fmt_list(v: &[f64]) -> String {
 /// log is kept, readable, under its `.partial.mcap` name).
 pub fn run(args: DemoArgs) -> Result<(), CliError> {
     let physics_dt = aerolink::sim::SimConfig::default().physics_dt;
-    let duration = super::sim::duration_arg(args.duration, physics_dt)?;
+    let duration = super::sim_args::duration_arg(args.duration, physics_dt)?;
     if !args.no_sim && args.out.exists() && !args.out.is_dir() {
         return Err(CliError::input(format!(
             "--out {}: not a folder",

@@ -6,7 +6,6 @@
 
 use std::path::PathBuf;
 
-use aerolink::analysis::contact::SolveReport;
 use aerolink::analysis::model_file::{dragon_quad, load_robot, AnyRobot};
 use aerolink::analysis::with_robot;
 use aerolink::core::control::allocation::{
@@ -22,6 +21,10 @@ use nalgebra::{Vector3, Vector6};
 use serde::Serialize;
 use serde_json::Value;
 
+use super::dragon_output::{
+    AllocationOutput, FeasibilityOutput, HoverOutput, MaxContactOutput, OscillationAxisOutput,
+    OscillationCell, OscillationMap, OscillationOutput,
+};
 use super::{parse_list, print_json, CliError};
 
 /// DRAGON subcommands.
@@ -397,134 +400,6 @@ pub fn run_allocation<const N: usize>(
     Ok((command, report, at_command))
 }
 
-/// `dragon allocate --json`, and the allocation part of `dragon hover --json`: the command
-/// λ, φ, θ (DRAGON (45)–(60)) and the allocator's report.
-#[derive(Serialize)]
-struct AllocationOutput {
-    lambda: Vec<f64>,
-    phi: Vec<f64>,
-    theta: Vec<f64>,
-    residual: f64,
-    truncated_residual: f64,
-    kkt_residual: f64,
-    iterations: usize,
-    status: &'static str,
-    singularity_avoidance: bool,
-    roll_offset: f64,
-    sr_damping: Option<f64>,
-    tau_min_fixed_phi: Option<f64>,
-}
-
-impl AllocationOutput {
-    fn new<const N: usize>(command: &Command<N>, report: &AllocationReport) -> Self {
-        Self {
-            lambda: command.lambda.to_vec(),
-            phi: command.phi.to_vec(),
-            theta: command.theta.to_vec(),
-            residual: report.residual,
-            truncated_residual: report.truncated_residual,
-            kkt_residual: report.stage1.kkt_residual,
-            iterations: report.iterations,
-            status: report.status.as_str(),
-            singularity_avoidance: report.singularity_avoidance,
-            roll_offset: report.roll_offset,
-            sr_damping: report.sr_damping,
-            tau_min_fixed_phi: report.tau_min_fixed_phi,
-        }
-    }
-}
-
-/// `dragon hover --json`: the hover allocation with the feasibility margins at the command
-/// (DRAGON (77)–(81)) and the mass properties.
-#[derive(Serialize)]
-struct HoverOutput {
-    #[serde(flatten)]
-    allocation: AllocationOutput,
-    f_min: f64,
-    tau_min: f64,
-    f_min_fixed_phi: f64,
-    total_mass: f64,
-    cog_in_root: [f64; 3],
-}
-
-/// `dragon feasibility --json` (DRAGON (77)–(81), (86)).
-#[derive(Serialize)]
-struct FeasibilityOutput {
-    f_min: f64,
-    tau_min: f64,
-    f_min_fixed_phi: f64,
-    tau_min_fixed_phi: f64,
-    phi: Vec<f64>,
-}
-
-/// One cell of `dragon oscillation --map --json`.
-#[derive(Serialize)]
-struct OscillationCell {
-    omega_n: f64,
-    zeta: f64,
-    servo_kp: f64,
-    servo_kd: f64,
-    roll_inertia: f64,
-    min_margin: f64,
-    conventional_oscillates: bool,
-    proposed_stable: bool,
-}
-
-/// `dragon oscillation --map --json`.
-#[derive(Serialize)]
-struct OscillationMap {
-    map: Vec<OscillationCell>,
-}
-
-/// One body axis of `dragon oscillation --json` (DRAGON (38)–(39), (157)).
-#[derive(Serialize)]
-struct OscillationAxisOutput {
-    axis: &'static str,
-    coupling_c: f64,
-    inertia: f64,
-    k_prime: f64,
-    margin: f64,
-    conventional_actuator_stable: bool,
-    proposed_attitude_stable: bool,
-    /// I_φ at which the conventional loop turns unstable (eq. 157); `"inf"` when it is stable
-    /// at every I_φ.
-    #[serde(serialize_with = "super::output::number_or_text")]
-    critical_roll_inertia: f64,
-}
-
-/// `dragon oscillation --json` (DRAGON Sec. 3.1.3, App. C–D).
-#[derive(Serialize)]
-struct OscillationOutput {
-    beta: Vec<[f64; 3]>,
-    roll_inertia: f64,
-    servo_kp: f64,
-    servo_kd: f64,
-    axes: Vec<OscillationAxisOutput>,
-    conventional_oscillates: bool,
-    proposed_stable: bool,
-}
-
-/// `dragon max-contact-force --json` (DRAGON (90)–(97)).
-#[derive(Serialize)]
-struct MaxContactOutput<'a> {
-    f_c: f64,
-    f_c_joint_only: f64,
-    tau_q: &'a [f64],
-    tau_q_joint_only: &'a [f64],
-    f_in: Vec<[f64; 3]>,
-    status: &'a str,
-    primal_residual: f64,
-    dual_residual: f64,
-    gap: f64,
-    solver: &'a SolveReport,
-    solver_joint_only: &'a SolveReport,
-    contact_points: Vec<[f64; 3]>,
-    contact_normal: [f64; 3],
-    contact_tip_offset: f64,
-    width: f64,
-    contact_joint_torque_per_newton: &'a [f64],
-}
-
 /// A JSON value of an output struct (serializing these plain structs cannot fail; an error
 /// would still be reported, not swallowed).
 fn to_value<T: Serialize>(output: &T) -> Result<Value, CliError> {
@@ -639,9 +514,9 @@ fn oscillation<const N: usize>(
         }
     }
     let defaults = aerolink::core::control::actuators::ServoParams::default();
-    let servo_kp = super::sim::bounded("servo-kp", a.servo_kp, 0.0, MAX_SERVO_KP, "1/s²")?
+    let servo_kp = super::sim_args::bounded("servo-kp", a.servo_kp, 0.0, MAX_SERVO_KP, "1/s²")?
         .unwrap_or(defaults.kp);
-    let servo_kd = super::sim::bounded("servo-kd", a.servo_kd, 0.0, MAX_SERVO_KD, "1/s")?
+    let servo_kd = super::sim_args::bounded("servo-kd", a.servo_kd, 0.0, MAX_SERVO_KD, "1/s")?
         .unwrap_or(defaults.kd);
     let i_phi = match a.roll_inertia {
         Some(v) if v.is_finite() && (0.0..=MAX_ROLL_INERTIA).contains(&v) => v,

@@ -32,7 +32,7 @@ pub fn manipulation_duration(family: &str, args: &SimArgs) -> Result<Option<f64>
             ("segments", args.segments.is_some()),
         ],
     )?;
-    super::sim::duration_arg(args.duration, SimConfig::default().physics_dt)
+    super::sim_args::duration_arg(args.duration, SimConfig::default().physics_dt)
 }
 
 /// Sets the seed and checks the simulator settings of a manipulation run.

@@ -120,7 +120,7 @@ pub fn run_serve(args: ServeArgs) -> Result<(), CliError> {
     let pacing = match (args.realtime, args.rate) {
         (true, _) => Pacing::RealTimeFactor(1.0),
         (false, Some(x)) => Pacing::RealTimeFactor(
-            super::sim::bounded("rate", Some(x), 1e-3, 1e6, "simulated s per wall s")?
+            super::sim_args::bounded("rate", Some(x), 1e-3, 1e6, "simulated s per wall s")?
                 .unwrap_or(1.0),
         ),
         (false, None) => Pacing::Unpaced,
@@ -130,7 +130,7 @@ pub fn run_serve(args: ServeArgs) -> Result<(), CliError> {
         method: args.controller.into(),
         ..ScenarioOptions::default()
     };
-    options.duration = super::sim::duration_arg(args.duration, options.config.physics_dt)?;
+    options.duration = super::sim_args::duration_arg(args.duration, options.config.physics_dt)?;
     options.config.seed = args.seed;
     if let Some(rate) = args.control_rate {
         options.config.control_rate = positive("control-rate", rate)?;

@@ -40,6 +40,7 @@ pub use output::stop_flag;
 
 pub mod demo;
 pub mod dragon;
+mod dragon_output;
 pub mod grasp_sim;
 pub mod ipc;
 pub mod output;

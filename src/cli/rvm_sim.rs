@@ -45,10 +45,11 @@ pub fn options(args: &SimArgs) -> Result<RvmOptions, CliError> {
         options.modules = positions;
     }
     use aerolink::sim::config::{MAX_PHYSICS_DT, MIN_PHYSICS_DT};
-    if let Some(dt) = super::sim::bounded("dt", args.dt, MIN_PHYSICS_DT, MAX_PHYSICS_DT, "s")? {
+    if let Some(dt) = super::sim_args::bounded("dt", args.dt, MIN_PHYSICS_DT, MAX_PHYSICS_DT, "s")?
+    {
         options.dt = dt;
     }
-    options.duration = super::sim::duration_arg(args.duration, options.dt)?;
+    options.duration = super::sim_args::duration_arg(args.duration, options.dt)?;
     if let Some(rate) = args.rate {
         if !(rate.is_finite() && rate > 0.0) {
             return Err(CliError::input(format!(

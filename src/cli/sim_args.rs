@@ -127,3 +127,46 @@ pub fn reject_unused(family: &str, flags: &[(&str, bool)]) -> Result<(), CliErro
         None => Ok(()),
     }
 }
+
+/// `--duration` of a run at the physics step `physics_dt` \[s\]: finite, > 0 and at most
+/// `aerolink_sim::config::MAX_STEPS` physics steps (a run that ends).
+pub fn duration_arg(v: Option<f64>, physics_dt: f64) -> Result<Option<f64>, CliError> {
+    let Some(d) = v else { return Ok(None) };
+    let config = aerolink::sim::SimConfig {
+        physics_dt,
+        ..aerolink::sim::SimConfig::default()
+    };
+    match config.check_duration(d) {
+        Ok(_) => Ok(Some(d)),
+        Err(_) => Err(CliError::input(format!(
+            "--duration: must be a positive number of seconds of at most 1e8 physics steps ({} s at the {physics_dt} s step), got {}",
+            aerolink::sim::config::MAX_STEPS as f64 * physics_dt,
+            super::output::num(d)
+        ))),
+    }
+}
+
+/// `--{name}` within `[min, max]` (inclusive; `0` as `min` means > 0; `unit` for the
+/// message).
+pub fn bounded(
+    name: &str,
+    v: Option<f64>,
+    min: f64,
+    max: f64,
+    unit: &str,
+) -> Result<Option<f64>, CliError> {
+    use super::output::num;
+    let ok = |x: f64| x.is_finite() && x <= max && (x >= min && (min > 0.0 || x > 0.0));
+    match v {
+        Some(x) if !ok(x) => {
+            let low = if min > 0.0 { "[" } else { "(" };
+            Err(CliError::input(format!(
+                "--{name}: must be a number in {low}{}, {}] {unit}, got {}",
+                num(min),
+                num(max),
+                num(x)
+            )))
+        }
+        other => Ok(other),
+    }
+}

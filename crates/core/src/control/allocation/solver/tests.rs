@@ -1,0 +1,113 @@
+//! Unit tests of the solver's internals: the reduced least-squares path against the eigenvalue
+//! pseudo-inverse.
+
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::indexing_slicing,
+    clippy::panic
+)]
+
+use super::*;
+
+/// Deterministic pseudo-random numbers in [−1, 1).
+fn numbers(seed: u64) -> impl FnMut() -> f64 {
+    let mut state = seed;
+    move || {
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    }
+}
+
+/// A workspace with blocks `M_i (I − a_i a_iᵀ)` (as the geometric and exact blocks of a
+/// rotor with φ fixed are), factorised; `six_by_six` forces the 6×6 path (the eigenvalue
+/// pseudo-inverse of the singular A Aᵀ).
+fn workspace(freedom: &[Dof; 2], seed: u64, six_by_six: bool) -> Workspace<2> {
+    let mut next = numbers(seed);
+    let mut work = Workspace::new(freedom);
+    for (b, dof) in work.blocks.iter_mut().zip(freedom.iter()) {
+        *b = Matrix6x3::from_fn(|_, _| next());
+        if let Dof::FixedRoll { sin, cos, .. } = *dof {
+            let a = Vector3::new(0.0, cos, sin);
+            *b *= Matrix3::identity() - a * a.transpose();
+        }
+    }
+    if six_by_six {
+        work.reduced_system = None;
+    }
+    work.factorise(freedom).unwrap();
+    work
+}
+
+#[test]
+fn fewer_than_six_coordinates_solve_the_reduced_system_like_the_eigen_pseudo_inverse() {
+    // Two rotors with φ fixed (4 coordinates: stage 2 of N = 2) and one free, one fixed
+    // (5: the singularity avoidance's re-solve of N = 2): A Aᵀ is singular by construction.
+    let cases = [
+        [
+            Dof::of(RotorFreedom::FixedRoll(0.3)),
+            Dof::of(RotorFreedom::FixedRoll(-0.7)),
+        ],
+        [Dof::Free, Dof::of(RotorFreedom::FixedRoll(1.1))],
+    ];
+    for (c, freedom) in cases.iter().enumerate() {
+        for seed in 0..20 {
+            let reduced = workspace(freedom, seed, false);
+            let eigen = workspace(freedom, seed, true);
+            assert!(reduced.reduced && !eigen.reduced, "case {c} seed {seed}");
+            let mut next = numbers(1000 + seed);
+            let forces = [
+                Vector3::new(next(), next(), next()),
+                Vector3::new(next(), next(), next()),
+            ];
+            let reference = [Vector3::new(next(), next(), next()) * 0.1, Vector3::zeros()];
+            let residual = Vector6::from_fn(|_, _| next());
+            let (mut by_reduced, mut by_eigen) = (forces, forces);
+            let full_reduced =
+                min_norm_step(&reduced, freedom, &mut by_reduced, &reference, &residual).unwrap();
+            let full_eigen =
+                min_norm_step(&eigen, freedom, &mut by_eigen, &reference, &residual).unwrap();
+            assert!(!full_reduced && !full_eigen, "rank-deficient either way");
+            for (x, y) in by_reduced.iter().zip(by_eigen.iter()) {
+                assert!((x - y).norm() < 1e-10 * (1.0 + y.norm()), "{x} vs {y}");
+            }
+            let k1 = kkt_residual(&reduced, freedom, &forces, &reference).unwrap();
+            let k2 = kkt_residual(&eigen, freedom, &forces, &reference).unwrap();
+            assert!((k1 - k2).abs() < 1e-10 * (1.0 + k2), "{k1} vs {k2}");
+            // Least-squares optimality of the step, independently of either solver: the
+            // linearised residual r − A δ is orthogonal to every column of A E.
+            let mut rhs = residual;
+            for ((b, f), r) in reduced
+                .blocks
+                .iter()
+                .zip(forces.iter())
+                .zip(reference.iter())
+            {
+                rhs += b * (f - r);
+            }
+            let mut achieved = Vector6::zeros();
+            for ((b, f), r) in reduced
+                .blocks
+                .iter()
+                .zip(by_reduced.iter())
+                .zip(reference.iter())
+            {
+                achieved += b * (f - r);
+            }
+            let columns = &reduced.reduced_system.as_ref().unwrap().columns;
+            for column in columns.iter().take(reduced.coordinates) {
+                assert!(column.dot(&(rhs - achieved)).abs() < 1e-10 * (1.0 + rhs.norm()));
+            }
+            // The step F⁺ − F_ref stays in the free directions (the roll plane of a rotor
+            // with φ fixed).
+            for ((f, r), dof) in by_reduced.iter().zip(reference.iter()).zip(freedom.iter()) {
+                if let Dof::FixedRoll { sin, cos, .. } = *dof {
+                    let d = f - r;
+                    assert!(Vector3::new(0.0, cos, sin).dot(&d).abs() < 1e-12 * (1.0 + d.norm()));
+                }
+            }
+        }
+    }
+}
