@@ -70,7 +70,10 @@ def main():
         print(f"{controller}: (omega_n, zeta) verdict / gyro power above 1 Hz [(rad/s)^2]")
         for r in mine:
             when = f" at {r['diverged_at']:.2f} s" if r["diverged_at"] is not None else ""
-            print(f"  ({r['omega_n']:6.1f}, {r['zeta']:4.2f}) {r['verdict']}{when} {r['gyro_power_above_1hz']:.2e}")
+            power = r["gyro_power_above_1hz"]
+            # None: the run diverged before the simulator's metric window.
+            power_text = "(no metric window)" if power is None else f"{power:.2e}"
+            print(f"  ({r['omega_n']:6.1f}, {r['zeta']:4.2f}) {r['verdict']}{when} {power_text}")
         for verdict, (marker, color, label) in STYLE.items():
             sel = [r for r in mine if r["verdict"] == verdict]
             if sel:

@@ -394,3 +394,13 @@ def test_the_cli_sweep_hands_over_to_the_entry_point(tmp_path):
     ]:
         proc = subprocess.run([str(binary), "sweep", *args], capture_output=True, text=True, timeout=60, env=env)
         assert proc.returncode == 2 and message in proc.stderr, (args, proc.returncode, proc.stderr)
+
+
+def test_the_oscillation_builtin_reports_a_divergence_without_metrics():
+    # A fast, lightly damped conventional servo diverges before the simulator's metric window:
+    # the verdict is "D" and the windowed figures are None (not 0), as the summary reports them.
+    row = sweep.oscillation(omega_n=94.0, zeta=0.02, controller="conventional", duration=3.0, seed=0)
+    assert row["verdict"] == "D" and row["diverged"] and row["diverged_at"] < 1.0
+    assert row["gyro_power_above_1hz"] is None and row["rms_e_R"] is None
+    steady = sweep.oscillation(omega_n=94.0, zeta=0.7, controller="conventional", duration=3.0, seed=0)
+    assert steady["verdict"] == "." and steady["gyro_power_above_1hz"] > 0.0

@@ -1048,10 +1048,19 @@ def oscillation(
         "vertical-rhombus", controller, duration, seed, servo_kp=omega_n**2, servo_kd=2.0 * zeta * omega_n
     )
     m = r.metrics
-    power = sum(p for p, (low, _) in zip(m["gyro_band_power"], m["gyro_bands_hz"]) if low >= 1.0)
     diverged = bool(m["diverged"])
+    bands = m.get("gyro_band_power")
+    # None when the run ended before the metric window (the simulator reports no figure then):
+    # a divergence, or a duration shorter than the window.
+    power = None
+    if bands is not None:
+        power = float(sum(p for p, (low, _) in zip(bands, m["gyro_bands_hz"]) if low >= 1.0))
     if diverged:
         verdict = "D"
+    elif power is None:
+        raise ValueError(
+            f"duration: {duration} s ends before the simulator's metric window; the verdict needs a longer run"
+        )
     elif power > OSCILLATION_THRESHOLDS[0]:
         verdict = "O"
     elif power > OSCILLATION_THRESHOLDS[1]:
@@ -1062,9 +1071,9 @@ def oscillation(
         "verdict": verdict,
         "diverged": diverged,
         "diverged_at": m["diverged_at"],
-        "gyro_power_above_1hz": float(power),
-        "rms_e_R": float(np.linalg.norm(m["rms_e_R"])),
-        "gimbal_rate_rms": float(m["gimbal_rate_rms"]),
+        "gyro_power_above_1hz": power,
+        "rms_e_R": None if m["rms_e_R"] is None else float(np.linalg.norm(m["rms_e_R"])),
+        "gimbal_rate_rms": None if m["gimbal_rate_rms"] is None else float(m["gimbal_rate_rms"]),
         "outcome": m["outcome"],
     }
 
