@@ -1,3 +1,4 @@
+//! Compiled only under #[cfg(test)] (declared `#[cfg(test)] mod tests;` in the parent module).
 //! Unit tests of the solver's internals: the reduced least-squares path against the eigenvalue
 //! pseudo-inverse.
 
