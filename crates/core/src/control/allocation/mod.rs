@@ -98,7 +98,7 @@ pub struct AllocatorConfig {
     /// Compute f'_min(φ) and τ'_min(φ) of the commanded φ (DRAGON (77)–(78)) for the report
     /// ([`AllocationReport::f_min_fixed_phi`], [`AllocationReport::tau_min_fixed_phi`]),
     /// default **false**: a diagnostic the control does not use (the singularity avoidance
-    /// computes its own at the stage-1 pose), and ≈ 6,300 Cortex-M7 instructions a step, 8–14 %
+    /// computes its own at the stage-1 pose), and ≈ 6,300 Cortex-M7 instructions a step, 8–15 %
     /// of the step (docs/src/firmware.md). The simulator, the CLI and Python, which log or print
     /// it, turn it on.
     pub report_fixed_phi_feasibility: bool,
