@@ -16,51 +16,21 @@
 
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use serde_json::Value;
 
+use crate::common::{finish, signal, spawn, PATIENCE};
+
 const BIN: &str = env!("CARGO_BIN_EXE_aerolink");
 const Q: &str = "0,1.5708,0,1.5708,0,1.5708";
-/// Bound of every wait (a hung child fails the test instead of hanging it).
-const PATIENCE: Duration = Duration::from_secs(60);
 
 fn tmp(name: &str) -> PathBuf {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("robustness-{name}"));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("temporary folder");
     dir
-}
-
-fn spawn(args: &[&str]) -> Child {
-    Command::new(BIN)
-        .args(args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("start aerolink")
-}
-
-fn signal(child: &Child, sig: &str) {
-    let status = Command::new("kill")
-        .args([sig, &child.id().to_string()])
-        .status()
-        .expect("kill");
-    assert!(status.success());
-}
-
-/// Waits (bounded) for the child; kills it after [`PATIENCE`].
-fn finish(mut child: Child) -> Output {
-    let start = Instant::now();
-    while child.try_wait().expect("wait").is_none() {
-        if start.elapsed() > PATIENCE {
-            let _ = child.kill();
-            break;
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    child.wait_with_output().expect("output")
 }
 
 /// Waits (bounded) until `path` exists with at least `bytes` bytes.
@@ -97,7 +67,7 @@ fn sigterm_and_sigint_finish_the_mcap_and_exit_143_and_130() {
             file.to_str().unwrap(),
         ]);
         wait_for_file(&file, 100_000);
-        signal(&child, sig);
+        assert!(signal(&child, sig));
         let out = finish(child);
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(code), "{sig}: {stderr}");
@@ -140,7 +110,7 @@ fn an_interrupted_demo_keeps_the_earlier_log_and_a_readable_partial_one() {
         .expect("start demo");
     let partial = dir.join("transform-proposed.partial.mcap");
     wait_for_file(&partial, 100_000);
-    signal(&child, "-TERM");
+    assert!(signal(&child, "-TERM"));
     let start = Instant::now();
     while child.try_wait().unwrap().is_none() && start.elapsed() < PATIENCE {
         std::thread::sleep(Duration::from_millis(20));
@@ -279,7 +249,7 @@ fn a_second_serve_of_the_same_name_is_refused_and_watch_stops_on_a_closed_pipe()
     }
     assert!(stderr.is_empty(), "EPIPE is not an error message: {stderr}");
 
-    signal(&first, "-INT");
+    assert!(signal(&first, "-INT"));
     let out = finish(first);
     assert_eq!(out.status.code(), Some(130));
     // The name is free again.

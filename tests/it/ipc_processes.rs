@@ -19,7 +19,6 @@
 //! Robot names contain the process id and the test name so that parallel runs do not collide;
 //! every child is killed when its guard drops (also on a failed assertion).
 
-use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 use aerolink::analysis::model_file::dragon_quad;
@@ -35,65 +34,7 @@ use aerolink::sim::sensors::SensorReadings;
 use aerolink::sim::simulation::{SimObserver, Simulation};
 use aerolink::sim::SimError;
 
-const BIN: &str = env!("CARGO_BIN_EXE_aerolink");
-/// Upper bound for any wait of these tests (a hung peer fails the test instead of hanging it).
-const PATIENCE: Duration = Duration::from_secs(60);
-
-/// A child process that is killed when dropped.
-struct ChildGuard(Option<Child>);
-
-impl ChildGuard {
-    fn spawn(args: &[&str]) -> Self {
-        let child = Command::new(BIN)
-            .args(args)
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .expect("start aerolink");
-        Self(Some(child))
-    }
-
-    fn pid(&self) -> u32 {
-        self.0.as_ref().map(|c| c.id()).unwrap_or(0)
-    }
-
-    fn signal(&self, sig: &str) {
-        let _ = Command::new("kill")
-            .args([sig, &self.pid().to_string()])
-            .status();
-    }
-
-    /// Waits (bounded) for the exit; returns the exit code and standard output.
-    fn finish(mut self) -> (Option<i32>, String, String) {
-        let mut child = self.0.take().expect("child");
-        let start = Instant::now();
-        loop {
-            if let Ok(Some(_)) = child.try_wait() {
-                break;
-            }
-            if start.elapsed() > PATIENCE {
-                let _ = child.kill();
-                break;
-            }
-            std::thread::sleep(Duration::from_millis(20));
-        }
-        let out = child.wait_with_output().expect("output");
-        (
-            out.status.code(),
-            String::from_utf8_lossy(&out.stdout).into_owned(),
-            String::from_utf8_lossy(&out.stderr).into_owned(),
-        )
-    }
-}
-
-impl Drop for ChildGuard {
-    fn drop(&mut self) {
-        if let Some(mut c) = self.0.take() {
-            let _ = c.kill();
-            let _ = c.wait();
-        }
-    }
-}
+use crate::common::{ChildGuard, PATIENCE};
 
 fn robot(test: &str) -> String {
     format!("t{}-{test}", std::process::id())
