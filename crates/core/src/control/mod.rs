@@ -9,7 +9,9 @@ pub mod observer;
 pub mod oscillation;
 pub mod pose;
 pub mod probe;
+pub mod rotor_health;
 pub mod step;
 
 pub use probe::StageMark;
+pub use rotor_health::{RotorHealth, RotorMonitor, RotorMonitorConfig};
 pub use step::{ControlMethod, FlightController, Payload, RobotEstimate, StepOutput};

@@ -17,6 +17,7 @@ use super::pose::{
     ControlMode, DesiredWrench, PoseController, PoseGains, PoseSetpoint, RigidState,
 };
 use super::probe::StageMark;
+use super::rotor_health::{RotorMonitor, RotorMonitorConfig};
 use crate::multilink::{JointAngles, Kinematics, RobotModel};
 use crate::Error;
 
@@ -76,6 +77,9 @@ pub struct StepOutput<const N: usize> {
     pub report: AllocationReport,
     /// The CoG state the controller used.
     pub state: RigidState,
+    /// The rotors allocated no thrust this step (marked out by the rotor monitor,
+    /// [`FlightController::enable_rotor_monitor`], or by the caller through the allocator).
+    pub rotors_out: [bool; N],
 }
 
 /// A grasped object taken into the control model as a point mass (DRAGON paper, Sec. 4.3 and
@@ -103,6 +107,9 @@ pub struct FlightController<const N: usize> {
     /// The last step's kinematics, whose q-dependent part the next step reuses when the
     /// encoders read the same q ([`RobotModel::update_kinematics`]; exact).
     kinematics: Option<Kinematics<N>>,
+    /// Rotor-failure detection (off unless [`Self::enable_rotor_monitor`]) and the thrusts
+    /// commanded in the last period, which it compares with the observer's residual.
+    rotor_monitor: Option<(RotorMonitor<N>, Option<[f64; N]>)>,
 }
 
 impl<const N: usize> FlightController<N> {
@@ -132,7 +139,30 @@ impl<const N: usize> FlightController<N> {
             payload: None,
             payload_inertia: Matrix3::zeros(),
             kinematics: None,
+            rotor_monitor: None,
         })
+    }
+
+    /// Turns on rotor-failure detection ([`RotorMonitor`], DRAGON (103)–(104)): from then on
+    /// every step compares the observer's residual with the thrusts of the last command, and
+    /// a rotor found failed is allocated no thrust from the same step on
+    /// ([`Allocator::set_rotors_out`]). `None` turns it off (rotors marked out stay out until
+    /// `allocator_mut().set_rotors_out`). Off by default: it costs a second observer and a
+    /// small least-squares fit per step.
+    pub fn enable_rotor_monitor(
+        &mut self,
+        config: Option<RotorMonitorConfig>,
+    ) -> Result<(), Error> {
+        self.rotor_monitor = match config {
+            Some(c) => Some((RotorMonitor::new(c)?, None)),
+            None => None,
+        };
+        Ok(())
+    }
+
+    /// The rotor monitor, when on (its per-rotor health, loss estimates and residual).
+    pub fn rotor_monitor(&self) -> Option<&RotorMonitor<N>> {
+        self.rotor_monitor.as_ref().map(|(m, _)| m)
     }
 
     /// Takes a grasped object into the control model (`Some`) or removes it on release
@@ -246,6 +276,25 @@ impl<const N: usize> FlightController<N> {
                 )
             }
         };
+        if let Some((monitor, last)) = &mut self.rotor_monitor {
+            if let Some(commanded) = last {
+                let out = monitor.update(
+                    kin,
+                    &state,
+                    mass,
+                    &inertia,
+                    commanded,
+                    self.model.gravity(),
+                    dt,
+                )?;
+                // Only newly failed rotors are added: rotors the caller marked stay marked.
+                let mut marked = self.allocator.rotors_out();
+                for (m, o) in marked.iter_mut().zip(out.iter()) {
+                    *m |= *o;
+                }
+                self.allocator.set_rotors_out(marked);
+            }
+        }
         let desired =
             self.pose
                 .update(mass, &inertia, self.model.gravity(), &state, &setpoint, dt)?;
@@ -265,11 +314,15 @@ impl<const N: usize> FlightController<N> {
         let report =
             self.allocator
                 .allocate_in_place(&self.model, kin, &request, &mut command, probe)?;
+        if let Some((_, last)) = &mut self.rotor_monitor {
+            *last = Some(command.lambda);
+        }
         Ok(StepOutput {
             command,
             desired,
             report,
             state,
+            rotors_out: self.allocator.rotors_out(),
         })
     }
 }

@@ -12,4 +12,5 @@ mod manipulation;
 mod observer_response;
 mod payload;
 mod properties;
+mod rotor_failure;
 mod stability_routh;

@@ -260,6 +260,9 @@ pub struct Allocator<const N: usize> {
     warm_start: Option<([f64; N], [f64; N])>,
     warm_forces: Option<WarmForces<N>>,
     avoidance: singularity::AvoidanceState,
+    /// Rotors that are out (failed or switched off): allocated no force
+    /// ([`solver::RotorFreedom::Off`]).
+    rotors_out: [bool; N],
 }
 
 /// The last converged cycle's stage wrenches and vectored forces (link frames), from which
@@ -291,10 +294,31 @@ impl<const N: usize> Allocator<N> {
             warm_start: None,
             warm_forces: None,
             avoidance: singularity::AvoidanceState::default(),
+            rotors_out: [false; N],
         }
     }
 
-    /// Forgets the warm start and the hysteresis state.
+    /// Marks the rotors that are out (`true`: failed or switched off, e.g. by
+    /// [`crate::control::rotor_health::RotorMonitor`]). From the next allocation on they get no
+    /// thrust (λ_i = 0, their gimbals left where they are) and the others meet the wrench alone:
+    /// stage 1 over 3 (N − 1) coordinates, stage 2 over 2 (N − 1). While a rotor is out the
+    /// singularity avoidance (eq. 82–89, whose f'_min / τ'_min count every rotor), Alg. 1 and
+    /// the warm start are not run, and [`AllocationMethod::Paper`] runs the minimum-norm stages
+    /// (its literal Newton steps of eq. 60–63 move every λ).
+    pub fn set_rotors_out(&mut self, out: [bool; N]) {
+        if out != self.rotors_out {
+            self.warm_forces = None;
+            self.avoidance = singularity::AvoidanceState::default();
+        }
+        self.rotors_out = out;
+    }
+
+    /// The rotors marked out ([`Self::set_rotors_out`]).
+    pub fn rotors_out(&self) -> [bool; N] {
+        self.rotors_out
+    }
+
+    /// Forgets the warm start and the hysteresis state (the rotors marked out stay marked).
     pub fn reset(&mut self) {
         self.warm_start = None;
         self.warm_forces = None;
@@ -359,13 +383,20 @@ impl<const N: usize> Allocator<N> {
         }
         let settings = self.config.solve;
         let method = self.config.method;
+        let any_out = self.rotors_out.iter().any(|&o| o);
+        // With a rotor out the literal Newton steps (which move every λ) are not run.
+        let stage_method = if any_out && method == AllocationMethod::Paper {
+            AllocationMethod::TwoStage
+        } else {
+            method
+        };
         let stage1_target = if method == AllocationMethod::Conventional {
             request.full
         } else {
             request.truncated
         };
         // Warm start: only from a converged cycle, only for stages whose wrench moved little.
-        let warm = if self.config.warm_start && method != AllocationMethod::Paper {
+        let warm = if self.config.warm_start && method != AllocationMethod::Paper && !any_out {
             self.warm_forces.take()
         } else {
             self.warm_forces = None;
@@ -382,9 +413,16 @@ impl<const N: usize> Allocator<N> {
             .map(|w| w.stage2);
         // Stage 1 (or the single stage).
         let mut forces = [Vector3::zeros(); N];
-        let free = [RotorFreedom::Free; N];
+        let mut free = [RotorFreedom::Free; N];
+        if any_out {
+            for (slot, &out) in free.iter_mut().zip(self.rotors_out.iter()) {
+                if out {
+                    *slot = RotorFreedom::Off;
+                }
+            }
+        }
         let mut stage1 = run_stage(
-            method,
+            stage_method,
             params,
             work,
             &StageTarget {
@@ -408,7 +446,8 @@ impl<const N: usize> Allocator<N> {
             tau_min_fixed_phi: f64::NAN,
         };
         let mut avoided = [None; AVOIDANCE_WARM_SLOTS];
-        if method != AllocationMethod::Conventional && self.config.singularity_avoidance {
+        if method != AllocationMethod::Conventional && self.config.singularity_avoidance && !any_out
+        {
             singularity = singularity::avoid(
                 &self.config,
                 params,
@@ -431,7 +470,8 @@ impl<const N: usize> Allocator<N> {
         let stage1_lambda = thrusts_of(&forces);
         let stage1_forces = forces;
         // Only Alg. 1 goes back to the stage-1 pose: copy it only when Alg. 1 can run.
-        let stage1_kin = self.config.large_thrust_avoidance.then_some(*work);
+        let large_thrust = self.config.large_thrust_avoidance && !any_out;
+        let stage1_kin = large_thrust.then_some(*work);
         let truncated_residual = stage1.residual;
         let mut stage2 = stage1;
         let mut stage2_forces = forces;
@@ -439,8 +479,16 @@ impl<const N: usize> Allocator<N> {
         if method != AllocationMethod::Conventional {
             // Stage 2: φ fixed at the stage-1 result (eq. 62–69).
             let mut fixed = [RotorFreedom::Free; N];
-            for (slot, p) in fixed.iter_mut().zip(work.phi.iter()) {
-                *slot = RotorFreedom::FixedRoll(*p);
+            for ((slot, p), &out) in fixed
+                .iter_mut()
+                .zip(work.phi.iter())
+                .zip(self.rotors_out.iter())
+            {
+                *slot = if out {
+                    RotorFreedom::Off
+                } else {
+                    RotorFreedom::FixedRoll(*p)
+                };
             }
             let mut reference2 = reference;
             for (r, p) in reference2.iter_mut().zip(work.phi.iter()) {
@@ -448,7 +496,7 @@ impl<const N: usize> Allocator<N> {
                 *r -= normal * normal.dot(r);
             }
             stage2 = run_stage(
-                method,
+                stage_method,
                 params,
                 work,
                 &StageTarget {
@@ -463,7 +511,7 @@ impl<const N: usize> Allocator<N> {
                 start2.as_ref(),
             )?;
             stage2_forces = forces;
-            if self.config.large_thrust_avoidance {
+            if large_thrust {
                 let gap = max_gap(&thrusts_of(&forces), &stage1_lambda);
                 if let (true, Some(k)) = (gap > self.config.thrust_gap_threshold, stage1_kin) {
                     *work = k;
@@ -491,9 +539,14 @@ impl<const N: usize> Allocator<N> {
         for (i, link) in params.links.iter().enumerate() {
             let g = &link.gimbal;
             if let Some(l) = lambda.get_mut(i) {
-                let c = l.clamp(g.thrust_min, g.thrust_max);
-                thrust_clamped |= c != *l;
-                *l = c;
+                if self.rotors_out.get(i).copied().unwrap_or(false) {
+                    // A rotor that is out is commanded no thrust (below λ_min on purpose).
+                    *l = 0.0;
+                } else {
+                    let c = l.clamp(g.thrust_min, g.thrust_max);
+                    thrust_clamped |= c != *l;
+                    *l = c;
+                }
             }
             if let Some(p) = phi.get_mut(i) {
                 let c = p.clamp(g.roll_limits[0], g.roll_limits[1]);
@@ -538,7 +591,7 @@ impl<const N: usize> Allocator<N> {
         self.warm_start = Some((phi, theta));
         // Kept only when the warm start is on (the copy costs ≈ 900 M7 instructions a step);
         // turning it on starts from the closed form until one converged cycle has been kept.
-        if status == AllocationStatus::Converged && self.config.warm_start {
+        if status == AllocationStatus::Converged && self.config.warm_start && !any_out {
             self.warm_forces = Some(WarmForces {
                 stage1_target,
                 stage1: stage1_free_forces,

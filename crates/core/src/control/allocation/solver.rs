@@ -33,6 +33,10 @@ pub enum RotorFreedom {
     Free,
     /// φ fixed at the given angle \[rad\]; λ and θ free (eq. 62–69).
     FixedRoll(f64),
+    /// The rotor is out (failed or switched off): no force, its columns of A are zero, and
+    /// its gimbal angles stay where they are. The others meet the wrench alone (N − 1 rotors:
+    /// 3 (N − 1) coordinates in stage 1, 2 (N − 1) in stage 2).
+    Off,
 }
 
 /// Outcome of one minimum-norm solve.
@@ -77,6 +81,7 @@ impl Default for SolveSettings {
 enum Dof {
     Free,
     FixedRoll { phi: f64, sin: f64, cos: f64 },
+    Off,
 }
 
 impl Dof {
@@ -87,6 +92,7 @@ impl Dof {
                 let (sin, cos) = crate::math::libm_sincos(phi);
                 Dof::FixedRoll { phi, sin, cos }
             }
+            RotorFreedom::Off => Dof::Off,
         }
     }
 
@@ -148,10 +154,13 @@ fn force_to_angles_trig(f: &Vector3<f64>, dof: &Dof) -> (f64, f64, f64, GimbalTr
             };
             (crate::math::norm(f), phi, theta, trig)
         }
+        // No force: λ = 0, which keeps the rotor's angles (see `apply_from`).
+        Dof::Off => (0.0, 0.0, 0.0, GimbalTrig::of(0.0, 0.0)),
     }
 }
 
-/// (λ, φ, θ) of a vectored force under the rotor's freedom.
+/// (λ, φ, θ) of a vectored force under the rotor's freedom (λ = 0 and zero angles for a
+/// rotor that is [`RotorFreedom::Off`]).
 pub fn force_to_angles(f: &Vector3<f64>, freedom: RotorFreedom) -> (f64, f64, f64) {
     match freedom {
         RotorFreedom::Free => vectored_force_to_thrust(f),
@@ -163,6 +172,7 @@ pub fn force_to_angles(f: &Vector3<f64>, freedom: RotorFreedom) -> (f64, f64, f6
                 crate::math::atan2(in_roll.x, in_roll.z),
             )
         }
+        RotorFreedom::Off => (0.0, 0.0, 0.0),
     }
 }
 
@@ -294,6 +304,7 @@ fn exact_blocks_into<const N: usize>(
                 };
                 *slot = -(jl * gl.transpose() + jt * gt.transpose()) * projector;
             }
+            Dof::Off => *slot = Matrix6x3::zeros(),
         }
     }
     true
@@ -319,9 +330,13 @@ fn geometric_blocks_into<const N: usize>(
             return false;
         };
         *slot = b;
-        if let Dof::FixedRoll { sin, cos, .. } = *dof {
-            let a = Vector3::new(0.0, cos, sin);
-            *slot *= Matrix3::identity() - a * a.transpose();
+        match *dof {
+            Dof::Free => {}
+            Dof::FixedRoll { sin, cos, .. } => {
+                let a = Vector3::new(0.0, cos, sin);
+                *slot *= Matrix3::identity() - a * a.transpose();
+            }
+            Dof::Off => *slot = Matrix6x3::zeros(),
         }
     }
     true
@@ -388,7 +403,7 @@ struct ReducedSystem {
 }
 
 /// The free directions of a rotor in its link frame: x, y, z when free; the roll plane's x
-/// and z, `(1, 0, 0)` and `(0, −sin φ, cos φ)`, when φ is fixed (eq. 66–67).
+/// and z, `(1, 0, 0)` and `(0, −sin φ, cos φ)`, when φ is fixed (eq. 66–67); none when off.
 fn free_directions(dof: &Dof) -> ([Vector3<f64>; 3], usize) {
     match *dof {
         Dof::Free => ([Vector3::x(), Vector3::y(), Vector3::z()], 3),
@@ -396,6 +411,7 @@ fn free_directions(dof: &Dof) -> ([Vector3<f64>; 3], usize) {
             [Vector3::x(), Vector3::new(0.0, -sin, cos), Vector3::zeros()],
             2,
         ),
+        Dof::Off => ([Vector3::zeros(); 3], 0),
     }
 }
 
@@ -615,6 +631,22 @@ pub fn solve_min_norm_from<const N: usize>(
     start: Option<&[Vector3<f64>; N]>,
 ) -> Result<SolveInfo, Error> {
     let freedom = &Dof::all(freedom);
+    // A rotor that is out has no force: its reference is zero, so that the minimum-norm steps
+    // (zero columns) leave its force at zero.
+    // (Copied only when a rotor is out: the usual solve takes the caller's reference as it is.)
+    let zeroed_reference;
+    let reference = if freedom.iter().any(|d| matches!(d, Dof::Off)) {
+        let mut r = *reference;
+        for (slot, dof) in r.iter_mut().zip(freedom.iter()) {
+            if matches!(dof, Dof::Off) {
+                *slot = Vector3::zeros();
+            }
+        }
+        zeroed_reference = r;
+        &zeroed_reference
+    } else {
+        reference
+    };
     let mut work = Workspace::new(freedom);
     let mut rank_deficient = false;
     let mut lambda = if let Some(start) = start {
@@ -625,6 +657,7 @@ pub fn solve_min_norm_from<const N: usize>(
                     let n = Vector3::new(0.0, cos, sin);
                     s - n * n.dot(s)
                 }
+                Dof::Off => Vector3::zeros(),
             };
         }
         apply(params, kin, forces, freedom)?
