@@ -26,6 +26,10 @@ pub struct ActuatorBank<const N: usize> {
     /// The hardware-like position servos `[roll, pitch]` of every gimbal
     /// ([`GimbalServoModel::Position`] only; empty otherwise).
     position_servos: Vec<[PositionServo; 2]>,
+    /// Faults: a cap on each rotor's thrust \[N\] (∞ when healthy) and gimbals whose servo
+    /// holds fixed angles (φ, θ) ([`crate::faults`]).
+    thrust_cap: [f64; N],
+    stuck: [Option<(f64, f64)>; N],
 }
 
 impl<const N: usize> ActuatorBank<N> {
@@ -90,7 +94,16 @@ impl<const N: usize> ActuatorBank<N> {
             joint_reference,
             previous_gimbal_rates: None,
             position_servos,
+            thrust_cap: [f64::INFINITY; N],
+            stuck: [None; N],
         })
+    }
+
+    /// Faults from now on: rotor i gives at most `thrust_cap[i]` \[N\] (0: out; ∞: healthy),
+    /// and gimbal i's servo holds `stuck[i] = Some((φ, θ))` whatever it is commanded.
+    pub fn set_faults(&mut self, thrust_cap: [f64; N], stuck: [Option<(f64, f64)>; N]) {
+        self.thrust_cap = thrust_cap;
+        self.stuck = stuck;
     }
 
     /// The thrust each rotor produces now (after the lag and the limits) \[N\].
@@ -133,7 +146,7 @@ impl<const N: usize> ActuatorBank<N> {
             }
             if config.thrust_enabled {
                 let cmd = finite_or(command.lambda[i], 0.0);
-                self.thrust[i] = self.rotors[i].step(cmd, dt)?.thrust;
+                self.thrust[i] = self.rotors[i].step(cmd, dt)?.thrust.min(self.thrust_cap[i]);
             } else {
                 self.thrust[i] = 0.0;
             }
@@ -142,6 +155,7 @@ impl<const N: usize> ActuatorBank<N> {
                 finite_or(command.phi[i], js.phi[i]).clamp(g.roll_limits[0], g.roll_limits[1]);
             let theta_target = finite_or(command.theta[i], js.theta[i])
                 .clamp(g.pitch_limits[0], g.pitch_limits[1]);
+            let (phi_target, theta_target) = self.stuck[i].unwrap_or((phi_target, theta_target));
             let (i_roll, i_pitch) = gimbal_axis_inertias(params, i, js.theta[i]);
             // rapier integrates semi-implicitly: the rate after a step belongs to the middle of
             // that step. The D term uses the rate extrapolated to now, which keeps eq. 13's

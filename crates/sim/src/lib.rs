@@ -10,6 +10,7 @@
 //!   reference; [`gimbal_servo`]: the source simulator's and a hardware-like gimbal servo
 //!   ([`config::GimbalServoModel`]); [`actuator_bank`]: all of them for one robot, the step any engine can call;
 //! * [`sensors`]: motion capture with noise and latency, gyro, encoders;
+//! * [`faults`]: rotors out or weak, a stuck gimbal, motion-capture loss, servo delay;
 //! * [`controller`]: the [`controller::FlightController`] trait the loop calls at the control
 //!   rate;
 //! * [`simulation`]: [`Simulation`] (the robot plant: physics, actuators, sensors, clock) and
@@ -28,6 +29,7 @@ pub mod actuators;
 pub mod config;
 pub mod controller;
 pub mod error;
+pub mod faults;
 #[cfg(feature = "mcap")]
 pub mod foxglove_schemas;
 pub mod gimbal_servo;
@@ -44,6 +46,7 @@ pub use actuator_bank::ActuatorBank;
 pub use config::SimConfig;
 pub use controller::{ActuatorCommand, FlightController, HoldController};
 pub use error::SimError;
+pub use faults::{Fault, FaultKind, FaultSchedule};
 #[cfg(feature = "mcap")]
 pub use mcap_log::{McapLogger, McapLoggerConfig};
 pub use run::{run_loop, Control, Plant, RunHooks, RunOutcome, RunReport};

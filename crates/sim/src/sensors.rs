@@ -102,6 +102,7 @@ pub struct SensorModel<const N: usize> {
     rng: ChaCha8Rng,
     history: VecDeque<RootSample>,
     held: Option<(i64, MocapReading)>,
+    mocap_blocked: bool,
 }
 
 fn quantise(v: f64, resolution: f64) -> f64 {
@@ -120,7 +121,14 @@ impl<const N: usize> SensorModel<N> {
             rng: ChaCha8Rng::seed_from_u64(seed),
             history: VecDeque::new(),
             held: None,
+            mocap_blocked: false,
         }
+    }
+
+    /// While `true`, motion capture delivers no new sample: the last one is held (its
+    /// `sample_time` ages), as when the markers are occluded (the `mocap-loss` fault).
+    pub fn set_mocap_blocked(&mut self, blocked: bool) {
+        self.mocap_blocked = blocked;
     }
 
     /// Records the true root state at `sample.time` (call once per physics step, in order).
@@ -177,7 +185,8 @@ impl<const N: usize> SensorModel<N> {
         } else {
             time
         };
-        let needs_sample = self.held.map(|(k, _)| k != index).unwrap_or(true);
+        let needs_sample =
+            !self.mocap_blocked && self.held.map(|(k, _)| k != index).unwrap_or(true);
         if needs_sample {
             let t_true = sample_instant - c.mocap_latency;
             if let Some(s) = self.state_at(t_true) {

@@ -10,6 +10,7 @@ use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use crate::actuator_bank::ActuatorBank;
 use crate::config::SimConfig;
 use crate::controller::{ActuatorCommand, ControllerOutput, FlightController};
+use crate::faults::{Fault, FaultSchedule, FaultState};
 use crate::run::{run_loop, Control, Plant, RunHooks, RunOutcome, RunReport};
 use crate::sensors::{RootSample, SensorModel, SensorReadings};
 use crate::world::{Actuation, JointState, Momentum, RobotWorld, WorldSettings};
@@ -150,6 +151,8 @@ pub struct Simulation<const N: usize> {
     start_root: Vector3<f64>,
     stop_flag: Option<Arc<AtomicBool>>,
     last_output: Option<ControllerOutput<N>>,
+    faults: Option<FaultState<N>>,
+    fault_events: Vec<Fault>,
 }
 
 impl<const N: usize> Simulation<N> {
@@ -222,6 +225,8 @@ impl<const N: usize> Simulation<N> {
             start_root: initial.root_position,
             stop_flag: None,
             last_output: None,
+            faults: None,
+            fault_events: Vec::new(),
         };
         sim.record_sample();
         Ok(sim)
@@ -318,6 +323,21 @@ impl<const N: usize> Simulation<N> {
         self.last_output.as_ref()
     }
 
+    /// Schedules the faults of a run ([`crate::faults`]; an empty schedule for none).
+    pub fn set_faults(&mut self, schedule: FaultSchedule) {
+        self.faults = (!schedule.is_empty()).then(|| FaultState::new(schedule));
+    }
+
+    /// The faults scheduled, if any.
+    pub fn faults(&self) -> Option<&FaultSchedule> {
+        self.faults.as_ref().map(|f| f.schedule())
+    }
+
+    /// The faults that have started so far, in the order they started.
+    pub fn fault_events(&self) -> &[Fault] {
+        &self.fault_events
+    }
+
     /// Schedules an external force pulse (or none).
     pub fn set_push(&mut self, push: Option<ExternalPush>) {
         self.push = push;
@@ -365,9 +385,25 @@ impl<const N: usize> Simulation<N> {
     pub fn step(&mut self) -> Result<(), SimError> {
         let dt = self.config.physics_dt;
         let js = self.world.joint_state();
-        let mut act =
-            self.actuators
-                .actuate(self.model.params(), &self.config, &self.command, &js)?;
+        let mut command = self.command;
+        if let Some(state) = &mut self.faults {
+            let params = self.model.params();
+            let thrust_max =
+                core::array::from_fn(|i| params.links.get(i).map_or(0.0, |l| l.gimbal.thrust_max));
+            let (effects, started) = state.effects(self.time, &js.phi, &js.theta, &thrust_max);
+            self.fault_events.extend(started);
+            self.actuators.set_faults(effects.thrust_cap, effects.stuck);
+            self.sensors.set_mocap_blocked(effects.mocap_blocked);
+            if let Some((phi, theta)) =
+                state.delayed_targets(self.time, &command.phi, &command.theta, effects.servo_delay)
+            {
+                command.phi = phi;
+                command.theta = theta;
+            }
+        }
+        let mut act = self
+            .actuators
+            .actuate(self.model.params(), &self.config, &command, &js)?;
         if let Some(push) = &self.push {
             if self.time >= push.start && self.time < push.start + push.duration {
                 if let Some(f) = act.external_force.get_mut(push.link) {
