@@ -20,6 +20,9 @@ pub fn manipulation_duration(family: &str, args: &SimArgs) -> Result<Option<f64>
                 args.controller
                     .is_some_and(|c| c != ControllerArg::Proposed),
             ),
+            ("fault", !args.fault.is_empty()),
+            ("rotor-monitor", args.rotor_monitor.is_some()),
+            ("no-reconfigure", args.no_reconfigure),
             ("servo-kp", args.servo_kp.is_some()),
             ("servo-kd", args.servo_kd.is_some()),
             ("gimbal-servo", args.gimbal_servo.is_some()),

@@ -12,6 +12,9 @@ pub fn options(args: &SimArgs) -> Result<RvmOptions, CliError> {
         "rvm-*",
         &[
             ("controller", args.controller.is_some()),
+            ("fault", !args.fault.is_empty()),
+            ("rotor-monitor", args.rotor_monitor.is_some()),
+            ("no-reconfigure", args.no_reconfigure),
             ("servo-kp", args.servo_kp.is_some()),
             ("servo-kd", args.servo_kd.is_some()),
             ("gimbal-servo", args.gimbal_servo.is_some()),

@@ -10,7 +10,7 @@ use aerolink::sim::simulation::{SimObserver, Simulation};
 use aerolink::sim::SimError;
 
 use super::sim_args::{
-    bounded, duration_arg, reject_unused, ControllerArg, GimbalServoArg, SimArgs,
+    bounded, duration_arg, faults_arg, reject_unused, ControllerArg, GimbalServoArg, OnOff, SimArgs,
 };
 use super::{print_json, CliError};
 use aerolink::sim::config::{GimbalServoModel, PositionServoConfig};
@@ -110,6 +110,12 @@ pub fn options(args: &SimArgs, scenario: Scenario) -> Result<ScenarioOptions, Cl
     options.duration = duration_arg(args.duration, options.config.physics_dt)?;
     options.allocator.large_thrust_avoidance = args.large_thrust_avoidance;
     options.allocator.singularity_avoidance = true;
+    options.faults = faults_arg(args)?;
+    // Checked against the quad's rotors here, before any file is touched.
+    aerolink::sim::faults::FaultSchedule::new(options.faults.clone(), 4)
+        .map_err(|e| CliError::input(format!("--fault {e}")))?;
+    options.rotor_monitor = args.rotor_monitor.map(|s| s == OnOff::On);
+    options.reconfigure_on_failure = !args.no_reconfigure;
     let _ = scenario;
     options
         .config
@@ -180,8 +186,10 @@ pub fn run(args: SimArgs) -> Result<(), CliError> {
         return super::plate_sim::run(plate, &args);
     }
     let scenario = Scenario::from_name(name).ok_or_else(|| {
+        let names: Vec<&str> = SCENARIOS.iter().map(|s| s.name).collect();
         CliError::input(format!(
-            "sim: unknown scenario {name:?}; one of hover, transform, vertical-rhombus, disturbance, rvm-disturbance, rvm-arm-motion, rvm-sag, grasp-box, grasp-cylinder, push-plate-side, push-plate-bottom"
+            "sim: unknown scenario {name:?}; one of {}",
+            names.join(", ")
         ))
     })?;
     let mut options = options(&args, scenario)?;

@@ -57,9 +57,9 @@ pub enum GimbalServoArg {
 /// `aerolink sim`.
 #[derive(Debug, Args)]
 pub struct SimArgs {
-    /// Scenario: hover, transform, vertical-rhombus, disturbance, rvm-disturbance,
-    /// rvm-arm-motion, rvm-sag, grasp-box, grasp-cylinder, push-plate-side, push-plate-bottom
-    /// (see --list).
+    /// Scenario: hover, transform, vertical-rhombus, disturbance, rotor-failure,
+    /// rotor-failure-transform, rotor-failure-rhombus, rvm-disturbance, rvm-arm-motion, rvm-sag,
+    /// grasp-box, grasp-cylinder, push-plate-side, push-plate-bottom (see --list).
     pub scenario: Option<String>,
     /// List the scenarios and exit.
     #[arg(long)]
@@ -116,6 +116,42 @@ pub struct SimArgs {
     /// built-in quad; see `aerolink dragon --help` for the formats).
     #[arg(long, value_name = "FILE")]
     pub robot: Option<PathBuf>,
+    /// Flight scenarios: inject a fault, KIND@T[:ARGS] (several allowed; rotors 1 … 4):
+    /// rotor-out@T:i (rotor i gives no thrust from T s), rotor-weak@T:i:k (its maximum thrust
+    /// scaled by k in [0, 1]), gimbal-stuck@T:i (gimbal i holds its angles), mocap-loss@T:D (no
+    /// motion capture for D s; the controller runs on the gyro and its last estimate),
+    /// servo-delay@T:D (gimbal targets D s late, D ≤ 1). The faults are in the JSON summary and
+    /// the MCAP log.
+    #[arg(long, value_name = "KIND@T[:ARGS]")]
+    pub fault: Vec<String>,
+    /// Flight scenarios: rotor-failure detection and re-allocation over the remaining rotors
+    /// (default on for the rotor-failure scenarios, off otherwise).
+    #[arg(long, value_enum, value_name = "on|off")]
+    pub rotor_monitor: Option<OnOff>,
+    /// Flight scenarios: once a rotor is found failed, keep the joints where they are instead
+    /// of moving them to the three-rotor form.
+    #[arg(long)]
+    pub no_reconfigure: bool,
+}
+
+/// A switch on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum OnOff {
+    /// On.
+    On,
+    /// Off.
+    Off,
+}
+
+/// The `--fault` arguments parsed (not yet checked against the robot's rotors).
+pub fn faults_arg(args: &SimArgs) -> Result<Vec<aerolink::sim::faults::Fault>, CliError> {
+    args.fault
+        .iter()
+        .map(|text| {
+            text.parse()
+                .map_err(|e| CliError::input(format!("--fault {e}")))
+        })
+        .collect()
 }
 
 /// Rejects the flags that the `family` scenarios do not use: `(flag, given)` pairs.

@@ -37,6 +37,9 @@ pub enum ScenarioError {
         #[source]
         source: aerolink_sim::controller::ControllerError,
     },
+    /// A fault that does not fit the robot (a rotor it does not have, too many faults).
+    #[error("fault: {0}")]
+    Fault(#[from] aerolink_sim::faults::FaultError),
     /// A scenario option out of its range.
     #[error("option `{option}` = {value}: must be {requirement}")]
     InvalidOption {
@@ -54,7 +57,7 @@ impl ScenarioError {
     /// failed computation or transport.
     pub fn bad_input(&self) -> bool {
         match self {
-            ScenarioError::InvalidOption { .. } => true,
+            ScenarioError::InvalidOption { .. } | ScenarioError::Fault(_) => true,
             ScenarioError::Sim(e) => e.bad_input(),
             ScenarioError::Core(e) => matches!(
                 e,

@@ -16,6 +16,13 @@ pub enum Scenario {
     VerticalRhombus,
     /// Hover in the normal form, pushed at the end of the last link.
     Disturbance,
+    /// Hover in the normal form; rotor 2 stops at t = 5 s (detection, re-allocation,
+    /// reconfiguration).
+    RotorFailure,
+    /// The aerial transformation; rotor 2 stops in the middle of it (t = 7 s).
+    RotorFailureTransform,
+    /// Hover in the Fig. 6(c) pose; rotor 2 stops at t = 5 s.
+    RotorFailureRhombus,
 }
 
 /// The two grasping scenarios.
@@ -98,7 +105,7 @@ pub struct ScenarioInfo {
 }
 
 /// Every scenario, once.
-pub const SCENARIOS: [ScenarioInfo; 11] = [
+pub const SCENARIOS: [ScenarioInfo; 14] = [
     ScenarioInfo {
         name: "hover",
         id: ScenarioId::Flight(Scenario::Hover),
@@ -118,6 +125,21 @@ pub const SCENARIOS: [ScenarioInfo; 11] = [
         name: "disturbance",
         id: ScenarioId::Flight(Scenario::Disturbance),
         description: "normal-form hover, 20 N for 0.1 s sideways on the end of link 4 at t = 5 s (15 s)",
+    },
+    ScenarioInfo {
+        name: "rotor-failure",
+        id: ScenarioId::Flight(Scenario::RotorFailure),
+        description: "normal-form hover, rotor 2 out at t = 5 s: detected, allocated over three rotors, joints to a three-rotor form (20 s)",
+    },
+    ScenarioInfo {
+        name: "rotor-failure-transform",
+        id: ScenarioId::Flight(Scenario::RotorFailureTransform),
+        description: "the transformation of Fig. 12 with rotor 2 out at t = 7 s, in the middle of it (20 s)",
+    },
+    ScenarioInfo {
+        name: "rotor-failure-rhombus",
+        id: ScenarioId::Flight(Scenario::RotorFailureRhombus),
+        description: "hover in the Fig. 6(c) pose, rotor 2 out at t = 5 s (20 s)",
     },
     ScenarioInfo {
         name: "grasp-box",

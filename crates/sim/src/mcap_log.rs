@@ -47,8 +47,10 @@ pub mod topics {
     pub const SENSORS: &str = "/sensors";
     /// Ground truth (JSON).
     pub const TRUE_STATE: &str = "/true_state";
+    /// Faults as they start (JSON, [`crate::faults`]).
+    pub const FAULTS: &str = "/faults";
     /// Every topic, in registration order.
-    pub const ALL: [&str; 10] = [
+    pub const ALL: [&str; 11] = [
         TF,
         SCENE,
         SETPOINT,
@@ -59,6 +61,7 @@ pub mod topics {
         ALLOCATION,
         SENSORS,
         TRUE_STATE,
+        FAULTS,
     ];
 }
 
@@ -88,6 +91,7 @@ pub struct McapLogger {
     config: McapLoggerConfig,
     last_visual_time: Option<f64>,
     last_time_ns: u64,
+    faults_logged: usize,
 }
 
 fn time_json(t: f64) -> Value {
@@ -148,7 +152,7 @@ impl McapLogger {
             topics::SCENE,
             writer.add_channel(scene_schema, topics::SCENE, "json", &meta)?,
         );
-        let json_channels: [(&'static str, &str, &str, &[&str]); 8] = [
+        let json_channels: [(&'static str, &str, &str, &[&str]); 9] = [
             (
                 topics::SETPOINT,
                 "aerolink.Setpoint",
@@ -210,6 +214,12 @@ impl McapLogger {
                     "angular_momentum",
                 ],
             ),
+            (
+                topics::FAULTS,
+                "aerolink.Fault",
+                "a fault that started (kind, time [s], rotor 1-based, scale, duration, delay)",
+                &["fault"],
+            ),
         ];
         for (topic, title, description, fields) in json_channels {
             let schema = writer.add_schema(
@@ -226,6 +236,7 @@ impl McapLogger {
             config,
             last_visual_time: None,
             last_time_ns: 0,
+            faults_logged: 0,
         })
     }
 
@@ -473,6 +484,12 @@ impl<const N: usize> SimObserver<N> for McapLogger {
     }
 
     fn on_step(&mut self, sim: &Simulation<N>) -> Result<(), SimError> {
+        let started = sim.fault_events();
+        while let Some(fault) = started.get(self.faults_logged) {
+            let t = sim.time();
+            self.write_json(topics::FAULTS, t, &json!({"time": t, "fault": fault}))?;
+            self.faults_logged += 1;
+        }
         let due = match self.last_visual_time {
             None => true,
             Some(last) => {

@@ -31,7 +31,9 @@ use aerolink_sim::{InitialState, RunOutcome, SimObserver, Simulation};
 
 pub use crate::registry::Scenario;
 
+pub mod fault_tolerance;
 mod metrics;
+pub use fault_tolerance::{RotorFailureMetrics, RotorFailureSummary};
 pub use metrics::{FlightMetrics, MetricsSample, GYRO_BANDS};
 
 /// The push of the `disturbance` scenario: 20 N sideways (world y) for 0.1 s (2 N s) at the
@@ -46,11 +48,14 @@ pub const DISTURBANCE_PUSH: aerolink_sim::simulation::ExternalPush =
 
 impl Scenario {
     /// Every variant, in the registry's order.
-    pub const ALL: [Scenario; 4] = [
+    pub const ALL: [Scenario; 7] = [
         Scenario::Hover,
         Scenario::Transform,
         Scenario::VerticalRhombus,
         Scenario::Disturbance,
+        Scenario::RotorFailure,
+        Scenario::RotorFailureTransform,
+        Scenario::RotorFailureRhombus,
     ];
 
     /// Default duration \[s\].
@@ -65,7 +70,7 @@ impl Scenario {
     /// Desired attitude `{W}R_{CoG}` of the scenario.
     pub fn attitude(&self) -> Matrix3<f64> {
         match self {
-            Scenario::VerticalRhombus => fig6c_attitude(),
+            Scenario::VerticalRhombus | Scenario::RotorFailureRhombus => fig6c_attitude(),
             _ => Matrix3::identity(),
         }
     }
@@ -73,7 +78,7 @@ impl Scenario {
     /// Joint angles at the start and the end.
     pub fn joints(&self) -> ([f64; 6], [f64; 6]) {
         let end = match self {
-            Scenario::Transform => [
+            Scenario::Transform | Scenario::RotorFailureTransform => [
                 -0.6,
                 -core::f64::consts::FRAC_PI_2,
                 -0.6,
@@ -104,6 +109,18 @@ pub struct ScenarioOptions {
     pub allocator: AllocatorConfig,
     /// Raised (e.g. by Ctrl-C) to stop the run early; the logs stay valid.
     pub stop_flag: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
+    /// Faults to inject ([`aerolink_sim::faults`]), besides the scenario's own
+    /// ([`Scenario::faults`]).
+    pub faults: Vec<aerolink_sim::faults::Fault>,
+    /// Rotor-failure detection in the controller (DRAGON (103)–(104) residual,
+    /// [`aerolink_core::control::RotorMonitor`]): `None` = the scenario's default (on for the
+    /// `rotor-failure` scenarios, off otherwise).
+    pub rotor_monitor: Option<bool>,
+    /// Settings of the rotor monitor when it is on.
+    pub rotor_monitor_config: aerolink_core::control::RotorMonitorConfig,
+    /// Once a rotor is found failed, move the joints to the three-rotor form
+    /// ([`fault_tolerance::three_rotor_form`]), default true.
+    pub reconfigure_on_failure: bool,
 }
 
 impl Default for ScenarioOptions {
@@ -116,6 +133,10 @@ impl Default for ScenarioOptions {
             motion_start: 2.0,
             allocator: AllocatorConfig::default(),
             stop_flag: None,
+            faults: Vec::new(),
+            rotor_monitor: None,
+            rotor_monitor_config: aerolink_core::control::RotorMonitorConfig::default(),
+            reconfigure_on_failure: true,
         }
     }
 }
@@ -160,6 +181,30 @@ pub struct CoreFlightController<const N: usize> {
     internal_forces: [Vector3<f64>; N],
     /// The last step's diagnostics, for metrics.
     pub last: Option<aerolink_core::control::StepOutput<N>>,
+    /// When each rotor was first reported out \[s\].
+    rotors_out_at: [Option<f64>; N],
+    /// Move the joints to the three-rotor form once a rotor is out.
+    reconfigure: bool,
+    /// The three-rotor form chosen (joints, the thrust its hover needs \[N\]).
+    form: Option<(JointAngles<N>, Option<f64>)>,
+    /// The root state from the last fresh motion-capture sample, propagated with the gyro
+    /// while motion capture is lost.
+    dead_reckoning: Option<DeadReckoning>,
+}
+
+/// How old the motion-capture sample may be before the controller stops trusting it and
+/// propagates its last estimate with the gyro \[s\] (five samples at 100 Hz).
+pub const MOCAP_TIMEOUT: f64 = 0.05;
+
+/// The root link's state when motion capture is lost: the attitude is integrated with the
+/// gyro, the position with the last measured velocity (which is held).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct DeadReckoning {
+    time: f64,
+    sample_time: f64,
+    position: Vector3<f64>,
+    velocity: Vector3<f64>,
+    attitude: Matrix3<f64>,
 }
 
 impl<const N: usize> CoreFlightController<N> {
@@ -199,7 +244,68 @@ impl<const N: usize> CoreFlightController<N> {
             last_time: None,
             internal_forces: [Vector3::zeros(); N],
             last: None,
+            rotors_out_at: [None; N],
+            reconfigure: false,
+            form: None,
+            dead_reckoning: None,
         })
+    }
+
+    /// Turns on rotor-failure detection ([`CoreController::enable_rotor_monitor`]); with
+    /// `reconfigure`, a rotor found out sends the joints to the three-rotor form
+    /// ([`fault_tolerance::three_rotor_form`]) from where they are.
+    pub fn enable_rotor_monitor(
+        &mut self,
+        config: aerolink_core::control::RotorMonitorConfig,
+        reconfigure: bool,
+    ) -> Result<(), ScenarioError> {
+        self.controller.enable_rotor_monitor(Some(config))?;
+        self.reconfigure = reconfigure;
+        Ok(())
+    }
+
+    /// When each rotor was first reported out \[s\] (`None`: never).
+    pub fn rotors_out_at(&self) -> &[Option<f64>; N] {
+        &self.rotors_out_at
+    }
+
+    /// The three-rotor form the joints were sent to and the thrust its hover needs \[N\].
+    pub fn three_rotor_form(&self) -> Option<&(JointAngles<N>, Option<f64>)> {
+        self.form.as_ref()
+    }
+
+    /// The estimate the controller uses: the sensors' while motion capture is fresh; when its
+    /// sample is older than [`MOCAP_TIMEOUT`], the last fresh one propagated (attitude by
+    /// the gyro, position by the held velocity).
+    fn estimate(
+        &mut self,
+        time: f64,
+        sensors: &SensorReadings<N>,
+    ) -> aerolink_core::control::RobotEstimate<N> {
+        let mut estimate = sensors.robot_estimate();
+        let age = time - sensors.mocap.sample_time;
+        match &mut self.dead_reckoning {
+            Some(dr) if age > MOCAP_TIMEOUT && sensors.mocap.sample_time <= dr.sample_time => {
+                let dt = (time - dr.time).max(0.0);
+                let turn = nalgebra::Rotation3::new(sensors.gyro * dt);
+                dr.attitude *= turn.matrix();
+                dr.position += dr.velocity * dt;
+                dr.time = time;
+                estimate.root_position = dr.position;
+                estimate.root_velocity = dr.velocity;
+                estimate.root_attitude = dr.attitude;
+            }
+            _ => {
+                self.dead_reckoning = Some(DeadReckoning {
+                    time,
+                    sample_time: sensors.mocap.sample_time,
+                    position: estimate.root_position,
+                    velocity: estimate.root_velocity,
+                    attitude: estimate.root_attitude,
+                });
+            }
+        }
+        estimate
     }
 
     /// Replaces the CoG setpoint (e.g. with one received from another process).
@@ -254,10 +360,32 @@ impl<const N: usize> FlightController<N> for CoreFlightController<N> {
             _ => 0.025,
         };
         self.last_time = Some(time);
-        let estimate = sensors.robot_estimate();
+        let estimate = self.estimate(time, sensors);
         let out = self
             .controller
             .step(&estimate, &self.setpoint, &self.internal_forces, dt)?;
+        for i in 0..N {
+            let newly_out = out.rotors_out.get(i).copied().unwrap_or(false)
+                && self.rotors_out_at.get(i).is_some_and(|at| at.is_none());
+            if !newly_out {
+                continue;
+            }
+            if let Some(at) = self.rotors_out_at.get_mut(i) {
+                *at = Some(time);
+            }
+            if self.reconfigure && self.form.is_none() {
+                let from = self.joint_targets(time);
+                let form = fault_tolerance::three_rotor_form(
+                    self.controller.model(),
+                    &from,
+                    &self.setpoint.attitude,
+                    i,
+                    fault_tolerance::MAX_FORM_CHANGE,
+                );
+                self.set_joint_goal(time, form.0);
+                self.form = Some(form);
+            }
+        }
         let command = ActuatorCommand {
             joints: self.joint_targets(time),
             lambda: out.command.lambda,
@@ -288,6 +416,8 @@ impl<const N: usize> FlightController<N> for CoreFlightController<N> {
                 "iterations": out.report.iterations,
                 "singularity_avoidance": out.report.singularity_avoidance,
                 "tau_min_fixed_phi": out.report.tau_min_fixed_phi,
+                "rotors_out": out.rotors_out.as_slice(),
+                "rotor_loss": self.controller.rotor_monitor().map(|m| m.loss().to_vec()),
             })),
         };
         self.last = Some(out);
@@ -340,6 +470,12 @@ pub struct ScenarioSummary {
     /// settle time: the window metrics (RMS errors, gimbal rate, gyro bands, maximum thrust,
     /// saturation time, maximum and final errors) are then undefined, `null` in the JSON.
     pub metric_samples: usize,
+    /// The faults scheduled (the scenario's own and the options').
+    pub faults: Vec<aerolink_sim::faults::Fault>,
+    /// Rotors the controller had marked out at the end (1-based).
+    pub rotors_out: Vec<usize>,
+    /// What happened around the first rotor failure, if a rotor failed.
+    pub rotor_failure: Option<RotorFailureSummary>,
 }
 
 impl ScenarioSummary {
@@ -381,6 +517,9 @@ struct ScenarioSummaryJson<'a> {
     sim_time: f64,
     wall_time: f64,
     real_time_factor: f64,
+    faults: &'a [aerolink_sim::faults::Fault],
+    rotors_out: &'a [usize],
+    rotor_failure: Option<&'a RotorFailureSummary>,
 }
 
 impl Serialize for ScenarioSummary {
@@ -414,6 +553,9 @@ impl Serialize for ScenarioSummary {
             sim_time: self.sim_time,
             wall_time: self.wall_time,
             real_time_factor: self.real_time_factor(),
+            faults: &self.faults,
+            rotors_out: &self.rotors_out,
+            rotor_failure: self.rotor_failure.as_ref(),
         }
         .serialize(serializer)
     }
@@ -555,6 +697,9 @@ pub fn run_scenario_with_source(
     let attitude = scenario.attitude();
     let initial = hover_initial_state(&model, q0, &attitude, Vector3::new(0.0, 0.0, 1.0))?;
     let mut sim = Simulation::with_initial_state(model, options.config, &initial)?;
+    let mut faults = scenario.faults();
+    faults.extend(options.faults.iter().copied());
+    sim.set_faults(aerolink_sim::faults::FaultSchedule::new(faults, 4)?);
     if let Some(flag) = &options.stop_flag {
         sim.set_stop_flag(flag.clone());
     }
@@ -574,12 +719,20 @@ pub fn run_scenario_with_source(
         options.motion_start,
         max_speed,
     )?;
+    if options
+        .rotor_monitor
+        .unwrap_or(scenario.expects_rotor_failure())
+    {
+        controller
+            .enable_rotor_monitor(options.rotor_monitor_config, options.reconfigure_on_failure)?;
+    }
     let mut metrics = FlightMetrics::new(options.settle_time, cog, attitude);
+    let mut failure = RotorFailureMetrics::new(cog);
     let duration = options.duration.unwrap_or(scenario.default_duration());
     let started = Instant::now();
     let thrust;
     let report = {
-        let mut observers: Vec<&mut dyn SimObserver<4>> = vec![&mut metrics];
+        let mut observers: Vec<&mut dyn SimObserver<4>> = vec![&mut metrics, &mut failure];
         for o in extra.iter_mut() {
             observers.push(&mut **o);
         }
@@ -593,7 +746,7 @@ pub fn run_scenario_with_source(
         report
     };
     let wall_time = started.elapsed().as_secs_f64();
-    Ok(scenario_summary(
+    let mut summary = scenario_summary(
         scenario,
         options.method,
         &metrics,
@@ -601,7 +754,31 @@ pub fn run_scenario_with_source(
         &report.outcome,
         report.end_time,
         wall_time,
-    ))
+    );
+    summary.faults = sim
+        .faults()
+        .map(|f| f.faults().to_vec())
+        .unwrap_or_default();
+    let out_at = controller.rotors_out_at();
+    summary.rotors_out = (0..4)
+        .filter(|&i| out_at[i].is_some())
+        .map(|i| i + 1)
+        .collect();
+    let failed = sim.fault_events().iter().find_map(|f| match f.kind {
+        aerolink_sim::faults::FaultKind::RotorOut { rotor } => Some(rotor),
+        _ => None,
+    });
+    let form = controller.three_rotor_form().map(|(q, thrust)| {
+        let mut flat = Vec::new();
+        for k in 0..3 {
+            flat.push(q.pitch[k]);
+            flat.push(q.yaw[k]);
+        }
+        (flat, *thrust)
+    });
+    summary.rotor_failure =
+        failure.summary(failed.and_then(|r| out_at.get(r).copied().flatten()), form);
+    Ok(summary)
 }
 
 /// The summary of a run of `scenario` with `method` that ended with `outcome` at `end_time`
@@ -638,5 +815,8 @@ pub fn scenario_summary<const N: usize>(
         sim_time: end_time,
         wall_time,
         metric_samples: metrics.samples(),
+        faults: Vec::new(),
+        rotors_out: Vec::new(),
+        rotor_failure: None,
     }
 }
