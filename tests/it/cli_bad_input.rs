@@ -297,3 +297,53 @@ fn messages_cut_long_echoes() {
     );
     assert!(stderr.len() < 3000, "{} bytes", stderr.len());
 }
+
+#[test]
+fn bad_fault_arguments_exit_2_naming_the_argument() {
+    let cases: &[(&[&str], &str)] = &[
+        (&["sim", "hover", "--fault", "rotor-out@5:9"], "rotor = 9"),
+        (&["sim", "hover", "--fault", "rotor-out@5:0"], "rotor"),
+        (&["sim", "hover", "--fault", "rotor-out@-1:2"], "time T"),
+        (&["sim", "hover", "--fault", "rotor-out@nan:2"], "time T"),
+        (
+            &["sim", "hover", "--fault", "rotor-out@5"],
+            "rotor-out: expects",
+        ),
+        (&["sim", "hover", "--fault", "rotor-out"], "KIND@T"),
+        (
+            &["sim", "hover", "--fault", "spin@5:1"],
+            "unknown fault kind",
+        ),
+        (
+            &["sim", "hover", "--fault", "rotor-weak@5:2:1.5"],
+            "factor k",
+        ),
+        (
+            &["sim", "hover", "--fault", "rotor-weak@5:2"],
+            "rotor-weak: expects",
+        ),
+        (
+            &["sim", "hover", "--fault", "gimbal-stuck@5:5"],
+            "rotor = 5",
+        ),
+        (&["sim", "hover", "--fault", "mocap-loss@5:0"], "duration D"),
+        (
+            &["sim", "hover", "--fault", "mocap-loss@5:inf"],
+            "duration D",
+        ),
+        (&["sim", "hover", "--fault", "servo-delay@5:2"], "delay D"),
+        (&["sim", "grasp-box", "--fault", "rotor-out@5:2"], "--fault"),
+        (&["sim", "rvm-sag", "--fault", "rotor-out@5:2"], "--fault"),
+        (
+            &["sim", "rvm-sag", "--rotor-monitor", "on"],
+            "--rotor-monitor",
+        ),
+        (
+            &["sim", "hover", "--rotor-monitor", "maybe"],
+            "--rotor-monitor",
+        ),
+    ];
+    for (args, needle) in cases {
+        assert_refused(args, needle);
+    }
+}

@@ -1,5 +1,6 @@
 //! Integration tests of aerolink-sim, one test binary (one link step on a 2-core machine).
 
+mod faults;
 mod gimbal_step_response;
 mod hover_open_loop;
 mod mcap_log_roundtrip;

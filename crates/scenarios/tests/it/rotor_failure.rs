@@ -1,0 +1,81 @@
+//! Flying through faults (issue 18): the `rotor-failure` scenario and the faults of a hover.
+//!
+//! * `rotor-failure` (rotor 2 out at t = 5 s, normal form) with the 2026 rotors (36 N,
+//!   `models/dragon_quad_36n.toml`), seeds 0–3: the monitor marks rotor 2 — and only it — out
+//!   within 0.3 s, and the quad flies on (no divergence) in the three-rotor form. Without the
+//!   detection (monitor off) the same failure ends in a divergence. With the paper's 30 N
+//!   rotors no three-rotor hover within reach exists during the move (aerolink-core test
+//!   `three_rotors_cannot_hold_the_normal_form_within_the_paper_rotors_30_n`): that run is in
+//!   the docs, not here.
+//! * A 0.5 s motion-capture loss in hover: no divergence, the CoG within 5 cm of its setpoint
+//!   (the controller propagates its last estimate with the gyro).
+//! * The monitor on in the `disturbance` scenario (a 20 N push) marks nothing out.
+
+use aerolink_core::multilink::{RobotModel, DRAGON_QUAD};
+use aerolink_scenarios::flight::{run_scenario, Scenario, ScenarioOptions};
+
+/// The quad with the 2026 rotors (36 N), the numbers of `models/dragon_quad_36n.toml`.
+fn quad_36n() -> RobotModel<4> {
+    let mut params = DRAGON_QUAD;
+    for link in params.links.iter_mut() {
+        link.gimbal.thrust_max = 36.0;
+    }
+    RobotModel::new(params).expect("quad")
+}
+
+#[test]
+fn rotor_failure_is_found_within_0_3_s_and_the_quad_flies_on() {
+    for seed in 0..4 {
+        let mut options = ScenarioOptions::default();
+        options.config.seed = seed;
+        let s = run_scenario(quad_36n(), Scenario::RotorFailure, &options, &mut []).expect("run");
+        let failure = s.rotor_failure.as_ref().expect("a rotor failed");
+        println!("seed {seed}: {} {failure:?}", s.outcome);
+        assert_eq!(failure.rotor, 2);
+        assert_eq!(s.rotors_out, vec![2], "seed {seed}");
+        let delay = failure.detection_delay.expect("detected");
+        assert!((0.0..=0.3).contains(&delay), "seed {seed}: {delay} s");
+        assert!(s.diverged.is_none(), "seed {seed}: {}", s.outcome);
+        assert!(failure.three_rotor_form_thrust.is_some_and(|t| t < 36.0));
+    }
+}
+
+#[test]
+fn without_the_detection_the_same_failure_diverges() {
+    let options = ScenarioOptions {
+        rotor_monitor: Some(false),
+        duration: Some(10.0),
+        ..ScenarioOptions::default()
+    };
+    let s = run_scenario(quad_36n(), Scenario::RotorFailure, &options, &mut []).expect("run");
+    println!("{} {:?}", s.outcome, s.rotor_failure);
+    assert!(s.rotors_out.is_empty());
+    assert!(s.diverged.is_some(), "{}", s.outcome);
+}
+
+#[test]
+fn half_a_second_without_motion_capture_keeps_the_hover() {
+    let options = ScenarioOptions {
+        duration: Some(8.0),
+        faults: vec!["mocap-loss@5:0.5".parse().expect("fault")],
+        ..ScenarioOptions::default()
+    };
+    let model = RobotModel::new(DRAGON_QUAD).expect("quad");
+    let s = run_scenario(model, Scenario::Hover, &options, &mut []).expect("run");
+    println!("{} max e_r {} m", s.outcome, s.max_position_error);
+    assert!(s.diverged.is_none(), "{}", s.outcome);
+    assert!(s.max_position_error < 0.05, "{} m", s.max_position_error);
+    assert_eq!(s.faults.len(), 1);
+}
+
+#[test]
+fn a_push_is_not_a_rotor_failure() {
+    let options = ScenarioOptions {
+        rotor_monitor: Some(true),
+        ..ScenarioOptions::default()
+    };
+    let model = RobotModel::new(DRAGON_QUAD).expect("quad");
+    let s = run_scenario(model, Scenario::Disturbance, &options, &mut []).expect("run");
+    assert!(s.diverged.is_none(), "{}", s.outcome);
+    assert!(s.rotors_out.is_empty(), "{:?}", s.rotors_out);
+}
