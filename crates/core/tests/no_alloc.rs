@@ -17,7 +17,9 @@ use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use aerolink_core::control::pose::PoseSetpoint;
-use aerolink_core::control::{ControlMethod, FlightController, Payload, RobotEstimate};
+use aerolink_core::control::{
+    ControlMethod, FlightController, Payload, RobotEstimate, RotorMonitorConfig,
+};
 use aerolink_core::math::rot_x;
 use aerolink_core::multilink::quad::{fig6c_attitude, NORMAL_FORM};
 use aerolink_core::multilink::{JointAngles, RobotModel, DRAGON_QUAD};
@@ -92,6 +94,18 @@ fn run(method: ControlMethod, attitude: Matrix3<f64>, steps: usize) -> usize {
                     position: Vector3::new(-0.3, -0.2, 0.0),
                 }))
                 .unwrap();
+        }
+        // The last quarter runs the rotor monitor, with rotor 2 marked out from 7/8 on
+        // (the re-allocation over three rotors).
+        if k == 3 * steps / 4 {
+            controller
+                .enable_rotor_monitor(Some(RotorMonitorConfig::default()))
+                .unwrap();
+        }
+        if k == 7 * steps / 8 {
+            controller
+                .allocator_mut()
+                .set_rotors_out([false, true, false, false]);
         }
         let out = controller
             .step(&estimate, &setpoint, &[Vector3::zeros(); 4], 0.025)

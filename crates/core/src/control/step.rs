@@ -276,24 +276,17 @@ impl<const N: usize> FlightController<N> {
                 )
             }
         };
-        if let Some((monitor, last)) = &mut self.rotor_monitor {
-            if let Some(commanded) = last {
-                let out = monitor.update(
-                    kin,
-                    &state,
-                    mass,
-                    &inertia,
-                    commanded,
-                    self.model.gravity(),
-                    dt,
-                )?;
-                // Only newly failed rotors are added: rotors the caller marked stay marked.
-                let mut marked = self.allocator.rotors_out();
-                for (m, o) in marked.iter_mut().zip(out.iter()) {
-                    *m |= *o;
-                }
-                self.allocator.set_rotors_out(marked);
-            }
+        if self.rotor_monitor.is_some() {
+            monitor_rotors(
+                &mut self.rotor_monitor,
+                &mut self.allocator,
+                kin,
+                &state,
+                mass,
+                &inertia,
+                self.model.gravity(),
+                dt,
+            )?;
         }
         let desired =
             self.pose
@@ -325,4 +318,32 @@ impl<const N: usize> FlightController<N> {
             rotors_out: self.allocator.rotors_out(),
         })
     }
+}
+
+/// The rotor monitor's update of one step and the rotors it marks out added to the
+/// allocator's ([`FlightController::enable_rotor_monitor`]). Out of line: a step without a
+/// monitor does not pay for it.
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
+fn monitor_rotors<const N: usize>(
+    monitor: &mut Option<(RotorMonitor<N>, Option<[f64; N]>)>,
+    allocator: &mut Allocator<N>,
+    kin: &Kinematics<N>,
+    state: &RigidState,
+    mass: f64,
+    inertia: &Matrix3<f64>,
+    gravity: f64,
+    dt: f64,
+) -> Result<(), Error> {
+    let Some((monitor, Some(commanded))) = monitor else {
+        return Ok(());
+    };
+    let out = monitor.update(kin, state, mass, inertia, commanded, gravity, dt)?;
+    // Only newly failed rotors are added: rotors the caller marked stay marked.
+    let mut marked = allocator.rotors_out();
+    for (m, o) in marked.iter_mut().zip(out.iter()) {
+        *m |= *o;
+    }
+    allocator.set_rotors_out(marked);
+    Ok(())
 }

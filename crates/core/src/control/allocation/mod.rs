@@ -374,6 +374,12 @@ impl<const N: usize> Allocator<N> {
         {
             *r = rot.transpose() * f;
         }
+        // A rotor that is out has no force (its reference is where the solve leaves it).
+        for (r, &out) in reference.iter_mut().zip(self.rotors_out.iter()) {
+            if out {
+                *r = Vector3::zeros();
+            }
+        }
         if let Some((phi, theta)) = self.warm_start {
             // The encoders usually read the last command back: then `work` is already at the
             // warm-start geometry and recomputing it would give the same numbers.
@@ -471,7 +477,7 @@ impl<const N: usize> Allocator<N> {
         let stage1_forces = forces;
         // Only Alg. 1 goes back to the stage-1 pose: copy it only when Alg. 1 can run.
         let large_thrust = self.config.large_thrust_avoidance && !any_out;
-        let stage1_kin = large_thrust.then_some(*work);
+        let stage1_kin = large_thrust.then(|| *work);
         let truncated_residual = stage1.residual;
         let mut stage2 = stage1;
         let mut stage2_forces = forces;

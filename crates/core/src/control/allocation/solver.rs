@@ -33,9 +33,10 @@ pub enum RotorFreedom {
     Free,
     /// φ fixed at the given angle \[rad\]; λ and θ free (eq. 62–69).
     FixedRoll(f64),
-    /// The rotor is out (failed or switched off): no force, its columns of A are zero, and
-    /// its gimbal angles stay where they are. The others meet the wrench alone (N − 1 rotors:
-    /// 3 (N − 1) coordinates in stage 1, 2 (N − 1) in stage 2).
+    /// The rotor is out (failed or switched off): its columns of A are zero, so its force
+    /// stays at its reference F_ref,i (give a zero reference for no force, as the allocator
+    /// does), and its gimbal angles stay where they are. The others meet the wrench alone
+    /// (N − 1 rotors: 3 (N − 1) coordinates in stage 1, 2 (N − 1) in stage 2).
     Off,
 }
 
@@ -415,20 +416,33 @@ fn free_directions(dof: &Dof) -> ([Vector3<f64>; 3], usize) {
     }
 }
 
+/// The number of free coordinates of a rotor (the count of [`free_directions`]).
+fn coordinate_count(dof: &Dof) -> usize {
+    match dof {
+        Dof::Free => 3,
+        Dof::FixedRoll { .. } => 2,
+        Dof::Off => 0,
+    }
+}
+
 impl<const N: usize> Workspace<N> {
     fn new(freedom: &[Dof; N]) -> Self {
-        let coordinates = freedom.iter().map(|d| free_directions(d).1).sum();
-        Self {
+        let coordinates = freedom.iter().map(coordinate_count).sum();
+        let mut work = Self {
             blocks: [Matrix6x3::zeros(); N],
             gram: Matrix6::zeros(),
             factor: SymmetricFactor::empty(),
             coordinates,
-            reduced_system: (coordinates < 6).then(|| ReducedSystem {
+            reduced_system: None,
+            reduced: false,
+        };
+        if coordinates < 6 {
+            work.reduced_system = Some(ReducedSystem {
                 columns: [Vector6::zeros(); 6],
                 factor: SmallLdl::empty(),
-            }),
-            reduced: false,
+            });
         }
+        work
     }
 
     /// Factorises the normal equations of `self.blocks`. With six or more free coordinates:
@@ -631,22 +645,6 @@ pub fn solve_min_norm_from<const N: usize>(
     start: Option<&[Vector3<f64>; N]>,
 ) -> Result<SolveInfo, Error> {
     let freedom = &Dof::all(freedom);
-    // A rotor that is out has no force: its reference is zero, so that the minimum-norm steps
-    // (zero columns) leave its force at zero.
-    // (Copied only when a rotor is out: the usual solve takes the caller's reference as it is.)
-    let zeroed_reference;
-    let reference = if freedom.iter().any(|d| matches!(d, Dof::Off)) {
-        let mut r = *reference;
-        for (slot, dof) in r.iter_mut().zip(freedom.iter()) {
-            if matches!(dof, Dof::Off) {
-                *slot = Vector3::zeros();
-            }
-        }
-        zeroed_reference = r;
-        &zeroed_reference
-    } else {
-        reference
-    };
     let mut work = Workspace::new(freedom);
     let mut rank_deficient = false;
     let mut lambda = if let Some(start) = start {
