@@ -25,8 +25,10 @@ use crate::Error;
 
 mod checks;
 pub mod gate;
+pub mod rvm_gate;
 use self::checks::*;
 pub use self::gate::{GateConfig, Rejection, SetpointGate};
+pub use self::rvm_gate::{RvmGateConfig, RvmSetpointGate};
 
 /// Layout version of every message in this module; a receiver rejects any other.
 pub const MESSAGE_VERSION: u32 = 1;

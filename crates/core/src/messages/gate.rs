@@ -6,7 +6,9 @@
 use core::fmt;
 
 use crate::control::pose::PoseSetpoint;
-use crate::messages::{ControllerStatus, PoseSetpointMsg, SetpointCounters, SetpointLimits};
+use crate::messages::{
+    ControllerStatus, MessageHeader, PoseSetpointMsg, SetpointCounters, SetpointLimits,
+};
 use crate::multilink::params::RobotParams;
 
 /// Why [`SetpointGate`] refused a setpoint.
@@ -73,41 +75,36 @@ impl Default for GateConfig {
 /// Future timestamps up to this much are clock jitter, not an error \[ns\].
 const FUTURE_TOLERANCE_NS: u64 = 1_000_000;
 
-/// The receiver's safety rules for setpoints: validation, maximum age, strictly increasing
-/// sequence numbers, and a timeout after which the last valid pose is held (hover).
-#[derive(Debug, Clone)]
-pub struct SetpointGate<const N: usize> {
-    config: GateConfig,
-    params: Option<RobotParams<N>>,
+/// The rules every gate shares, whatever the message: counting by reason, maximum age,
+/// strictly increasing sequence numbers, the timeout (used by [`SetpointGate`] and by the RVM
+/// bar's gate).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Admission {
     counters: SetpointCounters,
-    last: Option<PoseSetpointMsg>,
+    last_sequence: Option<u64>,
     last_receipt_ns: u64,
     timed_out: bool,
 }
 
-impl<const N: usize> SetpointGate<N> {
-    /// A gate with `config`; with `params`, joint targets are checked against its limits.
-    pub fn new(config: GateConfig, params: Option<RobotParams<N>>) -> Self {
-        Self {
-            config,
-            params,
-            counters: SetpointCounters::default(),
-            last: None,
-            last_receipt_ns: 0,
-            timed_out: false,
-        }
-    }
-
-    /// Checks `msg` received at `now_ns` (monotonic): accepted ones become the last valid
-    /// setpoint; rejected ones are counted by reason.
-    pub fn offer(&mut self, msg: &PoseSetpointMsg, now_ns: u64) -> Result<(), Rejection> {
+impl Admission {
+    /// Decides on a message with `header` whose own checks gave `validation`, received at
+    /// `now_ns`; counts the decision.
+    pub(crate) fn offer(
+        &mut self,
+        header: &MessageHeader,
+        validation: Result<(), crate::Error>,
+        max_age: f64,
+        now_ns: u64,
+    ) -> Result<(), Rejection> {
         self.counters.received += 1;
-        let result = self.check(msg, now_ns);
+        let result = validation
+            .map_err(Rejection::Invalid)
+            .and_then(|()| self.check(header, max_age, now_ns));
         match result {
             Ok(()) => {
                 self.counters.accepted += 1;
-                self.counters.last_accepted_sequence = msg.header.sequence;
-                self.last = Some(*msg);
+                self.counters.last_accepted_sequence = header.sequence;
+                self.last_sequence = Some(header.sequence);
                 self.last_receipt_ns = now_ns;
                 self.timed_out = false;
             }
@@ -117,44 +114,37 @@ impl<const N: usize> SetpointGate<N> {
                     Rejection::Stale { .. } => self.counters.rejected_stale += 1,
                     Rejection::Sequence { .. } => self.counters.rejected_sequence += 1,
                 }
-                self.counters.last_rejected_sequence = msg.header.sequence;
+                self.counters.last_rejected_sequence = header.sequence;
             }
         }
         result
     }
 
-    fn check(&self, msg: &PoseSetpointMsg, now_ns: u64) -> Result<(), Rejection> {
-        match &self.params {
-            Some(p) => msg.validate_for(p, &self.config.limits),
-            None => msg.validate_with(&self.config.limits),
-        }
-        .map_err(Rejection::Invalid)?;
-        let ts = msg.header.timestamp_ns;
+    fn check(&self, header: &MessageHeader, max_age: f64, now_ns: u64) -> Result<(), Rejection> {
+        let ts = header.timestamp_ns;
         if ts > now_ns.saturating_add(FUTURE_TOLERANCE_NS) {
             return Err(Rejection::Stale {
                 age: -((ts - now_ns) as f64) * 1e-9,
             });
         }
         let age = now_ns.saturating_sub(ts) as f64 * 1e-9;
-        if age > self.config.max_age {
+        if age > max_age {
             return Err(Rejection::Stale { age });
         }
-        if let Some(last) = &self.last {
-            if msg.header.sequence <= last.header.sequence {
-                return Err(Rejection::Sequence {
-                    last: last.header.sequence,
-                });
+        if let Some(last) = self.last_sequence {
+            if header.sequence <= last {
+                return Err(Rejection::Sequence { last });
             }
         }
         Ok(())
     }
 
-    /// The status at `now_ns`; counts a timeout once when it fires.
-    pub fn status(&mut self, now_ns: u64) -> ControllerStatus {
-        if self.last.is_none() {
+    /// The status at `now_ns` with `timeout` \[s\]; counts a timeout once when it fires.
+    pub(crate) fn status(&mut self, now_ns: u64, timeout: f64) -> ControllerStatus {
+        if self.last_sequence.is_none() {
             return ControllerStatus::Waiting;
         }
-        if self.since_last(now_ns) > self.config.timeout {
+        if self.since_last(now_ns) > timeout {
             if !self.timed_out {
                 self.timed_out = true;
                 self.counters.timeouts += 1;
@@ -165,12 +155,62 @@ impl<const N: usize> SetpointGate<N> {
         }
     }
 
-    /// Seconds since the last accepted setpoint at `now_ns` (−1 before the first).
-    pub fn since_last(&self, now_ns: u64) -> f64 {
-        match self.last {
+    /// Seconds since the last accepted message at `now_ns` (−1 before the first).
+    pub(crate) fn since_last(&self, now_ns: u64) -> f64 {
+        match self.last_sequence {
             Some(_) => now_ns.saturating_sub(self.last_receipt_ns) as f64 * 1e-9,
             None => -1.0,
         }
+    }
+
+    /// The counters.
+    pub(crate) fn counters(&self) -> &SetpointCounters {
+        &self.counters
+    }
+}
+
+/// The receiver's safety rules for setpoints: validation, maximum age, strictly increasing
+/// sequence numbers, and a timeout after which the last valid pose is held (hover).
+#[derive(Debug, Clone)]
+pub struct SetpointGate<const N: usize> {
+    config: GateConfig,
+    params: Option<RobotParams<N>>,
+    admission: Admission,
+    last: Option<PoseSetpointMsg>,
+}
+
+impl<const N: usize> SetpointGate<N> {
+    /// A gate with `config`; with `params`, joint targets are checked against its limits.
+    pub fn new(config: GateConfig, params: Option<RobotParams<N>>) -> Self {
+        Self {
+            config,
+            params,
+            admission: Admission::default(),
+            last: None,
+        }
+    }
+
+    /// Checks `msg` received at `now_ns` (monotonic): accepted ones become the last valid
+    /// setpoint; rejected ones are counted by reason.
+    pub fn offer(&mut self, msg: &PoseSetpointMsg, now_ns: u64) -> Result<(), Rejection> {
+        let validation = match &self.params {
+            Some(p) => msg.validate_for(p, &self.config.limits),
+            None => msg.validate_with(&self.config.limits),
+        };
+        self.admission
+            .offer(&msg.header, validation, self.config.max_age, now_ns)?;
+        self.last = Some(*msg);
+        Ok(())
+    }
+
+    /// The status at `now_ns`; counts a timeout once when it fires.
+    pub fn status(&mut self, now_ns: u64) -> ControllerStatus {
+        self.admission.status(now_ns, self.config.timeout)
+    }
+
+    /// Seconds since the last accepted setpoint at `now_ns` (−1 before the first).
+    pub fn since_last(&self, now_ns: u64) -> f64 {
+        self.admission.since_last(now_ns)
     }
 
     /// The last accepted setpoint.
@@ -180,7 +220,7 @@ impl<const N: usize> SetpointGate<N> {
 
     /// The counters.
     pub fn counters(&self) -> &SetpointCounters {
-        &self.counters
+        self.admission.counters()
     }
 
     /// The setpoint to track at `status`: the last accepted one while tracking; after a
