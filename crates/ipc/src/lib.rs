@@ -9,8 +9,9 @@
 //! Services, per robot name `R` (letters, digits, `-`, `_`):
 //!
 //! * `aerolink/R/setpoint`: publish-subscribe of [`PoseSetpointMsg`] plus an event service of the
-//!   same name that a publisher notifies after each sample, so a receiver sleeps in
-//!   [`MessageSubscriber::wait`] instead of polling. No safe overflow: a full buffer either
+//!   same name that a publisher notifies after each sample, so a receiver that sleeps between
+//!   messages waits in [`MessageSubscriber::wait`]; a control loop instead polls a
+//!   [`MessageSubscriber::polling`] subscriber once per cycle (no wake-up, no listener). No safe overflow: a full buffer either
 //!   blocks a [`Delivery::Reliable`] publisher until the receiver has taken samples (nothing is
 //!   lost) or drops the new sample of a [`Delivery::Latest`] one.
 //! * `aerolink/R/state`: publish-subscribe of [`StateSample`] (+ event), with safe overflow and a
@@ -36,7 +37,7 @@ pub use clock::{monotonic_ns, quiet_logs};
 pub use error::{IpcError, Operation};
 pub use node::{check_robot_name, service_name, IpcNode, RobotClaim, SUBSCRIBER_BUFFER};
 pub use publisher::{Delivery, MessagePublisher, RELIABLE_GIVE_UP};
-pub use subscriber::MessageSubscriber;
+pub use subscriber::{MessageSubscriber, POLL_SLEEP};
 pub use wire::{Wire, WireMessage};
 
 /// Publisher of [`PoseSetpointMsg`].
