@@ -36,11 +36,13 @@
 //! the zero crossings): t_peak + ln(50)/σ. The method used is reported per impulse.
 
 pub mod estimator;
+mod link;
 mod metrics;
 pub mod modal;
 mod run;
 mod trajectory;
 
+pub use self::link::RvmSetpointSource;
 pub use self::metrics::settle;
 use self::metrics::write_scene;
 pub use self::trajectory::ARM_MOTION_LAST_END;
@@ -315,6 +317,16 @@ pub fn run_rvm_scenario(
     scenario: RvmScenario,
     options: &RvmOptions,
 ) -> Result<RvmSummary, ScenarioError> {
+    run_rvm_scenario_with(scenario, options, None)
+}
+
+/// Runs one RVM scenario with setpoints from `source` (see [`RvmSetpointSource`]; `None`: the
+/// scenario's own control, as [`run_rvm_scenario`]).
+pub fn run_rvm_scenario_with(
+    scenario: RvmScenario,
+    options: &RvmOptions,
+    mut source: Option<&mut dyn RvmSetpointSource>,
+) -> Result<RvmSummary, ScenarioError> {
     let start = Instant::now();
     let duration = options.duration.unwrap_or(scenario.default_duration());
     crate::error::positive("duration", duration)?;
@@ -356,6 +368,9 @@ pub fn run_rvm_scenario(
     points.extend((0..n).map(|s| (s as f64 + 0.5) * dl));
     let modal = ModalDesign::new(&spec, &modules, &points, &options.weights, gravity, 0.0)?;
     let m = modal.modes();
+    if let Some(source) = source.as_mut() {
+        source.begin(k_count, m)?;
+    }
     let row = |mat: &nalgebra::DMatrix<f64>, r: usize| -> Vec<f64> {
         (0..m).map(|i| mat[(r, i)]).collect()
     };
@@ -624,6 +639,7 @@ pub fn run_rvm_scenario(
         },
         logger,
         duration,
+        source: source.map(|s| s as &mut dyn RvmSetpointSource),
     };
     let report = run_loop(&mut plant, steps, &mut hooks, options.stop_flag.as_deref())?;
     if let RunOutcome::Diverged { what } = report.outcome {

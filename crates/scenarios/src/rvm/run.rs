@@ -3,6 +3,7 @@
 //! Sec. IV-D), the arm's computed torque and the impulses before each physics step, metrics
 //! after it.
 
+use aerolink_core::messages::{RvmState, MAX_MODES, MAX_MODULES};
 use aerolink_sim::rvm::{
     BarLoads, BarWorld, ComputedTorque, Payload, PlanarArmParams, RvmActuator,
 };
@@ -14,6 +15,7 @@ use rand_distr::StandardNormal;
 use serde::Serialize;
 
 use super::estimator::ModalEstimator;
+use super::link::RvmSetpointSource;
 use super::modal::ModalDesign;
 use super::SAG_TRIM_GAIN;
 use super::{arm_reference, min_jerk, write_scene, RvmOptions, RvmScenario, RVM_TOPIC};
@@ -120,6 +122,18 @@ impl Projector {
     }
 }
 
+/// The state error x̂ − x_target = [v̂; δ̂ − δ_e − target] of the LQR (target: modal
+/// deviations from the equilibrium, zero rates).
+fn modal_error(vh: &DVector<f64>, dh: &DVector<f64>, target: &[f64]) -> DVector<f64> {
+    let m = vh.len();
+    let mut x = DVector::zeros(2 * m);
+    x.rows_mut(0, m).copy_from(vh);
+    for i in 0..m {
+        x[m + i] = dh[i] - target.get(i).copied().unwrap_or(0.0);
+    }
+    x
+}
+
 /// Sums for the summary's metrics, taken after physics steps.
 #[derive(Debug, Default)]
 pub(crate) struct RvmMetrics {
@@ -178,6 +192,8 @@ pub(crate) struct RvmRun<'a> {
     pub(crate) metrics: RvmMetrics,
     pub(crate) logger: Option<McapLogger>,
     pub(crate) duration: f64,
+    /// Setpoints from outside (`serve rvm-…`), consulted at every control update.
+    pub(crate) source: Option<&'a mut dyn RvmSetpointSource>,
 }
 
 /// A `/rvm` log message.
@@ -232,16 +248,57 @@ impl RunHooks<BarPlant> for RvmRun<'_> {
             }
         }
         y[2 * k_count] = world.tip_deflection() + noise(options.estimator.position_noise);
+        let setpoint = match self.source.as_mut() {
+            Some(source) if active => source.before_control(t)?,
+            Some(source) => {
+                // Consulted (pacing, gate) but not applied while the RVM control is off.
+                source.before_control(t)?;
+                None
+            }
+            None => None,
+        };
         let modal = &self.modal;
-        // δ_e and λ_ff of the (ramped) feed-forward.
-        let ff = &modal.feedforward * (ramp_factor * (1.0 + self.sag_trim));
+        // δ_e and λ_ff of the (ramped) feed-forward, or of the setpoint's (module `link`).
+        let (ff, gain_scale, target) = match &setpoint {
+            Some(sp) => (
+                DVector::from_iterator(
+                    k_count,
+                    (0..k_count).map(|k| sp.thrust_feedforward.get(k).copied().unwrap_or(0.0)),
+                ),
+                sp.gain_scale,
+                (0..m)
+                    .map(|i| {
+                        if i < sp.mode_count as usize {
+                            sp.modal_target.get(i).copied().unwrap_or(0.0)
+                        } else {
+                            0.0
+                        }
+                    })
+                    .collect::<Vec<f64>>(),
+            ),
+            None => (
+                &modal.feedforward * (ramp_factor * (1.0 + self.sag_trim)),
+                1.0,
+                vec![0.0; m],
+            ),
+        };
         let mut delta_e = modal.delta_e.clone();
         for i in 0..m {
-            let bl: f64 = (0..k_count)
-                .map(|k| modal.b[(i, k)] * modal.feedforward[k])
-                .sum();
-            delta_e[i] -=
-                (1.0 - ramp_factor - self.sag_trim) * bl / (modal.omega[i] * modal.omega[i]);
+            let w2 = modal.omega[i] * modal.omega[i];
+            match &setpoint {
+                Some(_) => {
+                    let shift: f64 = (0..k_count)
+                        .map(|k| modal.b[(i, k)] * (ff[k] - modal.feedforward[k]))
+                        .sum();
+                    delta_e[i] += shift / w2;
+                }
+                None => {
+                    let bl: f64 = (0..k_count)
+                        .map(|k| modal.b[(i, k)] * modal.feedforward[k])
+                        .sum();
+                    delta_e[i] -= (1.0 - ramp_factor - self.sag_trim) * bl / w2;
+                }
+            }
         }
         let du = DVector::from_iterator(
             k_count,
@@ -269,17 +326,14 @@ impl RunHooks<BarPlant> for RvmRun<'_> {
         };
         if active && self.scenario == RvmScenario::Sag {
             let engaged = t >= self.sag_on_time + self.ramp;
-            if engaged && t >= self.sag_on_time + self.ramp + 2.0 {
+            if engaged && setpoint.is_none() && t >= self.sag_on_time + self.ramp + 2.0 {
                 self.sag_trim = (self.sag_trim
                     - SAG_TRIM_GAIN * y[2 * k_count] * self.control_period)
                     .clamp(-0.2, 0.2);
             }
             let mut u = ff.clone();
             if engaged {
-                let mut x = DVector::zeros(2 * m);
-                x.rows_mut(0, m).copy_from(&vh);
-                x.rows_mut(m, m).copy_from(&dh);
-                u -= &modal.gain * x;
+                u -= &modal.gain * modal_error(&vh, &dh, &target) * gain_scale;
             }
             self.lambda_cmd = finite_or_zero(&u);
             // Thrust vertical in the world: θ_t = ψ_k (measured module angle).
@@ -289,10 +343,7 @@ impl RunHooks<BarPlant> for RvmRun<'_> {
                 }
             }
         } else if active {
-            let mut x = DVector::zeros(2 * m);
-            x.rows_mut(0, m).copy_from(&vh);
-            x.rows_mut(m, m).copy_from(&dh);
-            let u = &ff - &modal.gain * x;
+            let u = &ff - &modal.gain * modal_error(&vh, &dh, &target) * gain_scale;
             self.lambda_cmd = finite_or_zero(&u);
             let tip_hat: f64 = (0..m).map(|i| self.phi_tip[i] * self.delta_hat[i]).sum();
             self.metrics.est_err2 += (tip_hat - world.tip_deflection()).powi(2);
@@ -306,6 +357,25 @@ impl RunHooks<BarPlant> for RvmRun<'_> {
         }
         for (a, l) in plant.actuators.iter_mut().zip(self.lambda_cmd.iter()) {
             a.command(*l);
+        }
+        if let Some(source) = self.source.as_mut() {
+            let mut state = RvmState {
+                module_count: k_count.min(MAX_MODULES) as u32,
+                mode_count: m.min(MAX_MODES) as u32,
+                time: t,
+                tip_deflection: plant.world.tip_deflection(),
+                ..RvmState::default()
+            };
+            for (dst, src) in state.modal_position.iter_mut().zip(self.delta_hat.iter()) {
+                *dst = *src;
+            }
+            for (dst, src) in state.modal_velocity.iter_mut().zip(vh.iter()) {
+                *dst = *src;
+            }
+            for (dst, a) in state.thrust.iter_mut().zip(plant.actuators.iter()) {
+                *dst = a.produced_thrust();
+            }
+            source.after_control(&state)?;
         }
         if let Some(l) = self.logger.as_mut() {
             if step.is_multiple_of(self.log_every.max(plant.control_every)) || step == 0 {

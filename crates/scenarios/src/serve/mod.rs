@@ -1,7 +1,13 @@
 //! `serve`: the simulated quad with the core's controller behind the iceoryx2 services of
-//! `aerolink-ipc` (the `aerolink serve` command). Setpoints pass the core's
+//! `aerolink-ipc` (the `aerolink serve` command), and [`serve_rvm`], the RVM bar behind its
+//! services (`aerolink serve rvm-…`). Setpoints pass the core's
 //! [`SetpointGate`] (validation, maximum age, sequence, timeout to hover); the state goes out
 //! after every control update.
+//!
+//! The control loop takes the setpoints at the start of each control period without being
+//! woken: it sleeps until the period's wall-clock deadline (when paced), then polls the
+//! subscriber ([`aerolink_ipc::MessageSubscriber::polling`]) and offers everything that
+//! arrived meanwhile to the gate in order; the newest accepted setpoint is tracked.
 
 use std::cell::RefCell;
 use std::io::Write;
@@ -16,7 +22,7 @@ use aerolink_core::control::pose::PoseSetpoint;
 use aerolink_core::messages::{
     ControllerStatus, MessageHeader, MessageKind, SetpointCounters, StateSample,
 };
-use aerolink_core::messages::{GateConfig, SetpointGate};
+use aerolink_core::messages::{GateConfig, Rejection, SetpointGate};
 use aerolink_core::multilink::RobotModel;
 use aerolink_ipc::{monotonic_ns, Delivery, IpcNode, SetpointSubscriber, StatePublisher};
 use aerolink_sim::controller::{ControllerError, ControllerOutput};
@@ -24,6 +30,9 @@ use aerolink_sim::sensors::SensorReadings;
 use aerolink_sim::simulation::{SimObserver, Simulation};
 use aerolink_sim::SimError;
 use nalgebra::UnitQuaternion;
+
+mod rvm;
+pub use self::rvm::{rvm_state_to_json, serve_rvm, RvmServeConfig, RvmServeReport};
 
 use crate::flight::{
     run_scenario_with_source, CoreFlightController, Scenario, ScenarioOptions, ScenarioSummary,
@@ -78,19 +87,8 @@ impl Bridge {
             let now = monotonic_ns();
             let result = self.gate.offer(&msg, now);
             if let Some(j) = self.journal.as_mut() {
-                let line = match &result {
-                    Ok(()) => format!(
-                        "{{\"sequence\":{},\"decision\":\"accepted\"}}",
-                        msg.header.sequence
-                    ),
-                    Err(r) => serde_json::json!({
-                        "sequence": msg.header.sequence,
-                        "decision": r.reason(),
-                        "why": r.to_string(),
-                    })
-                    .to_string(),
-                };
-                writeln!(j, "{line}").map_err(|e| ScenarioError::Journal { source: e })?;
+                writeln!(j, "{}", journal_line(msg.header.sequence, &result))
+                    .map_err(|e| ScenarioError::Journal { source: e })?;
             }
         }
         Ok(())
@@ -103,23 +101,14 @@ impl Bridge {
         }
     }
 
-    /// Receives until the wall clock reaches `deadline` (sleeping on the event in between).
+    /// Sleeps until the wall clock reaches `deadline` (no wake-up by the publishers: a stop
+    /// request is seen within 20 ms), then takes every setpoint that arrived meanwhile through
+    /// the gate, in order; the newest accepted one is what the next control update tracks.
     fn receive_until(&mut self, deadline: Option<Instant>) -> Result<(), ScenarioError> {
-        loop {
-            self.drain()?;
-            let Some(deadline) = deadline else {
-                return Ok(());
-            };
-            if self.stop_requested() {
-                return Ok(());
-            }
-            let now = Instant::now();
-            if now >= deadline {
-                return Ok(());
-            }
-            self.setpoints
-                .wait((deadline - now).min(Duration::from_millis(20)))?;
+        if let Some(deadline) = deadline {
+            sleep_until(deadline, self.stop.as_deref());
         }
+        self.drain()
     }
 
     fn stop_requested(&self) -> bool {
@@ -170,16 +159,9 @@ impl SetpointSource<4> for SharedBridge {
             }
             b.wall_start = Some(Instant::now());
         }
-        let deadline = match (b.config.pacing, b.wall_start) {
-            // A deadline beyond the clock's range (a tiny factor) waits until a stop request.
-            (Pacing::RealTimeFactor(f), Some(start)) if f > 0.0 => Some(
-                Duration::try_from_secs_f64(time / f)
-                    .ok()
-                    .and_then(|d| start.checked_add(d))
-                    .unwrap_or_else(|| Instant::now() + Duration::from_secs(86_400 * 365)),
-            ),
-            _ => None,
-        };
+        let deadline = b
+            .wall_start
+            .and_then(|start| pacing_deadline(b.config.pacing, start, time));
         b.receive_until(deadline)?;
         b.maybe_cleanup();
         let now = monotonic_ns();
@@ -285,7 +267,8 @@ pub fn serve(
     // One server per robot name: a second one is refused before it touches anything (its
     // journal, the services).
     let _claim = node.claim_robot(&config.robot)?;
-    let setpoints = SetpointSubscriber::new(&node, &config.robot)?;
+    // Polled once per control period (the flight stack's way: no wake-up per setpoint).
+    let setpoints = SetpointSubscriber::polling(&node, &config.robot)?;
     let state = StatePublisher::new(&node, &config.robot, Delivery::Latest)?;
     let journal = match &config.journal {
         Some(path) => Some(std::io::BufWriter::new(
@@ -331,6 +314,49 @@ pub fn serve(
         counters: *b.gate.counters(),
         status: b.status,
     })
+}
+
+/// One journal line (`serve --journal`): the sequence number and the gate's decision, with the
+/// reason of a refusal.
+pub(crate) fn journal_line(sequence: u64, result: &Result<(), Rejection>) -> String {
+    match result {
+        Ok(()) => format!("{{\"sequence\":{sequence},\"decision\":\"accepted\"}}"),
+        Err(r) => serde_json::json!({
+            "sequence": sequence,
+            "decision": r.reason(),
+            "why": r.to_string(),
+        })
+        .to_string(),
+    }
+}
+
+/// The wall-clock deadline of simulated time `time` under `pacing` from `wall_start` (`None`:
+/// unpaced). A deadline beyond the clock's range (a tiny factor) waits until a stop request.
+pub(crate) fn pacing_deadline(pacing: Pacing, wall_start: Instant, time: f64) -> Option<Instant> {
+    match pacing {
+        Pacing::RealTimeFactor(f) if f > 0.0 => Some(
+            Duration::try_from_secs_f64(time / f)
+                .ok()
+                .and_then(|d| wall_start.checked_add(d))
+                .unwrap_or_else(|| Instant::now() + Duration::from_secs(86_400 * 365)),
+        ),
+        _ => None,
+    }
+}
+
+/// Sleeps until the wall clock reaches `deadline`, in slices of at most 20 ms so that a raised
+/// `stop` flag ends the sleep early.
+pub(crate) fn sleep_until(deadline: Instant, stop: Option<&AtomicBool>) {
+    loop {
+        if stop.is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed)) {
+            return;
+        }
+        let now = Instant::now();
+        if now >= deadline {
+            return;
+        }
+        std::thread::sleep((deadline - now).min(Duration::from_millis(20)));
+    }
 }
 
 /// A [`StateSample`] as a JSON object (the `aerolink watch` line).
