@@ -2,7 +2,8 @@
 //! services, a setpoint publisher and a state monitor, each its own process.
 //!
 //! Services of robot `R`: `aerolink/R/setpoint` (setpoints in) and `aerolink/R/state` (state
-//! out, one sample per control period), see `aerolink_ipc`.
+//! out, one sample per control period), see `aerolink_ipc`; for `serve rvm-…` (module `rvm`)
+//! `aerolink/R/rvm-setpoint` and `aerolink/R/rvm-state`.
 
 use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
@@ -19,6 +20,8 @@ use serde::Serialize;
 
 use super::sim_args::ControllerArg;
 use super::{parse_list, CliError};
+
+mod rvm;
 
 /// Default robot name of the services.
 const DEFAULT_ROBOT: &str = "dragon";
@@ -54,18 +57,29 @@ fn seconds(arg: &str, v: f64, allow_zero: bool) -> Result<Duration, CliError> {
 /// `aerolink serve`.
 #[derive(Debug, Args)]
 #[command(
-    after_help = "Run a simulated robot (rapier3d) with the core's controller. Every control period \
-the setpoints that arrived on the iceoryx2 service aerolink/<name>/setpoint go through the gate \
+    after_help = "Run a simulated robot (rapier3d) with the core's controller. At the start of \
+every control period (no wake-up per setpoint: serve polls) the setpoints that arrived on the \
+iceoryx2 service aerolink/<name>/setpoint go through the gate \
 (rejected and counted if they fail validation, are older than --max-age or do not advance the \
 sequence number); the last accepted one is tracked. If no setpoint is accepted for --timeout \
 seconds, the robot holds the last valid pose (hover) and the state says `hover_timeout`. A \
 StateSample is published on aerolink/<name>/state after every control update. Before the first \
 setpoint the scenario's own hover pose is held. One server per robot name: a second `serve` \
-of a name in use exits 2. Ctrl-C / SIGTERM end the run (exit 130 / 143).\n\nExample:\n  aerolink serve hover --name r1 \
---realtime &\n  aerolink send --name r1 --position 0,0,1.2\n  aerolink watch --name r1 --count 5"
+of a name in use exits 2. Ctrl-C / SIGTERM end the run (exit 130 / 143).\n\n\
+RVM bar: `serve rvm-disturbance|rvm-arm-motion|rvm-sag` runs that RVM scenario (the flexible \
+bar with two modules at 1.15 and 1.95 m) behind aerolink/<name>/rvm-setpoint (RvmSetpoint: \
+thrust feed-forward per module [N], modal targets, gain scale in [0, 1]) and \
+aerolink/<name>/rvm-state (RvmState after every control update, `watch --rvm`). Setpoints \
+pass the same gate (plus: module count of the bar, at most its 2 modes, |feed-forward| at most \
+what a module produces, 24 N) and replace the scenario's feed-forward and scale its LQR; \
+after --timeout without one the last feed-forward is kept with the full LQR. --robot and \
+--controller do not apply; --control-rate defaults to 100 Hz.\n\nExample:\n  aerolink serve hover --name r1 \
+--realtime &\n  aerolink send --name r1 --position 0,0,1.2\n  aerolink watch --name r1 --count 5\n  \
+aerolink serve rvm-disturbance --name bar --realtime &\n  aerolink watch --name bar --rvm --count 5"
 )]
 pub struct ServeArgs {
-    /// Scenario: hover, transform, vertical-rhombus, disturbance.
+    /// Scenario: hover, transform, vertical-rhombus, disturbance (DRAGON), or rvm-disturbance,
+    /// rvm-arm-motion, rvm-sag (the RVM bar).
     pub scenario: String,
     /// Robot name of the services (letters, digits, '-', '_').
     #[arg(long, default_value = DEFAULT_ROBOT)]
@@ -96,13 +110,13 @@ pub struct ServeArgs {
     /// The robot, a 4-link TOML or URDF file (default the built-in quad).
     #[arg(long, value_name = "FILE")]
     pub robot: Option<std::path::PathBuf>,
-    /// Controller.
-    #[arg(long, value_enum, default_value = "proposed")]
-    pub controller: ControllerArg,
+    /// Controller (DRAGON scenarios; default proposed).
+    #[arg(long, value_enum)]
+    pub controller: Option<ControllerArg>,
     /// Seed of the sensor noise.
     #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
     pub seed: u64,
-    /// Control rate \[Hz\] (default 40).
+    /// Control rate \[Hz\] (default 40; RVM bar 100).
     #[arg(long, allow_hyphen_values = true)]
     pub control_rate: Option<f64>,
 }
@@ -111,12 +125,6 @@ pub struct ServeArgs {
 pub fn run_serve(args: ServeArgs) -> Result<(), CliError> {
     quiet_iceoryx();
     robot_name(&args.name)?;
-    let scenario = Scenario::from_name(&args.scenario).ok_or_else(|| {
-        CliError::input(format!(
-            "serve: unknown scenario {:?}; one of hover, transform, vertical-rhombus, disturbance",
-            args.scenario
-        ))
-    })?;
     let pacing = match (args.realtime, args.rate) {
         (true, _) => Pacing::RealTimeFactor(1.0),
         (false, Some(x)) => Pacing::RealTimeFactor(
@@ -125,9 +133,18 @@ pub fn run_serve(args: ServeArgs) -> Result<(), CliError> {
         ),
         (false, None) => Pacing::Unpaced,
     };
+    if let Some(rvm) = aerolink::scenarios::rvm::RvmScenario::from_name(&args.scenario) {
+        return rvm::run_serve_rvm(rvm, &args, pacing);
+    }
+    let scenario = Scenario::from_name(&args.scenario).ok_or_else(|| {
+        CliError::input(format!(
+            "serve: unknown scenario {:?}; one of hover, transform, vertical-rhombus, disturbance, rvm-disturbance, rvm-arm-motion, rvm-sag",
+            args.scenario
+        ))
+    })?;
     // The options of `aerolink sim` (singularity avoidance on), so both fly alike.
     let mut options = ScenarioOptions {
-        method: args.controller.into(),
+        method: args.controller.unwrap_or(ControllerArg::Proposed).into(),
         ..ScenarioOptions::default()
     };
     options.duration = super::sim_args::duration_arg(args.duration, options.config.physics_dt)?;
@@ -373,7 +390,9 @@ pub fn run_send(args: SendArgs) -> Result<(), CliError> {
 #[derive(Debug, Args)]
 #[command(
     after_help = "Subscribe to aerolink/<name>/state and print each StateSample as one JSON line \
-(time, status, root pose and twist, CoG, q, φ, θ, λ, setpoint in use, setpoint counters). Sleeps \
+(time, status, root pose and twist, CoG, q, φ, θ, λ, setpoint in use, setpoint counters); with \
+--rvm the RVM bar's RvmState from aerolink/<name>/rvm-state (time, status, estimated modal \
+coordinates and rates, module thrusts, tip deflection). Sleeps \
 on the iceoryx2 event between samples (no busy polling). Stops quietly (exit 141) when its \
 output pipe closes (`watch | head -n 1`), with 130 / 143 on Ctrl-C / SIGTERM.\n\nExample:\n  aerolink watch --name r1 \
 --count 10"
@@ -388,6 +407,9 @@ pub struct WatchArgs {
     /// Give up when no sample arrives for this long \[s\] (exit code 1).
     #[arg(long, default_value_t = 10.0, allow_hyphen_values = true)]
     pub timeout: f64,
+    /// Watch the RVM bar's state (aerolink/<name>/rvm-state of `serve rvm-…`) instead.
+    #[arg(long)]
+    pub rvm: bool,
 }
 
 /// Runs `aerolink watch`.
@@ -398,6 +420,31 @@ pub fn run_watch(args: WatchArgs) -> Result<(), CliError> {
     let fail = |e: ipc::IpcError| CliError::from_error("iceoryx2", e);
     let stop = super::stop_flag();
     let node = IpcNode::new("watch").map_err(fail)?;
+    if args.rvm {
+        let state = rvm::rvm_state_subscriber(&node, &args.name)?;
+        let mut printed = 0u64;
+        let mut last = Instant::now();
+        while !stop.load(Ordering::Relaxed)
+            && !super::output::output_failed()
+            && (args.count == 0 || printed < args.count)
+        {
+            match rvm::next_rvm_line(&state)? {
+                Some(line) => {
+                    outln!("{line}");
+                    printed += 1;
+                    last = Instant::now();
+                }
+                None if last.elapsed() > timeout => {
+                    return Err(CliError::failure(format!(
+                        "watch: no state on aerolink/{}/rvm-state for {} s",
+                        args.name, args.timeout
+                    )));
+                }
+                None => {}
+            }
+        }
+        return Ok(());
+    }
     let state = StateSubscriber::new(&node, &args.name).map_err(fail)?;
     let mut printed = 0u64;
     let mut last = Instant::now();

@@ -83,11 +83,12 @@ pub enum Command {
     Sim(sim_args::SimArgs),
     /// The main demonstration (see README).
     Demo(demo::DemoArgs),
-    /// Simulated robot + controller behind iceoryx2 setpoint/state services.
+    /// Simulated robot + controller (DRAGON, or the RVM bar: `serve rvm-…`) behind iceoryx2
+    /// setpoint/state services.
     Serve(ipc::ServeArgs),
     /// Publish a setpoint to a served robot (iceoryx2).
     Send(ipc::SendArgs),
-    /// Print a served robot's state as JSON lines (iceoryx2).
+    /// Print a served robot's state as JSON lines (iceoryx2; `--rvm` for the RVM bar).
     Watch(ipc::WatchArgs),
     /// A study (grid or Monte Carlo sample) of the built-in scenarios on a local process pool
     /// or on Ray, with resumable Parquet results (runs the Python package's aerolink.sweep).

@@ -13,6 +13,11 @@
 //! * A receiver that dies does not block a reliable publisher for good.
 //! * The closed loop with setpoints arriving over IPC flies the `hover` scenario like the
 //!   in-process run (CoG trajectories within 1 mm RMS).
+//! * `serve rvm-disturbance` applies accepted `RvmSetpoint`s (with the feedback gain scaled to
+//!   zero the module thrusts in the published `RvmState` converge to the sent feed-forward) and
+//!   never applies refused ones (wrong module count, gain scale, non-finite, stale, beyond the
+//!   modules' thrust): the thrusts stay between the two accepted feed-forwards, and the journal
+//!   and the counters name each refusal.
 //!
 //! A server stopped by SIGINT exits 130 (an interrupted run, issue 18 item 5).
 //!
@@ -25,9 +30,11 @@ use aerolink::analysis::model_file::dragon_quad;
 use aerolink::core::messages::{
     ControllerStatus, MessageHeader, MessageKind, PoseSetpointMsg, StateSample,
 };
+use aerolink::core::messages::{RvmSetpoint, RvmState};
 use aerolink::core::multilink::quad::NORMAL_FORM;
 use aerolink::core::multilink::JointAngles;
 use aerolink::ipc::{monotonic_ns, Delivery, IpcNode, SetpointPublisher, StateSubscriber};
+use aerolink::ipc::{RvmSetpointPublisher, RvmStateSubscriber};
 use aerolink::scenarios::flight::{run_scenario, Scenario, ScenarioOptions};
 use aerolink::sim::controller::ControllerOutput;
 use aerolink::sim::sensors::SensorReadings;
@@ -455,4 +462,149 @@ fn a_dying_receiver_does_not_take_a_reliable_publisher_down() {
     // Every publish returned (delivered, or reported as undeliverable: which one depends on
     // whether some node has already cleaned up the dead receiver's port).
     assert!(ok >= 1_000, "{ok} delivered, {failed} failed");
+}
+
+fn rvm_setpoint(seq: u64, feedforward: &[f64]) -> RvmSetpoint {
+    let mut m = RvmSetpoint {
+        header: MessageHeader::new(MessageKind::RvmSetpoint, seq, monotonic_ns()),
+        module_count: feedforward.len() as u32,
+        gain_scale: 0.0,
+        ..RvmSetpoint::default()
+    };
+    m.thrust_feedforward[..feedforward.len()].copy_from_slice(feedforward);
+    m
+}
+
+/// Reads RVM states until the two module thrusts are within 1e-6 N of `target`; returns every
+/// state read.
+fn rvm_states_until(states: &RvmStateSubscriber, target: [f64; 2]) -> Vec<RvmState> {
+    let start = Instant::now();
+    let mut seen = Vec::new();
+    loop {
+        assert!(
+            start.elapsed() < PATIENCE,
+            "thrusts never reached {target:?}: last {:?}",
+            seen.last().map(|s: &RvmState| s.thrust)
+        );
+        let Some(s) = states.receive_timeout(Duration::from_secs(1)).unwrap() else {
+            continue;
+        };
+        seen.push(s);
+        if (0..2).all(|k| (s.thrust[k] - target[k]).abs() < 1e-6) {
+            return seen;
+        }
+    }
+}
+
+#[test]
+fn serve_rvm_applies_accepted_setpoints_and_never_refused_ones() {
+    let name = robot("rvm");
+    let journal = std::env::temp_dir().join(format!("{name}.journal"));
+    let serve = ChildGuard::spawn(&[
+        "serve",
+        "rvm-disturbance",
+        "--name",
+        &name,
+        "--realtime",
+        "--duration",
+        "600",
+        "--timeout",
+        "1000",
+        "--journal",
+        journal.to_str().unwrap(),
+    ]);
+    let node = IpcNode::new("test-rvm").unwrap();
+    let states = RvmStateSubscriber::new(&node, &name).unwrap();
+    let first = states
+        .receive_timeout(PATIENCE)
+        .unwrap()
+        .expect("serve rvm published no state");
+    assert_eq!(first.module_count, 2);
+    assert_eq!(
+        ControllerStatus::from_u32(first.status),
+        Some(ControllerStatus::Waiting)
+    );
+    let publisher = RvmSetpointPublisher::new(&node, &name, Delivery::Reliable).unwrap();
+    let start = Instant::now();
+    while publisher.subscribers() == 0 {
+        assert!(start.elapsed() < PATIENCE, "serve never subscribed");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    // Feed-forward only (gain scale 0): the commanded thrust is the feed-forward itself.
+    let a = [3.0, 2.0];
+    publisher.publish(&rvm_setpoint(1, &a)).unwrap();
+    let applied = rvm_states_until(&states, a);
+    assert_eq!(
+        ControllerStatus::from_u32(applied.last().unwrap().status),
+        Some(ControllerStatus::Tracking)
+    );
+    // Refused, each for its own reason; all would pull the thrusts towards 5 N.
+    let wrong_count = rvm_setpoint(2, &[5.0, 5.0, 5.0]);
+    let mut gain = rvm_setpoint(3, &[5.0, 5.0]);
+    gain.gain_scale = 1.5;
+    let mut nan = rvm_setpoint(4, &[5.0, 5.0]);
+    nan.mode_count = 1;
+    nan.modal_target[0] = f64::NAN;
+    let mut stale = rvm_setpoint(5, &[5.0, 5.0]);
+    stale.header.timestamp_ns = monotonic_ns().saturating_sub(5_000_000_000);
+    // Within the sender's own max_thrust (50 N), beyond what a module produces (24 N).
+    let strong = rvm_setpoint(6, &[30.0, 5.0]);
+    let repeated = rvm_setpoint(1, &[5.0, 5.0]);
+    for m in [wrong_count, gain, nan, stale, strong, repeated] {
+        publisher.publish(&m).unwrap();
+    }
+    let c = [1.0, 4.0];
+    publisher.publish(&rvm_setpoint(7, &c)).unwrap();
+    let between = rvm_states_until(&states, c);
+    for s in &between {
+        for k in 0..2 {
+            // The lag converges to `a` from where the scenario's control left the rotors: the
+            // first states are within 1e-6 N of it, not at it.
+            let (lo, hi) = (a[k].min(c[k]) - 1e-5, a[k].max(c[k]) + 1e-5);
+            assert!(
+                (lo..=hi).contains(&s.thrust[k]),
+                "module {k} thrust {} at t = {} left [{lo}, {hi}]: a refused setpoint was applied",
+                s.thrust[k],
+                s.time
+            );
+        }
+    }
+    serve.signal("-INT");
+    let (code, stdout, stderr) = serve.finish();
+    assert_eq!(code, Some(130), "serve rvm failed: {stderr}");
+    let summary: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    assert_eq!(summary["scenario"], "rvm-disturbance");
+    let counters = &summary["setpoints"];
+    assert_eq!(counters["received"], 8);
+    assert_eq!(counters["accepted"], 2);
+    assert_eq!(counters["rejected_invalid"], 4);
+    assert_eq!(counters["rejected_stale"], 1);
+    assert_eq!(counters["rejected_sequence"], 1);
+    assert_eq!(counters["last_accepted_sequence"], 7);
+    let text = std::fs::read_to_string(&journal).unwrap();
+    let _ = std::fs::remove_file(&journal);
+    let decisions: Vec<(u64, String)> = text
+        .lines()
+        .map(|l| {
+            let v: serde_json::Value = serde_json::from_str(l).unwrap();
+            (
+                v["sequence"].as_u64().unwrap(),
+                v["decision"].as_str().unwrap().to_string(),
+            )
+        })
+        .collect();
+    let expected = [
+        (1, "accepted"),
+        (2, "invalid"),
+        (3, "invalid"),
+        (4, "invalid"),
+        (5, "stale"),
+        (6, "invalid"),
+        (1, "sequence"),
+        (7, "accepted"),
+    ];
+    assert_eq!(decisions.len(), expected.len(), "{text}");
+    for ((seq, decision), (e_seq, e_decision)) in decisions.iter().zip(expected.iter()) {
+        assert_eq!((*seq, decision.as_str()), (*e_seq, *e_decision), "{text}");
+    }
 }
