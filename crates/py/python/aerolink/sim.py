@@ -17,12 +17,17 @@ allocation open loop in rapier.
 
 Over iceoryx2 (service ``aerolink/<robot>/setpoint``, the one ``aerolink serve`` listens on):
 :func:`publish_setpoint` sends one pose setpoint, :class:`SetpointSender` a stream (sequence
-numbers and monotonic timestamps filled in), :class:`SetpointReceiver` receives them.
+numbers and monotonic timestamps filled in), :class:`SetpointReceiver` receives them. For the
+RVM bar (``aerolink serve rvm-…``, service ``aerolink/<robot>/rvm-setpoint``):
+:class:`RvmSetpointSender` (thrust feed-forward per module, modal targets, LQR gain scale) and
+:class:`RvmSetpointReceiver`.
 """
 
 import time as _time
 
 from ._aerolink import (
+    RvmSetpointReceiver,
+    RvmSetpointSender,
     SetpointReceiver,
     SetpointSender,
     ScenarioRig,
@@ -58,6 +63,8 @@ def publish_setpoint(position, attitude=None, *, robot="quad", velocity=None, an
 
 
 __all__ = [
+    "RvmSetpointReceiver",
+    "RvmSetpointSender",
     "SetpointReceiver",
     "SetpointSender",
     "ScenarioRig",
