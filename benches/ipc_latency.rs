@@ -88,6 +88,7 @@ fn report(mut lat: Vec<u64>) -> String {
 }
 
 /// The receiving side of a transport: announces itself, then yields send timestamps.
+#[allow(clippy::large_enum_variant)] // reason: one per process, built once, never moved in the loop
 enum Reader {
     Udp {
         socket: UdpSocket,
@@ -131,7 +132,7 @@ impl Reader {
     /// The send timestamp of the next queued message, without waiting.
     fn poll(&mut self) -> Option<u64> {
         match self {
-            Reader::Udp { socket, buf } => match socket.recv(buf) {
+            Reader::Udp { socket, buf } => match socket.recv(&mut buf[..]) {
                 Ok(n) => udp_timestamp(buf.get(..n)?),
                 Err(_) => None,
             },
