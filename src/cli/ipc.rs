@@ -78,7 +78,8 @@ after --timeout without one the last feed-forward is kept with the full LQR. --r
 aerolink serve rvm-disturbance --name bar --realtime &\n  aerolink watch --name bar --rvm --count 5"
 )]
 pub struct ServeArgs {
-    /// Scenario: hover, transform, vertical-rhombus, disturbance (DRAGON), or rvm-disturbance,
+    /// Scenario: hover, transform, vertical-rhombus, disturbance, rotor-failure,
+    /// rotor-failure-transform, rotor-failure-rhombus (DRAGON), or rvm-disturbance,
     /// rvm-arm-motion, rvm-sag (the RVM bar).
     pub scenario: String,
     /// Robot name of the services (letters, digits, '-', '_').

@@ -608,3 +608,52 @@ fn serve_rvm_applies_accepted_setpoints_and_never_refused_ones() {
         assert_eq!((*seq, decision.as_str()), (*e_seq, *e_decision), "{text}");
     }
 }
+
+/// The rotors the controller marks out reach other processes in the state (issue 18 item 3):
+/// `serve rotor-failure` with the 36 N rotors publishes no rotor out before t = 5 s and rotor 2
+/// out from its detection on (within 0.3 s).
+#[test]
+fn a_rotor_failure_is_reported_in_the_published_state() {
+    let name = robot("rotorout");
+    let robot_file = concat!(env!("CARGO_MANIFEST_DIR"), "/models/dragon_quad_36n.toml");
+    let _serve = ChildGuard::spawn(&[
+        "serve",
+        "rotor-failure",
+        "--name",
+        &name,
+        "--robot",
+        robot_file,
+        "--duration",
+        "6",
+        "--rate",
+        "3",
+    ]);
+    let node = IpcNode::new("test-rotorout").unwrap();
+    let states = StateSubscriber::new(&node, &name).unwrap();
+    let mut first_out = None;
+    let mut last_time = 0.0;
+    let deadline = Instant::now() + PATIENCE + Duration::from_secs(10);
+    while Instant::now() < deadline && last_time < 5.9 {
+        let Some(s) = states
+            .receive_timeout(Duration::from_secs(2))
+            .expect("receive")
+        else {
+            break;
+        };
+        s.validate().expect("valid state");
+        last_time = s.time;
+        let out: Vec<usize> = s.rotors_out_list().collect();
+        if s.time < 5.0 {
+            assert!(
+                out.is_empty(),
+                "t = {}: {out:?} out before the failure",
+                s.time
+            );
+        } else if !out.is_empty() && first_out.is_none() {
+            assert_eq!(out, vec![2], "t = {}", s.time);
+            first_out = Some(s.time);
+        }
+    }
+    let at = first_out.expect("rotor 2 never reported out");
+    assert!(at - 5.0 <= 0.3, "reported at t = {at}");
+}

@@ -525,6 +525,11 @@ pub struct StateSample {
     pub since_last_setpoint: f64,
     /// Setpoint counters.
     pub counters: SetpointCounters,
+    /// Rotors the controller allocates no thrust (marked out by its rotor monitor): bit i set
+    /// for rotor i + 1; only the bits of the first `link_count` rotors may be set.
+    pub rotors_out: u32,
+    /// Zero (keeps the message a multiple of 8 bytes).
+    pub reserved: u32,
 }
 
 impl Default for StateSample {
@@ -550,6 +555,8 @@ impl Default for StateSample {
             setpoint_attitude: [1.0, 0.0, 0.0, 0.0],
             since_last_setpoint: -1.0,
             counters: SetpointCounters::default(),
+            rotors_out: 0,
+            reserved: 0,
         }
     }
 }
@@ -591,7 +598,22 @@ impl StateSample {
             "state setpoint attitude quaternion norm",
             &self.setpoint_attitude,
         )?;
+        let rotors = 1u64 << self.link_count.min(32);
+        if u64::from(self.rotors_out) >= rotors || self.reserved != 0 {
+            return Err(Error::InvalidParameter {
+                what: "state rotors_out (a bit beyond link_count) or reserved (not zero)",
+                index: 0,
+                value: f64::from(self.rotors_out),
+            });
+        }
         Ok(())
+    }
+
+    /// The rotors out (1-based numbers) of [`Self::rotors_out`].
+    pub fn rotors_out_list(&self) -> impl Iterator<Item = usize> + '_ {
+        (0..self.link_count.min(32) as usize)
+            .filter(|i| self.rotors_out & (1 << i) != 0)
+            .map(|i| i + 1)
     }
 
     /// The controller status (`None` for an unknown tag).

@@ -57,7 +57,7 @@ wire_message!(
     false,
     0
 );
-wire_message!(StateSample, "aerolink.StateSample.v1", "state", true, 1);
+wire_message!(StateSample, "aerolink.StateSample.v2", "state", true, 1);
 wire_message!(
     RvmSetpoint,
     "aerolink.RvmSetpoint.v1",

@@ -203,6 +203,27 @@ fn rvm_messages_are_checked() {
         ..StateSample::default()
     };
     assert!(st.validate().is_err());
+    // Rotor bits only within link_count, the padding zero.
+    let st = StateSample {
+        link_count: 4,
+        rotors_out: 0b0010,
+        ..StateSample::default()
+    };
+    assert!(st.validate().is_ok());
+    assert_eq!(st.rotors_out_list().collect::<Vec<_>>(), vec![2]);
+    for bad in [
+        StateSample {
+            link_count: 4,
+            rotors_out: 0b1_0000,
+            ..StateSample::default()
+        },
+        StateSample {
+            reserved: 1,
+            ..StateSample::default()
+        },
+    ] {
+        assert!(bad.validate().is_err());
+    }
 }
 
 #[test]

@@ -189,13 +189,25 @@ impl SimObserver<4> for SharedBridge {
         &mut self,
         sim: &Simulation<4>,
         _sensors: &SensorReadings<4>,
-        _output: &ControllerOutput<4>,
+        output: &ControllerOutput<4>,
     ) -> Result<(), SimError> {
         let mut b = self.0.borrow_mut();
         let mut s = StateSample {
             time: sim.time(),
             ..StateSample::default()
         };
+        // The rotors the controller marked out (its allocation diagnostics).
+        let out = output
+            .diagnostics
+            .allocation
+            .as_ref()
+            .and_then(|a| a.get("rotors_out"))
+            .and_then(|v| v.as_array());
+        for (i, v) in out.into_iter().flatten().enumerate().take(4) {
+            if v.as_bool() == Some(true) {
+                s.rotors_out |= 1 << i;
+            }
+        }
         let pose = sim.root_pose();
         let v3 = |v: &nalgebra::Vector3<f64>| [v.x, v.y, v.z];
         s.root_position = v3(&pose.translation.vector);
@@ -384,6 +396,7 @@ pub fn state_to_json(s: &StateSample) -> serde_json::Value {
         "setpoint_position": s.setpoint_position,
         "setpoint_attitude_wxyz": s.setpoint_attitude,
         "since_last_setpoint": s.since_last_setpoint,
+        "rotors_out": s.rotors_out_list().collect::<Vec<_>>(),
         "setpoints": {
             "received": c.received,
             "accepted": c.accepted,
