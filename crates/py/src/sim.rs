@@ -159,8 +159,13 @@ pub(crate) fn scenario_options(
     large_thrust_avoidance: bool,
 ) -> PyResult<(Scenario, ScenarioOptions)> {
     let scenario_value = Scenario::from_name(scenario).ok_or_else(|| {
+        let names: Vec<String> = Scenario::ALL
+            .iter()
+            .map(|s| format!("{:?}", s.name()))
+            .collect();
         PyValueError::new_err(format!(
-            "scenario: expected one of \"hover\", \"transform\", \"vertical-rhombus\", \"disturbance\", got {scenario:?}"
+            "scenario: expected one of {}, got {scenario:?}",
+            names.join(", ")
         ))
     })?;
     let method = match choice(
@@ -208,9 +213,12 @@ pub(crate) fn scenario_options(
 /// or `"disturbance"`) with `controller` (`"proposed"`, `"conventional"`, `"paper"`) for
 /// `duration` \[s\] (default the scenario's) with noise `seed`; optional MCAP log `mcap`
 /// (Foxglove), gimbal roll servo gains `servo_kp` [1/s²], `servo_kd` [1/s] (eq. 13), control
-/// `rate` \[Hz\]. The GIL is released during the run.
+/// `rate` \[Hz\]. `faults`: faults to inject, as on the command line (`"rotor-out@5:2"`,
+/// `"mocap-loss@5:0.5"`, …; see `aerolink sim --help`); `rotor_monitor`: rotor-failure detection
+/// on or off (default: on for the `rotor-failure` scenarios); the summary's `faults`,
+/// `rotors_out` and `rotor_failure` are in `metrics`. The GIL is released during the run.
 #[pyfunction]
-#[pyo3(signature = (scenario, controller="proposed", duration=None, seed=0, *, mcap=None, servo_kp=None, servo_kd=None, rate=None, large_thrust_avoidance=false))]
+#[pyo3(signature = (scenario, controller="proposed", duration=None, seed=0, *, mcap=None, servo_kp=None, servo_kd=None, rate=None, large_thrust_avoidance=false, faults=Vec::new(), rotor_monitor=None))]
 #[allow(clippy::too_many_arguments)] // reason: Python keyword arguments
 fn run(
     py: Python<'_>,
@@ -223,8 +231,10 @@ fn run(
     servo_kd: Option<f64>,
     rate: Option<f64>,
     large_thrust_avoidance: bool,
+    faults: Vec<String>,
+    rotor_monitor: Option<bool>,
 ) -> PyResult<SimResult> {
-    let (scenario_value, options) = scenario_options(
+    let (scenario_value, mut options) = scenario_options(
         scenario,
         controller,
         duration,
@@ -234,6 +244,15 @@ fn run(
         rate,
         large_thrust_avoidance,
     )?;
+    for text in &faults {
+        let fault: aerolink_sim::faults::Fault = text
+            .parse()
+            .map_err(|e| PyValueError::new_err(format!("faults: {e}")))?;
+        options.faults.push(fault);
+    }
+    aerolink_sim::faults::FaultSchedule::new(options.faults.clone(), 4)
+        .map_err(|e| PyValueError::new_err(format!("faults: {e}")))?;
+    options.rotor_monitor = rotor_monitor;
     let model = dragon_quad().map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     let mut logger = mcap_logger(mcap.as_deref())?;
     let mut recorder = Recorder::default();

@@ -68,8 +68,32 @@ def test_bad_arguments_raise():
         sim.run("hover", duration=-1.0)
     with pytest.raises(ValueError, match="duration"):
         sim.run("hover", duration=float("nan"))
+    with pytest.raises(ValueError, match="faults"):
+        sim.run("hover", faults=["rotor-out@1:9"])
+    with pytest.raises(ValueError, match="faults"):
+        sim.run("hover", faults=["spin@1:1"])
     names = [n for n, _ in sim.scenarios()]
-    assert names == ["hover", "transform", "vertical-rhombus", "disturbance"]
+    assert names == [
+        "hover",
+        "transform",
+        "vertical-rhombus",
+        "disturbance",
+        "rotor-failure",
+        "rotor-failure-transform",
+        "rotor-failure-rhombus",
+    ]
+
+
+def test_a_rotor_out_from_python_is_detected_and_in_the_summary():
+    # Rotor 2 stops at 1 s; the monitor marks it out within 0.3 s (the 30 N quad then falls
+    # during the reconfiguration: docs/src/results/scenarios.md, "Flying through faults").
+    r = sim.run("hover", duration=1.6, faults=["rotor-out@1:2"], rotor_monitor=True)
+    m = r.metrics
+    assert m["faults"] == [{"time": 1.0, "kind": "rotor-out", "rotor": 2}]
+    assert m["rotors_out"] == [2]
+    failure = m["rotor_failure"]
+    assert failure["rotor"] == 2 and failure["failed_at"] == 1.0
+    assert 0.0 <= failure["detection_delay"] <= 0.3
 
 
 def test_plate_push_from_python_reaches_the_papers_goal():

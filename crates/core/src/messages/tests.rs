@@ -210,7 +210,8 @@ fn rvm_messages_are_checked() {
         ..StateSample::default()
     };
     assert!(st.validate().is_ok());
-    assert_eq!(st.rotors_out_list().collect::<Vec<_>>(), vec![2]);
+    let mut listed = st.rotors_out_list();
+    assert_eq!((listed.next(), listed.next()), (Some(2), None));
     for bad in [
         StateSample {
             link_count: 4,

@@ -409,6 +409,8 @@ def run(
     servo_kd: Optional[float] = None,
     rate: Optional[float] = None,
     large_thrust_avoidance: bool = False,
+    faults: List[str] = ...,
+    rotor_monitor: Optional[bool] = None,
 ) -> SimResult: ...
 def scenarios() -> List[Tuple[str, str]]: ...
 def run_manipulation(

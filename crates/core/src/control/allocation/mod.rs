@@ -477,7 +477,8 @@ impl<const N: usize> Allocator<N> {
         let stage1_forces = forces;
         // Only Alg. 1 goes back to the stage-1 pose: copy it only when Alg. 1 can run.
         let large_thrust = self.config.large_thrust_avoidance && !any_out;
-        let stage1_kin = large_thrust.then(|| *work);
+        // (Not `then_some(*work)`: that copies the 2.6 KB kinematics every step, Alg. 1 or not.)
+        let stage1_kin = if large_thrust { Some(*work) } else { None };
         let truncated_residual = stage1.residual;
         let mut stage2 = stage1;
         let mut stage2_forces = forces;
