@@ -4,7 +4,8 @@
 //! (any bit pattern in any field) against an oracle written from its documentation. Each
 //! property: no panic (proptest reports one as a failure), and either a result that is finite
 //! and within its limits, or an `Err` whose message names something; a non-finite input is
-//! never accepted, a valid one never refused.
+//! never accepted, a valid one never refused. The control step runs with and without the rotor
+//! monitor, the allocator with and without a rotor out (which must then get λ = 0).
 //!
 //! The case count is proptest's `PROPTEST_CASES` (default here 256 per property, a few seconds
 //! in the test profile); `scripts/fuzz` runs the same properties with 10⁶ cases each.
@@ -153,8 +154,9 @@ fn matrix_finite(m: &Matrix3<f64>) -> bool {
     m.iter().all(|v| v.is_finite())
 }
 
-/// The command is finite and inside every thrust and gimbal limit of the quad.
-fn check_command(command: &Command<N>) -> Result<(), TestCaseError> {
+/// The command is finite and inside every thrust and gimbal limit of the quad, except that
+/// the rotors `out` are allocated no thrust (λ = 0, below λ_min).
+fn check_command_without(command: &Command<N>, out: &[bool; N]) -> Result<(), TestCaseError> {
     let model = RobotModel::new(DRAGON_QUAD).map_err(|e| TestCaseError::fail(e.to_string()))?;
     for (i, link) in model.params().links.iter().enumerate() {
         let g = &link.gimbal;
@@ -163,7 +165,11 @@ fn check_command(command: &Command<N>) -> Result<(), TestCaseError> {
             l.is_finite() && p.is_finite() && t.is_finite(),
             "{command:?}"
         );
-        prop_assert!((g.thrust_min..=g.thrust_max).contains(&l), "λ{i} = {l}");
+        if out[i] {
+            prop_assert!(l == 0.0, "rotor {i} is out but λ = {l}");
+        } else {
+            prop_assert!((g.thrust_min..=g.thrust_max).contains(&l), "λ{i} = {l}");
+        }
         prop_assert!(
             (g.roll_limits[0]..=g.roll_limits[1]).contains(&p),
             "φ{i} = {p}"
@@ -252,6 +258,7 @@ proptest! {
     #[test]
     fn the_control_step_returns_a_command_within_the_limits_or_an_error(
         method in method(),
+        monitor in any::<bool>(),
         steps in prop::collection::vec(
             (estimate(), setpoint(), [vector3(3.0), vector3(3.0), vector3(3.0), vector3(3.0)], dt()),
             1..4,
@@ -259,6 +266,11 @@ proptest! {
     ) {
         let model = RobotModel::new(DRAGON_QUAD).unwrap();
         let mut controller = FlightController::with_defaults(model, method).unwrap();
+        if monitor {
+            controller
+                .enable_rotor_monitor(Some(aerolink_core::control::RotorMonitorConfig::default()))
+                .unwrap();
+        }
         for (estimate, setpoint, internal, dt) in &steps {
             match controller.step(estimate, setpoint, internal, *dt) {
                 Ok(out) => {
@@ -267,7 +279,7 @@ proptest! {
                         "a non-finite input was accepted: {estimate:?} {setpoint:?} {internal:?} dt {dt}"
                     );
                     prop_assert!(*dt > 0.0, "dt {dt} accepted");
-                    check_command(&out.command)?;
+                    check_command_without(&out.command, &out.rotors_out)?;
                     prop_assert!(out.report.residual.is_finite());
                 }
                 Err(e) => {
@@ -295,6 +307,7 @@ proptest! {
         internal in [vector3(3.0), vector3(3.0), vector3(3.0), vector3(3.0)],
         method_index in 0..3usize,
         warm in any::<bool>(),
+        rotor_out in prop::option::of(0..N),
     ) {
         let model = RobotModel::new(DRAGON_QUAD).unwrap();
         let mut q = JointAngles { pitch, yaw };
@@ -316,6 +329,11 @@ proptest! {
             report_fixed_phi_feasibility: true,
             ..AllocatorConfig::default()
         });
+        let mut out = [false; N];
+        if let Some(i) = rotor_out {
+            out[i] = true;
+            allocator.set_rotors_out(out);
+        }
         let request = AllocationRequest {
             full: Vector6::from_row_slice(&full),
             truncated: Vector6::from_row_slice(&truncated),
@@ -330,7 +348,7 @@ proptest! {
         match allocator.allocate(&model, &kin, &request, &mut command) {
             Ok(report) => {
                 prop_assert!(request_finite, "a non-finite request was accepted: {request:?}");
-                check_command(&command)?;
+                check_command_without(&command, &out)?;
                 prop_assert!(report.residual.is_finite());
                 prop_assert!(report.tau_min_fixed_phi.is_some_and(f64::is_finite));
             }
