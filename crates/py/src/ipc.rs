@@ -28,6 +28,17 @@ fn ipc_error(e: aerolink_ipc::IpcError) -> PyErr {
     PyRuntimeError::new_err(format!("iceoryx2: {e}"))
 }
 
+/// `timeout` \[s\] as a duration: finite and ≥ 0.
+fn timeout_arg(timeout: f64) -> PyResult<Duration> {
+    if timeout.is_finite() && timeout >= 0.0 {
+        Ok(Duration::from_secs_f64(timeout))
+    } else {
+        Err(PyValueError::new_err(format!(
+            "timeout: must be a number >= 0 [s], got {timeout}"
+        )))
+    }
+}
+
 fn robot_name(robot: &str) -> PyResult<()> {
     aerolink_ipc::check_robot_name(robot).map_err(|e| PyValueError::new_err(format!("robot: {e}")))
 }
@@ -180,14 +191,9 @@ impl SetpointReceiver {
     /// None when nothing arrived.
     #[pyo3(signature = (timeout=1.0))]
     fn receive(&self, py: Python<'_>, timeout: f64) -> PyResult<Option<Py<PyDict>>> {
-        if !(timeout.is_finite() && timeout >= 0.0) {
-            return Err(PyValueError::new_err(format!(
-                "timeout: must be a number >= 0 [s], got {timeout}"
-            )));
-        }
         let Some(m) = self
             .subscriber
-            .receive_timeout(Duration::from_secs_f64(timeout))
+            .receive_timeout(timeout_arg(timeout)?)
             .map_err(ipc_error)?
         else {
             return Ok(None);
@@ -332,14 +338,9 @@ impl RvmSetpointReceiver {
     /// `thrust_feedforward`, `modal_target`, `gain_scale`), or None.
     #[pyo3(signature = (timeout=1.0))]
     fn receive(&self, py: Python<'_>, timeout: f64) -> PyResult<Option<Py<PyDict>>> {
-        if !(timeout.is_finite() && timeout >= 0.0) {
-            return Err(PyValueError::new_err(format!(
-                "timeout: must be a number >= 0 [s], got {timeout}"
-            )));
-        }
         let Some(m) = self
             .subscriber
-            .receive_timeout(Duration::from_secs_f64(timeout))
+            .receive_timeout(timeout_arg(timeout)?)
             .map_err(ipc_error)?
         else {
             return Ok(None);
