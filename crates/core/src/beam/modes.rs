@@ -20,7 +20,9 @@ use super::params::{BarParams, RvmModule};
 use crate::math::libm_sincos;
 use crate::Error;
 
+mod continuation;
 mod segment;
+pub use self::continuation::RootSearch;
 use self::segment::*;
 
 /// Positions closer than this fraction of l_f are merged into one node (their masses add).
@@ -96,6 +98,8 @@ pub struct ModalBeam<const M: usize, const K: usize> {
     last_segment: [Vector4<f64>; M],
     /// ρA ∫ φ_i dx + Σ m_k φ_i(l_k): the modal force of a unit transverse acceleration.
     load: [f64; M],
+    /// How the frequencies were found.
+    search: RootSearch,
 }
 
 /// Storage for the block LDLᵀ factors of K(β): the inverse Schur pivots and coupling blocks of
@@ -123,6 +127,13 @@ impl<const M: usize, const K: usize> ModalBeam<M, K> {
     /// frequencies (Wittrick–Williams bracketing, cannot skip a root) and the mass-normalised mode
     /// shapes (eq. 5), signed so that φ_i(l_f) > 0.
     pub fn new(bar: BarParams, modules: [RvmModule; K]) -> Result<Self, Error> {
+        let mut beam = Self::unsolved(bar, modules)?;
+        beam.solve_exact(RootSearch::Exact)?;
+        Ok(beam)
+    }
+
+    /// Validates the input and sorts the modules into nodes; no frequency is known yet.
+    fn unsolved(bar: BarParams, modules: [RvmModule; K]) -> Result<Self, Error> {
         const { assert!(M > 0, "at least one mode") };
         bar.validate()?;
         for (j, module) in modules.iter().enumerate() {
@@ -143,18 +154,31 @@ impl<const M: usize, const K: usize> ModalBeam<M, K> {
             segments: [[Vector4::zeros(); K]; M],
             last_segment: [Vector4::zeros(); M],
             load: [0.0; M],
+            search: RootSearch::Exact,
         };
         beam.build_nodes();
-        beam.find_wavenumbers()?;
-        let speed = ComplexField::sqrt(bar.flexural_rigidity() / bar.mass_per_length());
+        Ok(beam)
+    }
+
+    /// The exact path: Wittrick–Williams bisection from zero, regula falsi, shapes by inverse
+    /// iteration and Gauss–Legendre mass normalisation (eq. 5).
+    fn solve_exact(&mut self, search: RootSearch) -> Result<(), Error> {
+        self.search = search;
+        self.find_wavenumbers()?;
+        let speed = self.speed();
         for i in 0..M {
-            let beta = beam.wavenumber.get(i).copied().unwrap_or(0.0);
-            if let Some(w) = beam.omega.get_mut(i) {
+            let beta = self.wavenumber.get(i).copied().unwrap_or(0.0);
+            if let Some(w) = self.omega.get_mut(i) {
                 *w = beta * beta * speed;
             }
-            beam.build_shape(i)?;
+            self.build_shape(i)?;
         }
-        Ok(beam)
+        Ok(())
+    }
+
+    /// √(EI/ρA): ω = β² times this.
+    fn speed(&self) -> f64 {
+        ComplexField::sqrt(self.bar.flexural_rigidity() / self.bar.mass_per_length())
     }
 
     /// Sorts the module positions into nodes, merging coincident ones and those at l_f.
@@ -441,65 +465,8 @@ impl<const M: usize, const K: usize> ModalBeam<M, K> {
             Some((&mut inverses, &mut couplings, &mut last_inverse)),
         )?;
         let nodes = self.node_count();
-        let inverse_at = |n: usize| {
-            if n + 1 < nodes {
-                inverses.get(n).copied().unwrap_or(last_inverse)
-            } else {
-                last_inverse
-            }
-        };
-        let coupling_at = |n: usize| couplings.get(n).copied().unwrap_or_else(Matrix2::zeros);
-        // Inverse iteration: x ← K⁻¹ x, twice, starting from ones.
-        let mut inner_values = [Vector2::new(1.0, 1.0); K];
-        let mut tip_value = Vector2::new(1.0, 1.0);
-        for _ in 0..3 {
-            // Forward: y_{n} = r_n − B_{n−1}ᵀ D_{n−1}⁻¹ y_{n−1}; stored in place.
-            let mut y_prev = Vector2::zeros();
-            for n in 0..nodes {
-                let r = if n + 1 < nodes {
-                    inner_values.get(n).copied().unwrap_or_else(Vector2::zeros)
-                } else {
-                    tip_value
-                };
-                let y = if n == 0 {
-                    r
-                } else {
-                    r - coupling_at(n - 1).transpose() * (inverse_at(n - 1) * y_prev)
-                };
-                if n + 1 < nodes {
-                    if let Some(slot) = inner_values.get_mut(n) {
-                        *slot = y;
-                    }
-                } else {
-                    tip_value = y;
-                }
-                y_prev = y;
-            }
-            // Backward: x_last = D⁻¹ y_last; x_n = D_n⁻¹ (y_n − B_n x_{n+1}).
-            tip_value = last_inverse * tip_value;
-            let mut x_next = tip_value;
-            for n in (0..nodes.saturating_sub(1)).rev() {
-                if let Some(slot) = inner_values.get_mut(n) {
-                    let x = inverse_at(n) * (*slot - coupling_at(n) * x_next);
-                    *slot = x;
-                    x_next = x;
-                }
-            }
-            let scale = inner_values
-                .iter()
-                .take(nodes - 1)
-                .chain(core::iter::once(&tip_value))
-                .fold(0.0_f64, |m, v| m.max(v.amax()));
-            if !(scale.is_finite() && scale > 0.0) {
-                return Err(Error::NumericalFailure {
-                    what: "mode shape inverse iteration",
-                });
-            }
-            for v in inner_values.iter_mut() {
-                *v /= scale;
-            }
-            tip_value /= scale;
-        }
+        let (inner_values, tip_value) =
+            inverse_iteration(nodes, &inverses, &couplings, last_inverse)?;
         let nodal = |n: usize| -> Vector2<f64> {
             if n + 1 < nodes {
                 inner_values.get(n).copied().unwrap_or_else(Vector2::zeros)
@@ -701,6 +668,77 @@ impl<const M: usize, const K: usize> ModalBeam<M, K> {
         }
         Ok(out)
     }
+}
+
+/// Nodal shape of the mode at a natural frequency: three inverse iterations x ← K⁻¹ x from ones,
+/// with K(β) given by its block LDLᵀ factors (inverse Schur pivots, couplings, last pivot).
+/// Returns the inner nodes' (w, w') and the free end's, scaled to unit max-norm.
+fn inverse_iteration<const K: usize>(
+    nodes: usize,
+    inverses: &[Matrix2<f64>; K],
+    couplings: &[Matrix2<f64>; K],
+    last_inverse: Matrix2<f64>,
+) -> Result<([Vector2<f64>; K], Vector2<f64>), Error> {
+    let inverse_at = |n: usize| {
+        if n + 1 < nodes {
+            inverses.get(n).copied().unwrap_or(last_inverse)
+        } else {
+            last_inverse
+        }
+    };
+    let coupling_at = |n: usize| couplings.get(n).copied().unwrap_or_else(Matrix2::zeros);
+    // Inverse iteration: x ← K⁻¹ x, twice, starting from ones.
+    let mut inner_values = [Vector2::new(1.0, 1.0); K];
+    let mut tip_value = Vector2::new(1.0, 1.0);
+    for _ in 0..3 {
+        // Forward: y_{n} = r_n − B_{n−1}ᵀ D_{n−1}⁻¹ y_{n−1}; stored in place.
+        let mut y_prev = Vector2::zeros();
+        for n in 0..nodes {
+            let r = if n + 1 < nodes {
+                inner_values.get(n).copied().unwrap_or_else(Vector2::zeros)
+            } else {
+                tip_value
+            };
+            let y = if n == 0 {
+                r
+            } else {
+                r - coupling_at(n - 1).transpose() * (inverse_at(n - 1) * y_prev)
+            };
+            if n + 1 < nodes {
+                if let Some(slot) = inner_values.get_mut(n) {
+                    *slot = y;
+                }
+            } else {
+                tip_value = y;
+            }
+            y_prev = y;
+        }
+        // Backward: x_last = D⁻¹ y_last; x_n = D_n⁻¹ (y_n − B_n x_{n+1}).
+        tip_value = last_inverse * tip_value;
+        let mut x_next = tip_value;
+        for n in (0..nodes.saturating_sub(1)).rev() {
+            if let Some(slot) = inner_values.get_mut(n) {
+                let x = inverse_at(n) * (*slot - coupling_at(n) * x_next);
+                *slot = x;
+                x_next = x;
+            }
+        }
+        let scale = inner_values
+            .iter()
+            .take(nodes - 1)
+            .chain(core::iter::once(&tip_value))
+            .fold(0.0_f64, |m, v| m.max(v.amax()));
+        if !(scale.is_finite() && scale > 0.0) {
+            return Err(Error::NumericalFailure {
+                what: "mode shape inverse iteration",
+            });
+        }
+        for v in inner_values.iter_mut() {
+            *v /= scale;
+        }
+        tip_value /= scale;
+    }
+    Ok((inner_values, tip_value))
 }
 
 #[cfg(test)]

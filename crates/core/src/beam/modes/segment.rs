@@ -148,3 +148,145 @@ pub(super) fn regularised_inverse(a: &Matrix2<f64>) -> Matrix2<f64> {
     }
     Matrix2::new(a.m22, -a.m12, -a.m21, a.m11) / det
 }
+
+/// β-derivative of [`basis`] at ξ, given the basis `b` there (continuation path, Newton on
+/// det K(β) and the modal mass −uᵀ ∂K/∂(ω²) u).
+///
+/// For the bounded basis every column is a function of β ξ (of β (ξ − L) for e^{−β(L−ξ)}), so
+/// ∂/∂β of row r is (r/β) row r + (ξ_c/β) row r+1, with row 4 = β⁴ row 0. The series basis is
+/// differentiated term by term (∂/∂β β^{4k} = 4k β^{4k−1}), which has no cancellation at small β.
+pub(super) fn basis_dbeta(beta: f64, len: f64, xi: f64, b: &Matrix4<f64>) -> Matrix4<f64> {
+    if beta * len < SERIES_LIMIT {
+        let b3 = beta * beta * beta;
+        let b4 = b3 * beta;
+        let mut g = [0.0_f64; 4];
+        let mut dg = [0.0_f64; 4];
+        let mut term = 1.0_f64;
+        for n in 0..SERIES_TERMS {
+            let k = (n / 4) as f64;
+            if let Some(slot) = g.get_mut(n % 4) {
+                *slot += term;
+            }
+            if k > 0.0 && beta > 0.0 {
+                if let Some(slot) = dg.get_mut(n % 4) {
+                    *slot += 4.0 * k * term / beta;
+                }
+            }
+            let next = n + 1;
+            term *= xi / next as f64;
+            if next % 4 == 0 {
+                term *= b4;
+            }
+        }
+        let [_, g2, g3, g4] = g;
+        let [d1, d2, d3, d4] = dg;
+        // ∂/∂β (β⁴ g) = 4β³ g + β⁴ ∂g/∂β.
+        let p = |gv: f64, dv: f64| 4.0 * b3 * gv + b4 * dv;
+        Matrix4::new(
+            d1,
+            d2,
+            d3,
+            d4,
+            p(g4, d4),
+            d1,
+            d2,
+            d3,
+            p(g3, d3),
+            p(g4, d4),
+            d1,
+            d2,
+            p(g2, d2),
+            p(g3, d3),
+            p(g4, d4),
+            d1,
+        )
+    } else {
+        let b4 = beta * beta * beta * beta;
+        let mut d = Matrix4::zeros();
+        for c in 0..4 {
+            let shift = if c == 3 { xi - len } else { xi };
+            let column = b.column(c);
+            let top = b4 * column.x;
+            for r in 0..4 {
+                let here = column.get(r).copied().unwrap_or(0.0);
+                let below = column.get(r + 1).copied().unwrap_or(top);
+                if let Some(slot) = d.get_mut((r, c)) {
+                    *slot = (r as f64 * here + shift * below) / beta;
+                }
+            }
+        }
+        d
+    }
+}
+
+/// One segment at one wavenumber, as the continuation path needs it: the dynamic stiffness K
+/// (the same matrix as [`segment_stiffness`]), its β-derivative, the inverse end-displacement
+/// matrix D⁻¹ (coefficients from end displacements), the end-force rows T (K = T D⁻¹) and the
+/// Wittrick–Williams J₀ of the clamped segment.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct SegmentAt {
+    pub(super) k: Matrix4<f64>,
+    pub(super) dk: Matrix4<f64>,
+    pub(super) d_inv: Matrix4<f64>,
+    pub(super) t: Matrix4<f64>,
+    pub(super) j0: usize,
+}
+
+impl SegmentAt {
+    /// All zeros (storage before the first evaluation).
+    pub(super) fn zero() -> Self {
+        Self {
+            k: Matrix4::zeros(),
+            dk: Matrix4::zeros(),
+            d_inv: Matrix4::zeros(),
+            t: Matrix4::zeros(),
+            j0: 0,
+        }
+    }
+
+    /// Evaluates the segment of length `len` at wavenumber `beta` (one basis evaluation per end).
+    pub(super) fn new(ei: f64, beta: f64, len: f64) -> Result<Self, Error> {
+        let b0 = basis(beta, len, 0.0);
+        let bl = basis(beta, len, len);
+        let db0 = basis_dbeta(beta, len, 0.0, &b0);
+        let dbl = basis_dbeta(beta, len, len, &bl);
+        let ends = |a: &Matrix4<f64>, b: &Matrix4<f64>| {
+            let mut d = Matrix4::zeros();
+            d.set_row(0, &a.row(0));
+            d.set_row(1, &a.row(1));
+            d.set_row(2, &b.row(0));
+            d.set_row(3, &b.row(1));
+            d
+        };
+        let forces = |a: &Matrix4<f64>, b: &Matrix4<f64>| {
+            let mut t = Matrix4::zeros();
+            t.set_row(0, &(a.row(3) * ei));
+            t.set_row(1, &(a.row(2) * (-ei)));
+            t.set_row(2, &(b.row(3) * (-ei)));
+            t.set_row(3, &(b.row(2) * ei));
+            t
+        };
+        let d_inv = ends(&b0, &bl).try_inverse().ok_or(Error::Singular {
+            what: "segment end-displacement matrix (clamped-clamped segment frequency)",
+        })?;
+        let t = forces(&b0, &bl);
+        let k_raw = t * d_inv;
+        // ∂(T D⁻¹) = (∂T − K ∂D) D⁻¹.
+        let dk_raw = (forces(&db0, &dbl) - k_raw * ends(&db0, &dbl)) * d_inv;
+        let k = (k_raw + k_raw.transpose()) * 0.5;
+        let dk = (dk_raw + dk_raw.transpose()) * 0.5;
+        if k.iter().chain(dk.iter()).all(|v| v.is_finite()) {
+            Ok(Self {
+                k,
+                dk,
+                d_inv,
+                t,
+                j0: clamped_clamped_count(beta * len),
+            })
+        } else {
+            Err(Error::NumericalFailure {
+                what: "segment dynamic stiffness",
+            })
+        }
+    }
+}
