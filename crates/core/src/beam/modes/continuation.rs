@@ -23,13 +23,14 @@ use crate::Error;
 
 /// Newton evaluations per root before the continuation gives up (then: the exact search).
 const NEWTON_ITERATIONS: usize = 12;
-/// A Newton step below this fraction of β ends the iteration.
-const NEWTON_ACCEPT: f64 = 1e-14;
-/// After a step below [`NEWTON_FLOOR`] β, a step below this fraction of β is rounding noise of
-/// det K (~1e-13 relative) and ends the iteration.
-const NEWTON_NOISE: f64 = 1e-11;
-/// A step below this fraction of β lands within the rounding floor (quadratic convergence).
-const NEWTON_FLOOR: f64 = 1e-9;
+/// A Newton step below this fraction of β ends the iteration (the root is then x + step, good to
+/// ~1e-20 by quadratic convergence; the shapes come from the factors at x, ≤ 1e-12 away).
+const NEWTON_ACCEPT: f64 = 1e-12;
+/// Once a step is below this fraction of β, a step below [`NEWTON_NOISE`] β that does not
+/// shrink tenfold is rounding noise of det K and ends the iteration.
+const NEWTON_FLOOR: f64 = 1e-8;
+/// Largest rounding noise of a Newton step accepted as such (relative to β).
+const NEWTON_NOISE: f64 = 1e-9;
 /// Relative distance of a probe placed on the missing side of a converged root.
 const PROBE: f64 = 1e-9;
 
@@ -128,11 +129,15 @@ impl<const M: usize, const K: usize> ModalBeam<M, K> {
         let mut factors = [Factors::<K>::zero(); M];
         let mut roots = [0.0; M];
         let mut floor = 0.0;
+        // The point above root n − 1 (count n) is also below root n.
+        let mut carried: Option<Point> = None;
         for (n, (slot, kept)) in roots.iter_mut().zip(factors.iter_mut()).enumerate() {
             let g = guess.get(n).copied()? / length;
-            let root = self.continued_root(n, g.max(floor * (1.0 + PROBE)), floor, kept)?;
+            let start = g.max(floor * (1.0 + PROBE));
+            let (root, above) = self.continued_root(n, start, floor, kept, carried)?;
             *slot = root;
             floor = root;
+            carried = Some(above);
         }
         let speed = self.speed();
         for (i, (beta, kept)) in roots.iter().zip(factors.iter()).enumerate() {
@@ -145,28 +150,28 @@ impl<const M: usize, const K: usize> ModalBeam<M, K> {
     }
 
     /// Root n (0-based) by Newton from `start`, above `floor` (root n − 1), bracketed by the
-    /// count. Keeps the factors of the last evaluation in `kept`.
+    /// count; `carried` is a point known to have count n (above root n − 1). Keeps the factors
+    /// of the last evaluation in `kept`; returns the root and the bracket's upper point.
     fn continued_root(
         &self,
         n: usize,
         start: f64,
         floor: f64,
         kept: &mut Factors<K>,
-    ) -> Option<f64> {
+        carried: Option<Point>,
+    ) -> Option<(f64, Point)> {
         let mut x = start;
         let mut below: Option<Point> = None;
         let mut above: Option<Point> = None;
         let mut last_step: Option<f64> = None;
-        let mut scratch = Factors::<K>::zero();
         for _ in 0..NEWTON_ITERATIONS {
             if !(x.is_finite() && x > floor) {
                 return None;
             }
-            let p = self.evaluate_near(x, &mut scratch).ok()?;
+            let p = self.evaluate_near(x, Some(kept)).ok()?;
             let Some(count) = p.count else {
                 // A pivot is exactly singular: x is a root to machine precision.
-                *kept = scratch;
-                return self.bracketed(n, x, 0.0, below, above);
+                return self.bracketed(n, x, 0.0, below.or(carried), above);
             };
             if count == n {
                 if below.is_none_or(|b| p.beta > b.beta) {
@@ -183,18 +188,19 @@ impl<const M: usize, const K: usize> ModalBeam<M, K> {
             if !step.is_finite() {
                 return None;
             }
-            // Accept a step that leaves the factors within ~1e-14 of the root (the shapes are
-            // sensitive to β), or a small step after a step that already reached the rounding
-            // floor of det K (quadratic convergence then leaves nothing to gain).
-            let floor_reached = last_step.is_some_and(|l| l.abs() <= NEWTON_FLOOR * x);
-            if step.abs() <= NEWTON_ACCEPT * x || (step.abs() <= NEWTON_NOISE * x && floor_reached)
-            {
-                *kept = scratch;
-                let mut root = x + step;
+            // Accept a small step, or stop where Newton stalls once close to the root: there
+            // det K is rounding noise (~1e-13 relative in β, up to ~1e-9 with a very short,
+            // stiff segment, where the exact search is no more reproducible), and the count
+            // brackets decide.
+            let stalled = step.abs() <= NEWTON_NOISE * x
+                && last_step
+                    .is_some_and(|l| l.abs() <= NEWTON_FLOOR * x && step.abs() > 0.1 * l.abs());
+            if step.abs() <= NEWTON_ACCEPT * x || stalled {
+                let mut root = if stalled { x } else { x + step };
                 if let (Some(l), Some(h)) = (below, above) {
                     root = root.max(l.beta).min(h.beta);
                 }
-                return self.bracketed(n, root, step, below, above);
+                return self.bracketed(n, root, step, below.or(carried), above);
             }
             let mut next = x + step;
             match (below, above) {
@@ -212,7 +218,7 @@ impl<const M: usize, const K: usize> ModalBeam<M, K> {
     }
 
     /// Confirms that `root` is root n: a point below it with count n and one above it with
-    /// count n + 1 (probing the missing side), the same J₀ on both.
+    /// count n + 1 (probing a missing side with a count-only evaluation), the same J₀ on both.
     fn bracketed(
         &self,
         n: usize,
@@ -220,36 +226,40 @@ impl<const M: usize, const K: usize> ModalBeam<M, K> {
         step: f64,
         below: Option<Point>,
         above: Option<Point>,
-    ) -> Option<f64> {
+    ) -> Option<(f64, Point)> {
         let offset = (PROBE * root).max(16.0 * step.abs());
-        let mut probe_storage = Factors::<K>::zero();
-        let mut side = |p: Option<Point>, at: f64, want: usize| -> Option<Point> {
-            match p {
-                Some(p) => Some(p),
-                None => {
-                    let q = self.evaluate_near(at, &mut probe_storage).ok()?;
-                    (q.count == Some(want)).then_some(q)
-                }
-            }
+        let probe = |at: f64, want: usize| -> Option<Point> {
+            let q = self.evaluate_near(at, None).ok()?;
+            (q.count == Some(want)).then_some(q)
         };
-        let lo = side(below, root - offset, n)?;
-        let hi = side(above, root + offset, n + 1)?;
-        (lo.j0 == hi.j0 && lo.beta <= root && root <= hi.beta).then_some(root)
+        let hi = match above {
+            Some(p) => p,
+            None => probe(root + offset, n + 1)?,
+        };
+        let lo = match below {
+            Some(p) if p.j0 == hi.j0 => p,
+            _ => probe(root - offset, n)?,
+        };
+        (lo.j0 == hi.j0 && lo.beta <= root && root <= hi.beta).then_some((root, hi))
     }
 
     /// Assembles K(β), block LDLᵀ-factorises it and carries d ln|det K| / dβ through the sweep;
-    /// keeps the factors and segments in `store`.
-    fn evaluate_near(&self, beta: f64, store: &mut Factors<K>) -> Result<Point, Error> {
+    /// keeps the factors and segments in `store`. Without a store only the count is wanted: no
+    /// derivative is formed.
+    fn evaluate_near(&self, beta: f64, mut store: Option<&mut Factors<K>>) -> Result<Point, Error> {
+        let derivative = store.is_some();
         let ei = self.bar.flexural_rigidity();
         let speed2 = ei / self.bar.mass_per_length();
         let omega2 = beta * beta * beta * beta * speed2;
         let domega2 = 4.0 * beta * beta * beta * speed2;
         let nodes = self.node_count();
-        store.beta = beta;
+        if let Some(store) = store.as_deref_mut() {
+            store.beta = beta;
+        }
         let (_, len0) = self.segment_span(0);
-        let mut before = SegmentAt::new(ei, beta, len0)?;
+        let mut before = SegmentAt::new(ei, beta, len0, derivative)?;
         let mut j0 = before.j0;
-        self.keep_segment(store, 0, before);
+        self.keep_segment(store.as_deref_mut(), 0, before);
         let mut negatives = Some(0usize);
         let mut dlog = 0.0;
         // (D⁻¹, ∂D, B, ∂B) of the previous node.
@@ -266,35 +276,39 @@ impl<const M: usize, const K: usize> ModalBeam<M, K> {
             let mut dcoupling = Matrix2::zeros();
             if i + 1 < nodes {
                 let (_, len) = self.segment_span(i + 1);
-                let after = SegmentAt::new(ei, beta, len)?;
+                let after = SegmentAt::new(ei, beta, len, derivative)?;
                 j0 += after.j0;
                 a += after.k.fixed_view::<2, 2>(0, 0);
                 da += after.dk.fixed_view::<2, 2>(0, 0);
                 coupling = after.k.fixed_view::<2, 2>(0, 2).into_owned();
                 dcoupling = after.dk.fixed_view::<2, 2>(0, 2).into_owned();
-                self.keep_segment(store, i + 1, after);
+                self.keep_segment(store.as_deref_mut(), i + 1, after);
                 before = after;
             }
             if let Some([p, dd, b, db]) = previous {
                 let pb = p * b;
                 a -= b.transpose() * pb;
-                da -= db.transpose() * pb + pb.transpose() * db - pb.transpose() * dd * pb;
+                if derivative {
+                    da -= db.transpose() * pb + pb.transpose() * db - pb.transpose() * dd * pb;
+                }
             }
             negatives = match (negatives, negative_count(&a)) {
                 (Some(total), Some(here)) => Some(total + here),
                 _ => None,
             };
             let d_inv = regularised_inverse(&a);
-            dlog += (d_inv * da).trace();
-            if i + 1 < nodes {
-                if let Some(slot) = store.inverses.get_mut(i) {
-                    *slot = d_inv;
+            if let Some(store) = store.as_deref_mut() {
+                dlog += (d_inv * da).trace();
+                if i + 1 < nodes {
+                    if let Some(slot) = store.inverses.get_mut(i) {
+                        *slot = d_inv;
+                    }
+                    if let Some(slot) = store.couplings.get_mut(i) {
+                        *slot = coupling;
+                    }
+                } else {
+                    store.last_inverse = d_inv;
                 }
-                if let Some(slot) = store.couplings.get_mut(i) {
-                    *slot = coupling;
-                }
-            } else {
-                store.last_inverse = d_inv;
             }
             previous = Some([d_inv, da, coupling, dcoupling]);
         }
@@ -311,7 +325,8 @@ impl<const M: usize, const K: usize> ModalBeam<M, K> {
         })
     }
 
-    fn keep_segment(&self, store: &mut Factors<K>, s: usize, segment: SegmentAt) {
+    fn keep_segment(&self, store: Option<&mut Factors<K>>, s: usize, segment: SegmentAt) {
+        let Some(store) = store else { return };
         if s < self.inner_count {
             if let Some(slot) = store.segments.get_mut(s) {
                 *slot = segment;

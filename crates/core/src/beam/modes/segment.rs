@@ -244,12 +244,43 @@ impl SegmentAt {
         }
     }
 
-    /// Evaluates the segment of length `len` at wavenumber `beta` (one basis evaluation per end).
-    pub(super) fn new(ei: f64, beta: f64, len: f64) -> Result<Self, Error> {
-        let b0 = basis(beta, len, 0.0);
-        let bl = basis(beta, len, len);
-        let db0 = basis_dbeta(beta, len, 0.0, &b0);
-        let dbl = basis_dbeta(beta, len, len, &bl);
+    /// Evaluates the segment of length `len` at wavenumber `beta`: one sincos and one exp (bounded
+    /// basis) or one series with early exit (λ < 2), the same matrices as [`basis`] gives.
+    /// Without `derivative`, ∂K/∂β is left zero (a count-only evaluation).
+    pub(super) fn new(ei: f64, beta: f64, len: f64, derivative: bool) -> Result<Self, Error> {
+        let lambda = beta * len;
+        let (b0, bl, db0, dbl, j0) = if lambda < SERIES_LIMIT {
+            // At ξ = 0 the series basis is the identity and does not depend on β.
+            let (bl, dbl) = series_at(beta, len);
+            (Matrix4::identity(), bl, Matrix4::zeros(), dbl, 0)
+        } else {
+            let e = ComplexField::exp(-lambda);
+            let (sn, cs) = libm_sincos(lambda);
+            let (b2, b3) = (beta * beta, beta * beta * beta);
+            #[rustfmt::skip]
+            let b0 = Matrix4::new(
+                1.0, 0.0, 1.0, e,
+                0.0, beta, -beta, beta * e,
+                -b2, 0.0, b2, b2 * e,
+                0.0, -b3, -b3, b3 * e,
+            );
+            #[rustfmt::skip]
+            let bl = Matrix4::new(
+                cs, sn, e, 1.0,
+                -beta * sn, beta * cs, -beta * e, beta,
+                -b2 * cs, -b2 * sn, b2 * e, b2,
+                b3 * sn, -b3 * cs, -b3 * e, b3,
+            );
+            let (db0, dbl) = if derivative {
+                (
+                    basis_dbeta(beta, len, 0.0, &b0),
+                    basis_dbeta(beta, len, len, &bl),
+                )
+            } else {
+                (Matrix4::zeros(), Matrix4::zeros())
+            };
+            (b0, bl, db0, dbl, clamped_clamped_count_from(lambda, e, cs))
+        };
         let ends = |a: &Matrix4<f64>, b: &Matrix4<f64>| {
             let mut d = Matrix4::zeros();
             d.set_row(0, &a.row(0));
@@ -266,27 +297,125 @@ impl SegmentAt {
             t.set_row(3, &(b.row(2) * ei));
             t
         };
-        let d_inv = ends(&b0, &bl).try_inverse().ok_or(Error::Singular {
+        let singular = Error::Singular {
             what: "segment end-displacement matrix (clamped-clamped segment frequency)",
-        })?;
+        };
+        let d_inv = if lambda < SERIES_LIMIT {
+            // D = [[I, 0], [P, Q]]: D⁻¹ = [[I, 0], [−Q⁻¹ P, Q⁻¹]].
+            let p: Matrix2<f64> = bl.fixed_view::<2, 2>(0, 0).into_owned();
+            let q: Matrix2<f64> = bl.fixed_view::<2, 2>(0, 2).into_owned();
+            let q_inv = q.try_inverse().ok_or(singular)?;
+            let mut d_inv = Matrix4::identity();
+            d_inv
+                .fixed_view_mut::<2, 2>(2, 0)
+                .copy_from(&(-(q_inv * p)));
+            d_inv.fixed_view_mut::<2, 2>(2, 2).copy_from(&q_inv);
+            d_inv
+        } else {
+            ends(&b0, &bl).try_inverse().ok_or(singular)?
+        };
         let t = forces(&b0, &bl);
         let k_raw = t * d_inv;
-        // ∂(T D⁻¹) = (∂T − K ∂D) D⁻¹.
-        let dk_raw = (forces(&db0, &dbl) - k_raw * ends(&db0, &dbl)) * d_inv;
         let k = (k_raw + k_raw.transpose()) * 0.5;
-        let dk = (dk_raw + dk_raw.transpose()) * 0.5;
+        let dk = if derivative {
+            // ∂(T D⁻¹) = (∂T − K ∂D) D⁻¹.
+            let dk_raw = (forces(&db0, &dbl) - k_raw * ends(&db0, &dbl)) * d_inv;
+            (dk_raw + dk_raw.transpose()) * 0.5
+        } else {
+            Matrix4::zeros()
+        };
         if k.iter().chain(dk.iter()).all(|v| v.is_finite()) {
             Ok(Self {
                 k,
                 dk,
                 d_inv,
                 t,
-                j0: clamped_clamped_count(beta * len),
+                j0,
             })
         } else {
             Err(Error::NumericalFailure {
                 what: "segment dynamic stiffness",
             })
         }
+    }
+}
+
+/// 1/n for n = 0 … SERIES_TERMS (entry 0 unused): the series without divisions.
+#[allow(clippy::indexing_slicing)] // reason: evaluated at compile time, n ≤ SERIES_TERMS
+const RECIPROCALS: [f64; SERIES_TERMS + 1] = {
+    let mut table = [0.0; SERIES_TERMS + 1];
+    let mut n = 1;
+    while n <= SERIES_TERMS {
+        table[n] = 1.0 / n as f64;
+        n += 1;
+    }
+    table
+};
+
+/// The series basis and its β-derivative at ξ, summed until a whole round of four terms is below
+/// 1e-17 of its partial sums (the same values as [`basis`] and [`basis_dbeta`] to rounding).
+fn series_at(beta: f64, xi: f64) -> (Matrix4<f64>, Matrix4<f64>) {
+    let b3 = beta * beta * beta;
+    let b4 = b3 * beta;
+    let (mut g1, mut g2, mut g3, mut g4) = (0.0_f64, 0.0_f64, 0.0_f64, 0.0_f64);
+    let (mut d1, mut d2, mut d3, mut d4) = (0.0_f64, 0.0_f64, 0.0_f64, 0.0_f64);
+    // One round k adds the terms n = 4k … 4k + 3, β^{4k} ξ^n / n!, to g1 … g4.
+    let inv = |n: usize| RECIPROCALS.get(n).copied().unwrap_or(0.0);
+    let mut t0 = 1.0_f64;
+    for k in 0..SERIES_TERMS / 4 {
+        let n0 = 4 * k;
+        let t1 = t0 * xi * inv(n0 + 1);
+        let t2 = t1 * xi * inv(n0 + 2);
+        let t3 = t2 * xi * inv(n0 + 3);
+        g1 += t0;
+        g2 += t1;
+        g3 += t2;
+        g4 += t3;
+        if k > 0 && beta > 0.0 {
+            let w = 4.0 * k as f64 / beta;
+            d1 += w * t0;
+            d2 += w * t1;
+            d3 += w * t2;
+            d4 += w * t3;
+        }
+        let small = |t: f64, g: f64| t.abs() <= 1e-17 * g.abs();
+        if k > 0 && small(t0, g1) && small(t1, g2) && small(t2, g3) && small(t3, g4) {
+            break;
+        }
+        t0 = t3 * xi * inv(n0 + 4) * b4;
+    }
+    let p = |gv: f64, dv: f64| 4.0 * b3 * gv + b4 * dv;
+    #[rustfmt::skip]
+    let b = Matrix4::new(
+        g1, g2, g3, g4,
+        b4 * g4, g1, g2, g3,
+        b4 * g3, b4 * g4, g1, g2,
+        b4 * g2, b4 * g3, b4 * g4, g1,
+    );
+    #[rustfmt::skip]
+    let db = Matrix4::new(
+        d1, d2, d3, d4,
+        p(g4, d4), d1, d2, d3,
+        p(g3, d3), p(g4, d4), d1, d2,
+        p(g2, d2), p(g3, d3), p(g4, d4), d1,
+    );
+    (b, db)
+}
+
+/// [`clamped_clamped_count`] from e^{−λ} and cos λ already at hand.
+fn clamped_clamped_count_from(lambda: f64, e: f64, cos: f64) -> usize {
+    let i = ComplexField::floor(lambda / core::f64::consts::PI);
+    let i = if i.is_finite() && i > 0.0 {
+        i as usize
+    } else {
+        0
+    };
+    let sech = 2.0 * e / (1.0 + e * e);
+    let f = sech - cos; // sign of (1 − cos λ cosh λ)
+    let even = i % 2 == 0;
+    if (even && f > 0.0) || (!even && f < 0.0) {
+        i
+    } else {
+        i.saturating_sub(1)
     }
 }
