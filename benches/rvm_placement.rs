@@ -1,14 +1,16 @@
 //! Criterion benches of the RVM maths: one modal model (the exact segment-wise solution with
 //! the Wittrick–Williams root search), the two exact-gramian solvers (Kronecker LU vs modal
 //! 2×2 blocks), and the full 400 × 400 placement map of Fig. 4 (5 mm grid on the whole 2 m bar,
-//! the 79 800 pairs l₁ < l₂ of the symmetric map, all cores), plus its refinement.
+//! the 79 800 pairs l₁ < l₂ of the symmetric map, all cores), plus its refinement: by
+//! continuation over the grid (the default) and by the exact search per pair (the reference),
+//! in the same run, and one modal model by continuation from a neighbour's roots.
 
 use std::hint::black_box;
 
 use aerolink::analysis::rvm::bar_file::BarSpec;
 use aerolink::analysis::rvm::lyapunov::{gramian_exact, gramian_modal, Coordinates};
 use aerolink::analysis::rvm::model::modal_summary;
-use aerolink::analysis::rvm::placement::{place, PlacementOptions};
+use aerolink::analysis::rvm::placement::{place, PlacementOptions, PlacementSolver};
 use aerolink::core::beam::{BarParams, ModalBeam, RvmModule};
 use criterion::{criterion_group, criterion_main, Criterion};
 
@@ -27,6 +29,15 @@ fn modal_model(c: &mut Criterion) {
     });
     group.bench_function("new_m4_k2", |b| {
         b.iter(|| ModalBeam::<4, 2>::new(black_box(bar), black_box(modules())))
+    });
+    // Continuation from the roots of the configuration 5 mm away (one grid step).
+    let mut neighbour = modules();
+    neighbour[1].position -= 0.005;
+    let guess = ModalBeam::<2, 2>::new(bar, neighbour)
+        .expect("model")
+        .lambda();
+    group.bench_function("new_near_m2_k2", |b| {
+        b.iter(|| ModalBeam::<2, 2>::new_near(black_box(bar), black_box(modules()), &guess))
     });
     group.finish();
 }
@@ -61,10 +72,17 @@ fn placement_map(c: &mut Criterion) {
         keep_map: true,
         ..PlacementOptions::default()
     };
+    let exact = PlacementOptions {
+        solver: PlacementSolver::Exact,
+        ..options.clone()
+    };
     let mut group = c.benchmark_group("placement");
     group.sample_size(10);
     group.bench_function("map_400x400_m2", |b| {
         b.iter(|| place(black_box(&spec), black_box(&options)).expect("placement"))
+    });
+    group.bench_function("map_400x400_m2_exact_reference", |b| {
+        b.iter(|| place(black_box(&spec), black_box(&exact)).expect("placement"))
     });
     group.finish();
 }

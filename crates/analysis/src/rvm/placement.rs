@@ -1,13 +1,21 @@
 //! Optimal placement of the modules (RVM paper, Sec. IV-C, Fig. 4): a grid search over module
 //! positions for max det W_c and max tr W_c, run in parallel over the cores, followed by a
 //! pattern-search refinement of each optimum; the whole map can be kept (the Fig. 4 heat maps).
+//!
+//! The modal model of each configuration is solved by continuation over the grid by default
+//! ([`PlacementSolver::Continuation`], [`grid`]): each row of the grid starts from the exact
+//! search and every later configuration starts Newton from the extrapolated roots of its
+//! neighbours ([`ModalBeam::new_near`], checked by the Wittrick–Williams count). The exact search
+//! for every configuration ([`PlacementSolver::Exact`]) stays as the reference.
 
-use aerolink_core::beam::RvmModule;
+use aerolink_core::beam::{ModalBeam, ModalStateSpace, RvmModule};
 
 use super::bar_file::BarSpec;
 use super::lyapunov::{gramian_modal, Coordinates, GramianMetrics};
 use super::model::{core_model, to_faer, with_sizes};
 use super::RvmError;
+
+mod grid;
 
 /// Largest number of grid configurations a search accepts.
 pub const MAX_CONFIGURATIONS: usize = 3_000_000;
@@ -33,6 +41,21 @@ pub enum Metric {
     Trace,
 }
 
+/// How the modal model of each grid configuration is solved.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum PlacementSolver {
+    /// Continuation over the grid: Newton on det K(ω) from the neighbours' roots, checked by
+    /// the Wittrick–Williams count, falling back to the exact search when a check fails
+    /// ([`ModalBeam::new_near`]). Same optima as [`PlacementSolver::Exact`]; map values agree
+    /// to 1e-9 relative or within the exact search's own rounding spread, which is larger next
+    /// to very short segments.
+    #[default]
+    Continuation,
+    /// The exact search from scratch for every configuration ([`ModalBeam::new`]): the
+    /// reference.
+    Exact,
+}
+
 /// Placement search settings.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlacementOptions {
@@ -51,6 +74,8 @@ pub struct PlacementOptions {
     pub threads: usize,
     /// Keep every grid point's metrics.
     pub keep_map: bool,
+    /// Root search of the modal model (default: continuation over the grid).
+    pub solver: PlacementSolver,
 }
 
 impl Default for PlacementOptions {
@@ -62,6 +87,7 @@ impl Default for PlacementOptions {
             coordinates: Coordinates::State,
             threads: 0,
             keep_map: false,
+            solver: PlacementSolver::Continuation,
         }
     }
 }
@@ -105,6 +131,10 @@ pub struct PlacementResult {
     pub map: Vec<MapPoint>,
     /// Worker threads that ran: the option (or the cores), capped at the configurations.
     pub threads: usize,
+    /// Configurations solved by the exact search: all of them with [`PlacementSolver::Exact`];
+    /// with continuation the first one and those where a check failed (mostly a very short
+    /// segment, whose det K is too noisy near its roots for the Newton test).
+    pub exact_solves: usize,
 }
 
 impl PlacementResult {
@@ -124,6 +154,25 @@ fn metrics_sized<const M: usize, const K: usize, const S: usize>(
     coordinates: Coordinates,
 ) -> Result<(f64, f64), RvmError> {
     let (_, ss) = core_model::<M, K, S>(spec, modules, spec.damping)?;
+    metrics_of(&ss, gramian, coordinates)
+}
+
+/// (det W_c, tr W_c) of a modal beam (Theorem 2's eq. (15) or the exact gramian of Sec. IV-C).
+fn beam_metrics<const M: usize, const K: usize, const S: usize>(
+    spec: &BarSpec,
+    beam: &ModalBeam<M, K>,
+    gramian: GramianKind,
+    coordinates: Coordinates,
+) -> Result<(f64, f64), RvmError> {
+    let ss = ModalStateSpace::<M, K, S>::new(beam, spec.damping)?;
+    metrics_of(&ss, gramian, coordinates)
+}
+
+fn metrics_of<const M: usize, const K: usize, const S: usize>(
+    ss: &ModalStateSpace<M, K, S>,
+    gramian: GramianKind,
+    coordinates: Coordinates,
+) -> Result<(f64, f64), RvmError> {
     match gramian {
         GramianKind::Theorem2 => {
             let g = ss.theorem2_gramian()?;
@@ -249,6 +298,8 @@ fn refine(
     };
     let mut best = start.to_vec();
     let mut best_value = start_value;
+    // Continuation: every candidate starts Newton from the current best point's roots.
+    let mut guess: Option<Vec<f64>> = None;
     let mut h = options.step / 2.0;
     let mut evaluations = 0;
     while h > 5e-5 && evaluations < 2000 {
@@ -266,13 +317,23 @@ fn refine(
                     continue;
                 }
                 evaluations += 1;
-                if let Ok(m) = placement_metrics(spec, &cand, options.gramian, options.coordinates)
-                {
+                let evaluated = match options.solver {
+                    PlacementSolver::Exact => {
+                        placement_metrics(spec, &cand, options.gramian, options.coordinates)
+                            .map(|m| (m, None))
+                    }
+                    PlacementSolver::Continuation => {
+                        grid::metrics_near(spec, &cand, options, guess.as_deref())
+                            .map(|(m, lambda)| (m, Some(lambda)))
+                    }
+                };
+                if let Ok((m, lambda)) = evaluated {
                     let v = pick(m);
                     if v.is_finite() && v > best_value {
                         best = cand;
                         best_value = v;
                         improved = true;
+                        guess = lambda;
                     }
                 }
             }
@@ -331,43 +392,7 @@ pub fn place(spec: &BarSpec, options: &PlacementOptions) -> Result<PlacementResu
     .clamp(1, combos.len().max(1));
     // Grid positions step, 2·step, …, clamped so rounding never leaves (0, max_position].
     let position = |g: usize| ((g + 1) as f64 * options.step).min(spec.max_position);
-    let mut values = vec![(f64::NAN, f64::NAN); combos.len()];
-    let spawned = std::thread::scope(|scope| {
-        let handles: Vec<_> = (0..threads)
-            .map(|t| {
-                let combos = &combos;
-                std::thread::Builder::new().spawn_scoped(scope, move || {
-                    let mut out = Vec::with_capacity(combos.len() / threads + 1);
-                    for (idx, combo) in combos.iter().enumerate().skip(t).step_by(threads) {
-                        let xs: Vec<f64> = combo.iter().map(|g| position(*g)).collect();
-                        let v = placement_metrics(spec, &xs, options.gramian, options.coordinates)
-                            .unwrap_or((f64::NAN, f64::NAN));
-                        out.push((idx, v));
-                    }
-                    out
-                })
-            })
-            .collect();
-        let mut spawn_error = None;
-        for h in handles {
-            match h {
-                Ok(h) => {
-                    if let Ok(part) = h.join() {
-                        for (idx, v) in part {
-                            values[idx] = v;
-                        }
-                    }
-                }
-                Err(e) => spawn_error = Some(e),
-            }
-        }
-        spawn_error.map_or(Ok(()), Err)
-    });
-    spawned.map_err(|e| {
-        RvmError::failure(format!(
-            "placement: cannot start {threads} worker threads ({e}); use fewer (--threads)"
-        ))
-    })?;
+    let (values, exact_solves) = grid::evaluate(spec, options, &combos, threads, &position)?;
     let failed = values
         .iter()
         .filter(|(d, t)| !(d.is_finite() && t.is_finite()))
@@ -419,6 +444,7 @@ pub fn place(spec: &BarSpec, options: &PlacementOptions) -> Result<PlacementResu
         failed,
         map,
         threads,
+        exact_solves,
     })
 }
 
@@ -437,230 +463,4 @@ pub fn map_csv(map: &[MapPoint]) -> String {
 }
 
 #[cfg(test)]
-mod tests {
-    //! The grid search finds the brute-force optimum of its own grid (recomputed serially), the
-    //! refinement never loses, the combinations are complete, and bad options are refused.
-    use super::*;
-    use aerolink_core::beam::Damping;
-
-    fn coarse_spec() -> BarSpec {
-        BarSpec::paper_default().unwrap()
-    }
-
-    #[test]
-    fn combinations_are_all_increasing_tuples() {
-        let c = combinations(6, 3);
-        assert_eq!(c.len(), 20);
-        assert!(c.iter().all(|t| t.windows(2).all(|w| w[0] < w[1])));
-        let mut sorted = c.clone();
-        sorted.dedup();
-        assert_eq!(sorted.len(), 20);
-        assert_eq!(combinations(5, 1).len(), 5);
-    }
-
-    #[test]
-    fn grid_optimum_matches_a_serial_brute_force_and_refinement_never_loses() {
-        let spec = coarse_spec();
-        let options = PlacementOptions {
-            step: 0.1,
-            keep_map: true,
-            threads: 2,
-            ..PlacementOptions::default()
-        };
-        let result = place(&spec, &options).unwrap();
-        assert_eq!(result.evaluated, 171); // C(19, 2): 0.1 … 1.9 ≤ max_position 1.95
-        assert_eq!(result.failed, 0);
-        // Serial recomputation of every pair.
-        let mut best_det = (f64::NEG_INFINITY, vec![]);
-        let mut best_trace = (f64::NEG_INFINITY, vec![]);
-        for i in 1..=19 {
-            for j in i + 1..=19 {
-                let xs = vec![i as f64 * 0.1, j as f64 * 0.1];
-                let (d, t) =
-                    placement_metrics(&spec, &xs, GramianKind::Exact, Coordinates::State).unwrap();
-                if d > best_det.0 {
-                    best_det = (d, xs.clone());
-                }
-                if t > best_trace.0 {
-                    best_trace = (t, xs);
-                }
-            }
-        }
-        for (opt, want) in [(&result.det, &best_det), (&result.trace, &best_trace)] {
-            assert!((opt.grid_value / want.0 - 1.0).abs() < 1e-12);
-            for (a, b) in opt.grid_positions.iter().zip(want.1.iter()) {
-                assert!((a - b).abs() < 1e-12);
-            }
-            assert!(opt.value >= opt.grid_value);
-            assert!(opt
-                .positions
-                .iter()
-                .all(|x| *x > 0.0 && *x <= spec.max_position));
-        }
-        assert_eq!(result.map.len(), 171);
-        let csv = map_csv(&result.map);
-        assert!(csv.starts_with("l1,l2,det,trace\n"));
-        assert_eq!(csv.lines().count(), 172);
-    }
-
-    #[test]
-    fn grid_rounding_never_leaves_the_admissible_range() {
-        // 39 × 0.05 = 1.9500000000000002 > 1.95 in floating point: the grid clamps it.
-        let spec = coarse_spec();
-        let options = PlacementOptions {
-            count: 1,
-            step: 0.05,
-            keep_map: true,
-            threads: 1,
-            ..PlacementOptions::default()
-        };
-        let result = place(&spec, &options).unwrap();
-        assert_eq!(result.evaluated, 39);
-        assert!(result
-            .map
-            .iter()
-            .all(|p| p.positions[0] <= spec.max_position));
-        for opt in [&result.det, &result.trace] {
-            assert!(opt.positions[0] <= spec.max_position && opt.value >= opt.grid_value);
-        }
-    }
-
-    #[test]
-    fn bad_placement_options_are_refused() {
-        let spec = coarse_spec();
-        let bad = [
-            PlacementOptions {
-                count: 0,
-                ..PlacementOptions::default()
-            },
-            PlacementOptions {
-                step: -0.1,
-                ..PlacementOptions::default()
-            },
-            PlacementOptions {
-                step: 1.5,
-                count: 2,
-                ..PlacementOptions::default()
-            },
-        ];
-        for o in bad {
-            assert!(place(&spec, &o).unwrap_err().bad_input());
-        }
-        let mut undamped = coarse_spec();
-        undamped.damping = Damping::Ratio(0.0);
-        let e = place(
-            &undamped,
-            &PlacementOptions {
-                step: 0.5,
-                ..PlacementOptions::default()
-            },
-        )
-        .unwrap_err();
-        assert!(e.to_string().contains("damping"), "{e}");
-    }
-
-    /// Reproduction study of Fig. 4 (run: `cargo test -p aerolink-analysis study -- --ignored
-    /// --nocapture`): for each assumption set, the det- and trace-optimal pairs on a grid.
-    #[test]
-    #[ignore]
-    fn reproduction_study_for_fig4() {
-        let step: f64 = std::env::var("RVM_STUDY_STEP")
-            .ok()
-            .and_then(|s| s.parse().ok())
-            .unwrap_or(0.01);
-        let names = ["exact/energy", "exact/state", "thm2/energy", "thm2/state"];
-        let masses: Vec<f64> = std::env::var("RVM_STUDY_MASSES")
-            .ok()
-            .map(|s| s.split(',').filter_map(|x| x.parse().ok()).collect())
-            .unwrap_or(vec![0.0, 0.1, 0.25, 0.5]);
-        let modes_list: Vec<usize> = std::env::var("RVM_STUDY_MODES")
-            .ok()
-            .map(|s| s.split(',').filter_map(|x| x.parse().ok()).collect())
-            .unwrap_or(vec![3, 4, 5]);
-        let dampings = [
-            ("zeta=0.01", Damping::Ratio(0.01)),
-            (
-                "mass-prop a=0.05",
-                Damping::Rayleigh {
-                    alpha: 0.05,
-                    beta: 0.0,
-                },
-            ),
-            (
-                "stiff-prop b=1e-3",
-                Damping::Rayleigh {
-                    alpha: 0.0,
-                    beta: 1e-3,
-                },
-            ),
-        ];
-        let n = (2.0 / step + 1e-9).floor() as usize;
-        let radius: f64 = std::env::var("RVM_STUDY_RADIUS")
-            .ok()
-            .and_then(|s| s.parse().ok())
-            .unwrap_or(0.09);
-        println!("step {step} m, inertia = mass * {radius}^2");
-        for &mass in &masses {
-            for &modes in &modes_list {
-                for (dname, damping) in dampings {
-                    let mut spec = BarSpec::paper_default().unwrap();
-                    spec.modes = modes;
-                    spec.damping = damping;
-                    for m in spec.modules.iter_mut() {
-                        m.mass = mass;
-                        m.inertia = mass * radius * radius;
-                    }
-                    let combos = combinations(n, 2);
-                    let results: Vec<(usize, [f64; 8])> = std::thread::scope(|scope| {
-                        let hs: Vec<_> = (0..2)
-                            .map(|t| {
-                                let combos = &combos;
-                                let spec = &spec;
-                                scope.spawn(move || {
-                                    combos
-                                        .iter()
-                                        .enumerate()
-                                        .skip(t)
-                                        .step_by(2)
-                                        .map(|(i, c)| {
-                                            let xs = [
-                                                (c[0] + 1) as f64 * step,
-                                                (c[1] + 1) as f64 * step,
-                                            ];
-                                            (i, all_metrics(spec, &xs).unwrap_or([f64::NAN; 8]))
-                                        })
-                                        .collect::<Vec<_>>()
-                                })
-                            })
-                            .collect();
-                        hs.into_iter().flat_map(|h| h.join().unwrap()).collect()
-                    });
-                    for range in [2.0, 1.95] {
-                        let mut line =
-                            format!("m={mass:<4} modes={modes} {dname:<18} max={range:<4}");
-                        for (k, name) in names.iter().enumerate() {
-                            for (metric, off) in [("det", 0), ("tr", 1)] {
-                                let best = results
-                                    .iter()
-                                    .filter(|(i, _)| {
-                                        let c = &combos[*i];
-                                        ((c[1] + 1) as f64 * step) <= range + 1e-9
-                                    })
-                                    .filter(|(_, v)| v[2 * k + off].is_finite())
-                                    .max_by(|a, b| a.1[2 * k + off].total_cmp(&b.1[2 * k + off]))
-                                    .unwrap();
-                                let c = &combos[best.0];
-                                line.push_str(&format!(
-                                    " | {name} {metric} ({:.3},{:.3})",
-                                    (c[0] + 1) as f64 * step,
-                                    (c[1] + 1) as f64 * step
-                                ));
-                            }
-                        }
-                        println!("{line}");
-                    }
-                }
-            }
-        }
-    }
-}
+mod tests;
