@@ -12,9 +12,7 @@ use aerolink::analysis::rvm::bar_file::BarSpec;
 use aerolink::analysis::rvm::design::DesignResiduals;
 use aerolink::analysis::rvm::design::{optimise_design, DesignOptions};
 use aerolink::analysis::rvm::faer::Mat;
-use aerolink::analysis::rvm::lyapunov::{
-    gramian_exact, lyapunov_residual, Coordinates, GramianMetrics,
-};
+use aerolink::analysis::rvm::lyapunov::Coordinates;
 use aerolink::analysis::rvm::model::{feedforward, modal_summary};
 use aerolink::analysis::rvm::placement::{map_csv, place, GramianKind, Metric, PlacementOptions};
 use aerolink::analysis::rvm::riccati::lqr;
@@ -29,7 +27,8 @@ use super::{print_json, CliError};
 #[derive(Debug, Subcommand)]
 pub enum RvmCommand {
     /// Natural frequencies, mode shapes at the modules, controllability (Theorem 1) and gramians
-    /// (exact and Theorem 2).
+    /// (exact and Theorem 2). A bar without modules gives the bare cantilever's modes, with
+    /// controllability and gramians not applicable (null in JSON, n/a in text).
     Modes(ModesArgs),
     /// Optimal module placement: grid search for max det W_c / max tr W_c (Fig. 4).
     Place(PlaceArgs),
@@ -58,7 +57,7 @@ pub struct BarArgs {
     damping_ratio: Option<f64>,
     /// Print JSON.
     #[arg(long)]
-    json: bool,
+    pub(super) json: bool,
 }
 
 /// `rvm modes`.
@@ -176,7 +175,7 @@ pub enum CoordinatesArg {
     Energy,
 }
 
-fn rvm_error(e: RvmError) -> CliError {
+pub(super) fn rvm_error(e: RvmError) -> CliError {
     if e.bad_input() {
         CliError::input(e.to_string())
     } else {
@@ -230,7 +229,7 @@ pub const MAX_DAMPING_RATIO: f64 = 100.0;
 pub const LQR_WEIGHT_RANGE: (f64, f64) = (1e-12, 1e12);
 
 /// Loads the bar and applies the overrides; validates the modules against the bar.
-fn load_spec(args: &BarArgs) -> Result<BarSpec, CliError> {
+pub(super) fn load_spec(args: &BarArgs) -> Result<BarSpec, CliError> {
     let mut spec = match &args.bar {
         Some(path) => BarSpec::from_file(path),
         None => BarSpec::paper_default(),
@@ -274,64 +273,6 @@ fn require_modules(spec: &BarSpec) -> Result<(), CliError> {
     } else {
         Ok(())
     }
-}
-
-/// `rvm modal --json`: modes (RVM (3)–(5)), the state-space model (RVM (8)–(10)), Theorem 1's
-/// conditions and the controllability gramian, exact (RVM (13)) and Theorem 2's (RVM (15)).
-#[derive(Serialize)]
-struct ModalOutput<'a> {
-    frequencies_hz: Vec<f64>,
-    lambda: &'a [f64],
-    damping_ratios: &'a [f64],
-    module_positions: Vec<f64>,
-    phi_at_modules: &'a [Vec<f64>],
-    dphi_at_modules: &'a [Vec<f64>],
-    phi_tip: &'a [f64],
-    controllable: bool,
-    rank: usize,
-    states: usize,
-    conditions: ConditionsOutput,
-    gramian: GramianOutput<'a>,
-    gramian_theorem2: Theorem2Output,
-    notes: ModalNotes,
-}
-
-/// Theorem 1's three conditions (RVM Sec. III).
-#[derive(Serialize)]
-struct ConditionsOutput {
-    placing: bool,
-    tilting: bool,
-    mode_independency: bool,
-}
-
-/// The exact gramian (RVM (13)) in both coordinates.
-#[derive(Serialize)]
-struct GramianOutput<'a> {
-    det: f64,
-    trace: f64,
-    diag: &'a [f64],
-    lyapunov_residual: f64,
-    det_scaled: f64,
-    trace_scaled: f64,
-    diag_scaled: &'a [f64],
-    lyapunov_residual_scaled: f64,
-}
-
-/// Theorem 2's diagonal gramian (RVM (15)) in both coordinates.
-#[derive(Serialize)]
-struct Theorem2Output {
-    det: f64,
-    trace: f64,
-    det_scaled: f64,
-    trace_scaled: f64,
-}
-
-/// What the entries of [`ModalOutput`] mean.
-#[derive(Serialize)]
-struct ModalNotes {
-    gramian: &'static str,
-    gramian_theorem2: &'static str,
-    phi_at_modules: &'static str,
 }
 
 /// `rvm place --json` (RVM Sec. IV-B).
@@ -432,99 +373,12 @@ fn mat_rows(m: &Mat<f64>) -> Vec<Vec<f64>> {
 /// Runs an RVM subcommand.
 pub fn run(cmd: RvmCommand) -> Result<(), CliError> {
     match cmd {
-        RvmCommand::Modes(args) => modes(args),
+        RvmCommand::Modes(args) => super::rvm_modes::modes(&args.bar),
         RvmCommand::Place(args) => place_cmd(args),
         RvmCommand::Feedforward(args) => feedforward_cmd(args),
         RvmCommand::Lqr(args) => lqr_cmd(args),
         RvmCommand::Design(args) => design_cmd(args),
     }
-}
-
-fn modes(args: ModesArgs) -> Result<(), CliError> {
-    let spec = load_spec(&args.bar)?;
-    require_modules(&spec)?;
-    let model = modal_summary(&spec, &spec.modules).map_err(rvm_error)?;
-    let q = &model.b * model.b.transpose();
-    let exact = gramian_exact(&model, Coordinates::State).map_err(rvm_error)?;
-    let scaled = gramian_exact(&model, Coordinates::Energy).map_err(rvm_error)?;
-    let res = lyapunov_residual(model.a_state.as_ref(), exact.as_ref(), q.as_ref());
-    let res_scaled = lyapunov_residual(model.a_energy.as_ref(), scaled.as_ref(), q.as_ref());
-    let ge = GramianMetrics::of(exact.as_ref());
-    let gs = GramianMetrics::of(scaled.as_ref());
-    let t2 = model
-        .theorem2
-        .as_ref()
-        .ok_or_else(|| CliError::input("the gramian needs damping > 0 in every mode"))?;
-    let t2s = GramianMetrics::of_diagonal(&t2.state);
-    let t2e = GramianMetrics::of_diagonal(&t2.energy);
-    let c = model.conditions;
-    let out = ModalOutput {
-        frequencies_hz: model.frequencies_hz(),
-        lambda: &model.lambda,
-        damping_ratios: &model.zeta,
-        module_positions: spec.modules.iter().map(|m| m.position).collect(),
-        phi_at_modules: &model.phi_at_modules,
-        dphi_at_modules: &model.dphi_at_modules,
-        phi_tip: &model.phi_tip,
-        controllable: model.controllable(),
-        rank: model.rank,
-        states: 2 * model.modes(),
-        conditions: ConditionsOutput {
-            placing: c.placing,
-            tilting: c.tilting,
-            mode_independency: c.mode_independency,
-        },
-        gramian: GramianOutput {
-            det: ge.det,
-            trace: ge.trace,
-            diag: &ge.diag,
-            lyapunov_residual: res,
-            det_scaled: gs.det,
-            trace_scaled: gs.trace,
-            diag_scaled: &gs.diag,
-            lyapunov_residual_scaled: res_scaled,
-        },
-        gramian_theorem2: Theorem2Output {
-            det: t2s.det,
-            trace: t2s.trace,
-            det_scaled: t2e.det,
-            trace_scaled: t2e.trace,
-        },
-        notes: ModalNotes {
-            gramian: "exact (Lyapunov); plain entries in the state [delta_dot; delta], _scaled entries in the energy-scaled state [delta_dot; Omega delta]",
-            gramian_theorem2: "eq. (15) diagonal approximation, same two coordinates",
-            phi_at_modules: "[module][mode], mass-normalised under eq. (5), phi_i(l_f) > 0",
-        },
-    };
-    if args.bar.json {
-        print_json(&out)?;
-    } else {
-        outln!("frequencies [Hz]: {:?}", model.frequencies_hz());
-        outln!(
-            "controllable: {} (rank {} of {}); placing {}, tilting {}, mode independency {}",
-            model.controllable(),
-            model.rank,
-            2 * model.modes(),
-            c.placing,
-            c.tilting,
-            c.mode_independency
-        );
-        outln!(
-            "exact gramian det {:e} tr {:e} (state); det {:e} tr {:e} (energy-scaled)",
-            ge.det,
-            ge.trace,
-            gs.det,
-            gs.trace
-        );
-        outln!(
-            "Theorem 2 det {:e} tr {:e} (state); det {:e} tr {:e} (energy-scaled)",
-            t2s.det,
-            t2s.trace,
-            t2e.det,
-            t2e.trace
-        );
-    }
-    Ok(())
 }
 
 fn place_cmd(args: PlaceArgs) -> Result<(), CliError> {
@@ -551,6 +405,7 @@ fn place_cmd(args: PlaceArgs) -> Result<(), CliError> {
         },
         threads: args.threads,
         keep_map: args.map.is_some(),
+        ..PlacementOptions::default()
     };
     let result = place(&spec, &options).map_err(rvm_error)?;
     if args.threads > result.threads {

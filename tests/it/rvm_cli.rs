@@ -103,6 +103,89 @@ fn theorem1_cases_from_the_command_line() {
     assert_eq!(v["controllable"], false);
 }
 
+/// A bar file without modules (a bare cantilever, as a new user would try first): `rvm modes`
+/// gives the Euler–Bernoulli cantilever's frequencies, ω_n = (β_n L)² √(EI / (ρA L⁴)) with the
+/// roots of 1 + cos βL cosh βL = 0 bisected here, and controllability and gramians as null (JSON)
+/// or n/a (text).
+#[test]
+fn modes_of_a_bare_bar_are_the_cantilevers_and_controllability_is_not_applicable() {
+    let dir = std::env::temp_dir().join(format!("aerolink-rvm-bare-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("bare.toml");
+    let (length, e, rho, width, thickness): (f64, f64, f64, f64, f64) =
+        (1.5, 200e9, 7850.0, 0.03, 0.004);
+    std::fs::write(
+        &file,
+        format!(
+            "[bar]\nlength = {length:?}\nyoungs_modulus = {e:?}\ndensity = {rho:?}\n\
+             width = {width:?}\nthickness = {thickness:?}\nmodes = 4\ndamping_ratio = 0.01\n"
+        ),
+    )
+    .unwrap();
+    let path = file.to_str().unwrap();
+    let (code, v, err) = aerolink(&["rvm", "modes", "--bar", path, "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let bisect = |mut a: f64, mut b: f64| {
+        let f = |l: f64| 1.0 + l.cos() * l.cosh();
+        let fa = f(a);
+        for _ in 0..200 {
+            let m = 0.5 * (a + b);
+            if f(m) * fa > 0.0 {
+                a = m;
+            } else {
+                b = m;
+            }
+        }
+        0.5 * (a + b)
+    };
+    let roots = [
+        bisect(1.0, 3.0),
+        bisect(4.0, 5.0),
+        bisect(7.0, 8.5),
+        bisect(10.0, 12.0),
+    ];
+    assert!((roots[0] - 1.8751).abs() < 1e-4 && (roots[1] - 4.6941).abs() < 1e-4);
+    let ei = e * width * thickness.powi(3) / 12.0;
+    let rho_a = rho * width * thickness;
+    let f = numbers(&v["frequencies_hz"]);
+    let lambda = numbers(&v["lambda"]);
+    assert_eq!(f.len(), 4);
+    for ((hz, l), want) in f.iter().zip(&lambda).zip(roots) {
+        let omega = want * want * (ei / (rho_a * length.powi(4))).sqrt();
+        assert!(
+            (hz * 2.0 * std::f64::consts::PI / omega - 1.0).abs() < 1e-9,
+            "{hz} Hz"
+        );
+        assert!((l / want - 1.0).abs() < 1e-9);
+    }
+    assert!(numbers(&v["damping_ratios"])
+        .iter()
+        .all(|z| (z - 0.01).abs() < 1e-15));
+    assert!(numbers(&v["phi_tip"]).iter().all(|p| *p > 0.0));
+    for key in [
+        "controllable",
+        "rank",
+        "conditions",
+        "gramian",
+        "gramian_theorem2",
+    ] {
+        assert!(v[key].is_null(), "{key}: {}", v[key]);
+    }
+    assert_eq!(v["phi_at_modules"].as_array().unwrap().len(), 0);
+    let out = crate::common::aerolink(&["rvm", "modes", "--bar", path]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0));
+    assert!(
+        text.contains("controllable: n/a") && text.contains("gramians: n/a"),
+        "{text}"
+    );
+    // Commands that need modules still refuse, naming what is missing.
+    let (code, _, err) = aerolink(&["rvm", "lqr", "--bar", path]);
+    assert_eq!(code, 2);
+    assert!(err.contains("no modules"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn place_finds_positions_in_range_and_writes_the_map() {
     let dir = std::env::temp_dir().join(format!("aerolink-rvm-map-{}", std::process::id()));

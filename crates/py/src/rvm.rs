@@ -8,7 +8,7 @@ use aerolink_analysis::rvm::bar_file::BarSpec;
 use aerolink_analysis::rvm::design::{optimise_design, DesignOptions};
 use aerolink_analysis::rvm::faer::Mat;
 use aerolink_analysis::rvm::lyapunov::{gramian_exact, Coordinates};
-use aerolink_analysis::rvm::model::{feedforward, modal_summary, ModalSummary};
+use aerolink_analysis::rvm::model::{bare_modes, feedforward, modal_summary, ModalSummary};
 use aerolink_analysis::rvm::placement::{place, GramianKind, Metric, PlacementOptions};
 use aerolink_analysis::rvm::riccati::lqr;
 use aerolink_analysis::rvm::RvmError;
@@ -88,18 +88,19 @@ pub struct Modes {
     pub dphi_at_modules: Py<PyArray2<f64>>,
     /// φ_i(l_f) at the tip, shape (m,).
     pub phi_tip: Py<PyArray1<f64>>,
-    /// Rank of the controllability matrix (eq. 11).
-    pub rank: usize,
+    /// Rank of the controllability matrix (eq. 11); `None` for a bar without modules.
+    pub rank: Option<usize>,
     /// Number of states 2m.
     pub states: usize,
-    /// Theorem 1: rank = 2m.
-    pub controllable: bool,
-    /// Theorem 1 condition "placing" (no module set on a common node of a mode).
-    pub placing: bool,
-    /// Theorem 1 condition "tilting" (cos θ_t,j ≠ 0 for every module).
-    pub tilting: bool,
-    /// Theorem 1 condition "mode independency" (distinct frequencies).
-    pub mode_independency: bool,
+    /// Theorem 1: rank = 2m; `None` (not applicable) for a bar without modules.
+    pub controllable: Option<bool>,
+    /// Theorem 1 condition "placing" (no module set on a common node of a mode); `None`
+    /// without modules.
+    pub placing: Option<bool>,
+    /// Theorem 1 condition "tilting" (cos θ_t,j ≠ 0 for every module); `None` without modules.
+    pub tilting: Option<bool>,
+    /// Theorem 1 condition "mode independency" (distinct frequencies); `None` without modules.
+    pub mode_independency: Option<bool>,
 }
 
 /// LQR solution for ẋ = A x + B u, u = −K x (Sec. IV-D).
@@ -364,9 +365,32 @@ impl Bar {
 
     /// Natural frequencies, mode shapes at the modules and Theorem 1 for `n` modes (default
     /// the bar's): the exact Euler–Bernoulli solution with the modules in the jump conditions.
+    /// A bar without modules gives the bare cantilever's modes (β_n l_f = 1.8751, 4.6941, …)
+    /// with shapes at the modules of shape (0, m) and the controllability entries `None`.
     #[pyo3(signature = (n=None))]
     fn modes(&self, py: Python<'_>, n: Option<usize>) -> PyResult<Modes> {
-        let model = self.with_modes(n)?.model()?;
+        let bar = self.with_modes(n)?;
+        if bar.spec.modules.is_empty() {
+            let bare = bare_modes(&bar.spec).map_err(rvm_error)?;
+            let m = bare.omega.len();
+            let empty: Vec<Vec<f64>> = Vec::new();
+            return Ok(Modes {
+                omega: array1(py, &bare.omega),
+                frequencies_hz: array1(py, &bare.frequencies_hz()),
+                beta_l: array1(py, &bare.lambda),
+                zeta: array1(py, &bare.zeta),
+                phi_at_modules: array2_rows(py, &empty, m),
+                dphi_at_modules: array2_rows(py, &empty, m),
+                phi_tip: array1(py, &bare.phi_tip),
+                rank: None,
+                states: 2 * m,
+                controllable: None,
+                placing: None,
+                tilting: None,
+                mode_independency: None,
+            });
+        }
+        let model = bar.model()?;
         let m = model.modes();
         let c = model.conditions;
         Ok(Modes {
@@ -377,12 +401,12 @@ impl Bar {
             phi_at_modules: array2_rows(py, &model.phi_at_modules, m),
             dphi_at_modules: array2_rows(py, &model.dphi_at_modules, m),
             phi_tip: array1(py, &model.phi_tip),
-            rank: model.rank,
+            rank: Some(model.rank),
             states: 2 * m,
-            controllable: model.controllable(),
-            placing: c.placing,
-            tilting: c.tilting,
-            mode_independency: c.mode_independency,
+            controllable: Some(model.controllable()),
+            placing: Some(c.placing),
+            tilting: Some(c.tilting),
+            mode_independency: Some(c.mode_independency),
         })
     }
 
@@ -670,6 +694,7 @@ impl Bar {
             coordinates: coordinates_of(coordinates)?,
             threads,
             keep_map,
+            ..PlacementOptions::default()
         };
         Ok((spec, options))
     }

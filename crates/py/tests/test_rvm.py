@@ -26,6 +26,24 @@ def test_bare_cantilever_frequencies_match_the_closed_form_roots():
     assert np.all(np.abs(1 + np.cos(x) * np.cosh(x)) < 1e-6 * np.cosh(x))
 
 
+def test_a_bar_without_modules_gives_the_cantilever_modes_and_no_controllability():
+    # No modules at all (a bare cantilever, as a new user tries first).
+    bar = rvm.Bar(modes=4, damping_ratio=0.01)
+    modes = bar.modes()
+    np.testing.assert_allclose(modes.beta_l, CANTILEVER_ROOTS, rtol=1e-8)
+    ei, rho_a, length = bar.flexural_rigidity, bar.mass_per_length, bar.length
+    expected = np.array(CANTILEVER_ROOTS) ** 2 * np.sqrt(ei / (rho_a * length**4))
+    np.testing.assert_allclose(modes.omega, expected, rtol=1e-8)
+    assert modes.phi_at_modules.shape == (0, 4) and modes.dphi_at_modules.shape == (0, 4)
+    assert np.all(modes.phi_tip > 0)
+    assert modes.states == 8
+    for name in ["rank", "controllable", "placing", "tilting", "mode_independency"]:
+        assert getattr(modes, name) is None, name
+    # What needs inputs still refuses, naming what is missing.
+    with pytest.raises(ValueError, match="no modules"):
+        bar.gramian()
+
+
 @pytest.mark.parametrize("coordinates", ["state", "energy"])
 def test_gramian_solves_the_lyapunov_equation_like_scipy(coordinates):
     bar = rvm.Bar.paper_default()

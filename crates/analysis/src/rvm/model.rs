@@ -201,3 +201,63 @@ pub fn feedforward(
         feedforward_sized(spec, modules, bar_angle, gravity)
     )
 }
+
+/// The modes of the bar without modules: the clamped–free Euler–Bernoulli cantilever of
+/// Sec. III-A (β_n l_f = 1.8751, 4.6941, …, ω_n = (β_n l_f)² √(EI / (ρA l_f⁴))), mass-normalised
+/// under eq. (5). Controllability (eq. 11) and the gramians of Sec. IV-C need inputs, so they
+/// have no meaning here.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BareModes {
+    /// Natural frequencies ω_i [rad/s].
+    pub omega: Vec<f64>,
+    /// Dimensionless β_i l_f.
+    pub lambda: Vec<f64>,
+    /// Damping ratios ζ_i of the bar's damping model.
+    pub zeta: Vec<f64>,
+    /// φ_i(l_f) [1/√kg].
+    pub phi_tip: Vec<f64>,
+}
+
+impl BareModes {
+    /// Natural frequencies \[Hz\].
+    pub fn frequencies_hz(&self) -> Vec<f64> {
+        self.omega
+            .iter()
+            .map(|w| w / (2.0 * std::f64::consts::PI))
+            .collect()
+    }
+}
+
+fn bare_sized<const M: usize>(spec: &BarSpec) -> Result<BareModes, RvmError> {
+    spec.damping.validate()?;
+    let beam = ModalBeam::<M, 0>::new(spec.bar, [])?;
+    let omega: Vec<f64> = beam.omega().iter().copied().collect();
+    Ok(BareModes {
+        zeta: omega.iter().map(|w| spec.damping.ratio_at(*w)).collect(),
+        lambda: beam.lambda().iter().copied().collect(),
+        phi_tip: beam
+            .values_at(spec.bar.length)?
+            .phi
+            .iter()
+            .copied()
+            .collect(),
+        omega,
+    })
+}
+
+/// The modes of the bar in `spec` without its modules (`spec.modes` of them, 1..=8).
+pub fn bare_modes(spec: &BarSpec) -> Result<BareModes, RvmError> {
+    match spec.modes {
+        1 => bare_sized::<1>(spec),
+        2 => bare_sized::<2>(spec),
+        3 => bare_sized::<3>(spec),
+        4 => bare_sized::<4>(spec),
+        5 => bare_sized::<5>(spec),
+        6 => bare_sized::<6>(spec),
+        7 => bare_sized::<7>(spec),
+        8 => bare_sized::<8>(spec),
+        other => Err(RvmError::input(format!(
+            "number of modes must be 1..=8, got {other}"
+        ))),
+    }
+}

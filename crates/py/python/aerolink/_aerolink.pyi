@@ -253,12 +253,12 @@ class Modes:
     phi_at_modules: F64Array
     dphi_at_modules: F64Array
     phi_tip: F64Array
-    rank: int
+    rank: int | None
     states: int
-    controllable: bool
-    placing: bool
-    tilting: bool
-    mode_independency: bool
+    controllable: bool | None
+    placing: bool | None
+    tilting: bool | None
+    mode_independency: bool | None
 
 class Lqr:
     gain: F64Array
