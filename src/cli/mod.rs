@@ -46,7 +46,6 @@ pub mod ipc;
 pub mod output;
 pub mod plate_sim;
 pub mod rvm;
-mod rvm_modes;
 pub mod rvm_sim;
 pub mod sim;
 pub mod sim_args;

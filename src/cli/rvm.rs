@@ -23,6 +23,8 @@ use serde::Serialize;
 
 use super::{print_json, CliError};
 
+mod modes;
+
 /// RVM subcommands.
 #[derive(Debug, Subcommand)]
 pub enum RvmCommand {
@@ -57,7 +59,7 @@ pub struct BarArgs {
     damping_ratio: Option<f64>,
     /// Print JSON.
     #[arg(long)]
-    pub(super) json: bool,
+    json: bool,
 }
 
 /// `rvm modes`.
@@ -175,7 +177,7 @@ pub enum CoordinatesArg {
     Energy,
 }
 
-pub(super) fn rvm_error(e: RvmError) -> CliError {
+fn rvm_error(e: RvmError) -> CliError {
     if e.bad_input() {
         CliError::input(e.to_string())
     } else {
@@ -229,7 +231,7 @@ pub const MAX_DAMPING_RATIO: f64 = 100.0;
 pub const LQR_WEIGHT_RANGE: (f64, f64) = (1e-12, 1e12);
 
 /// Loads the bar and applies the overrides; validates the modules against the bar.
-pub(super) fn load_spec(args: &BarArgs) -> Result<BarSpec, CliError> {
+fn load_spec(args: &BarArgs) -> Result<BarSpec, CliError> {
     let mut spec = match &args.bar {
         Some(path) => BarSpec::from_file(path),
         None => BarSpec::paper_default(),
@@ -373,7 +375,7 @@ fn mat_rows(m: &Mat<f64>) -> Vec<Vec<f64>> {
 /// Runs an RVM subcommand.
 pub fn run(cmd: RvmCommand) -> Result<(), CliError> {
     match cmd {
-        RvmCommand::Modes(args) => super::rvm_modes::modes(&args.bar),
+        RvmCommand::Modes(args) => modes::modes(&args.bar),
         RvmCommand::Place(args) => place_cmd(args),
         RvmCommand::Feedforward(args) => feedforward_cmd(args),
         RvmCommand::Lqr(args) => lqr_cmd(args),

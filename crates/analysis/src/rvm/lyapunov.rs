@@ -7,7 +7,7 @@
 
 use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef};
-use nalgebra::{Matrix2, Matrix4, Vector4};
+use nalgebra::{Matrix2, Matrix4, SMatrix, SVector, Vector4};
 
 use super::model::ModalSummary;
 use super::RvmError;
@@ -106,32 +106,8 @@ pub fn gramian_modal(
     let m = omega.len();
     let mut w = Mat::<f64>::zeros(2 * m, 2 * m);
     for i in 0..m {
-        let ai = modal_block(omega[i], zeta[i], coordinates);
         for j in i..m {
-            let aj = modal_block(omega[j], zeta[j], coordinates);
-            // vec(X) = [x11, x21, x12, x22]; (I ⊗ A_i + A_j ⊗ I) vec X = −vec Q.
-            let mut k = Matrix4::zeros();
-            for c in 0..2 {
-                for r in 0..2 {
-                    for q in 0..2 {
-                        for p in 0..2 {
-                            let mut v = 0.0;
-                            if c == q {
-                                v += ai[(r, p)];
-                            }
-                            if r == p {
-                                v += aj[(c, q)];
-                            }
-                            k[(r + 2 * c, p + 2 * q)] = v;
-                        }
-                    }
-                }
-            }
-            let rhs = Vector4::new(-beta[(i, j)], 0.0, 0.0, 0.0);
-            let x = k.lu().solve(&rhs).ok_or_else(|| {
-                RvmError::failure(format!("modal Lyapunov block ({i}, {j}) is singular"))
-            })?;
-            let (x11, x21, x12, x22) = (x[0], x[1], x[2], x[3]);
+            let (x11, x21, x12, x22) = block_pair(omega, zeta, beta[(i, j)], i, j, coordinates)?;
             w[(i, j)] = x11;
             w[(i, j + m)] = x12;
             w[(i + m, j)] = x21;
@@ -143,6 +119,107 @@ pub fn gramian_modal(
         }
     }
     Ok(w)
+}
+
+/// Block (i, j) of the modal gramian: A_i X + X A_jᵀ + [β_ij 0; 0 0] = 0 as a 4×4 system,
+/// returned as (x11, x21, x12, x22).
+fn block_pair(
+    omega: &[f64],
+    zeta: &[f64],
+    beta_ij: f64,
+    i: usize,
+    j: usize,
+    coordinates: Coordinates,
+) -> Result<(f64, f64, f64, f64), RvmError> {
+    let ai = modal_block(omega[i], zeta[i], coordinates);
+    let aj = modal_block(omega[j], zeta[j], coordinates);
+    // vec(X) = [x11, x21, x12, x22]; (I ⊗ A_i + A_j ⊗ I) vec X = −vec Q.
+    let mut k = Matrix4::zeros();
+    for c in 0..2 {
+        for r in 0..2 {
+            for q in 0..2 {
+                for p in 0..2 {
+                    let mut v = 0.0;
+                    if c == q {
+                        v += ai[(r, p)];
+                    }
+                    if r == p {
+                        v += aj[(c, q)];
+                    }
+                    k[(r + 2 * c, p + 2 * q)] = v;
+                }
+            }
+        }
+    }
+    let rhs = Vector4::new(-beta_ij, 0.0, 0.0, 0.0);
+    let x = k
+        .lu()
+        .solve(&rhs)
+        .ok_or_else(|| RvmError::failure(format!("modal Lyapunov block ({i}, {j}) is singular")))?;
+    Ok((x[0], x[1], x[2], x[3]))
+}
+
+/// (det W_c, tr W_c) of the exact modal gramian ([`gramian_modal`]) for fixed sizes (M modes,
+/// S = 2M states), on the stack: what the placement search needs per configuration (Sec. IV-C).
+pub fn gramian_modal_metrics<const M: usize, const S: usize>(
+    omega: &SVector<f64, M>,
+    zeta: &SVector<f64, M>,
+    beta: &SMatrix<f64, M, M>,
+    coordinates: Coordinates,
+) -> Result<(f64, f64), RvmError> {
+    require_damping(zeta.as_slice())?;
+    let mut w = SMatrix::<f64, S, S>::zeros();
+    for i in 0..M {
+        for j in i..M {
+            let (x11, x21, x12, x22) = block_pair(
+                omega.as_slice(),
+                zeta.as_slice(),
+                beta[(i, j)],
+                i,
+                j,
+                coordinates,
+            )?;
+            for (r, c, v) in [
+                (i, j, x11),
+                (i, j + M, x12),
+                (i + M, j, x21),
+                (i + M, j + M, x22),
+                (j, i, x11),
+                (j + M, i, x12),
+                (j, i + M, x21),
+                (j + M, i + M, x22),
+            ] {
+                w[(r, c)] = v;
+            }
+        }
+    }
+    Ok((determinant(w), w.trace()))
+}
+
+/// Determinant by Gaussian elimination with partial pivoting, in place on the stack.
+fn determinant<const S: usize>(mut a: SMatrix<f64, S, S>) -> f64 {
+    let mut det = 1.0;
+    for c in 0..S {
+        let pivot = (c..S)
+            .max_by(|&x, &y| a[(x, c)].abs().total_cmp(&a[(y, c)].abs()))
+            .unwrap_or(c);
+        if pivot != c {
+            a.swap_rows(pivot, c);
+            det = -det;
+        }
+        let p = a[(c, c)];
+        if p == 0.0 {
+            return 0.0;
+        }
+        det *= p;
+        for r in c + 1..S {
+            let f = a[(r, c)] / p;
+            for k in c + 1..S {
+                a[(r, k)] -= f * a[(c, k)];
+            }
+        }
+    }
+    det
 }
 
 /// det, trace and diagonal of a gramian.
@@ -198,6 +275,23 @@ mod tests {
             RvmModule::new(1.15, 0.25, 2e-3),
             RvmModule::new(1.95, 0.25, 2e-3),
         ]
+    }
+
+    #[test]
+    fn stack_metrics_equal_the_faer_gramians_det_and_trace() {
+        let model = modal_summary(&spec(Damping::Ratio(0.02)), &modules()).unwrap();
+        let beta = &model.b_modal * model.b_modal.transpose();
+        let omega = nalgebra::SVector::<f64, 4>::from_column_slice(&model.omega);
+        let zeta = nalgebra::SVector::<f64, 4>::from_column_slice(&model.zeta);
+        let b = nalgebra::SMatrix::<f64, 4, 4>::from_fn(|i, j| beta[(i, j)]);
+        for coordinates in [Coordinates::State, Coordinates::Energy] {
+            let w = gramian_modal(&model.omega, &model.zeta, beta.as_ref(), coordinates).unwrap();
+            let m = GramianMetrics::of(w.as_ref());
+            let (det, trace) =
+                gramian_modal_metrics::<4, 8>(&omega, &zeta, &b, coordinates).unwrap();
+            assert!((det / m.det - 1.0).abs() < 1e-12, "{det:e} vs {:e}", m.det);
+            assert!((trace / m.trace - 1.0).abs() < 1e-14);
+        }
     }
 
     #[test]

@@ -3,15 +3,16 @@
 //! pattern-search refinement of each optimum; the whole map can be kept (the Fig. 4 heat maps).
 //!
 //! The modal model of each configuration is solved by continuation over the grid by default
-//! ([`PlacementSolver::Continuation`], [`grid`]): each row of the grid starts from the exact
-//! search and every later configuration starts Newton from the extrapolated roots of its
-//! neighbours ([`ModalBeam::new_near`], checked by the Wittrick–Williams count). The exact search
-//! for every configuration ([`PlacementSolver::Exact`]) stays as the reference.
+//! ([`PlacementSolver::Continuation`]): the configurations that differ only in the last module
+//! form a row; the rows' first configurations are solved in order from one another, and every
+//! later configuration starts Newton from the extrapolated roots of its row neighbours
+//! ([`ModalBeam::new_near`], checked by the Wittrick–Williams count). The exact search for every
+//! configuration ([`PlacementSolver::Exact`]) stays as the reference.
 
 use aerolink_core::beam::{ModalBeam, ModalStateSpace, RvmModule};
 
 use super::bar_file::BarSpec;
-use super::lyapunov::{gramian_modal, Coordinates, GramianMetrics};
+use super::lyapunov::{gramian_modal, gramian_modal_metrics, Coordinates, GramianMetrics};
 use super::model::{core_model, to_faer, with_sizes};
 use super::RvmError;
 
@@ -157,7 +158,8 @@ fn metrics_sized<const M: usize, const K: usize, const S: usize>(
     metrics_of(&ss, gramian, coordinates)
 }
 
-/// (det W_c, tr W_c) of a modal beam (Theorem 2's eq. (15) or the exact gramian of Sec. IV-C).
+/// (det W_c, tr W_c) of a modal beam (Theorem 2's eq. (15) or the exact gramian of Sec. IV-C),
+/// without allocating: the per-configuration work of the continuation path.
 fn beam_metrics<const M: usize, const K: usize, const S: usize>(
     spec: &BarSpec,
     beam: &ModalBeam<M, K>,
@@ -165,7 +167,12 @@ fn beam_metrics<const M: usize, const K: usize, const S: usize>(
     coordinates: Coordinates,
 ) -> Result<(f64, f64), RvmError> {
     let ss = ModalStateSpace::<M, K, S>::new(beam, spec.damping)?;
-    metrics_of(&ss, gramian, coordinates)
+    match gramian {
+        GramianKind::Theorem2 => metrics_of(&ss, gramian, coordinates),
+        GramianKind::Exact => {
+            gramian_modal_metrics::<M, S>(ss.omega(), ss.zeta(), &ss.beta(), coordinates)
+        }
+    }
 }
 
 fn metrics_of<const M: usize, const K: usize, const S: usize>(

@@ -10,8 +10,8 @@ use aerolink::analysis::rvm::lyapunov::{
 use aerolink::analysis::rvm::model::{bare_modes, modal_summary};
 use serde::Serialize;
 
-use super::rvm::{load_spec, rvm_error, BarArgs};
-use super::{print_json, CliError};
+use super::super::{print_json, CliError};
+use super::{load_spec, rvm_error, BarArgs};
 
 /// `rvm modal --json`: modes (RVM (3)–(5)), the state-space model (RVM (8)–(10)), Theorem 1's
 /// conditions and the controllability gramian, exact (RVM (13)) and Theorem 2's (RVM (15)).
