@@ -183,6 +183,41 @@ pub fn three_rotor_form<const N: usize>(
     (best, thrust)
 }
 
+/// Share of the remaining rotors' maximum thrust the three-rotor form's hover may need: the
+/// rest is left for control.
+pub const FORM_THRUST_MARGIN: f64 = 0.9;
+
+/// The form the joints go to once rotor `out` is lost: the nearest one that fits, i.e. the
+/// [`three_rotor_form`] of the smallest reach in 0.2, 0.4, …, [`MAX_FORM_CHANGE`] rad whose
+/// hover needs at most [`FORM_THRUST_MARGIN`] of the weakest remaining rotor's maximum thrust
+/// (the joints get there sooner, and the thrusts saturate for less time); the best form
+/// within [`MAX_FORM_CHANGE`] when none fits.
+pub fn reconfiguration_form<const N: usize>(
+    model: &RobotModel<N>,
+    start: &JointAngles<N>,
+    attitude: &Matrix3<f64>,
+    out: usize,
+) -> (JointAngles<N>, Option<f64>) {
+    let limit = model
+        .params()
+        .links
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| *i != out)
+        .map(|(_, l)| l.gimbal.thrust_max)
+        .fold(f64::INFINITY, f64::min)
+        * FORM_THRUST_MARGIN;
+    let mut last = (*start, None);
+    for k in 1..=5 {
+        let reach = MAX_FORM_CHANGE * f64::from(k) / 5.0;
+        last = three_rotor_form(model, start, attitude, out, reach);
+        if last.1.is_some_and(|t| t <= limit) {
+            break;
+        }
+    }
+    last
+}
+
 /// What happened around the first rotor failure of a run (the JSON summary's
 /// `rotor_failure`).
 #[derive(Debug, Clone, PartialEq, Serialize)]

@@ -376,12 +376,11 @@ impl<const N: usize> FlightController<N> for CoreFlightController<N> {
             }
             if self.reconfigure && self.form.is_none() {
                 let from = self.joint_targets(time);
-                let form = fault_tolerance::three_rotor_form(
+                let form = fault_tolerance::reconfiguration_form(
                     self.controller.model(),
                     &from,
                     &self.setpoint.attitude,
                     i,
-                    fault_tolerance::MAX_FORM_CHANGE,
                 );
                 self.set_joint_goal(time, form.0);
                 self.form = Some(form);

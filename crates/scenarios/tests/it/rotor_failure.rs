@@ -2,7 +2,8 @@
 //!
 //! * `rotor-failure` (rotor 2 out at t = 5 s, normal form) with the 2026 rotors (36 N,
 //!   `models/dragon_quad_36n.toml`), seeds 0–3: the monitor marks rotor 2 — and only it — out
-//!   within 0.3 s, and the quad flies on (no divergence) in the three-rotor form. Without the
+//!   within 0.3 s, and the quad flies on (no divergence) in the three-rotor form; the same for
+//!   the failure in the middle of the transformation (seed 0). Without the
 //!   detection (monitor off) the same failure ends in a divergence. With the paper's 30 N
 //!   rotors no three-rotor hover within reach exists during the move (aerolink-core test
 //!   `three_rotors_cannot_hold_the_normal_form_within_the_paper_rotors_30_n`): that run is in
@@ -38,6 +39,25 @@ fn rotor_failure_is_found_within_0_3_s_and_the_quad_flies_on() {
         assert!(s.diverged.is_none(), "seed {seed}: {}", s.outcome);
         assert!(failure.three_rotor_form_thrust.is_some_and(|t| t < 36.0));
     }
+}
+
+#[test]
+fn a_failure_in_the_middle_of_the_transformation_is_survived_with_the_2026_rotors() {
+    let options = ScenarioOptions::default();
+    let s = run_scenario(
+        quad_36n(),
+        Scenario::RotorFailureTransform,
+        &options,
+        &mut [],
+    )
+    .expect("run");
+    let failure = s.rotor_failure.as_ref().expect("a rotor failed");
+    println!("transform: {} {failure:?}", s.outcome);
+    assert_eq!(s.rotors_out, vec![2]);
+    assert!(failure
+        .detection_delay
+        .is_some_and(|d| (0.0..=0.3).contains(&d)));
+    assert!(s.diverged.is_none(), "{}", s.outcome);
 }
 
 #[test]
