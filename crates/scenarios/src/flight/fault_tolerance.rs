@@ -9,7 +9,8 @@
 //! paper's rotors' 30 N (test `three_rotors_cannot_hold_the_normal_form_within_the_paper_rotors_30_n`
 //! in `aerolink-core`). Moving the joints moves the CoG into the triangle:
 //! [`three_rotor_form`] searches the joint angles (within `max_change` of where they are) whose
-//! three-rotor hover needs the least thrust of its strongest rotor.
+//! three-rotor hover needs the least thrust of its strongest rotor, and
+//! [`reconfiguration_form`] takes the nearest such form that fits within the rotors' limits.
 
 use aerolink_core::control::allocation::{
     AllocationRequest, AllocationStatus, Allocator, AllocatorConfig, Command,
