@@ -178,20 +178,11 @@ pub fn run_serve(args: ServeArgs) -> Result<(), CliError> {
     let stop = super::stop_flag();
     let report = serve::serve(model, scenario, &options, config, Some(stop))
         .map_err(|e| CliError::from_error("serve", e))?;
-    let c = report.counters;
     let output = ServeOutput {
         summary: &report.summary,
         robot: &args.name,
         status: report.status.as_str(),
-        setpoints: SetpointCountersOutput {
-            received: c.received,
-            accepted: c.accepted,
-            rejected_invalid: c.rejected_invalid,
-            rejected_stale: c.rejected_stale,
-            rejected_sequence: c.rejected_sequence,
-            timeouts: c.timeouts,
-            last_accepted_sequence: c.last_accepted_sequence,
-        },
+        setpoints: SetpointCountersOutput::from(&report.counters),
     };
     outln!("{}", json_line(&output)?);
     Ok(())
@@ -498,6 +489,20 @@ struct SetpointCountersOutput {
     rejected_sequence: u64,
     timeouts: u64,
     last_accepted_sequence: u64,
+}
+
+impl From<&aerolink::core::messages::SetpointCounters> for SetpointCountersOutput {
+    fn from(c: &aerolink::core::messages::SetpointCounters) -> Self {
+        Self {
+            received: c.received,
+            accepted: c.accepted,
+            rejected_invalid: c.rejected_invalid,
+            rejected_stale: c.rejected_stale,
+            rejected_sequence: c.rejected_sequence,
+            timeouts: c.timeouts,
+            last_accepted_sequence: c.last_accepted_sequence,
+        }
+    }
 }
 
 /// `send`'s line: what was sent and, when it waited, the robot's verdict on the last setpoint.

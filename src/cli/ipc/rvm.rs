@@ -54,20 +54,11 @@ pub fn run_serve_rvm(
     };
     let report = serve_rvm(scenario, &options, config, Some(crate::cli::stop_flag()))
         .map_err(|e| CliError::from_error("serve", e))?;
-    let c = report.counters;
     let output = RvmServeOutput {
         summary: &report.summary,
         robot: &args.name,
         status: report.status.as_str(),
-        setpoints: SetpointCountersOutput {
-            received: c.received,
-            accepted: c.accepted,
-            rejected_invalid: c.rejected_invalid,
-            rejected_stale: c.rejected_stale,
-            rejected_sequence: c.rejected_sequence,
-            timeouts: c.timeouts,
-            last_accepted_sequence: c.last_accepted_sequence,
-        },
+        setpoints: SetpointCountersOutput::from(&report.counters),
     };
     let line = serde_json::to_string(&output)
         .map_err(|e| CliError::failure(format!("JSON output: {e}")))?;
