@@ -361,6 +361,8 @@ pub(crate) struct FaultState<const N: usize> {
     schedule: FaultSchedule,
     started: Vec<bool>,
     stuck: [Option<(f64, f64)>; N],
+    /// The longest servo delay scheduled \[s\] (0: none, no history kept).
+    longest_delay: f64,
     /// (time, φ targets, θ targets) of the held command, kept while a servo delay can apply.
     history: VecDeque<(f64, [f64; N], [f64; N])>,
 }
@@ -368,10 +370,19 @@ pub(crate) struct FaultState<const N: usize> {
 impl<const N: usize> FaultState<N> {
     pub(crate) fn new(schedule: FaultSchedule) -> Self {
         let started = vec![false; schedule.faults.len()];
+        let longest_delay = schedule
+            .faults
+            .iter()
+            .filter_map(|f| match f.kind {
+                FaultKind::ServoDelay { delay } => Some(delay),
+                _ => None,
+            })
+            .fold(0.0_f64, f64::max);
         Self {
             schedule,
             started,
             stuck: [None; N],
+            longest_delay,
             history: VecDeque::new(),
         }
     }
@@ -392,7 +403,7 @@ impl<const N: usize> FaultState<N> {
     ) -> (FaultEffects<N>, Vec<Fault>) {
         let mut effects = FaultEffects {
             thrust_cap: [f64::INFINITY; N],
-            stuck: self.stuck,
+            stuck: [None; N],
             mocap_blocked: false,
             servo_delay: 0.0,
         };
@@ -449,15 +460,7 @@ impl<const N: usize> FaultState<N> {
         theta: &[f64; N],
         delay: f64,
     ) -> Option<([f64; N], [f64; N])> {
-        let longest = self
-            .schedule
-            .faults
-            .iter()
-            .filter_map(|f| match f.kind {
-                FaultKind::ServoDelay { delay } => Some(delay),
-                _ => None,
-            })
-            .fold(0.0_f64, f64::max);
+        let longest = self.longest_delay;
         if longest <= 0.0 {
             return None;
         }

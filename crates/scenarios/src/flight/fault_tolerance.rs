@@ -71,11 +71,26 @@ pub fn three_rotor_hover<const N: usize>(
     attitude: &Matrix3<f64>,
     out: usize,
 ) -> Option<(f64, f64)> {
+    hover_without(&without_thrust_limit(model)?, q, attitude, out)
+}
+
+/// `model` with rotors that give up to 10⁴ N (no upper thrust limit in practice).
+fn without_thrust_limit<const N: usize>(model: &RobotModel<N>) -> Option<RobotModel<N>> {
     let mut params = *model.params();
     for link in params.links.iter_mut() {
         link.gimbal.thrust_max = 1e4;
     }
-    let unlimited = RobotModel::new(params).ok()?;
+    RobotModel::new(params).ok()
+}
+
+/// [`three_rotor_hover`] for a model already without the upper thrust limit.
+fn hover_without<const N: usize>(
+    unlimited: &RobotModel<N>,
+    q: &JointAngles<N>,
+    attitude: &Matrix3<f64>,
+    out: usize,
+) -> Option<(f64, f64)> {
+    let params = unlimited.params();
     let kin = unlimited.kinematics(q, &[0.0; N], &[0.0; N]).ok()?;
     let mut allocator = Allocator::new(AllocatorConfig {
         singularity_avoidance: false,
@@ -87,7 +102,7 @@ pub fn three_rotor_hover<const N: usize>(
     let mut command = Command::default();
     let request = AllocationRequest::wrench(unlimited.gravity_wrench(attitude));
     let report = allocator
-        .allocate(&unlimited, &kin, &request, &mut command)
+        .allocate(unlimited, &kin, &request, &mut command)
         .ok()?;
     if report.status != AllocationStatus::Converged {
         return None;
@@ -123,8 +138,12 @@ pub fn three_rotor_form<const N: usize>(
     out: usize,
     max_change: f64,
 ) -> (JointAngles<N>, Option<f64>) {
+    // The model without the thrust limit is built once for the whole search.
+    let Some(unlimited) = without_thrust_limit(model) else {
+        return (*start, None);
+    };
     let score = |q: &JointAngles<N>| {
-        three_rotor_hover(model, q, attitude, out).map(|(l, short)| (l + 10.0 * short, l, short))
+        hover_without(&unlimited, q, attitude, out).map(|(l, short)| (l + 10.0 * short, l, short))
     };
     let mut best = *start;
     let mut best_value = score(start);
