@@ -27,6 +27,12 @@ use self::segment::*;
 
 /// Positions closer than this fraction of l_f are merged into one node (their masses add).
 pub const MERGE_TOLERANCE: f64 = 1e-9;
+/// Largest module mass (inertia) as a multiple of the bar's mass ρAl_f (of ρAl_f³): far beyond
+/// it the dynamic stiffness mixes terms that f64 cannot hold together and the root count loses
+/// roots (a 1e300 kg module gave a second frequency above the bare bar's, against Rayleigh's
+/// theorem); up to it the frequencies obey Rayleigh (property test) and the clamped–pinned
+/// limit of a heavy tip is met (1e7 times the bar, test).
+pub const MAX_MODULE_TO_BAR_RATIO: f64 = 1e12;
 /// λ = βL below which a segment uses the series (Krylov–Duncan) basis.
 const SERIES_LIMIT: f64 = 2.0;
 /// Terms of the Krylov–Duncan series (enough for λ < 2 to machine precision).
@@ -136,8 +142,28 @@ impl<const M: usize, const K: usize> ModalBeam<M, K> {
     fn unsolved(bar: BarParams, modules: [RvmModule; K]) -> Result<Self, Error> {
         const { assert!(M > 0, "at least one mode") };
         bar.validate()?;
+        let bar_mass = bar.mass_per_length() * bar.length;
+        let bar_inertia = bar_mass * bar.length * bar.length;
         for (j, module) in modules.iter().enumerate() {
             module.validate(j, bar.length)?;
+            if module.mass > MAX_MODULE_TO_BAR_RATIO * bar_mass {
+                return Err(Error::OutOfLimits {
+                    what: "module mass (at most 1e12 times the bar's mass ρAl_f)",
+                    index: j,
+                    value: module.mass,
+                    lower: 0.0,
+                    upper: MAX_MODULE_TO_BAR_RATIO * bar_mass,
+                });
+            }
+            if module.inertia > MAX_MODULE_TO_BAR_RATIO * bar_inertia {
+                return Err(Error::OutOfLimits {
+                    what: "module inertia (at most 1e12 times ρAl_f³ of the bar)",
+                    index: j,
+                    value: module.inertia,
+                    lower: 0.0,
+                    upper: MAX_MODULE_TO_BAR_RATIO * bar_inertia,
+                });
+            }
         }
         let mut beam = Self {
             bar,
@@ -181,10 +207,15 @@ impl<const M: usize, const K: usize> ModalBeam<M, K> {
         ComplexField::sqrt(self.bar.flexural_rigidity() / self.bar.mass_per_length())
     }
 
-    /// Sorts the module positions into nodes, merging coincident ones and those at l_f.
+    /// Sorts the module positions into nodes, merging coincident ones and those at l_f. A
+    /// module within the merge tolerance of the clamp (x = 0) neither moves nor turns there: it
+    /// adds no kinetic energy and gets no node (a segment of length ≈ 0 would be singular).
     fn build_nodes(&mut self) {
         let tolerance = MERGE_TOLERANCE * self.bar.length;
         for module in self.modules.iter() {
+            if module.position <= tolerance {
+                continue;
+            }
             if (self.bar.length - module.position).abs() <= tolerance {
                 self.tip.mass += module.mass;
                 self.tip.inertia += module.inertia;

@@ -342,6 +342,11 @@ impl MassEstimator {
             return Ok(None);
         }
         let m = -external_force_z / self.config.gravity + mass_in_model;
+        if !m.is_finite() {
+            return Err(Error::NumericalFailure {
+                what: "object mass estimate (f_z / g overflows)",
+            });
+        }
         if m > self.max {
             self.max = m;
         }
@@ -396,11 +401,26 @@ pub fn add_point_mass(
     let inertia = inertia
         + point_inertia(mass, &shift)
         + point_inertia(object_mass, &(object_position - shift));
-    Ok(ObjectModelUpdate {
+    finite_update(ObjectModelUpdate {
         total_mass: total,
         cog_shift: shift,
         inertia,
     })
+}
+
+/// The update if every number of it is finite (huge finite inputs can overflow), else
+/// [`Error::NumericalFailure`].
+fn finite_update(update: ObjectModelUpdate) -> Result<ObjectModelUpdate, Error> {
+    let finite = update.total_mass.is_finite()
+        && update.cog_shift.iter().all(|v| v.is_finite())
+        && update.inertia.iter().all(|v| v.is_finite());
+    if finite {
+        Ok(update)
+    } else {
+        Err(Error::NumericalFailure {
+            what: "object model update (an input too large: the mass properties overflow)",
+        })
+    }
 }
 
 /// Removes (releases) a point-mass object of `object_mass` \[kg\] at `object_position` given in
@@ -424,7 +444,7 @@ pub fn remove_point_mass(
     let shift = object_position * (-object_mass / rest);
     let inertia =
         inertia - point_inertia(object_mass, object_position) - point_inertia(rest, &shift);
-    Ok(ObjectModelUpdate {
+    finite_update(ObjectModelUpdate {
         total_mass: rest,
         cog_shift: shift,
         inertia,

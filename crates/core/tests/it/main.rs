@@ -12,5 +12,7 @@ mod manipulation;
 mod observer_response;
 mod payload;
 mod properties;
+mod properties_observer;
+mod properties_rvm;
 mod rotor_failure;
 mod stability_routh;

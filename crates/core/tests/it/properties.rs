@@ -23,7 +23,7 @@ use proptest::test_runner::Config;
 const N: usize = 4;
 
 /// The case count: `PROPTEST_CASES` when set (`scripts/fuzz`), else 256.
-fn config() -> Config {
+pub(crate) fn config() -> Config {
     let cases = std::env::var("PROPTEST_CASES")
         .ok()
         .and_then(|v| v.parse().ok())
@@ -36,7 +36,7 @@ fn config() -> Config {
 }
 
 /// Values no sane input has: NaN, ±∞, ±0, the smallest subnormal, the smallest normal, ±1e300.
-fn special() -> BoxedStrategy<f64> {
+pub(crate) fn special() -> BoxedStrategy<f64> {
     prop_oneof![
         Just(f64::NAN),
         Just(f64::INFINITY),
@@ -52,7 +52,7 @@ fn special() -> BoxedStrategy<f64> {
 }
 
 /// Mostly values in `[-range, range]`, sometimes far outside it, sometimes special.
-fn number(range: f64) -> BoxedStrategy<f64> {
+pub(crate) fn number(range: f64) -> BoxedStrategy<f64> {
     prop_oneof![
         8 => -range..range,
         1 => -1e6..1e6,
@@ -61,7 +61,7 @@ fn number(range: f64) -> BoxedStrategy<f64> {
     .boxed()
 }
 
-fn vector3(range: f64) -> BoxedStrategy<Vector3<f64>> {
+pub(crate) fn vector3(range: f64) -> BoxedStrategy<Vector3<f64>> {
     [number(range), number(range), number(range)]
         .prop_map(|[x, y, z]| Vector3::new(x, y, z))
         .boxed()
@@ -73,7 +73,7 @@ fn array4(range: f64) -> BoxedStrategy<[f64; N]> {
 
 /// A rotation (from a random rotation vector), or sometimes an arbitrary, possibly
 /// non-finite matrix.
-fn attitude() -> BoxedStrategy<Matrix3<f64>> {
+pub(crate) fn attitude() -> BoxedStrategy<Matrix3<f64>> {
     prop_oneof![
         9 => [-3.0..3.0, -3.0..3.0, -3.0..3.0f64].prop_map(|[x, y, z]| {
             Rotation3::from_scaled_axis(Vector3::new(x, y, z)).into_inner()
@@ -127,7 +127,7 @@ fn setpoint() -> BoxedStrategy<PoseSetpoint> {
         .boxed()
 }
 
-fn dt() -> BoxedStrategy<f64> {
+pub(crate) fn dt() -> BoxedStrategy<f64> {
     prop_oneof![
         6 => Just(0.025),
         2 => 1e-4..0.1f64,
@@ -146,11 +146,11 @@ fn method() -> BoxedStrategy<ControlMethod> {
     .boxed()
 }
 
-fn all_finite(values: &[f64]) -> bool {
+pub(crate) fn all_finite(values: &[f64]) -> bool {
     values.iter().all(|v| v.is_finite())
 }
 
-fn matrix_finite(m: &Matrix3<f64>) -> bool {
+pub(crate) fn matrix_finite(m: &Matrix3<f64>) -> bool {
     m.iter().all(|v| v.is_finite())
 }
 
@@ -359,7 +359,7 @@ proptest! {
 
 /// An f64 field of a message: a plausible value, or any bit pattern (what random bytes on the
 /// wire give), or a special value.
-fn wire_f64(range: f64) -> BoxedStrategy<f64> {
+pub(crate) fn wire_f64(range: f64) -> BoxedStrategy<f64> {
     prop_oneof![
         17 => -range..range,
         2 => any::<u64>().prop_map(f64::from_bits),
@@ -368,7 +368,7 @@ fn wire_f64(range: f64) -> BoxedStrategy<f64> {
     .boxed()
 }
 
-fn wire_array<const K: usize>(range: f64) -> BoxedStrategy<[f64; K]> {
+pub(crate) fn wire_array<const K: usize>(range: f64) -> BoxedStrategy<[f64; K]> {
     prop::collection::vec(wire_f64(range), K)
         .prop_map(|v| {
             let mut out = [0.0; K];
