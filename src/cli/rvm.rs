@@ -267,6 +267,31 @@ fn load_spec(args: &BarArgs) -> Result<BarSpec, CliError> {
     Ok(spec)
 }
 
+/// Whether every mode of the bar is undamped (ζ = 0): its controllability gramian (RVM (13))
+/// is then unbounded.
+fn undamped(spec: &BarSpec) -> bool {
+    match spec.damping {
+        Damping::Ratio(zeta) => zeta <= 0.0,
+        Damping::Rayleigh { alpha, beta } => alpha <= 0.0 && beta <= 0.0,
+    }
+}
+
+/// Refuses an undamped bar for `command`, which needs the gramian, naming `--damping-ratio` or
+/// the bar file's damping keys (whichever set it).
+fn require_damping(spec: &BarSpec, args: &BarArgs, command: &str) -> Result<(), CliError> {
+    if !undamped(spec) {
+        return Ok(());
+    }
+    let source = if args.damping_ratio.is_some() {
+        "--damping-ratio"
+    } else {
+        "the bar file's damping (damping_ratio, or rayleigh_alpha and rayleigh_beta)"
+    };
+    Err(CliError::input(format!(
+        "{source}: `{command}` needs damping > 0 (the controllability gramian of an undamped bar is unbounded)"
+    )))
+}
+
 fn require_modules(spec: &BarSpec) -> Result<(), CliError> {
     if spec.modules.is_empty() {
         Err(CliError::input(
@@ -385,6 +410,7 @@ pub fn run(cmd: RvmCommand) -> Result<(), CliError> {
 
 fn place_cmd(args: PlaceArgs) -> Result<(), CliError> {
     let mut spec = load_spec(&args.bar)?;
+    require_damping(&spec, &args.bar, "rvm place")?;
     if let Some(max) = args.max_position {
         if !(max.is_finite() && max > 0.0 && max <= spec.bar.length) {
             return Err(CliError::input(format!(

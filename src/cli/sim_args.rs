@@ -66,7 +66,7 @@ pub struct SimArgs {
     pub list: bool,
     /// Controller of the flight scenarios (default proposed; the grasp and push-plate
     /// scenarios always use proposed, the rvm-* scenarios have their own).
-    #[arg(long, value_enum)]
+    #[arg(long, allow_hyphen_values = true, value_enum)]
     pub controller: Option<ControllerArg>,
     /// Simulated duration \[s\] (default: the scenario's; > 0, at most 1e8 physics steps).
     #[arg(long, allow_hyphen_values = true)]
@@ -76,7 +76,7 @@ pub struct SimArgs {
     pub seed: u64,
     /// Write an MCAP log (Foxglove) to FILE (finished also when SIGINT/SIGTERM stops the run,
     /// which then exits 130/143).
-    #[arg(long, value_name = "FILE")]
+    #[arg(long, allow_hyphen_values = true, value_name = "FILE")]
     pub mcap: Option<PathBuf>,
     /// Gimbal roll servo P gain k_φ,p [1/s²] (eq. 13), in (0, 1e6].
     #[arg(long, allow_hyphen_values = true)]
@@ -85,7 +85,7 @@ pub struct SimArgs {
     #[arg(long, allow_hyphen_values = true)]
     pub servo_kd: Option<f64>,
     /// Gimbal servo model of the flight scenarios (default pd).
-    #[arg(long, value_enum, value_name = "MODEL")]
+    #[arg(long, allow_hyphen_values = true, value_enum, value_name = "MODEL")]
     pub gimbal_servo: Option<GimbalServoArg>,
     /// With --gimbal-servo position: delay from the controller's command to the servo's goal
     /// \[s\] (default 0.01; 0 = none), rounded to physics steps.
@@ -104,17 +104,17 @@ pub struct SimArgs {
     #[arg(long)]
     pub json: bool,
     /// rvm-* scenarios: RVM control on (feed-forward + LQR) or off (default on).
-    #[arg(long, value_enum)]
+    #[arg(long, allow_hyphen_values = true, value_enum)]
     pub rvm: Option<RvmSwitch>,
     /// rvm-* scenarios: module positions along the bar \[m\], comma-separated (default 1.15,1.95).
-    #[arg(long, value_name = "X1,X2,...")]
+    #[arg(long, allow_hyphen_values = true, value_name = "X1,X2,...")]
     pub modules: Option<String>,
     /// rvm-* scenarios: number of rigid bar segments (default 20).
     #[arg(long, allow_hyphen_values = true)]
     pub segments: Option<usize>,
     /// Flight, grasp and plate scenarios: the robot, a 4-link TOML or URDF file (default the
     /// built-in quad; see `aerolink dragon --help` for the formats).
-    #[arg(long, value_name = "FILE")]
+    #[arg(long, allow_hyphen_values = true, value_name = "FILE")]
     pub robot: Option<PathBuf>,
     /// Flight scenarios: inject a fault, KIND@T[:ARGS] (several allowed; rotors 1 … 4):
     /// rotor-out@T:i (rotor i gives no thrust from T s), rotor-weak@T:i:k (its maximum thrust
@@ -122,11 +122,11 @@ pub struct SimArgs {
     /// motion capture for D s; the controller runs on the gyro and its last estimate),
     /// servo-delay@T:D (gimbal targets D s late, D ≤ 1). The faults are in the JSON summary and
     /// the MCAP log.
-    #[arg(long, value_name = "KIND@T[:ARGS]")]
+    #[arg(long, allow_hyphen_values = true, value_name = "KIND@T[:ARGS]")]
     pub fault: Vec<String>,
     /// Flight scenarios: rotor-failure detection and re-allocation over the remaining rotors
     /// (default on for the rotor-failure scenarios, off otherwise).
-    #[arg(long, value_enum, value_name = "on|off")]
+    #[arg(long, allow_hyphen_values = true, value_enum, value_name = "on|off")]
     pub rotor_monitor: Option<OnOff>,
     /// Flight scenarios: once a rotor is found failed, keep the joints where they are instead
     /// of moving them to the three-rotor form.

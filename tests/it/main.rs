@@ -5,6 +5,7 @@ mod cli_bad_input;
 mod cli_dragon;
 mod cli_grasp;
 mod cli_plate;
+mod cli_properties;
 mod cli_robustness;
 mod cli_sim_robot;
 mod common;

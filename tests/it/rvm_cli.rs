@@ -283,8 +283,8 @@ fn bad_input_exits_with_code_2_and_names_the_argument() {
             "mass",
         ),
         (
-            vec!["rvm", "modes", "--damping-ratio", "0", "--json"],
-            "damping",
+            vec!["rvm", "place", "--step", "0.1", "--damping-ratio", "0"],
+            "--damping-ratio",
         ),
         (vec!["rvm", "modes", "--modes", "12", "--json"], "--modes"),
         (
@@ -313,4 +313,36 @@ fn bad_input_exits_with_code_2_and_names_the_argument() {
         assert!(!err.contains("panicked"), "{args:?}: {err}");
     }
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Found by the CLI property test: `rvm modes --damping-ratio 0` (documented as accepted)
+/// exited 2 with "the controllability gramian needs damping > 0", not naming the option, and
+/// `rvm place` the same. Now `modes` of an undamped bar gives its modes and controllability
+/// (modal damping changes neither) with the gramians not applicable (null), and `place`, which
+/// needs the gramian, refuses naming `--damping-ratio`.
+#[test]
+fn an_undamped_bar_has_modes_but_no_gramian() {
+    let (code, damped, err) = aerolink(&["rvm", "modes", "--damping-ratio", "0.01", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    for zero in ["0", "-0"] {
+        let (code, undamped, err) = aerolink(&["rvm", "modes", "--damping-ratio", zero, "--json"]);
+        assert_eq!(code, 0, "{zero}: {err}");
+        assert_eq!(
+            numbers(&undamped["frequencies_hz"]),
+            numbers(&damped["frequencies_hz"])
+        );
+        assert_eq!(undamped["controllable"], damped["controllable"]);
+        assert!(undamped["gramian"].is_null() && undamped["gramian_theorem2"].is_null());
+        assert!(!damped["gramian"].is_null());
+        assert!(undamped["notes"]["gramian"]
+            .as_str()
+            .unwrap()
+            .contains("undamped"));
+    }
+    let (code, _, err) = aerolink(&["rvm", "place", "--step", "0.1", "--damping-ratio", "0"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("--damping-ratio") && err.contains("damping > 0"),
+        "{err}"
+    );
 }

@@ -11,11 +11,12 @@ use aerolink::analysis::rvm::model::{bare_modes, modal_summary};
 use serde::Serialize;
 
 use super::super::{print_json, CliError};
-use super::{load_spec, rvm_error, BarArgs};
+use super::{load_spec, rvm_error, undamped, BarArgs};
 
 /// `rvm modal --json`: modes (RVM (3)–(5)), the state-space model (RVM (8)–(10)), Theorem 1's
 /// conditions and the controllability gramian, exact (RVM (13)) and Theorem 2's (RVM (15)).
-/// Without modules (a bare cantilever) the controllability entries and gramians are `null`.
+/// Without modules (a bare cantilever) the controllability entries and gramians are `null`;
+/// for an undamped bar (ζ = 0) the gramians are.
 #[derive(Serialize)]
 struct ModalOutput<'a> {
     frequencies_hz: Vec<f64>,
@@ -62,6 +63,16 @@ struct Theorem2Output {
     trace: f64,
     det_scaled: f64,
     trace_scaled: f64,
+}
+
+/// The gramians' metrics of a damped bar (RVM (13) exact, both coordinates; RVM (15)).
+struct Gramians {
+    exact: GramianMetrics,
+    scaled: GramianMetrics,
+    residual: f64,
+    residual_scaled: f64,
+    theorem2: GramianMetrics,
+    theorem2_scaled: GramianMetrics,
 }
 
 /// What the entries of [`ModalOutput`] mean.
@@ -116,19 +127,28 @@ pub fn modes(args: &BarArgs) -> Result<(), CliError> {
         return bare_modes_cmd(&spec, args.json);
     }
     let model = modal_summary(&spec, &spec.modules).map_err(rvm_error)?;
-    let q = &model.b * model.b.transpose();
-    let exact = gramian_exact(&model, Coordinates::State).map_err(rvm_error)?;
-    let scaled = gramian_exact(&model, Coordinates::Energy).map_err(rvm_error)?;
-    let res = lyapunov_residual(model.a_state.as_ref(), exact.as_ref(), q.as_ref());
-    let res_scaled = lyapunov_residual(model.a_energy.as_ref(), scaled.as_ref(), q.as_ref());
-    let ge = GramianMetrics::of(exact.as_ref());
-    let gs = GramianMetrics::of(scaled.as_ref());
-    let t2 = model
-        .theorem2
-        .as_ref()
-        .ok_or_else(|| CliError::input("the gramian needs damping > 0 in every mode"))?;
-    let t2s = GramianMetrics::of_diagonal(&t2.state);
-    let t2e = GramianMetrics::of_diagonal(&t2.energy);
+    // Undamped (ζ = 0): the gramians of RVM (13) and (15) are unbounded, not applicable.
+    let gramians = if undamped(&spec) {
+        None
+    } else {
+        let q = &model.b * model.b.transpose();
+        let exact = gramian_exact(&model, Coordinates::State).map_err(rvm_error)?;
+        let scaled = gramian_exact(&model, Coordinates::Energy).map_err(rvm_error)?;
+        let res = lyapunov_residual(model.a_state.as_ref(), exact.as_ref(), q.as_ref());
+        let res_scaled = lyapunov_residual(model.a_energy.as_ref(), scaled.as_ref(), q.as_ref());
+        let t2 = model
+            .theorem2
+            .as_ref()
+            .ok_or_else(|| CliError::input("the gramian needs damping > 0 in every mode"))?;
+        Some(Gramians {
+            exact: GramianMetrics::of(exact.as_ref()),
+            scaled: GramianMetrics::of(scaled.as_ref()),
+            residual: res,
+            residual_scaled: res_scaled,
+            theorem2: GramianMetrics::of_diagonal(&t2.state),
+            theorem2_scaled: GramianMetrics::of_diagonal(&t2.energy),
+        })
+    };
     let c = model.conditions;
     let out = ModalOutput {
         frequencies_hz: model.frequencies_hz(),
@@ -146,26 +166,34 @@ pub fn modes(args: &BarArgs) -> Result<(), CliError> {
             tilting: c.tilting,
             mode_independency: c.mode_independency,
         }),
-        gramian: Some(GramianOutput {
-            det: ge.det,
-            trace: ge.trace,
-            diag: &ge.diag,
-            lyapunov_residual: res,
-            det_scaled: gs.det,
-            trace_scaled: gs.trace,
-            diag_scaled: &gs.diag,
-            lyapunov_residual_scaled: res_scaled,
+        gramian: gramians.as_ref().map(|g| GramianOutput {
+            det: g.exact.det,
+            trace: g.exact.trace,
+            diag: &g.exact.diag,
+            lyapunov_residual: g.residual,
+            det_scaled: g.scaled.det,
+            trace_scaled: g.scaled.trace,
+            diag_scaled: &g.scaled.diag,
+            lyapunov_residual_scaled: g.residual_scaled,
         }),
-        gramian_theorem2: Some(Theorem2Output {
-            det: t2s.det,
-            trace: t2s.trace,
-            det_scaled: t2e.det,
-            trace_scaled: t2e.trace,
+        gramian_theorem2: gramians.as_ref().map(|g| Theorem2Output {
+            det: g.theorem2.det,
+            trace: g.theorem2.trace,
+            det_scaled: g.theorem2_scaled.det,
+            trace_scaled: g.theorem2_scaled.trace,
         }),
         notes: ModalNotes {
             controllability: "Theorem 1 and the rank of the controllability matrix (eq. 11)",
-            gramian: "exact (Lyapunov); plain entries in the state [delta_dot; delta], _scaled entries in the energy-scaled state [delta_dot; Omega delta]",
-            gramian_theorem2: "eq. (15) diagonal approximation, same two coordinates",
+            gramian: if gramians.is_some() {
+                "exact (Lyapunov); plain entries in the state [delta_dot; delta], _scaled entries in the energy-scaled state [delta_dot; Omega delta]"
+            } else {
+                "not applicable: the bar is undamped (damping ratio 0), its gramian is unbounded; null"
+            },
+            gramian_theorem2: if gramians.is_some() {
+                "eq. (15) diagonal approximation, same two coordinates"
+            } else {
+                "not applicable: undamped; null"
+            },
             phi_at_modules: "[module][mode], mass-normalised under eq. (5), phi_i(l_f) > 0",
         },
     };
@@ -182,20 +210,25 @@ pub fn modes(args: &BarArgs) -> Result<(), CliError> {
             c.tilting,
             c.mode_independency
         );
-        outln!(
-            "exact gramian det {:e} tr {:e} (state); det {:e} tr {:e} (energy-scaled)",
-            ge.det,
-            ge.trace,
-            gs.det,
-            gs.trace
-        );
-        outln!(
-            "Theorem 2 det {:e} tr {:e} (state); det {:e} tr {:e} (energy-scaled)",
-            t2s.det,
-            t2s.trace,
-            t2e.det,
-            t2e.trace
-        );
+        match &gramians {
+            Some(g) => {
+                outln!(
+                    "exact gramian det {:e} tr {:e} (state); det {:e} tr {:e} (energy-scaled)",
+                    g.exact.det,
+                    g.exact.trace,
+                    g.scaled.det,
+                    g.scaled.trace
+                );
+                outln!(
+                    "Theorem 2 det {:e} tr {:e} (state); det {:e} tr {:e} (energy-scaled)",
+                    g.theorem2.det,
+                    g.theorem2.trace,
+                    g.theorem2_scaled.det,
+                    g.theorem2_scaled.trace
+                );
+            }
+            None => outln!("gramians: n/a (the bar is undamped: damping ratio 0)"),
+        }
     }
     Ok(())
 }

@@ -374,9 +374,19 @@ pub fn place(spec: &BarSpec, options: &PlacementOptions) -> Result<PlacementResu
     }
     let n = (spec.max_position / options.step + 1e-9).floor() as usize;
     if n < options.count {
+        // Short numbers: a max position of 1e-34 m is not printed with 34 zeros.
+        let compact = |x: f64| {
+            if (1e-4..1e6).contains(&x.abs()) {
+                format!("{x}")
+            } else {
+                format!("{x:e}")
+            }
+        };
         return Err(RvmError::input(format!(
-            "--step: {} m leaves only {n} grid positions in (0, {}] for {} modules",
-            options.step, spec.max_position, options.count
+            "--step / --max-position: a step of {} m leaves only {n} grid positions in (0, {}] m for {} modules",
+            compact(options.step),
+            compact(spec.max_position),
+            options.count
         )));
     }
     let total = binomial(n, options.count);
