@@ -424,7 +424,7 @@ fn malformed_urdf_files_exit_with_code_2_and_name_the_element() {
             text.replacen("type=\"fixed\"", "type=\"planar\"", 1),
             "edf1_left_mount",
         ),
-        (text.replace("</robot>", ""), "not a readable URDF"),
+        (text.replace("</robot>", ""), "malformed XML"),
     ];
     for (k, (variant, needle)) in cases.iter().enumerate() {
         let path = dir.join(format!("malformed_{k}.urdf"));

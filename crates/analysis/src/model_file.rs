@@ -13,9 +13,13 @@
 //! inertia = [ixx, iyy, izz, ixy, ixz, iyz]
 //! ```
 //!
-//! Every number is validated by [`RobotModel::new`]; errors ([`RobotFileError`]) name the file,
-//! the link and the key. [`load_robot`] reads a `.urdf` file through the URDF importer
-//! ([`crate::urdf`]) instead, with the mapping file beside it.
+//! Every number is checked where it is written (finite; masses, inertia diagonals, thrust,
+//! torque and speed limits, rotor mass and arm, gravity > 0; limits in order; unit axes;
+//! realisable bodies), then by [`RobotModel::new`]; errors ([`RobotFileError`]) name the file,
+//! the table (`[gimbal]`, `[joint]`, `[[link]] 2`, counted from 1) and the key, in a short
+//! message (a malformed file: line, column and key, long words cut). [`load_robot`] reads a
+//! `.urdf` file through the URDF importer ([`crate::urdf`]) instead, with the mapping file
+//! beside it.
 
 use std::path::Path;
 
@@ -71,6 +75,32 @@ pub enum RobotFileError {
         origin: String,
         /// Entries found.
         count: usize,
+    },
+    /// A number outside its range: non-finite, a mass, inertia or limit that is not > 0,
+    /// limits out of order, an axis that is not a unit vector.
+    #[error("{origin}: {key} {rule}, got {value}")]
+    BadValue {
+        /// The file.
+        origin: String,
+        /// The table and the key, e.g. `[gimbal] roll_module.inertia[0]`, `[[link]] 2 mass`
+        /// (`[[link]]` entries counted from 1).
+        key: String,
+        /// The rule it breaks (`must be a finite number > 0`, …).
+        rule: &'static str,
+        /// The value read (the norm of an axis, the upper of two limits).
+        value: f64,
+    },
+    /// A body (mass, CoG, inertia) that is not physically realisable, as the core's
+    /// validation says (inertia not positive definite, principal moments that violate the
+    /// triangle inequality).
+    #[error("{origin}: {body}: {source}")]
+    BadBody {
+        /// The file.
+        origin: String,
+        /// The table and the body, e.g. `[gimbal] roll_module`, `[[link]] 2 (mass, cog, inertia)`.
+        body: String,
+        /// The core's verdict.
+        source: aerolink_core::Error,
     },
     /// A value refused by the core's validation.
     #[error("{origin}: {source}")]
@@ -196,6 +226,204 @@ pub struct RobotFile {
     pub link: Vec<LinkFile>,
 }
 
+/// What a number of a robot file must be.
+#[derive(Debug, Clone, Copy)]
+enum Rule {
+    Finite,
+    Positive,
+    NonNegative,
+}
+
+impl Rule {
+    fn holds(self, v: f64) -> bool {
+        v.is_finite()
+            && match self {
+                Rule::Finite => true,
+                Rule::Positive => v > 0.0,
+                Rule::NonNegative => v >= 0.0,
+            }
+    }
+
+    fn text(self) -> &'static str {
+        match self {
+            Rule::Finite => "must be a finite number",
+            Rule::Positive => "must be a finite number > 0",
+            Rule::NonNegative => "must be a finite number >= 0",
+        }
+    }
+}
+
+/// Checks every number of a file where it is written, so that a refusal names the table and
+/// the key (the core's validation, run afterwards, names only its own parameters).
+struct FileCheck<'a> {
+    origin: &'a str,
+}
+
+impl FileCheck<'_> {
+    fn bad(&self, table: &str, key: &str, rule: &'static str, value: f64) -> RobotFileError {
+        RobotFileError::BadValue {
+            origin: self.origin.to_string(),
+            key: if table.is_empty() {
+                key.to_string()
+            } else {
+                format!("{table} {key}")
+            },
+            rule,
+            value,
+        }
+    }
+
+    fn number(&self, table: &str, key: &str, v: f64, rule: Rule) -> Result<(), RobotFileError> {
+        if rule.holds(v) {
+            Ok(())
+        } else {
+            Err(self.bad(table, key, rule.text(), v))
+        }
+    }
+
+    /// Every element of an array, with the rule of element `i`.
+    fn array(
+        &self,
+        table: &str,
+        key: &str,
+        values: &[f64],
+        rule: impl Fn(usize) -> Rule,
+    ) -> Result<(), RobotFileError> {
+        for (i, v) in values.iter().enumerate() {
+            if !rule(i).holds(*v) {
+                return Err(self.bad(table, &format!("{key}[{i}]"), rule(i).text(), *v));
+            }
+        }
+        Ok(())
+    }
+
+    /// `[lower, upper]` limits: finite, in order (thrust limits: lower >= 0, upper > lower).
+    fn limits(
+        &self,
+        table: &str,
+        key: &str,
+        l: &[f64; 2],
+        thrust: bool,
+    ) -> Result<(), RobotFileError> {
+        if thrust {
+            self.array(table, key, l, |i| {
+                if i == 0 {
+                    Rule::NonNegative
+                } else {
+                    Rule::Positive
+                }
+            })?;
+            if l[1] <= l[0] {
+                return Err(self.bad(table, key, "must be [min, max] with max > min", l[1]));
+            }
+        } else {
+            self.array(table, key, l, |_| Rule::Finite)?;
+            if l[1] < l[0] {
+                return Err(self.bad(
+                    table,
+                    key,
+                    "must be [lower, upper] with lower <= upper",
+                    l[1],
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn axis(&self, table: &str, key: &str, a: &[f64; 3]) -> Result<(), RobotFileError> {
+        self.array(table, key, a, |_| Rule::Finite)?;
+        let norm = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+        if (norm - 1.0).abs() > 1e-9 {
+            return Err(self.bad(table, key, "must be a unit vector (norm 1)", norm));
+        }
+        Ok(())
+    }
+
+    /// A body: mass > 0, finite CoG, inertia diagonal > 0 and products finite, then the core's
+    /// check of the tensor. `prefix` is the body's key with a dot (`roll_module.`), or empty
+    /// for a link's own mass, cog and inertia.
+    fn body(&self, table: &str, prefix: &str, b: &BodyFile) -> Result<(), RobotFileError> {
+        self.number(table, &format!("{prefix}mass"), b.mass, Rule::Positive)?;
+        self.array(table, &format!("{prefix}cog"), &b.cog, |_| Rule::Finite)?;
+        self.array(table, &format!("{prefix}inertia"), &b.inertia, |i| {
+            if i < 3 {
+                Rule::Positive
+            } else {
+                Rule::Finite
+            }
+        })?;
+        RigidBodyParams::from(b)
+            .validate("body", 0)
+            .map_err(|source| RobotFileError::BadBody {
+                origin: self.origin.to_string(),
+                body: match prefix.strip_suffix('.') {
+                    Some(name) => format!("{table} {name}"),
+                    None => format!("{table} (mass, cog, inertia)"),
+                },
+                source,
+            })
+    }
+
+    fn gimbal(&self, table: &str, prefix: &str, g: &GimbalFile) -> Result<(), RobotFileError> {
+        let key = |k: &str| format!("{prefix}{k}");
+        self.array(table, &key("roll_origin"), &g.roll_origin, |_| Rule::Finite)?;
+        self.number(table, &key("pitch_offset"), g.pitch_offset, Rule::Finite)?;
+        self.body(table, &key("roll_module."), &g.roll_module)?;
+        self.body(table, &key("pitch_module."), &g.pitch_module)?;
+        self.limits(table, &key("thrust_limits"), &g.thrust_limits, true)?;
+        self.limits(table, &key("roll_limits"), &g.roll_limits, false)?;
+        self.limits(table, &key("pitch_limits"), &g.pitch_limits, false)?;
+        self.number(table, &key("rotor_mass"), g.rotor_mass, Rule::Positive)?;
+        self.number(table, &key("rotor_arm"), g.rotor_arm, Rule::Positive)
+    }
+
+    fn joint(&self, table: &str, prefix: &str, j: &JointFile) -> Result<(), RobotFileError> {
+        let key = |k: &str| format!("{prefix}{k}");
+        self.array(table, &key("pitch_origin"), &j.pitch_origin, |_| {
+            Rule::Finite
+        })?;
+        self.axis(table, &key("pitch_axis"), &j.pitch_axis)?;
+        self.array(table, &key("yaw_origin"), &j.yaw_origin, |_| Rule::Finite)?;
+        self.axis(table, &key("yaw_axis"), &j.yaw_axis)?;
+        self.body(table, &key("inter_joint."), &j.inter_joint)?;
+        self.limits(table, &key("pitch_limits"), &j.pitch_limits, false)?;
+        self.limits(table, &key("yaw_limits"), &j.yaw_limits, false)?;
+        self.number(table, &key("max_torque"), j.max_torque, Rule::Positive)?;
+        self.number(table, &key("max_speed"), j.max_speed, Rule::Positive)
+    }
+
+    fn file(&self, file: &RobotFile) -> Result<(), RobotFileError> {
+        if let Some(g) = file.gravity {
+            self.number("", "gravity", g, Rule::Positive)?;
+        }
+        if let Some(g) = &file.gimbal {
+            self.gimbal("[gimbal]", "", g)?;
+        }
+        if let Some(j) = &file.joint {
+            self.joint("[joint]", "", j)?;
+        }
+        for (i, link) in file.link.iter().enumerate() {
+            let table = format!("[[link]] {}", i + 1);
+            self.body(
+                &table,
+                "",
+                &BodyFile {
+                    mass: link.mass,
+                    cog: link.cog,
+                    inertia: link.inertia,
+                },
+            )?;
+            if let Some(g) = &link.gimbal {
+                self.gimbal(&table, "gimbal.", g)?;
+            }
+            if let Some(j) = &link.joint {
+                self.joint(&table, "joint.", j)?;
+            }
+        }
+        Ok(())
+    }
+}
+
 fn params_of<const N: usize>(
     file: &RobotFile,
     origin: &str,
@@ -273,8 +501,9 @@ fn build<const N: usize>(file: &RobotFile, origin: &str) -> Result<RobotModel<N>
 pub fn parse_robot(text: &str, origin: &str) -> Result<AnyRobot, RobotFileError> {
     let file: RobotFile = toml::from_str(text).map_err(|e| RobotFileError::Malformed {
         origin: origin.to_string(),
-        reason: e.to_string(),
+        reason: crate::error::toml_reason(&e, text),
     })?;
+    FileCheck { origin }.file(&file)?;
     Ok(match file.link.len() {
         2 => AnyRobot::L2(build(&file, origin)?),
         3 => AnyRobot::L3(build(&file, origin)?),

@@ -101,11 +101,24 @@ fn positive(source: &str, key: &str, value: f64) -> Result<f64, RvmError> {
     }
 }
 
+fn non_negative(source: &str, key: &str, value: f64) -> Result<f64, RvmError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(bad_file(
+            source,
+            format!("[bar] {key} must be a finite number >= 0, got {value}"),
+        ))
+    }
+}
+
 impl BarSpec {
     /// Parses and validates a bar description; `source` names it in error messages.
     pub fn from_toml_str(text: &str, source: &str) -> Result<Self, RvmError> {
-        let root: FileRoot = toml::from_str(text)
-            .map_err(|e| bad_file(source, format!("malformed bar file: {e}")))?;
+        let root: FileRoot = toml::from_str(text).map_err(|e| {
+            let reason = crate::error::toml_reason(&e, text);
+            bad_file(source, format!("malformed bar file: {reason}"))
+        })?;
         let b = root.bar;
         let length = positive(source, "length", b.length)?;
         let youngs_modulus = positive(source, "youngs_modulus", b.youngs_modulus)?;
@@ -133,6 +146,16 @@ impl BarSpec {
                 source,
                 format!("[bar] modes must be 1..={MAX_MODES}, got {modes}"),
             ));
+        }
+        // Each damping key on its own, so that a refusal names it.
+        for (key, value) in [
+            ("damping_ratio", b.damping_ratio),
+            ("rayleigh_alpha", b.rayleigh_alpha),
+            ("rayleigh_beta", b.rayleigh_beta),
+        ] {
+            if let Some(v) = value {
+                non_negative(source, key, v)?;
+            }
         }
         let damping = match (b.damping_ratio, b.rayleigh_alpha, b.rayleigh_beta) {
             (Some(z), None, None) => Damping::Ratio(z),

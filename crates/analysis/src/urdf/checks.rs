@@ -52,6 +52,15 @@ pub(super) fn check_numbers(robot: &Robot) -> Result<(), UrdfError> {
         let m = MassProperties::from_urdf(i);
         let massless = i.mass.value == 0.0 && m.inertia.iter().all(|v| *v == 0.0);
         if !massless {
+            for (field, v) in [("ixx", t.ixx), ("iyy", t.iyy), ("izz", t.izz)] {
+                if v <= 0.0 {
+                    return Err(UrdfError::NonPositiveInertia {
+                        link: l.name.clone(),
+                        field,
+                        value: v,
+                    });
+                }
+            }
             let min = SymmetricEigen::new(m.inertia).eigenvalues.min();
             if min.is_nan() || min <= 0.0 {
                 return Err(UrdfError::NotPositiveDefinite {

@@ -14,7 +14,9 @@ use super::convert::chain_links;
 use super::error::{UrdfError, UrdfWarning};
 use super::fixes::{apply_fixes, chain_names};
 use super::naming::ImportOptions;
+use super::scan::scan;
 use super::tree::Tree;
+use crate::error::shorten;
 use crate::robot::AnyRobot;
 
 /// Built-in quad's rotor mass \[kg\] (DRAGON (15); INFERRED in dragon_quad.json).
@@ -130,55 +132,15 @@ impl ImportedRobot {
     }
 }
 
-/// Parses URDF text with `urdf-rs` and imports it (see [`import_urdf`]).
+/// Parses URDF text with `urdf-rs` and imports it (see [`import_urdf`]). The text is checked
+/// first (XML syntax, numbers, required elements and attributes, joint types)
+/// so that a refusal names the line, the element and the attribute.
 pub fn parse_urdf(text: &str, options: &ImportOptions) -> Result<ImportedRobot, UrdfError> {
-    let robot = urdf_rs::read_from_string(text).map_err(|e| {
-        // urdf-rs does not say which joint has a type it does not know: find it (xml-rs
-        // events, no parsing of our own) so that the error names the element.
-        match unknown_joint_type(text) {
-            Some((joint, found)) => UrdfError::UnsupportedJointType { joint, found },
-            None => UrdfError::Parse {
-                reason: e.to_string(),
-            },
-        }
+    scan(text)?;
+    let robot = urdf_rs::read_from_string(text).map_err(|e| UrdfError::Parse {
+        reason: shorten(&e.to_string()),
     })?;
     import_urdf(&robot, options)
-}
-
-/// The first `<joint name=… type=…>` whose type URDF does not define.
-fn unknown_joint_type(text: &str) -> Option<(String, String)> {
-    const KNOWN: [&str; 7] = [
-        "revolute",
-        "continuous",
-        "prismatic",
-        "fixed",
-        "floating",
-        "planar",
-        "spherical",
-    ];
-    for event in xml::reader::EventReader::from_str(text) {
-        let Ok(xml::reader::XmlEvent::StartElement {
-            name, attributes, ..
-        }) = event
-        else {
-            continue;
-        };
-        if name.local_name != "joint" {
-            continue;
-        }
-        let attr = |key: &str| {
-            attributes
-                .iter()
-                .find(|a| a.name.local_name == key)
-                .map(|a| a.value.clone())
-        };
-        if let (Some(joint), Some(kind)) = (attr("name"), attr("type")) {
-            if !KNOWN.contains(&kind.as_str()) {
-                return Some((joint, kind));
-            }
-        }
-    }
-    None
 }
 
 /// Imports a parsed URDF (see the module docs for the rules); errors name the element.

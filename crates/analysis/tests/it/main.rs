@@ -11,4 +11,5 @@ mod contact_socp;
 mod fidelity_grasp_relief;
 mod fidelity_servo_region;
 mod planner_qp;
+mod properties;
 mod urdf;
