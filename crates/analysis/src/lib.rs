@@ -9,6 +9,7 @@ pub mod contact;
 pub mod error;
 pub mod model_file;
 pub mod planner;
+mod reason;
 pub mod robot;
 pub mod rvm;
 pub mod urdf;

@@ -501,7 +501,7 @@ fn build<const N: usize>(file: &RobotFile, origin: &str) -> Result<RobotModel<N>
 pub fn parse_robot(text: &str, origin: &str) -> Result<AnyRobot, RobotFileError> {
     let file: RobotFile = toml::from_str(text).map_err(|e| RobotFileError::Malformed {
         origin: origin.to_string(),
-        reason: crate::error::toml_reason(&e, text),
+        reason: crate::reason::toml_reason(&e, text),
     })?;
     FileCheck { origin }.file(&file)?;
     Ok(match file.link.len() {

@@ -116,7 +116,7 @@ impl BarSpec {
     /// Parses and validates a bar description; `source` names it in error messages.
     pub fn from_toml_str(text: &str, source: &str) -> Result<Self, RvmError> {
         let root: FileRoot = toml::from_str(text).map_err(|e| {
-            let reason = crate::error::toml_reason(&e, text);
+            let reason = crate::reason::toml_reason(&e, text);
             bad_file(source, format!("malformed bar file: {reason}"))
         })?;
         let b = root.bar;

@@ -16,7 +16,7 @@ use super::fixes::{apply_fixes, chain_names};
 use super::naming::ImportOptions;
 use super::scan::scan;
 use super::tree::Tree;
-use crate::error::shorten;
+use crate::reason::shorten;
 use crate::robot::AnyRobot;
 
 /// Built-in quad's rotor mass \[kg\] (DRAGON (15); INFERRED in dragon_quad.json).

@@ -53,7 +53,7 @@ pub fn options_for(path: &Path) -> Result<ImportOptions, UrdfError> {
     match std::fs::read_to_string(&mapping) {
         Ok(text) => toml::from_str(&text).map_err(|e| UrdfError::Mapping {
             path: mapping.display().to_string(),
-            reason: crate::error::toml_reason(&e, &text),
+            reason: crate::reason::toml_reason(&e, &text),
         }),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(ImportOptions::default()),
         Err(e) => Err(UrdfError::Mapping {

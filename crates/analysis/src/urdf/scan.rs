@@ -14,7 +14,7 @@ use xml::common::Position;
 use xml::reader::{EventReader, XmlEvent};
 
 use super::error::UrdfError;
-use crate::error::shorten;
+use crate::reason::shorten;
 
 /// How often a child element may appear.
 #[derive(Clone, Copy, PartialEq)]
