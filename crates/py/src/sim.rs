@@ -301,16 +301,19 @@ fn run(
 /// (default the scenario's) with noise `seed`, optional MCAP log `mcap`. Returns the summary as
 /// a dict, the same keys as `aerolink sim <scenario> --json` (`mass_estimate`,
 /// `recovery_time`, `joint_torque_mean`, `object_slipped`, `final_orientation_error`,
-/// `final_position_error`, …; None where a run ended before the quantity exists). The GIL is
-/// released during the run.
+/// `final_position_error`, …; None where a run ended before the quantity exists). For the
+/// grasp scenarios `object_mass` \[kg\] in (0, 5] replaces the object's mass (same shape; None =
+/// the scenario's, 0.32 / 1.0 kg); the plate scenarios refuse it. The GIL is released during the
+/// run.
 #[pyfunction]
-#[pyo3(signature = (scenario, duration=None, seed=0, *, mcap=None))]
+#[pyo3(signature = (scenario, duration=None, seed=0, *, mcap=None, object_mass=None))]
 fn run_manipulation(
     py: Python<'_>,
     scenario: &str,
     duration: Option<f64>,
     seed: u64,
     mcap: Option<std::path::PathBuf>,
+    object_mass: Option<f64>,
 ) -> PyResult<Py<PyDict>> {
     if let Some(d) = duration {
         if !(d.is_finite() && d > 0.0) {
@@ -331,6 +334,19 @@ fn run_manipulation(
                 .join(", ")
         )));
     }
+    if let Some(m) = object_mass {
+        if plate.is_some() {
+            return Err(PyValueError::new_err(format!(
+                "object_mass: only the grasp scenarios take it, not {scenario:?}"
+            )));
+        }
+        if !(m.is_finite() && m > 0.0 && m <= aerolink_scenarios::grasp::MAX_OBJECT_MASS) {
+            return Err(PyValueError::new_err(format!(
+                "object_mass: must be in (0, {}] kg, got {m}",
+                aerolink_scenarios::grasp::MAX_OBJECT_MASS
+            )));
+        }
+    }
     let model = dragon_quad().map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     let mut logger = mcap_logger(mcap.as_deref())?;
     let json = py
@@ -338,6 +354,7 @@ fn run_manipulation(
             (Some(g), _) => {
                 let mut options = GraspOptions {
                     duration,
+                    object_mass,
                     ..GraspOptions::default()
                 };
                 options.config.seed = seed;

@@ -127,3 +127,15 @@ def test_manipulation_bad_arguments_raise():
         sim.run_manipulation("hover")
     with pytest.raises(ValueError, match="duration"):
         sim.run_manipulation("grasp-box", duration=-1.0)
+    for bad in [0.0, -0.5, 5.5, float("nan"), float("inf")]:
+        with pytest.raises(ValueError, match="object_mass"):
+            sim.run_manipulation("grasp-box", duration=1.0, object_mass=bad)
+    with pytest.raises(ValueError, match="object_mass"):
+        sim.run_manipulation("push-plate-side", duration=1.0, object_mass=0.5)
+
+
+def test_grasp_object_mass_replaces_the_scenarios():
+    # The summary reports the object the simulator carried: the given mass, not the box's 0.32 kg.
+    s = sim.run_manipulation("grasp-box", duration=1.0, object_mass=0.9)
+    assert s["object_mass"] == 0.9
+    assert sim.run_manipulation("grasp-box", duration=1.0)["object_mass"] == 0.32

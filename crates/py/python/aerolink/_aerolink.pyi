@@ -419,6 +419,7 @@ def run_manipulation(
     seed: int = 0,
     *,
     mcap: Optional[_Path] = None,
+    object_mass: Optional[float] = None,
 ) -> Dict[str, Any]: ...
 def manipulation_scenarios() -> List[Tuple[str, str]]: ...
 

@@ -1086,16 +1086,22 @@ def manipulation(scenario: str = "grasp-box", duration: Optional[float] = None, 
     return {k: v for k, v in d.items() if k not in _TIMING_KEYS}
 
 
-def grasp(scenario: str = "grasp-box", duration: Optional[float] = None, seed: int = 0) -> Dict[str, Any]:
-    """A grasp (``"grasp-box"``, 0.32 kg, or ``"grasp-cylinder"``, 1.0 kg): ``held`` (the run
-    completed, not diverged, the object did not slip), the object mass, Alg. 2's estimate and
-    its error [kg], the attitude recovery time after the hand-over [s] (None where the run
-    ended before the quantity exists) and the final errors."""
+def grasp(
+    scenario: str = "grasp-box",
+    duration: Optional[float] = None,
+    seed: int = 0,
+    object_mass: Optional[float] = None,
+) -> Dict[str, Any]:
+    """A grasp (``"grasp-box"``, 0.32 kg, or ``"grasp-cylinder"``, 1.0 kg; ``object_mass`` [kg]
+    in (0, 5] replaces the mass, same shape): ``held`` (the run completed, not diverged, the
+    object did not slip), the object mass, Alg. 2's estimate and its error [kg], the attitude
+    recovery time after the hand-over [s] (None where the run ended before the quantity exists)
+    and the final errors."""
     from . import sim
 
     if not scenario.startswith("grasp-"):
         raise ValueError(f"scenario: expected 'grasp-box' or 'grasp-cylinder', got {scenario!r}")
-    d = sim.run_manipulation(scenario, duration, seed)
+    d = sim.run_manipulation(scenario, duration, seed, object_mass=object_mass)
     return {
         "held": d["outcome"] == "completed" and not d["diverged"] and not d["object_slipped"],
         "object_mass": d["object_mass"],

@@ -192,6 +192,10 @@ pub struct GraspOptions {
     /// How long the hand takes to give the object's weight to the robot \[s\]: its support falls
     /// linearly to zero, then it lets go; default [`HAND_RELEASE_TIME`]. 0 = lets go at once.
     pub hand_release_time: f64,
+    /// Mass of the object \[kg\], in (0, [`MAX_OBJECT_MASS`]]; `None` = the scenario's own
+    /// ([`GraspScenario::object_mass`]: box 0.32, cylinder 1.0). Its shape and size stay the
+    /// scenario's (a denser or lighter object of the same form), so Alg. 2 has to find it.
+    pub object_mass: Option<f64>,
     /// Observer samples averaged before Alg. 2's running maximum (DRAGON Alg. 2, eq. 105),
     /// default [`MASS_SMOOTHING`] (2: 0.05 s at 40 Hz); 1 = the plain running maximum of
     /// Alg. 2. Must be ≥ 1.
@@ -222,6 +226,7 @@ impl Default for GraspOptions {
             estimate_mass: true,
             manoeuvres: true,
             hand_release_time: HAND_RELEASE_TIME,
+            object_mass: None,
             mass_smoothing_samples: MASS_SMOOTHING,
             observer: ObserverConfig::default(),
             stop_flag: None,
@@ -285,6 +290,17 @@ const RELEASE_DELAY: f64 = 1.5;
 pub const HAND_RELEASE_TIME: f64 = 0.5;
 /// Hold after the release before the manoeuvres \[s\].
 const HOLD_AFTER_RELEASE: f64 = 3.0;
+/// Largest [`GraspOptions::object_mass`] \[kg\] accepted as input (the robot itself weighs
+/// about 5 kg); a mass below it that the robot cannot hold is not an error but a run whose
+/// summary says so (`object_slipped`, the outcome).
+pub const MAX_OBJECT_MASS: f64 = 5.0;
+
+impl GraspOptions {
+    /// The object's mass \[kg\]: [`Self::object_mass`] or the scenario's.
+    pub fn object_mass_of(&self, scenario: GraspScenario) -> f64 {
+        self.object_mass.unwrap_or(scenario.object_mass())
+    }
+}
 
 /// What the grasp run measured.
 #[derive(Debug, Clone, PartialEq)]
@@ -465,6 +481,15 @@ pub fn run_grasp_scenario(
         });
     }
     options.observer.validate()?;
+    if let Some(mass) = options.object_mass {
+        if !(mass.is_finite() && mass > 0.0 && mass <= MAX_OBJECT_MASS) {
+            return Err(ScenarioError::InvalidOption {
+                option: "object_mass",
+                value: mass,
+                requirement: "a mass in (0, 5] kg",
+            });
+        }
+    }
     let q0 = JointAngles::<N>::from_slice(&OPEN_FORM)?;
     let attitude = Matrix3::identity();
     let initial =
@@ -554,7 +579,7 @@ pub fn run_grasp_scenario(
         scenario: scenario.name(),
         controller: method_name(ControlMethod::Proposed),
         thrust_grasping: options.thrust_grasping,
-        object_mass: scenario.object_mass(),
+        object_mass: options.object_mass_of(scenario),
         mass_estimate: controller
             .estimator
             .result()

@@ -147,7 +147,7 @@ impl GraspRun<'_> {
         } else {
             self.object = Some(sim.world_mut().add_object(
                 self.scenario.shape(),
-                self.scenario.object_mass(),
+                self.options.object_mass_of(self.scenario),
                 &pose,
                 &self.options.contact,
                 Some(self.hand),

@@ -257,6 +257,13 @@ fn bad_options_are_refused_with_their_names() {
         });
         assert!(e.contains("hand_release_time"), "{e}");
     }
+    for bad in [f64::NAN, 0.0, -1.0, 5.5, f64::INFINITY] {
+        let e = grasp(GraspOptions {
+            object_mass: Some(bad),
+            ..GraspOptions::default()
+        });
+        assert!(e.contains("object_mass"), "{e}");
+    }
     let mut options = GraspOptions::default();
     options.contact.lateral_half_spread = f64::NAN;
     let e = grasp(options);
@@ -324,5 +331,28 @@ fn recovery_budget() {
                 }
             }
         }
+    }
+}
+
+/// Issue 16's mass axis: the box's shape with another mass (`GraspOptions::object_mass`). The
+/// simulated object has that mass, the summary reports it, and Alg. 2, which never sees it,
+/// weighs it within 10 % (the acceptance of the scenarios' own masses).
+#[test]
+fn a_box_of_another_mass_is_held_and_weighed_as_that_mass() {
+    let model = RobotModel::new(DRAGON_QUAD).unwrap();
+    for mass in [0.2, 0.8] {
+        let options = GraspOptions {
+            duration: Some(10.0),
+            object_mass: Some(mass),
+            manoeuvres: false,
+            ..GraspOptions::default()
+        };
+        let s = run_grasp_scenario(model, GraspScenario::Box, &options, None).unwrap();
+        println!("{}", serde_json::to_string(&s.to_json()).unwrap());
+        assert_eq!(s.outcome, "completed", "{}", s.outcome);
+        assert_eq!(s.object_mass, mass);
+        assert!(!s.object_slipped, "{mass} kg: slipped {} m", s.object_drift);
+        let rel = (s.mass_estimate - mass).abs() / mass;
+        assert!(rel < 0.1, "{mass} kg weighed {} kg", s.mass_estimate);
     }
 }
