@@ -25,8 +25,18 @@ mod segment;
 pub use self::continuation::RootSearch;
 use self::segment::*;
 
-/// Positions closer than this fraction of l_f are merged into one node (their masses add).
-pub const MERGE_TOLERANCE: f64 = 1e-9;
+/// Positions closer than this fraction of l_f are merged into one node (their masses add, see
+/// `build_nodes`). Two nodes closer than this make the dynamic stiffness ill-conditioned by
+/// about (l_f / h)³: measured with two massless modules h apart (which must leave the bare
+/// cantilever's frequencies), ω₁ was off by 2e-16 … 6e-10 at h = 1e-2 l_f, 4e-13 … 7e-7 at
+/// 1e-3 l_f, 3e-10 … 2e-4 at 1e-4 l_f and by 50–500 % (a wrong root, no error) at 1e-5 … 1e-8
+/// l_f (modules at 0.035, 0.5 and 1.5 m of a 2 m bar). A merge keeps the kinetic energy to first
+/// order in the distance d ≤ h moved; what is left, Σ m d² φφ'', is about 1e-7 of the modal mass
+/// for two of the paper's 0.6 kg modules at this tolerance (mode 2). So modules just beyond
+/// this tolerance (or from the free end) are known to about 2e-5 relative (1.5e-5 measured),
+/// modules 1e-2 l_f apart to 1e-9. (It was
+/// 1e-9: the fuzz run of the property tests found the wrong roots in between.)
+pub const MERGE_TOLERANCE: f64 = 3e-4;
 /// Largest module mass (inertia) as a multiple of the bar's mass ρAl_f (of ρAl_f³): far beyond
 /// it the dynamic stiffness mixes terms that f64 cannot hold together and the root count loses
 /// roots (a 1e300 kg module gave a second frequency above the bare bar's, against Rayleigh's
@@ -71,6 +81,24 @@ impl Node {
         mass: 0.0,
         inertia: 0.0,
     };
+}
+
+/// Merges `module` into `node`: masses and inertias add, the node moves to their centre of mass
+/// (unless `pinned`: the free end stays at l_f; or both are massless), and each mass adds
+/// `m d²` about the new position to the rotary inertia.
+fn merge_into(node: &mut Node, module: &RvmModule, pinned: bool) {
+    let mass = node.mass + module.mass;
+    let x = if pinned || mass <= 0.0 {
+        node.x
+    } else {
+        (node.mass * node.x + module.mass * module.position) / mass
+    };
+    let d_node = node.x - x;
+    let d_module = module.position - x;
+    node.inertia +=
+        module.inertia + node.mass * d_node * d_node + module.mass * d_module * d_module;
+    node.mass = mass;
+    node.x = x;
 }
 
 /// Values of the first M mode shapes and their x-derivatives at one point.
@@ -142,6 +170,19 @@ impl<const M: usize, const K: usize> ModalBeam<M, K> {
     fn unsolved(bar: BarParams, modules: [RvmModule; K]) -> Result<Self, Error> {
         const { assert!(M > 0, "at least one mode") };
         bar.validate()?;
+        // Each field may be valid and their products still under- or overflow (E = 5e-324 with
+        // I = 1e300 gave EI/ρA = 0, every frequency 0).
+        let speed_squared = bar.flexural_rigidity() / bar.mass_per_length();
+        let products = [
+            bar.flexural_rigidity(),
+            bar.mass_per_length(),
+            speed_squared,
+        ];
+        if !products.iter().all(|v| v.is_finite() && *v > 0.0) {
+            return Err(Error::NumericalFailure {
+                what: "bar EI, ρA or EI/ρA (the product of valid fields under- or overflows)",
+            });
+        }
         let bar_mass = bar.mass_per_length() * bar.length;
         let bar_inertia = bar_mass * bar.length * bar.length;
         for (j, module) in modules.iter().enumerate() {
@@ -207,9 +248,12 @@ impl<const M: usize, const K: usize> ModalBeam<M, K> {
         ComplexField::sqrt(self.bar.flexural_rigidity() / self.bar.mass_per_length())
     }
 
-    /// Sorts the module positions into nodes, merging coincident ones and those at l_f. A
-    /// module within the merge tolerance of the clamp (x = 0) neither moves nor turns there: it
-    /// adds no kinetic energy and gets no node (a segment of length ≈ 0 would be singular).
+    /// Sorts the module positions into nodes, merging those closer than [`MERGE_TOLERANCE`] `l_f`
+    /// to a node, to the free end, or to the clamp. A module merged into a node moves it to the
+    /// nodes' centre of mass and adds `m d²` (its distance d from that centre) to its rotary
+    /// inertia, so the kinetic energy is kept to first order in d; at the free end (which stays
+    /// at l_f) the same. A module at the clamp (x = 0) neither moves nor turns: it adds no
+    /// kinetic energy and gets no node.
     fn build_nodes(&mut self) {
         let tolerance = MERGE_TOLERANCE * self.bar.length;
         for module in self.modules.iter() {
@@ -217,8 +261,7 @@ impl<const M: usize, const K: usize> ModalBeam<M, K> {
                 continue;
             }
             if (self.bar.length - module.position).abs() <= tolerance {
-                self.tip.mass += module.mass;
-                self.tip.inertia += module.inertia;
+                merge_into(&mut self.tip, module, true);
                 continue;
             }
             let count = self.inner_count;
@@ -228,29 +271,21 @@ impl<const M: usize, const K: usize> ModalBeam<M, K> {
                 .take(count)
                 .find(|n| (n.x - module.position).abs() <= tolerance);
             if let Some(node) = existing {
-                node.mass += module.mass;
-                node.inertia += module.inertia;
+                merge_into(node, module, false);
                 continue;
             }
-            // Insert in ascending order (count < K: each module is inserted at most once).
-            let new = Node {
-                x: module.position,
-                mass: module.mass,
-                inertia: module.inertia,
-            };
-            let at = self
-                .inner
-                .iter()
-                .take(count)
-                .position(|n| n.x > new.x)
-                .unwrap_or(count);
-            if let Some(window) = self.inner.get_mut(at..=count) {
-                window.rotate_right(1);
-                if let Some(first) = window.first_mut() {
-                    *first = new;
-                }
+            if let Some(slot) = self.inner.get_mut(count) {
+                *slot = Node {
+                    x: module.position,
+                    mass: module.mass,
+                    inertia: module.inertia,
+                };
+                self.inner_count = count + 1;
             }
-            self.inner_count = count + 1;
+        }
+        // Ascending positions (a merge moves a node by less than the tolerance).
+        if let Some(nodes) = self.inner.get_mut(..self.inner_count) {
+            nodes.sort_unstable_by(|a, b| a.x.total_cmp(&b.x));
         }
     }
 

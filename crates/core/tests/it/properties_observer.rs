@@ -111,6 +111,7 @@ fn observer_input_valid(i: &ObserverInput) -> bool {
 fn observer_input_moderate(i: &ObserverInput) -> bool {
     observer_input_valid(i)
         && i.mass >= 1e-3
+        && i.mass <= MODERATE
         && i.dt >= 1e-6
         && i.dt <= 1.0
         && moderate(i.inertia.as_slice())

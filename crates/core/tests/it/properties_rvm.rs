@@ -156,9 +156,18 @@ proptest! {
                 prop_assert!(modules_sane, "invalid modules accepted: {built:?}");
                 let with = beam.omega();
                 prop_assert!(with[0] > 0.0 && with[0] < with[1] && with[1].is_finite());
+                // Segments shorter than 1e-2 l_f (and longer than the merge tolerance) are known
+                // to 2e-5 only (`MERGE_TOLERANCE`; the probe below measured 1.5e-5 at worst).
+                let (a, b) = (built[0].position.min(built[1].position), built[0].position.max(built[1].position));
+                let merge = aerolink_core::beam::modes::MERGE_TOLERANCE * bar.length;
+                let shortest = [a, b - a, bar.length - b]
+                    .into_iter()
+                    .filter(|gap| *gap > merge)
+                    .fold(f64::INFINITY, f64::min);
+                let tolerance = if shortest >= 1e-2 * bar.length { 1e-9 } else { 5e-5 };
                 for n in 0..2 {
                     prop_assert!(
-                        with[n] <= omega[n] * (1.0 + 1e-9),
+                        with[n] <= omega[n] * (1.0 + tolerance),
                         "mode {}: {} rad/s with modules above the bare {}", n + 1, with[n], omega[n]
                     );
                 }
@@ -450,4 +459,104 @@ fn a_module_a_million_times_heavier_than_the_bar_is_refused() {
     let bare = ModalBeam::<2, 0>::new(bar, []).unwrap().omega();
     let loaded = ModalBeam::<2, 2>::new(bar, [heavy, light]).unwrap().omega();
     assert!(loaded[0] < bare[0] && loaded[1] <= bare[1] * (1.0 + 1e-9));
+}
+
+/// Probe (not an acceptance; `cargo test -p aerolink-core --test it probe_close -- --ignored
+/// --nocapture`): relative error of ω₁, ω₂ with massless modules `h` from an end or from each
+/// other against the bare cantilever, for the bar the long fuzz run found; the figures are in
+/// the doc of `MERGE_TOLERANCE`.
+#[test]
+#[ignore]
+fn probe_close_massless_modules() {
+    let bar = BarParams {
+        youngs_modulus: 1672713390865.7803,
+        second_moment: 9e-11,
+        density: 140885.92302849493,
+        area: 0.00067526144199327,
+        length: 2.0,
+    };
+    let bare = ModalBeam::<2, 0>::new(bar, []).unwrap().omega();
+    for e in [-3.52, -3.4, -3.0, -2.5, -2.0] {
+        let h = 10f64.powf(e) * bar.length;
+        for x in [h, bar.length - h] {
+            let b = ModalBeam::<2, 2>::new(
+                bar,
+                [RvmModule::new(x, 0.0, 0.0), RvmModule::new(1.0, 0.0, 0.0)],
+            )
+            .unwrap();
+            let w = b.omega();
+            println!(
+                "end x {x} h/L 1e{e}: rel err {:.1e} {:.1e}",
+                relative(w[0], bare[0]),
+                relative(w[1], bare[1])
+            );
+        }
+    }
+    for x in [0.035, 0.5, 1.5] {
+        for e in [-9.0, -6.0, -4.0, -3.52, -3.4, -3.2, -3.0, -2.5, -2.0] {
+            let h = 10f64.powf(e) * bar.length;
+            let beam = ModalBeam::<2, 2>::new(
+                bar,
+                [RvmModule::new(x, 0.0, 0.0), RvmModule::new(x + h, 0.0, 0.0)],
+            );
+            match beam {
+                Ok(b) => {
+                    let w = b.omega();
+                    println!(
+                        "x {x} h/L 1e{e}: rel err {:.1e} {:.1e}",
+                        relative(w[0], bare[0]),
+                        relative(w[1], bare[1])
+                    );
+                }
+                Err(err) => println!("x {x} h/L 1e{e}: {err}"),
+            }
+        }
+    }
+}
+
+/// Found by the long fuzz run: two massless modules 3.9 µm apart (2e-6 l_f, beyond the merge
+/// tolerance of then 1e-9 l_f) gave ω₁ 2.4e-5 above the bare bar's; 1e-5 … 1e-8 l_f apart the
+/// roots were wrong by 50–500 %, without an error. Close modules are now one node.
+#[test]
+fn two_massless_modules_a_few_micrometres_apart_leave_the_bare_cantilever() {
+    let bar = BarParams {
+        youngs_modulus: 1672713390865.7803,
+        second_moment: 9e-11,
+        density: 140885.92302849493,
+        area: 0.00067526144199327,
+        length: 2.0,
+    };
+    let bare = ModalBeam::<2, 0>::new(bar, []).unwrap().omega();
+    for (x1, x2) in [
+        (0.035_006_743_763_187_51, 0.035_010_602_986_408_64),
+        (1.5, 1.5 + 2e-5),
+    ] {
+        let beam = ModalBeam::<2, 2>::new(
+            bar,
+            [RvmModule::new(x1, 0.0, 0.0), RvmModule::new(x2, 0.0, 0.0)],
+        )
+        .unwrap();
+        for n in 0..2 {
+            assert!(
+                relative(beam.omega()[n], bare[n]) <= 1e-12,
+                "mode {}",
+                n + 1
+            );
+        }
+    }
+}
+
+/// Found by the long fuzz run: E = 5e-324 Pa with I = 1e300 m⁴ and A = 1e300 m² (each field
+/// valid) gave EI/ρA = 0 and a model whose frequencies were all 0. Now an error.
+#[test]
+fn a_bar_whose_products_underflow_is_refused() {
+    let bar = BarParams {
+        youngs_modulus: 5e-324,
+        second_moment: 1e300,
+        density: 2700.0,
+        area: 1e300,
+        length: 2.0,
+    };
+    let e = ModalBeam::<2, 0>::new(bar, []).unwrap_err();
+    assert!(e.to_string().contains("EI"), "{e}");
 }
