@@ -347,3 +347,36 @@ fn bad_fault_arguments_exit_2_naming_the_argument() {
         assert_refused(args, needle);
     }
 }
+
+/// Found by the CLI property test (`cli_properties`): a value starting with `-` for a `sim`
+/// option that took no hyphen values was refused by clap as "unexpected argument '-4' found",
+/// naming no option; and `rvm place --max-position 1e-34` blamed `--step` alone and printed
+/// the position with 34 zeros.
+#[test]
+fn values_with_a_leading_minus_and_tiny_grids_name_their_option() {
+    let cases: &[(&[&str], &str)] = &[
+        (&["sim", "hover", "--fault", "-43.9"], "--fault"),
+        (&["sim", "hover", "--controller", "-x"], "--controller"),
+        (&["sim", "hover", "--gimbal-servo", "-pd"], "--gimbal-servo"),
+        (
+            &["sim", "hover", "--rotor-monitor", "-on"],
+            "--rotor-monitor",
+        ),
+        (&["sim", "rvm-sag", "--modules", "-1,1.9"], "--modules"),
+        (&["sim", "rvm-sag", "--rvm", "-on"], "--rvm"),
+        (
+            &["rvm", "place", "--step", "0.1", "--max-position", "1e-34"],
+            "--max-position",
+        ),
+    ];
+    for (args, needle) in cases {
+        assert_refused(args, needle);
+    }
+    let out =
+        crate::common::aerolink(&["rvm", "place", "--step", "0.1", "--max-position", "1e-34"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("1e-34") && !stderr.contains("0000000"),
+        "{stderr}"
+    );
+}
