@@ -187,23 +187,27 @@ impl<const M: usize, const K: usize> ModalBeam<M, K> {
         let bar_inertia = bar_mass * bar.length * bar.length;
         for (j, module) in modules.iter().enumerate() {
             module.validate(j, bar.length)?;
-            if module.mass > MAX_MODULE_TO_BAR_RATIO * bar_mass {
-                return Err(Error::OutOfLimits {
-                    what: "module mass (at most 1e12 times the bar's mass ρAl_f)",
-                    index: j,
-                    value: module.mass,
-                    lower: 0.0,
-                    upper: MAX_MODULE_TO_BAR_RATIO * bar_mass,
-                });
-            }
-            if module.inertia > MAX_MODULE_TO_BAR_RATIO * bar_inertia {
-                return Err(Error::OutOfLimits {
-                    what: "module inertia (at most 1e12 times ρAl_f³ of the bar)",
-                    index: j,
-                    value: module.inertia,
-                    lower: 0.0,
-                    upper: MAX_MODULE_TO_BAR_RATIO * bar_inertia,
-                });
+            for (what, value, scale) in [
+                (
+                    "module mass (at most 1e12 times the bar's mass ρAl_f)",
+                    module.mass,
+                    bar_mass,
+                ),
+                (
+                    "module inertia (at most 1e12 times ρAl_f³ of the bar)",
+                    module.inertia,
+                    bar_inertia,
+                ),
+            ] {
+                if value > MAX_MODULE_TO_BAR_RATIO * scale {
+                    return Err(Error::OutOfLimits {
+                        what,
+                        index: j,
+                        value,
+                        lower: 0.0,
+                        upper: MAX_MODULE_TO_BAR_RATIO * scale,
+                    });
+                }
             }
         }
         let mut beam = Self {

@@ -25,6 +25,7 @@ use aerolink_core::messages::{
 };
 use nalgebra::{SMatrix, Vector2};
 use proptest::prelude::*;
+use proptest::test_runner::TestCaseError;
 
 use crate::properties::{all_finite, config, number, special, wire_array, wire_f64};
 
@@ -402,27 +403,32 @@ fn rvm_state_is_valid(m: &RvmState) -> bool {
         && all_finite(&m.thrust)
 }
 
+/// `validate`'s verdict against the oracle's: equal, and a refusal has a message.
+fn check_verdict<M: core::fmt::Debug>(
+    verdict: Result<(), aerolink_core::Error>,
+    valid: bool,
+    message: &M,
+) -> Result<(), TestCaseError> {
+    prop_assert_eq!(verdict.is_ok(), valid, "{:?}: {:?}", verdict, message);
+    if let Err(e) = verdict {
+        prop_assert!(!e.to_string().is_empty());
+    }
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(config())]
 
     /// RVM setpoints as they may arrive: accepted exactly when valid (the oracle above).
     #[test]
     fn rvm_setpoints_are_accepted_exactly_when_valid(message in rvm_setpoint()) {
-        let verdict = message.validate();
-        prop_assert_eq!(verdict.is_ok(), rvm_setpoint_is_valid(&message), "{:?}: {:?}", verdict, message);
-        if let Err(e) = verdict {
-            prop_assert!(!e.to_string().is_empty());
-        }
+        check_verdict(message.validate(), rvm_setpoint_is_valid(&message), &message)?;
     }
 
     /// RVM states as they may arrive: accepted exactly when valid (the oracle above).
     #[test]
     fn rvm_states_are_accepted_exactly_when_valid(message in rvm_state()) {
-        let verdict = message.validate();
-        prop_assert_eq!(verdict.is_ok(), rvm_state_is_valid(&message), "{:?}: {:?}", verdict, message);
-        if let Err(e) = verdict {
-            prop_assert!(!e.to_string().is_empty());
-        }
+        check_verdict(message.validate(), rvm_state_is_valid(&message), &message)?;
     }
 }
 

@@ -47,17 +47,11 @@ impl Bad {
 
     pub(crate) fn urdf(&self) -> String {
         match self {
-            Bad::Nan => "nan".into(),
-            Bad::Inf => "inf".into(),
-            Bad::NegInf => "-inf".into(),
-            Bad::MinusOne => "-1".into(),
-            Bad::Zero => "0".into(),
-            Bad::Overflow => "1e309".into(),
-            Bad::HugeInteger => format!("9{}", "8".repeat(399)),
-            Bad::HugeFloat => format!("9{}.5", "8".repeat(399)),
             Bad::Text => "abc".into(),
             Bad::Empty => String::new(),
             Bad::Long(n) => "x".repeat(*n),
+            // The numbers are written the same in both formats.
+            _ => self.toml(),
         }
     }
 
