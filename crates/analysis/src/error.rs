@@ -18,9 +18,10 @@ pub enum AnalysisError {
         /// What is wrong, naming the section and the key.
         reason: String,
     },
-    /// A robot file (TOML or URDF) that was refused.
+    /// A robot file (TOML or URDF) that was refused (boxed: its variants carry the file, the
+    /// table and the key, and would make every `Result` of this crate large).
     #[error(transparent)]
-    RobotFile(#[from] RobotFileError),
+    RobotFile(Box<RobotFileError>),
     /// An error of the core (non-finite input, invalid parameter, singular matrix, …).
     #[error(transparent)]
     Core(#[from] aerolink_core::Error),
@@ -36,6 +37,12 @@ pub enum AnalysisError {
     /// result, an empty search); the message names the computation.
     #[error("{0}")]
     Failed(String),
+}
+
+impl From<RobotFileError> for AnalysisError {
+    fn from(e: RobotFileError) -> Self {
+        Self::RobotFile(Box::new(e))
+    }
 }
 
 impl AnalysisError {
