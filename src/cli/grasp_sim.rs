@@ -1,7 +1,9 @@
 //! `aerolink sim grasp-…`: the grasping scenarios of the DRAGON paper (Sec. 5.4.2) in the
 //! rapier simulator — hand-over, thrust grasp, Alg. 2, transport.
 
-use aerolink::scenarios::grasp::{run_grasp_scenario, GraspOptions, GraspScenario};
+use aerolink::scenarios::grasp::{
+    run_grasp_scenario, GraspOptions, GraspScenario, MAX_OBJECT_MASS,
+};
 
 use aerolink::sim::{McapLogger, McapLoggerConfig, SimConfig};
 
@@ -9,7 +11,8 @@ use super::sim_args::{reject_unused, ControllerArg, SimArgs};
 use super::{print_json, CliError};
 
 /// Checks the shared `aerolink sim` arguments of a manipulation run (grasp or plate scenarios,
-/// named `family` in errors): only `--duration`, `--seed`, `--mcap` and `--json` apply.
+/// named `family` in errors): only `--duration`, `--seed`, `--mcap` and `--json` apply (and
+/// `--object-mass` to the grasp scenarios, checked by their callers).
 /// Returns the duration if given.
 pub fn manipulation_duration(family: &str, args: &SimArgs) -> Result<Option<f64>, CliError> {
     reject_unused(
@@ -60,8 +63,17 @@ pub fn mcap_logger(args: &SimArgs) -> Result<Option<McapLogger>, CliError> {
 /// Builds the run options from the shared `aerolink sim` arguments (`--duration`, `--seed`;
 /// `--joint-torque-only` is not a flag: the comparison lives in the tests and README).
 pub fn options(args: &SimArgs) -> Result<GraspOptions, CliError> {
+    if let Some(m) = args.object_mass {
+        if !(m.is_finite() && m > 0.0 && m <= MAX_OBJECT_MASS) {
+            return Err(CliError::input(format!(
+                "--object-mass: must be a mass in (0, {MAX_OBJECT_MASS}] kg, got {}",
+                super::output::num(m)
+            )));
+        }
+    }
     let mut options = GraspOptions {
         duration: manipulation_duration("grasp-*", args)?,
+        object_mass: args.object_mass,
         ..GraspOptions::default()
     };
     manipulation_config(args, &mut options.config)?;

@@ -10,6 +10,10 @@ use super::{print_json, CliError};
 
 /// Builds the run options from the shared `aerolink sim` arguments (`--duration`, `--seed`).
 pub fn options(args: &SimArgs) -> Result<PlateOptions, CliError> {
+    super::sim_args::reject_unused(
+        "push-plate-*",
+        &[("object-mass", args.object_mass.is_some())],
+    )?;
     let mut options = PlateOptions {
         duration: manipulation_duration("push-plate-*", args)?,
         ..PlateOptions::default()

@@ -12,6 +12,7 @@ pub fn options(args: &SimArgs) -> Result<RvmOptions, CliError> {
         "rvm-*",
         &[
             ("controller", args.controller.is_some()),
+            ("object-mass", args.object_mass.is_some()),
             ("fault", !args.fault.is_empty()),
             ("rotor-monitor", args.rotor_monitor.is_some()),
             ("no-reconfigure", args.no_reconfigure),

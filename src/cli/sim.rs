@@ -47,6 +47,7 @@ pub fn options(args: &SimArgs, scenario: Scenario) -> Result<ScenarioOptions, Cl
             ("rvm", args.rvm.is_some()),
             ("modules", args.modules.is_some()),
             ("segments", args.segments.is_some()),
+            ("object-mass", args.object_mass.is_some()),
         ],
     )?;
     let mut options = ScenarioOptions {

@@ -116,6 +116,10 @@ pub struct SimArgs {
     /// built-in quad; see `aerolink dragon --help` for the formats).
     #[arg(long, allow_hyphen_values = true, value_name = "FILE")]
     pub robot: Option<PathBuf>,
+    /// grasp-* scenarios: the object's mass \[kg\] in (0, 5] (default the scenario's: box 0.32,
+    /// cylinder 1.0); its shape stays, Alg. 2 has to weigh it.
+    #[arg(long, allow_hyphen_values = true, value_name = "KG")]
+    pub object_mass: Option<f64>,
     /// Flight scenarios: inject a fault, KIND@T[:ARGS] (several allowed; rotors 1 … 4):
     /// rotor-out@T:i (rotor i gives no thrust from T s), rotor-weak@T:i:k (its maximum thrust
     /// scaled by k in [0, 1]), gimbal-stuck@T:i (gimbal i holds its angles), mocap-loss@T:D (no

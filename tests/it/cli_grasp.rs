@@ -71,3 +71,52 @@ fn grasp_box_rejects_a_negative_duration() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--duration"));
 }
+
+#[test]
+fn object_mass_replaces_the_grasped_mass_and_is_refused_elsewhere() {
+    let out = aerolink(&[
+        "sim",
+        "grasp-box",
+        "--duration",
+        "1",
+        "--object-mass",
+        "0.75",
+        "--json",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let j: Value = serde_json::from_slice(&out.stdout).expect("JSON summary");
+    assert_eq!(j["object_mass"].as_f64(), Some(0.75));
+    for (args, needle) in [
+        (
+            &["sim", "grasp-box", "--object-mass", "0"][..],
+            "--object-mass",
+        ),
+        (
+            &["sim", "grasp-box", "--object-mass", "nan"][..],
+            "--object-mass",
+        ),
+        (
+            &["sim", "grasp-cylinder", "--object-mass", "6"][..],
+            "--object-mass",
+        ),
+        (
+            &["sim", "push-plate-side", "--object-mass", "1"][..],
+            "--object-mass",
+        ),
+        (&["sim", "hover", "--object-mass", "1"][..], "--object-mass"),
+        (
+            &["sim", "rvm-sag", "--object-mass", "1"][..],
+            "--object-mass",
+        ),
+    ] {
+        let out = aerolink(args);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(needle), "{args:?}: {stderr}");
+    }
+}

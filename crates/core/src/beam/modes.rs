@@ -21,8 +21,10 @@ use crate::math::libm_sincos;
 use crate::Error;
 
 mod continuation;
+mod node;
 mod segment;
 pub use self::continuation::RootSearch;
+use self::node::{merge_into, Node};
 use self::segment::*;
 
 /// Positions closer than this fraction of l_f are merged into one node (their masses add, see
@@ -66,40 +68,6 @@ const GAUSS_W: [f64; 4] = [
     0.222_381_034_453_374_5,
     0.101_228_536_290_376_3,
 ];
-
-/// A node of the segmented bar: a module position with the (summed) mass and inertia there.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Node {
-    x: f64,
-    mass: f64,
-    inertia: f64,
-}
-
-impl Node {
-    const EMPTY: Node = Node {
-        x: 0.0,
-        mass: 0.0,
-        inertia: 0.0,
-    };
-}
-
-/// Merges `module` into `node`: masses and inertias add, the node moves to their centre of mass
-/// (unless `pinned`: the free end stays at l_f; or both are massless), and each mass adds
-/// `m d²` about the new position to the rotary inertia.
-fn merge_into(node: &mut Node, module: &RvmModule, pinned: bool) {
-    let mass = node.mass + module.mass;
-    let x = if pinned || mass <= 0.0 {
-        node.x
-    } else {
-        (node.mass * node.x + module.mass * module.position) / mass
-    };
-    let d_node = node.x - x;
-    let d_module = module.position - x;
-    node.inertia +=
-        module.inertia + node.mass * d_node * d_node + module.mass * d_module * d_module;
-    node.mass = mass;
-    node.x = x;
-}
 
 /// Values of the first M mode shapes and their x-derivatives at one point.
 #[derive(Debug, Clone, Copy, PartialEq)]
