@@ -467,6 +467,16 @@ fn a_module_a_million_times_heavier_than_the_bar_is_refused() {
     assert!(loaded[0] < bare[0] && loaded[1] <= bare[1] * (1.0 + 1e-9));
 }
 
+/// The bar of the long fuzz run's failure with two close modules (E 24×, ρ 52×, A 5.6× the
+/// paper's bar).
+const FUZZ_BAR: BarParams = BarParams {
+    youngs_modulus: 1672713390865.7803,
+    second_moment: 9e-11,
+    density: 140885.92302849493,
+    area: 0.00067526144199327,
+    length: 2.0,
+};
+
 /// Probe (not an acceptance; `cargo test -p aerolink-core --test it probe_close -- --ignored
 /// --nocapture`): relative error of ω₁, ω₂ with massless modules `h` from an end or from each
 /// other against the bare cantilever, for the bar the long fuzz run found; the figures are in
@@ -474,13 +484,7 @@ fn a_module_a_million_times_heavier_than_the_bar_is_refused() {
 #[test]
 #[ignore]
 fn probe_close_massless_modules() {
-    let bar = BarParams {
-        youngs_modulus: 1672713390865.7803,
-        second_moment: 9e-11,
-        density: 140885.92302849493,
-        area: 0.00067526144199327,
-        length: 2.0,
-    };
+    let bar = FUZZ_BAR;
     let bare = ModalBeam::<2, 0>::new(bar, []).unwrap().omega();
     for e in [-3.52, -3.4, -3.0, -2.5, -2.0] {
         let h = 10f64.powf(e) * bar.length;
@@ -525,13 +529,7 @@ fn probe_close_massless_modules() {
 /// roots were wrong by 50–500 %, without an error. Close modules are now one node.
 #[test]
 fn two_massless_modules_a_few_micrometres_apart_leave_the_bare_cantilever() {
-    let bar = BarParams {
-        youngs_modulus: 1672713390865.7803,
-        second_moment: 9e-11,
-        density: 140885.92302849493,
-        area: 0.00067526144199327,
-        length: 2.0,
-    };
+    let bar = FUZZ_BAR;
     let bare = ModalBeam::<2, 0>::new(bar, []).unwrap().omega();
     for (x1, x2) in [
         (0.035_006_743_763_187_51, 0.035_010_602_986_408_64),
