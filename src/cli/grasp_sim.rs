@@ -2,7 +2,7 @@
 //! rapier simulator — hand-over, thrust grasp, Alg. 2, transport.
 
 use aerolink::scenarios::grasp::{
-    run_grasp_scenario, GraspOptions, GraspScenario, MAX_OBJECT_MASS,
+    run_grasp_scenario, valid_object_mass, GraspOptions, GraspScenario, MAX_OBJECT_MASS,
 };
 
 use aerolink::sim::{McapLogger, McapLoggerConfig, SimConfig};
@@ -64,7 +64,7 @@ pub fn mcap_logger(args: &SimArgs) -> Result<Option<McapLogger>, CliError> {
 /// `--joint-torque-only` is not a flag: the comparison lives in the tests and README).
 pub fn options(args: &SimArgs) -> Result<GraspOptions, CliError> {
     if let Some(m) = args.object_mass {
-        if !(m.is_finite() && m > 0.0 && m <= MAX_OBJECT_MASS) {
+        if !valid_object_mass(m) {
             return Err(CliError::input(format!(
                 "--object-mass: must be a mass in (0, {MAX_OBJECT_MASS}] kg, got {}",
                 super::output::num(m)

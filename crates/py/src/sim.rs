@@ -340,7 +340,7 @@ fn run_manipulation(
                 "object_mass: only the grasp scenarios take it, not {scenario:?}"
             )));
         }
-        if !(m.is_finite() && m > 0.0 && m <= aerolink_scenarios::grasp::MAX_OBJECT_MASS) {
+        if !aerolink_scenarios::grasp::valid_object_mass(m) {
             return Err(PyValueError::new_err(format!(
                 "object_mass: must be in (0, {}] kg, got {m}",
                 aerolink_scenarios::grasp::MAX_OBJECT_MASS

@@ -295,6 +295,12 @@ const HOLD_AFTER_RELEASE: f64 = 3.0;
 /// summary says so (`object_slipped`, the outcome).
 pub const MAX_OBJECT_MASS: f64 = 5.0;
 
+/// Whether `mass` \[kg\] is an accepted [`GraspOptions::object_mass`]: finite, in
+/// (0, [`MAX_OBJECT_MASS`]].
+pub fn valid_object_mass(mass: f64) -> bool {
+    mass.is_finite() && mass > 0.0 && mass <= MAX_OBJECT_MASS
+}
+
 impl GraspOptions {
     /// The object's mass \[kg\]: [`Self::object_mass`] or the scenario's.
     pub fn object_mass_of(&self, scenario: GraspScenario) -> f64 {
@@ -482,7 +488,7 @@ pub fn run_grasp_scenario(
     }
     options.observer.validate()?;
     if let Some(mass) = options.object_mass {
-        if !(mass.is_finite() && mass > 0.0 && mass <= MAX_OBJECT_MASS) {
+        if !valid_object_mass(mass) {
             return Err(ScenarioError::InvalidOption {
                 option: "object_mass",
                 value: mass,
