@@ -76,7 +76,7 @@ pub struct SimArgs {
     pub seed: u64,
     /// Write an MCAP log (Foxglove) to FILE (finished also when SIGINT/SIGTERM stops the run,
     /// which then exits 130/143).
-    #[arg(long, allow_hyphen_values = true, value_name = "FILE")]
+    #[arg(long, value_name = "FILE")]
     pub mcap: Option<PathBuf>,
     /// Gimbal roll servo P gain k_φ,p [1/s²] (eq. 13), in (0, 1e6].
     #[arg(long, allow_hyphen_values = true)]
@@ -114,7 +114,7 @@ pub struct SimArgs {
     pub segments: Option<usize>,
     /// Flight, grasp and plate scenarios: the robot, a 4-link TOML or URDF file (default the
     /// built-in quad; see `aerolink dragon --help` for the formats).
-    #[arg(long, allow_hyphen_values = true, value_name = "FILE")]
+    #[arg(long, value_name = "FILE")]
     pub robot: Option<PathBuf>,
     /// grasp-* scenarios: the object's mass \[kg\] in (0, 5] (default the scenario's: box 0.32,
     /// cylinder 1.0); its shape stays, Alg. 2 has to weigh it.

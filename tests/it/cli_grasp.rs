@@ -78,7 +78,7 @@ fn object_mass_replaces_the_grasped_mass_and_is_refused_elsewhere() {
         "sim",
         "grasp-box",
         "--duration",
-        "1",
+        "5",
         "--object-mass",
         "0.75",
         "--json",
@@ -90,7 +90,9 @@ fn object_mass_replaces_the_grasped_mass_and_is_refused_elsewhere() {
         String::from_utf8_lossy(&out.stderr)
     );
     let j: Value = serde_json::from_slice(&out.stdout).expect("JSON summary");
-    assert_eq!(j["object_mass"].as_f64(), Some(0.75));
+    // After the hand-over (4 s) the summary reports the simulated body's mass (f32).
+    let simulated = j["object_mass"].as_f64().expect("object_mass");
+    assert!((simulated - 0.75).abs() < 1e-6, "{simulated} kg");
     for (args, needle) in [
         (
             &["sim", "grasp-box", "--object-mass", "0"][..],

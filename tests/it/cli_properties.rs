@@ -3,7 +3,8 @@
 //! numbers, NaN, ±∞, 1e±309, subnormals, a 400-digit number, empty and non-numeric text,
 //! lists of the wrong length or with a bad element, given as `--opt V` or `--opt=V`. Every run
 //! must exit 0 (the value was fine) or 2 (bad input) with a short message naming the option;
-//! never 1 (an internal failure), 101 (a panic) or a signal.
+//! never 1 (an internal failure), 101 (a panic) or a signal; and a value of a one-number option
+//! that is not a finite number (NaN, ±∞, 1e309, text, empty, …) must be refused.
 //!
 //! Case count: `PROPTEST_CASES` (64 by default: each case runs the binary; `scripts/fuzz` runs
 //! 10⁴, about 10 minutes).
@@ -249,7 +250,7 @@ proptest! {
     /// Exit 0, or exit 2 with a short message naming the option; nothing else.
     #[test]
     fn every_option_value_is_accepted_or_refused_naming_the_option((index, value, joined) in case()) {
-        let (base, option, _) = CASES[index];
+        let (base, option, kind) = CASES[index];
         let mut args: Vec<String> = base.iter().map(|s| (*s).to_owned()).collect();
         if joined {
             args.push(format!("{option}={value}"));
@@ -265,6 +266,10 @@ proptest! {
             code == Some(0) || code == Some(2),
             "{refs:?}: exit {code:?}, stderr {stderr}"
         );
+        // The oracle for one number: anything that is not a finite number must be refused.
+        if matches!(kind, Value::Number) && !value.parse::<f64>().is_ok_and(f64::is_finite) {
+            prop_assert_eq!(code, Some(2), "{:?}: not a finite number accepted", refs);
+        }
         if code == Some(2) {
             prop_assert!(stderr.contains(option), "{refs:?}: the message does not name {option}: {stderr}");
             prop_assert!(stderr.len() < 1000, "{refs:?}: a {} byte message", stderr.len());

@@ -135,7 +135,8 @@ def test_manipulation_bad_arguments_raise():
 
 
 def test_grasp_object_mass_replaces_the_scenarios():
-    # The summary reports the object the simulator carried: the given mass, not the box's 0.32 kg.
-    s = sim.run_manipulation("grasp-box", duration=1.0, object_mass=0.9)
-    assert s["object_mass"] == 0.9
+    # After the hand-over (4 s) the summary reports the mass of the body the simulator carried
+    # (rapier's, f32): the given mass, not the box's 0.32 kg.
+    s = sim.run_manipulation("grasp-box", duration=5.0, object_mass=0.9)
+    assert s["object_mass"] == pytest.approx(0.9, rel=1e-6)
     assert sim.run_manipulation("grasp-box", duration=1.0)["object_mass"] == 0.32

@@ -27,17 +27,17 @@ pub use self::continuation::RootSearch;
 use self::node::{merge_into, Node};
 use self::segment::*;
 
-/// Positions closer than this fraction of l_f are merged into one node (their masses add, see
-/// `build_nodes`). Two nodes closer than this make the dynamic stiffness ill-conditioned by
-/// about (l_f / h)³: measured with two massless modules h apart (which must leave the bare
-/// cantilever's frequencies), ω₁ was off by 2e-16 … 6e-10 at h = 1e-2 l_f, 4e-13 … 7e-7 at
-/// 1e-3 l_f, 3e-10 … 2e-4 at 1e-4 l_f and by 50–500 % (a wrong root, no error) at 1e-5 … 1e-8
-/// l_f (modules at 0.035, 0.5 and 1.5 m of a 2 m bar). A merge keeps the kinetic energy to first
-/// order in the distance d ≤ h moved; what is left, Σ m d² φφ'', is about 1e-7 of the modal mass
-/// for two of the paper's 0.6 kg modules at this tolerance (mode 2). So modules just beyond
-/// this tolerance (or from the free end) are known to about 2e-5 relative (1.5e-5 measured),
-/// modules 1e-2 l_f apart to 1e-9. (It was
-/// 1e-9: the fuzz run of the property tests found the wrong roots in between.)
+/// Modules closer than this fraction of l_f to each other or to the free end are one node
+/// (`build_nodes`); closer to the clamp they are refused. Two nodes closer than this make the
+/// dynamic stiffness ill-conditioned by about (l_f / h)³: measured with two massless modules h
+/// apart (which must leave the bare cantilever's frequencies), ω₁ was off by 2e-16 … 6e-10 at
+/// h = 1e-2 l_f, 4e-13 … 7e-7 at 1e-3 l_f, 3e-10 … 2e-4 at 1e-4 l_f and by 50–500 % (a wrong
+/// root, no error) at 1e-5 … 1e-8 l_f (modules at 0.035, 0.5 and 1.5 m of a 2 m bar); 1.5e-5
+/// with one 4e-4 l_f from the free end. A merged module keeps its offset e from the node as a
+/// rigid first moment and inertia (exact to first order in e; the rest, of order m e² φφ'', is
+/// about 1e-7 of the modal mass for two of the paper's 0.6 kg modules at this tolerance). So
+/// modules just beyond this tolerance are known to about 2e-5 relative, modules 1e-2 l_f apart
+/// to 1e-9. (It was 1e-9: the fuzz run of the property tests found the wrong roots in between.)
 pub const MERGE_TOLERANCE: f64 = 3e-4;
 /// Largest module mass (inertia) as a multiple of the bar's mass ρAl_f (of ρAl_f³): far beyond
 /// it the dynamic stiffness mixes terms that f64 cannot hold together and the root count loses
@@ -155,6 +155,18 @@ impl<const M: usize, const K: usize> ModalBeam<M, K> {
         let bar_inertia = bar_mass * bar.length * bar.length;
         for (j, module) in modules.iter().enumerate() {
             module.validate(j, bar.length)?;
+            // Closer to the clamp the first segment is too short for f64 (`MERGE_TOLERANCE`).
+            let nearest = MERGE_TOLERANCE * bar.length;
+            if module.position <= nearest {
+                return Err(Error::OutOfLimits {
+                    what:
+                        "module position (at least MERGE_TOLERANCE l_f = 3e-4 l_f from the clamp)",
+                    index: j,
+                    value: module.position,
+                    lower: nearest,
+                    upper: bar.length,
+                });
+            }
             for (what, value, scale) in [
                 (
                     "module mass (at most 1e12 times the bar's mass ρAl_f)",
@@ -185,8 +197,7 @@ impl<const M: usize, const K: usize> ModalBeam<M, K> {
             inner_count: 0,
             tip: Node {
                 x: bar.length,
-                mass: 0.0,
-                inertia: 0.0,
+                ..Node::EMPTY
             },
             wavenumber: [0.0; M],
             omega: [0.0; M],
@@ -220,44 +231,33 @@ impl<const M: usize, const K: usize> ModalBeam<M, K> {
         ComplexField::sqrt(self.bar.flexural_rigidity() / self.bar.mass_per_length())
     }
 
-    /// Sorts the module positions into nodes, merging those closer than [`MERGE_TOLERANCE`] `l_f`
-    /// to a node, to the free end, or to the clamp. A module merged into a node moves it to the
-    /// nodes' centre of mass and adds `m d²` (its distance d from that centre) to its rotary
-    /// inertia, so the kinetic energy is kept to first order in d; at the free end (which stays
-    /// at l_f) the same. A module at the clamp (x = 0) neither moves nor turns: it adds no
-    /// kinetic energy and gets no node.
+    /// Sorts the module positions into nodes, merging modules closer than [`MERGE_TOLERANCE`]
+    /// `l_f` to each other (a chain of such neighbours is one node, at their centre of mass) or
+    /// to the free end (the free-end node, which stays at l_f); the merged modules keep their
+    /// offsets from the node as a rigid first moment and inertia ([`Node`]), so two nodes are
+    /// always more than the tolerance apart and the result does not depend on the modules'
+    /// order. Modules within the tolerance of the clamp are refused by [`Self::unsolved`].
     fn build_nodes(&mut self) {
         let tolerance = MERGE_TOLERANCE * self.bar.length;
-        for module in self.modules.iter() {
-            if module.position <= tolerance {
-                continue;
-            }
-            if (self.bar.length - module.position).abs() <= tolerance {
-                merge_into(&mut self.tip, module, true);
-                continue;
-            }
+        let mut order: [usize; K] = core::array::from_fn(|j| j);
+        order.sort_unstable_by(|a, b| {
+            let x = |j: &usize| self.modules.get(*j).map_or(0.0, |m| m.position);
+            x(a).total_cmp(&x(b))
+        });
+        let mut last_position = f64::NEG_INFINITY;
+        for module in order.iter().filter_map(|j| self.modules.get(*j)) {
             let count = self.inner_count;
-            let existing = self
-                .inner
-                .iter_mut()
-                .take(count)
-                .find(|n| (n.x - module.position).abs() <= tolerance);
-            if let Some(node) = existing {
-                merge_into(node, module, false);
-                continue;
-            }
-            if let Some(slot) = self.inner.get_mut(count) {
-                *slot = Node {
-                    x: module.position,
-                    mass: module.mass,
-                    inertia: module.inertia,
-                };
+            if self.bar.length - module.position <= tolerance {
+                merge_into(&mut self.tip, module, true);
+            } else if module.position - last_position <= tolerance && count > 0 {
+                if let Some(node) = self.inner.get_mut(count - 1) {
+                    merge_into(node, module, false);
+                }
+            } else if let Some(slot) = self.inner.get_mut(count) {
+                *slot = Node::of(module);
                 self.inner_count = count + 1;
             }
-        }
-        // Ascending positions (a merge moves a node by less than the tolerance).
-        if let Some(nodes) = self.inner.get_mut(..self.inner_count) {
-            nodes.sort_unstable_by(|a, b| a.x.total_cmp(&b.x));
+            last_position = module.position;
         }
     }
 
@@ -300,6 +300,8 @@ impl<const M: usize, const K: usize> ModalBeam<M, K> {
             let node = self.node(i);
             let mut a: Matrix2<f64> = k_before.fixed_view::<2, 2>(2, 2).into_owned();
             a.m11 -= omega2 * node.mass;
+            a.m12 -= omega2 * node.moment;
+            a.m21 -= omega2 * node.moment;
             a.m22 -= omega2 * node.inertia;
             let mut coupling = Matrix2::zeros();
             if i + 1 < nodes {
@@ -539,8 +541,9 @@ impl<const M: usize, const K: usize> ModalBeam<M, K> {
             load += rho_a * int_phi;
             let node = self.node(s);
             let v = nodal(s);
-            modal_mass += node.mass * v.x * v.x + node.inertia * v.y * v.y;
-            load += node.mass * v.x;
+            modal_mass +=
+                node.mass * v.x * v.x + 2.0 * node.moment * v.x * v.y + node.inertia * v.y * v.y;
+            load += node.mass * v.x + node.moment * v.y;
         }
         if !(modal_mass.is_finite() && modal_mass > 0.0) {
             return Err(Error::NumericalFailure { what: "modal mass" });

@@ -103,6 +103,32 @@ fn relative(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(f64::MIN_POSITIVE)
 }
 
+/// The tip deflection Φ(l_f) δ_e with δ_e = K⁻¹ (b_δm λ − g_δ) recomputed here from the modal
+/// model (ωᵢ², Φ at the modules and the tip, the modal load) for the feed-forward's thrusts λ,
+/// and the same without thrust (RVM Sec. IV-A): (after, before).
+fn tip_deflections(
+    beam: &ModalBeam<2, 2>,
+    ff: &aerolink_core::beam::GravityFeedforward<2, 2>,
+    angle: f64,
+    gravity: f64,
+) -> (f64, f64) {
+    let omega = beam.omega();
+    let b = beam.phi_at_modules().unwrap();
+    let phi_tip = beam.values_at(beam.bar().length).unwrap().phi;
+    let g = beam.modal_load() * (gravity * angle.cos());
+    let mut after = 0.0;
+    let mut before = 0.0;
+    for i in 0..2 {
+        let mut force = -g[i];
+        for (k, module) in beam.modules().iter().enumerate() {
+            force += b[(i, k)] * module.thrust_angle.cos() * ff.thrusts[k];
+        }
+        after += phi_tip[i] * force / (omega[i] * omega[i]);
+        before -= phi_tip[i] * g[i] / (omega[i] * omega[i]);
+    }
+    (after, before)
+}
+
 proptest! {
     #![proptest_config(config())]
 
@@ -140,8 +166,9 @@ proptest! {
             inertia,
             thrust_angle: angle,
         });
+        let clamp_gap = aerolink_core::beam::modes::MERGE_TOLERANCE * bar.length;
         let modules_valid = built.iter().all(|m| {
-            m.position.is_finite() && m.position > 0.0 && m.position <= bar.length
+            m.position.is_finite() && m.position > clamp_gap && m.position <= bar.length
                 && m.mass.is_finite() && m.mass >= 0.0
                 && m.inertia.is_finite() && m.inertia >= 0.0
                 && m.thrust_angle.is_finite()
@@ -184,9 +211,10 @@ proptest! {
                 for angle in [0.0, 0.7] {
                     if let Ok(ff) = gravity_feedforward(beam, angle, 9.80665) {
                         prop_assert!(all_finite(ff.thrusts.as_slice()));
+                        let (after, before) = tip_deflections(beam, &ff, angle, 9.80665);
                         prop_assert!(
-                            ff.tip_after.abs() <= 1e-9 * ff.tip_before.abs().max(1e-300),
-                            "tip {} m after, {} m before", ff.tip_after, ff.tip_before
+                            after.abs() <= 1e-9 * before.abs().max(1e-300),
+                            "tip {after} m after, {before} m before"
                         );
                     }
                 }
@@ -221,9 +249,10 @@ proptest! {
             Ok(ff) => {
                 prop_assert!(angle.is_finite() && gravity.is_finite());
                 prop_assert!(all_finite(ff.thrusts.as_slice()) && all_finite(ff.delta_e.as_slice()));
+                let (after, before) = tip_deflections(&beam, &ff, angle, gravity);
                 prop_assert!(
-                    ff.tip_after.abs() <= 1e-9 * ff.tip_before.abs() + 1e-300,
-                    "tip {} m after, {} m before", ff.tip_after, ff.tip_before
+                    after.abs() <= 1e-9 * before.abs() + 1e-300,
+                    "tip {after} m after, {before} m before"
                 );
             }
             Err(e) => {
@@ -432,19 +461,59 @@ proptest! {
     }
 }
 
-/// Found by the modal-model property: a module at x = 1e-323 m (valid: 0 < x ≤ l_f) made a
-/// segment of length ≈ 0 and the solver failed with a singular matrix. A module at the clamp
-/// neither moves nor turns, so the bar must have the bare cantilever's frequencies.
+/// Found by the modal-model property: a module at x = 1e-323 m (valid then: 0 < x ≤ l_f) made
+/// a segment of length ≈ 0 and the solver failed with an internal "singular" message. Modules
+/// within `MERGE_TOLERANCE` l_f of the clamp are now refused, naming the position.
 #[test]
-fn a_module_at_the_clamp_leaves_the_bare_cantilever() {
+fn a_module_at_the_clamp_is_refused_naming_its_position() {
     let bar = BarParams::rvm_paper();
-    let heavy_at_clamp = RvmModule::new(1e-323, 5.0, 1.0);
     let massless = RvmModule::new(0.04, 0.0, 0.0);
-    let beam = ModalBeam::<2, 2>::new(bar, [massless, heavy_at_clamp]).unwrap();
-    for (n, beta_l) in CANTILEVER_BETA_L.iter().enumerate() {
-        let closed = beta_l * beta_l * (bar.flexural_rigidity() / bar.mass_per_length()).sqrt()
-            / (bar.length * bar.length);
-        assert!(relative(beam.omega()[n], closed) <= 1e-9, "mode {}", n + 1);
+    for x in [1e-323, 1e-4] {
+        let e = ModalBeam::<2, 2>::new(bar, [massless, RvmModule::new(x, 5.0, 1.0)]).unwrap_err();
+        assert!(e.to_string().contains("module position"), "{e}");
+    }
+    assert!(ModalBeam::<2, 2>::new(bar, [massless, RvmModule::new(1e-3, 5.0, 1.0)]).is_ok());
+}
+
+/// Found by a review of the merge: (a) modules joined the first node within the tolerance and
+/// moved it, so nodes could end up closer than the tolerance and the result depended on the
+/// modules' order; (b) a module merged into the free end was moved there (a first-order error,
+/// ω₁ about 3.5e-4 low at the edge of the band). Now the frequencies are the same in every
+/// order, and continuous (to the documented 2e-5) where a module enters the band of a
+/// neighbour or of the free end.
+#[test]
+fn merged_modules_are_continuous_across_the_band_and_independent_of_the_order() {
+    let bar = BarParams::rvm_paper();
+    let band = aerolink_core::beam::modes::MERGE_TOLERANCE * bar.length;
+    let m = |x: f64| RvmModule::new(x, 0.6, 4.9e-3);
+    let omega3 = |modules: [RvmModule; 3]| ModalBeam::<2, 3>::new(bar, modules).unwrap().omega();
+    let (a, b, c) = (m(1.0), m(1.0 + 1.2 * band), m(1.0 + 0.6 * band));
+    let reference = omega3([a, b, c]);
+    for order in [[a, c, b], [b, a, c], [b, c, a], [c, a, b], [c, b, a]] {
+        assert_eq!(omega3(order), reference, "{order:?}");
+    }
+    let omega2 = |modules: [RvmModule; 2]| ModalBeam::<2, 2>::new(bar, modules).unwrap().omega();
+    for (inside, outside) in [
+        // The second module at 0.99 / 1.01 bands from the first, then from the free end.
+        (
+            [m(1.0), m(1.0 + 0.99 * band)],
+            [m(1.0), m(1.0 + 1.01 * band)],
+        ),
+        (
+            [m(1.0), m(bar.length - 0.99 * band)],
+            [m(1.0), m(bar.length - 1.01 * band)],
+        ),
+    ] {
+        let (w_in, w_out) = (omega2(inside), omega2(outside));
+        for n in 0..2 {
+            assert!(
+                relative(w_in[n], w_out[n]) <= 2e-5,
+                "mode {}: {} vs {}",
+                n + 1,
+                w_in[n],
+                w_out[n]
+            );
+        }
     }
 }
 
@@ -452,7 +521,7 @@ fn a_module_at_the_clamp_leaves_the_bare_cantilever() {
 /// frequency above the bare bar's, against Rayleigh's theorem (the root count lost a root in
 /// the round-off). Modules heavier than 1e12 times the bar are now refused, naming the mass.
 #[test]
-fn a_module_a_million_times_heavier_than_the_bar_is_refused() {
+fn a_module_far_heavier_than_the_bar_is_refused() {
     let bar = BarParams::rvm_paper();
     let bar_mass = bar.mass_per_length() * bar.length;
     let light = RvmModule::new(1.4, 0.0, 0.0);

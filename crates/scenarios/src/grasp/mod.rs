@@ -492,7 +492,7 @@ pub fn run_grasp_scenario(
             return Err(ScenarioError::InvalidOption {
                 option: "object_mass",
                 value: mass,
-                requirement: "a mass in (0, 5] kg",
+                requirement: "a mass in (0, MAX_OBJECT_MASS = 5] kg",
             });
         }
     }
@@ -572,8 +572,13 @@ pub fn run_grasp_scenario(
     let GraspRun {
         controller,
         metrics,
+        object,
         ..
     } = run;
+    // The mass of the body the simulator carried (rapier's, in f32), once it exists.
+    let object_mass = object.map_or(options.object_mass_of(scenario), |o| {
+        sim.world().object_mass(&o)
+    });
     let wall_time = started.elapsed().as_secs_f64();
     let planned = controller.planned.map_or(([0.0; 3], [0.0; 3]), |p| {
         (yaw3(&p.solution.joint_torque), yaw3(&p.joint_only))
@@ -585,7 +590,7 @@ pub fn run_grasp_scenario(
         scenario: scenario.name(),
         controller: method_name(ControlMethod::Proposed),
         thrust_grasping: options.thrust_grasping,
-        object_mass: options.object_mass_of(scenario),
+        object_mass,
         mass_estimate: controller
             .estimator
             .result()

@@ -335,7 +335,7 @@ fn recovery_budget() {
 }
 
 /// Issue 16's mass axis: the box's shape with another mass (`GraspOptions::object_mass`). The
-/// simulated object has that mass, the summary reports it, and Alg. 2, which never sees it,
+/// simulated body has that mass (the summary reports the body's), and Alg. 2, which never sees it,
 /// weighs it within 10 % (the acceptance of the scenarios' own masses).
 #[test]
 fn a_box_of_another_mass_is_held_and_weighed_as_that_mass() {
@@ -350,7 +350,12 @@ fn a_box_of_another_mass_is_held_and_weighed_as_that_mass() {
         let s = run_grasp_scenario(model, GraspScenario::Box, &options, None).unwrap();
         println!("{}", serde_json::to_string(&s.to_json()).unwrap());
         assert_eq!(s.outcome, "completed", "{}", s.outcome);
-        assert_eq!(s.object_mass, mass);
+        // The summary reports the simulated body's mass (rapier's, f32).
+        assert!(
+            (s.object_mass - mass).abs() <= 1e-6 * mass,
+            "{} kg simulated",
+            s.object_mass
+        );
         assert!(!s.object_slipped, "{mass} kg: slipped {} m", s.object_drift);
         let rel = (s.mass_estimate - mass).abs() / mass;
         assert!(rel < 0.1, "{mass} kg weighed {} kg", s.mass_estimate);

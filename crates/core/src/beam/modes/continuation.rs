@@ -269,8 +269,12 @@ impl<const M: usize, const K: usize> ModalBeam<M, K> {
             let mut a: Matrix2<f64> = before.k.fixed_view::<2, 2>(2, 2).into_owned();
             let mut da: Matrix2<f64> = before.dk.fixed_view::<2, 2>(2, 2).into_owned();
             a.m11 -= omega2 * node.mass;
+            a.m12 -= omega2 * node.moment;
+            a.m21 -= omega2 * node.moment;
             a.m22 -= omega2 * node.inertia;
             da.m11 -= domega2 * node.mass;
+            da.m12 -= domega2 * node.moment;
+            da.m21 -= domega2 * node.moment;
             da.m22 -= domega2 * node.inertia;
             let mut coupling = Matrix2::zeros();
             let mut dcoupling = Matrix2::zeros();
@@ -376,8 +380,10 @@ impl<const M: usize, const K: usize> ModalBeam<M, K> {
             let shear = (segment.t.row(0) * c).x + (segment.t.row(2) * c).x;
             load -= shear / omega2;
             let node = self.node(s);
-            modal_mass += node.mass * right.x * right.x + node.inertia * right.y * right.y;
-            load += node.mass * right.x;
+            modal_mass += node.mass * right.x * right.x
+                + 2.0 * node.moment * right.x * right.y
+                + node.inertia * right.y * right.y;
+            load += node.mass * right.x + node.moment * right.y;
         }
         if !(modal_mass.is_finite() && modal_mass > 0.0) {
             return None;
