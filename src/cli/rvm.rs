@@ -243,7 +243,7 @@ fn load_spec(args: &BarArgs) -> Result<BarSpec, CliError> {
             return Err(CliError::input("--modules: at most 4 modules"));
         }
         for (j, m) in spec.modules.iter().enumerate() {
-            m.validate(j, spec.bar.length)
+            aerolink::core::beam::check_module_on_bar(m, j, &spec.bar)
                 .map_err(|e| CliError::input(format!("--modules: entry {j}: {e}")))?;
         }
     }

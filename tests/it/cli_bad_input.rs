@@ -368,6 +368,10 @@ fn values_with_a_leading_minus_and_tiny_grids_name_their_option() {
             &["rvm", "place", "--step", "0.1", "--max-position", "1e-34"],
             "--max-position",
         ),
+        // The long fuzz run: a module inertia over the bar's limit was refused by the modal
+        // model without naming the option.
+        (&["rvm", "modes", "--modules", "1:0:1e160"], "--modules"),
+        (&["rvm", "modes", "--modules", "0.0001:0.1:0"], "--modules"),
     ];
     for (args, needle) in cases {
         assert_refused(args, needle);

@@ -208,6 +208,7 @@ impl BarSpec {
             };
             module
                 .validate(j, max_position)
+                .and_then(|()| aerolink_core::beam::check_module_on_bar(&module, j, &bar))
                 .map_err(|e| bad_file(source, format!("[[module]] {}: {e}", j + 1)))?;
             modules.push(module);
         }

@@ -18,6 +18,6 @@ pub mod state_space;
 
 pub use control::VibrationController;
 pub use feedforward::{gravity_feedforward, GravityFeedforward};
-pub use modes::{ModalBeam, ModeValues, RootSearch};
+pub use modes::{check_module_on_bar, ModalBeam, ModeValues, RootSearch};
 pub use params::{BarParams, Damping, RvmModule};
 pub use state_space::{ModalStateSpace, Theorem1Conditions, Theorem2Gramian};

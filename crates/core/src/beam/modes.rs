@@ -124,6 +124,49 @@ struct Evaluation {
     det: f64,
 }
 
+/// Checks module `index` for a bar: [`RvmModule::validate`], at least [`MERGE_TOLERANCE`] l_f
+/// from the clamp (closer, the first segment is too short for f64), and mass and inertia at
+/// most [`MAX_MODULE_TO_BAR_RATIO`] times the bar's ρAl_f and ρAl_f³. [`ModalBeam::new`] runs
+/// it; readers of modules (files, options) call it to name their own field.
+pub fn check_module_on_bar(module: &RvmModule, index: usize, bar: &BarParams) -> Result<(), Error> {
+    module.validate(index, bar.length)?;
+    let nearest = MERGE_TOLERANCE * bar.length;
+    if module.position <= nearest {
+        return Err(Error::OutOfLimits {
+            what: "module position (at least MERGE_TOLERANCE l_f = 3e-4 l_f from the clamp)",
+            index,
+            value: module.position,
+            lower: nearest,
+            upper: bar.length,
+        });
+    }
+    let bar_mass = bar.mass_per_length() * bar.length;
+    let bar_inertia = bar_mass * bar.length * bar.length;
+    for (what, value, scale) in [
+        (
+            "module mass (at most 1e12 times the bar's mass ρAl_f)",
+            module.mass,
+            bar_mass,
+        ),
+        (
+            "module inertia (at most 1e12 times ρAl_f³ of the bar)",
+            module.inertia,
+            bar_inertia,
+        ),
+    ] {
+        if value > MAX_MODULE_TO_BAR_RATIO * scale {
+            return Err(Error::OutOfLimits {
+                what,
+                index,
+                value,
+                lower: 0.0,
+                upper: MAX_MODULE_TO_BAR_RATIO * scale,
+            });
+        }
+    }
+    Ok(())
+}
+
 impl<const M: usize, const K: usize> ModalBeam<M, K> {
     /// Builds the modal model: validates the bar and the modules, finds the first M natural
     /// frequencies (Wittrick–Williams bracketing, cannot skip a root) and the mass-normalised mode
@@ -151,44 +194,8 @@ impl<const M: usize, const K: usize> ModalBeam<M, K> {
                 what: "bar EI, ρA or EI/ρA (the product of valid fields under- or overflows)",
             });
         }
-        let bar_mass = bar.mass_per_length() * bar.length;
-        let bar_inertia = bar_mass * bar.length * bar.length;
         for (j, module) in modules.iter().enumerate() {
-            module.validate(j, bar.length)?;
-            // Closer to the clamp the first segment is too short for f64 (`MERGE_TOLERANCE`).
-            let nearest = MERGE_TOLERANCE * bar.length;
-            if module.position <= nearest {
-                return Err(Error::OutOfLimits {
-                    what:
-                        "module position (at least MERGE_TOLERANCE l_f = 3e-4 l_f from the clamp)",
-                    index: j,
-                    value: module.position,
-                    lower: nearest,
-                    upper: bar.length,
-                });
-            }
-            for (what, value, scale) in [
-                (
-                    "module mass (at most 1e12 times the bar's mass ρAl_f)",
-                    module.mass,
-                    bar_mass,
-                ),
-                (
-                    "module inertia (at most 1e12 times ρAl_f³ of the bar)",
-                    module.inertia,
-                    bar_inertia,
-                ),
-            ] {
-                if value > MAX_MODULE_TO_BAR_RATIO * scale {
-                    return Err(Error::OutOfLimits {
-                        what,
-                        index: j,
-                        value,
-                        lower: 0.0,
-                        upper: MAX_MODULE_TO_BAR_RATIO * scale,
-                    });
-                }
-            }
+            check_module_on_bar(module, j, &bar)?;
         }
         let mut beam = Self {
             bar,
