@@ -306,10 +306,7 @@ impl<const M: usize, const K: usize> ModalBeam<M, K> {
         for i in 0..nodes {
             let node = self.node(i);
             let mut a: Matrix2<f64> = k_before.fixed_view::<2, 2>(2, 2).into_owned();
-            a.m11 -= omega2 * node.mass;
-            a.m12 -= omega2 * node.moment;
-            a.m21 -= omega2 * node.moment;
-            a.m22 -= omega2 * node.inertia;
+            a -= node.mass_matrix() * omega2;
             let mut coupling = Matrix2::zeros();
             if i + 1 < nodes {
                 let (_, len) = self.segment_span(i + 1);
@@ -548,9 +545,9 @@ impl<const M: usize, const K: usize> ModalBeam<M, K> {
             load += rho_a * int_phi;
             let node = self.node(s);
             let v = nodal(s);
-            modal_mass +=
-                node.mass * v.x * v.x + 2.0 * node.moment * v.x * v.y + node.inertia * v.y * v.y;
-            load += node.mass * v.x + node.moment * v.y;
+            let (node_mass, node_load) = node.modal_terms(&v);
+            modal_mass += node_mass;
+            load += node_load;
         }
         if !(modal_mass.is_finite() && modal_mass > 0.0) {
             return Err(Error::NumericalFailure { what: "modal mass" });

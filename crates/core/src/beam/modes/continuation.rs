@@ -268,14 +268,9 @@ impl<const M: usize, const K: usize> ModalBeam<M, K> {
             let node = self.node(i);
             let mut a: Matrix2<f64> = before.k.fixed_view::<2, 2>(2, 2).into_owned();
             let mut da: Matrix2<f64> = before.dk.fixed_view::<2, 2>(2, 2).into_owned();
-            a.m11 -= omega2 * node.mass;
-            a.m12 -= omega2 * node.moment;
-            a.m21 -= omega2 * node.moment;
-            a.m22 -= omega2 * node.inertia;
-            da.m11 -= domega2 * node.mass;
-            da.m12 -= domega2 * node.moment;
-            da.m21 -= domega2 * node.moment;
-            da.m22 -= domega2 * node.inertia;
+            let node_mass = node.mass_matrix();
+            a -= node_mass * omega2;
+            da -= node_mass * domega2;
             let mut coupling = Matrix2::zeros();
             let mut dcoupling = Matrix2::zeros();
             if i + 1 < nodes {
@@ -380,10 +375,9 @@ impl<const M: usize, const K: usize> ModalBeam<M, K> {
             let shear = (segment.t.row(0) * c).x + (segment.t.row(2) * c).x;
             load -= shear / omega2;
             let node = self.node(s);
-            modal_mass += node.mass * right.x * right.x
-                + 2.0 * node.moment * right.x * right.y
-                + node.inertia * right.y * right.y;
-            load += node.mass * right.x + node.moment * right.y;
+            let (node_mass, node_load) = node.modal_terms(&right);
+            modal_mass += node_mass;
+            load += node_load;
         }
         if !(modal_mass.is_finite() && modal_mass > 0.0) {
             return None;

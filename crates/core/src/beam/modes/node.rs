@@ -1,6 +1,8 @@
 //! The nodes of the segmented bar (module positions) and how close modules merge into one
 //! (`MERGE_TOLERANCE` of `beam::modes`).
 
+use nalgebra::{Matrix2, Vector2};
+
 use crate::beam::params::RvmModule;
 
 /// A node of the segmented bar: a module position with the (summed) mass and inertia there.
@@ -24,6 +26,20 @@ impl Node {
         moment: 0.0,
         inertia: 0.0,
     };
+
+    /// The node's mass matrix in (w, w'): `[[mass, moment], [moment, inertia]]`.
+    pub(super) fn mass_matrix(&self) -> Matrix2<f64> {
+        Matrix2::new(self.mass, self.moment, self.moment, self.inertia)
+    }
+
+    /// The node's part of the modal mass (eq. 5) and of the modal load for the nodal
+    /// displacement `v` = (w, w'): (vᵀ M v, mass w + moment w').
+    pub(super) fn modal_terms(&self, v: &Vector2<f64>) -> (f64, f64) {
+        (
+            self.mass * v.x * v.x + 2.0 * self.moment * v.x * v.y + self.inertia * v.y * v.y,
+            self.mass * v.x + self.moment * v.y,
+        )
+    }
 
     /// A node of one module, at its position.
     pub(super) fn of(module: &RvmModule) -> Node {
