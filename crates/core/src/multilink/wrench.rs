@@ -99,13 +99,26 @@ pub fn thrust_to_vectored_force(lambda: f64, phi: f64, theta: f64) -> Vector3<f6
 /// Gradients of (λ, φ, θ) with respect to `{L_i}f` (rows), the inverse of the spherical map of
 /// eq. 51–53. `None` where the map is singular (λ = 0 or the rotor along the roll axis).
 pub fn thrust_gradients(f: &Vector3<f64>) -> Option<(Vector3<f64>, Vector3<f64>, Vector3<f64>)> {
+    thrust_gradients_from(
+        f,
+        crate::math::norm(f),
+        crate::math::sqrt(f.y * f.y + f.z * f.z),
+    )
+}
+
+/// [`thrust_gradients`] with λ = [`crate::math::norm`]`(f)` and ρ = `√(f_y² + f_z²)` (through
+/// [`crate::math::sqrt`]) already computed by the caller (the allocation has them from
+/// applying the force: no square root twice).
+pub(crate) fn thrust_gradients_from(
+    f: &Vector3<f64>,
+    lambda: f64,
+    rho: f64,
+) -> Option<(Vector3<f64>, Vector3<f64>, Vector3<f64>)> {
     let lambda_sq = f.norm_squared();
     let rho_sq = f.y * f.y + f.z * f.z;
     if !(lambda_sq > 1e-18 && rho_sq > 1e-12 * lambda_sq) {
         return None;
     }
-    let lambda = crate::math::sqrt(lambda_sq);
-    let rho = crate::math::sqrt(rho_sq);
     let d_lambda = f / lambda;
     let d_phi = Vector3::new(0.0, -f.z, f.y) / rho_sq;
     let d_theta = Vector3::new(rho, -f.x * f.y / rho, -f.x * f.z / rho) / lambda_sq;

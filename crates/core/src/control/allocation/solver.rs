@@ -15,13 +15,13 @@
 //! wrench of eq. 73–74 as `F_ref`). Everything is a sum of per-rotor 6×3 blocks, so only 6×6
 //! systems are solved.
 
-use nalgebra::{Matrix3, Matrix6, Matrix6x3, Vector3, Vector6};
+use nalgebra::{Matrix3, Matrix6x3, Vector3, Vector6};
 
-use crate::math::{rot_x, SmallLdl, SymmetricFactor};
+use crate::math::rot_x;
 use crate::multilink::kinematics::{GimbalTrig, Kinematics};
 use crate::multilink::params::RobotParams;
 use crate::multilink::wrench::{
-    achieved_wrench, moment_force, stack, thrust_gradients, vectored_force_block,
+    achieved_wrench, moment_force, stack, thrust_gradients_from, vectored_force_block,
     vectored_force_to_thrust, wrench_jacobian_columns,
 };
 use crate::Error;
@@ -111,52 +111,103 @@ fn rot_x_of(s: f64, c: f64) -> Matrix3<f64> {
     Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c)
 }
 
+/// A gimbal angle of a trial pose: known, or `atan2(y, x)` not evaluated yet. The iterations
+/// need only the sines and cosines of the angles (taken from the forces); the angles
+/// themselves are formed once, when the solve ends ([`Pending::write_into`]).
+#[derive(Debug, Clone, Copy)]
+enum Angle {
+    Known(f64),
+    Atan2 { y: f64, x: f64 },
+}
+
+impl Angle {
+    fn value(self) -> f64 {
+        match self {
+            Angle::Known(v) => v,
+            Angle::Atan2 { y, x } => crate::math::atan2(y, x),
+        }
+    }
+}
+
+/// What [`force_to_angles_trig`] gives for one rotor.
+struct RotorAngles {
+    /// λ = ‖f‖ (eq. 51).
+    lambda: f64,
+    /// ρ = √(f_y² + f_z²) of a free rotor (0 otherwise), for [`thrust_gradients_from`].
+    rho: f64,
+    phi: Angle,
+    theta: Angle,
+    trig: GimbalTrig,
+}
+
 /// (λ, φ, θ) of a vectored force under the rotor's freedom (eq. 51–53, or eq. 66–67 with φ
 /// fixed) together with sin/cos of φ and θ, from the force's components instead of sin/cos
 /// of the angles: with ρ = √(f_y² + f_z²), sin φ = −f_y/ρ, cos φ = f_z/ρ, θ = atan2(f_x, ρ),
 /// sin θ = f_x/λ, cos θ = ρ/λ (the same angles as [`force_to_angles`] up to round-off). Where
 /// the spherical map is singular (ρ = 0) the angles of [`force_to_angles`] and libm sin/cos.
-fn force_to_angles_trig(f: &Vector3<f64>, dof: &Dof) -> (f64, f64, f64, GimbalTrig) {
+/// The `atan2` of the angles is left to the end of the solve ([`Angle::Atan2`]).
+fn force_to_angles_trig(f: &Vector3<f64>, dof: &Dof) -> RotorAngles {
     match *dof {
         Dof::Free => {
             let lambda = crate::math::norm(f);
             let rho = crate::math::sqrt(f.y * f.y + f.z * f.z);
             if rho > 0.0 && rho.is_finite() && lambda.is_finite() {
-                let phi = crate::math::atan2(-f.y, f.z);
-                let theta = crate::math::atan2(f.x, rho);
-                let trig = GimbalTrig {
-                    sin_phi: -f.y / rho,
-                    cos_phi: f.z / rho,
-                    sin_theta: f.x / lambda,
-                    cos_theta: rho / lambda,
-                };
-                (lambda, phi, theta, trig)
+                RotorAngles {
+                    lambda,
+                    rho,
+                    phi: Angle::Atan2 { y: -f.y, x: f.z },
+                    theta: Angle::Atan2 { y: f.x, x: rho },
+                    trig: GimbalTrig {
+                        sin_phi: -f.y / rho,
+                        cos_phi: f.z / rho,
+                        sin_theta: f.x / lambda,
+                        cos_theta: rho / lambda,
+                    },
+                }
             } else {
                 let (l, p, t) = vectored_force_to_thrust(f);
-                (l, p, t, GimbalTrig::of(p, t))
+                RotorAngles {
+                    lambda: l,
+                    rho,
+                    phi: Angle::Known(p),
+                    theta: Angle::Known(t),
+                    trig: GimbalTrig::of(p, t),
+                }
             }
         }
         Dof::FixedRoll { phi, sin, cos } => {
             // Roll-frame x and z components of f (Rx(φ)ᵀ f).
             let x = f.x;
             let z = -sin * f.y + cos * f.z;
-            let theta = crate::math::atan2(x, z);
             let r = crate::math::sqrt(x * x + z * z);
-            let (sin_theta, cos_theta) = if r > 0.0 && r.is_finite() {
-                (x / r, z / r)
+            let (theta, sin_theta, cos_theta) = if r > 0.0 && r.is_finite() {
+                (Angle::Atan2 { y: x, x: z }, x / r, z / r)
             } else {
-                crate::math::libm_sincos(theta)
+                let theta = crate::math::atan2(x, z);
+                let (s, c) = crate::math::libm_sincos(theta);
+                (Angle::Known(theta), s, c)
             };
-            let trig = GimbalTrig {
-                sin_phi: sin,
-                cos_phi: cos,
-                sin_theta,
-                cos_theta,
-            };
-            (crate::math::norm(f), phi, theta, trig)
+            RotorAngles {
+                lambda: crate::math::norm(f),
+                rho: 0.0,
+                phi: Angle::Known(phi),
+                theta,
+                trig: GimbalTrig {
+                    sin_phi: sin,
+                    cos_phi: cos,
+                    sin_theta,
+                    cos_theta,
+                },
+            }
         }
         // No force: λ = 0, which keeps the rotor's angles (see `apply_from`).
-        Dof::Off => (0.0, 0.0, 0.0, GimbalTrig::of(0.0, 0.0)),
+        Dof::Off => RotorAngles {
+            lambda: 0.0,
+            rho: 0.0,
+            phi: Angle::Known(0.0),
+            theta: Angle::Known(0.0),
+            trig: GimbalTrig::of(0.0, 0.0),
+        },
     }
 }
 
@@ -177,79 +228,106 @@ pub fn force_to_angles(f: &Vector3<f64>, freedom: RotorFreedom) -> (f64, f64, f6
     }
 }
 
-/// Applies the angles of `forces` to `kin` and returns λ. The geometry is updated with the
-/// sines and cosines taken from the forces ([`force_to_angles_trig`]): no sin/cos call. A
-/// (near) zero force keeps the rotor's current angles.
+/// λ and ρ of every rotor after [`apply`] (see [`RotorAngles`]).
+struct Thrusts<const N: usize> {
+    lambda: [f64; N],
+    rho: [f64; N],
+}
+
+/// The gimbal angles of the trial pose that are not in `kin` yet: per rotor the (φ, θ) of the
+/// last force applied to it, `None` where no force has been applied in this solve (then the
+/// angles are those `kin` held when the solve began). `kin` holds their sines and cosines.
+#[derive(Clone, Copy)]
+struct Pending<const N: usize>([Option<(Angle, Angle)>; N]);
+
+impl<const N: usize> Pending<N> {
+    /// Evaluates the angles and writes them into `kin` (what every apply wrote before the
+    /// `atan2` was deferred: the same numbers).
+    fn write_into(&self, kin: &mut Kinematics<N>) {
+        let (phi, theta, _) = kin.gimbal_angles_mut();
+        for ((pending, p), t) in self.0.iter().zip(phi.iter_mut()).zip(theta.iter_mut()) {
+            if let Some((pa, ta)) = pending {
+                *p = pa.value();
+                *t = ta.value();
+            }
+        }
+    }
+}
+
+/// Applies the angles of `forces` to `kin` (their sines and cosines, [`force_to_angles_trig`]:
+/// no sin/cos call; the angles go to `pending`) and returns λ, ρ. A (near) zero force keeps the
+/// rotor's current angles.
 fn apply<const N: usize>(
     params: &RobotParams<N>,
     kin: &mut Kinematics<N>,
     forces: &[Vector3<f64>; N],
     freedom: &[Dof; N],
-) -> Result<[f64; N], Error> {
-    apply_from(params, kin, forces, freedom, None)
+    pending: &mut Pending<N>,
+) -> Result<Thrusts<N>, Error> {
+    apply_from(params, kin, forces, freedom, pending, None)
 }
 
-/// The gimbal angles of a pose and their sines/cosines: what [`apply_from`] falls back to for a
-/// (near) zero force, and all that has to be restored to step back from a trial pose (the
-/// geometry follows from the forces, the q-part and I_Σ do not change in a solve).
+/// The gimbal angles of a pose (still to evaluate) and their sines/cosines: what
+/// [`apply_from`] falls back to for a (near) zero force, and all that has to be restored to step
+/// back from a trial pose (the geometry follows from the forces, the q-part and I_Σ do not
+/// change in a solve).
 #[derive(Clone, Copy)]
 struct Angles<const N: usize> {
-    phi: [f64; N],
-    theta: [f64; N],
+    pending: Pending<N>,
     trig: [GimbalTrig; N],
 }
 
 impl<const N: usize> Angles<N> {
-    fn of(kin: &Kinematics<N>) -> Self {
+    fn of(kin: &Kinematics<N>, pending: &Pending<N>) -> Self {
         Self {
-            phi: kin.phi,
-            theta: kin.theta,
+            pending: *pending,
             trig: *kin.gimbal_trig(),
         }
     }
 }
 
 /// [`apply`] with the angles kept for (near) zero forces given by the caller (`None`: the
-/// angles `kin` holds). The angles are written into `kin` in place.
+/// angles of the current pose). The sines and cosines are written into `kin` in place.
 fn apply_from<const N: usize>(
     params: &RobotParams<N>,
     kin: &mut Kinematics<N>,
     forces: &[Vector3<f64>; N],
     freedom: &[Dof; N],
+    pending: &mut Pending<N>,
     fallback: Option<&Angles<N>>,
-) -> Result<[f64; N], Error> {
-    let mut lambda = [0.0; N];
-    let (phi, theta, trig) = kin.gimbal_angles_mut();
+) -> Result<Thrusts<N>, Error> {
+    let mut out = Thrusts {
+        lambda: [0.0; N],
+        rho: [0.0; N],
+    };
+    let (_, _, trig) = kin.gimbal_angles_mut();
     for i in 0..N {
         let (Some(f), Some(fr)) = (forces.get(i), freedom.get(i)) else {
             continue;
         };
-        let (l, p, t, tr) = force_to_angles_trig(f, fr);
-        if let (Some(ls), Some(ps), Some(ts), Some(trs)) = (
-            lambda.get_mut(i),
-            phi.get_mut(i),
-            theta.get_mut(i),
+        let angles = force_to_angles_trig(f, fr);
+        if let (Some(ls), Some(rs), Some(ps), Some(trs)) = (
+            out.lambda.get_mut(i),
+            out.rho.get_mut(i),
+            pending.0.get_mut(i),
             trig.get_mut(i),
         ) {
-            *ls = l;
+            *ls = angles.lambda;
+            *rs = angles.rho;
             // A (near) zero force keeps the previous angles: eq. 52–53 are undefined there.
-            if l > 1e-9 {
-                *ps = p;
-                *ts = t;
-                *trs = tr;
+            if angles.lambda > 1e-9 {
+                *ps = Some((angles.phi, angles.theta));
+                *trs = angles.trig;
             } else if let Some(fb) = fallback {
-                if let (Some(&fp), Some(&ft), Some(&ftr)) =
-                    (fb.phi.get(i), fb.theta.get(i), fb.trig.get(i))
-                {
+                if let (Some(&fp), Some(&ftr)) = (fb.pending.0.get(i), fb.trig.get(i)) {
                     *ps = fp;
-                    *ts = ft;
                     *trs = ftr;
                 }
             }
         }
     }
     kin.update_gimbal_geometry_stored(params)?;
-    Ok(lambda)
+    Ok(out)
 }
 
 /// Target wrench at the current geometry: the moment of the external force about the CoG moves
@@ -270,21 +348,27 @@ fn target_at<const N: usize>(
 fn exact_blocks_into<const N: usize>(
     kin: &Kinematics<N>,
     forces: &[Vector3<f64>; N],
-    lambda: &[f64; N],
+    thrusts: &Thrusts<N>,
     freedom: &[Dof; N],
     external_force: &Vector3<f64>,
     blocks: &mut [Matrix6x3<f64>; N],
 ) -> bool {
-    let moment_force = moment_force(kin, lambda, external_force);
+    let moment_force = moment_force(kin, &thrusts.lambda, external_force);
     for (i, slot) in blocks.iter_mut().enumerate() {
-        let (Some(f), Some(&l), Some(dof)) = (forces.get(i), lambda.get(i), freedom.get(i)) else {
+        let (Some(f), Some(&l), Some(&rho), Some(dof)) = (
+            forces.get(i),
+            thrusts.lambda.get(i),
+            thrusts.rho.get(i),
+            freedom.get(i),
+        ) else {
             return false;
         };
         let (mut jl, mut jp, mut jt) = (Vector6::zeros(), Vector6::zeros(), Vector6::zeros());
         wrench_jacobian_columns(kin, i, l, &moment_force, &mut jl, &mut jp, &mut jt);
         match *dof {
             Dof::Free => {
-                let Some((gl, gp, gt)) = thrust_gradients(f) else {
+                // λ and ρ of this force as `apply` computed them (the same square roots).
+                let Some((gl, gp, gt)) = thrust_gradients_from(f, l, rho) else {
                     return false;
                 };
                 *slot = -(jl * gl.transpose() + jp * gp.transpose() + jt * gt.transpose());
@@ -293,7 +377,8 @@ fn exact_blocks_into<const N: usize>(
                 let r = rot_x_of(sin, cos);
                 let fr = r.transpose() * f;
                 let n2 = fr.x * fr.x + fr.z * fr.z;
-                let n = crate::math::norm(f);
+                // ‖f‖ as `apply` computed it.
+                let n = l;
                 if !(n2 > 1e-18 && n > 1e-9) {
                     return false;
                 }
@@ -341,192 +426,6 @@ fn geometric_blocks_into<const N: usize>(
         }
     }
     true
-}
-
-/// The Gram matrix `A Aᵀ = Σ_i A_i A_iᵀ` of per-rotor blocks (the 6×6 normal matrix of the
-/// minimum-norm problem, DRAGON (50)), written into `gram`.
-/// Only the upper triangle is formed and mirrored: each entry is the same sum, in the same
-/// order, as in `Σ_i A_i A_iᵀ`.
-fn gram_into<const N: usize>(blocks: &[Matrix6x3<f64>; N], gram: &mut Matrix6<f64>) {
-    gram.fill(0.0);
-    for b in blocks.iter() {
-        for r in 0..6 {
-            for c in r..6 {
-                let (Some(x0), Some(x1), Some(x2), Some(y0), Some(y1), Some(y2)) = (
-                    b.get((r, 0)),
-                    b.get((r, 1)),
-                    b.get((r, 2)),
-                    b.get((c, 0)),
-                    b.get((c, 1)),
-                    b.get((c, 2)),
-                ) else {
-                    continue;
-                };
-                let v = x0 * y0 + x1 * y1 + x2 * y2;
-                if let Some(g) = gram.get_mut((r, c)) {
-                    *g += v;
-                }
-            }
-        }
-    }
-    for r in 0..6 {
-        for c in 0..r {
-            if let Some(v) = gram.get((c, r)).copied() {
-                if let Some(g) = gram.get_mut((r, c)) {
-                    *g = v;
-                }
-            }
-        }
-    }
-}
-
-/// Working memory of one solve, allocated once on the stack and reused by every iteration:
-/// the blocks A_i, the Gram matrix and its factors (so that no iteration copies them), and for
-/// a solve with fewer than six free coordinates the reduced normal matrix.
-struct Workspace<const N: usize> {
-    blocks: [Matrix6x3<f64>; N],
-    gram: Matrix6<f64>,
-    factor: SymmetricFactor,
-    /// Free coordinates of the solve: 3 per free rotor, 2 per rotor with φ fixed.
-    coordinates: usize,
-    /// Only for fewer than six free coordinates (so that the usual solve does not initialise
-    /// it): the reduced normal equations.
-    reduced_system: Option<ReducedSystem>,
-    /// Whether the last [`Self::factorise`] factorised the reduced system.
-    reduced: bool,
-}
-
-/// The columns `A_i E_i` of the map from the free coordinates to the wrench (E_i: the rotor's
-/// free directions in its link frame) and the `L D Lᵀ` of their normal matrix.
-struct ReducedSystem {
-    columns: [Vector6<f64>; 6],
-    factor: SmallLdl,
-}
-
-/// The free directions of a rotor in its link frame: x, y, z when free; the roll plane's x
-/// and z, `(1, 0, 0)` and `(0, −sin φ, cos φ)`, when φ is fixed (eq. 66–67); none when off.
-fn free_directions(dof: &Dof) -> ([Vector3<f64>; 3], usize) {
-    match *dof {
-        Dof::Free => ([Vector3::x(), Vector3::y(), Vector3::z()], 3),
-        Dof::FixedRoll { sin, cos, .. } => (
-            [Vector3::x(), Vector3::new(0.0, -sin, cos), Vector3::zeros()],
-            2,
-        ),
-        Dof::Off => ([Vector3::zeros(); 3], 0),
-    }
-}
-
-/// The number of free coordinates of a rotor (the count of [`free_directions`]).
-fn coordinate_count(dof: &Dof) -> usize {
-    match dof {
-        Dof::Free => 3,
-        Dof::FixedRoll { .. } => 2,
-        Dof::Off => 0,
-    }
-}
-
-impl<const N: usize> Workspace<N> {
-    fn new(freedom: &[Dof; N]) -> Self {
-        let coordinates = freedom.iter().map(coordinate_count).sum();
-        let mut work = Self {
-            blocks: [Matrix6x3::zeros(); N],
-            gram: Matrix6::zeros(),
-            factor: SymmetricFactor::empty(),
-            coordinates,
-            reduced_system: None,
-            reduced: false,
-        };
-        if coordinates < 6 {
-            work.reduced_system = Some(ReducedSystem {
-                columns: [Vector6::zeros(); 6],
-                factor: SmallLdl::empty(),
-            });
-        }
-        work
-    }
-
-    /// Factorises the normal equations of `self.blocks`. With six or more free coordinates:
-    /// the Gram matrix `A Aᵀ` (6×6). With fewer (e.g. two rotors with φ fixed: the 6-D
-    /// wrench cannot be met, stage 2 is a least-squares problem), `A Aᵀ` is singular by
-    /// construction; then the `m × m` normal matrix `(A E)ᵀ (A E)` of the m free coordinates
-    /// is factorised instead, which gives the same minimum-norm least-squares step
-    /// `Aᵀ (A Aᵀ)⁺ = E (A E)⁺` without an eigendecomposition. If that matrix is singular too,
-    /// the 6×6 path (eigenvalue pseudo-inverse) is taken.
-    fn factorise(&mut self, freedom: &[Dof; N]) -> Result<(), Error> {
-        self.reduced = self.reduced_system.is_some() && self.factorise_reduced(freedom);
-        if self.reduced {
-            return Ok(());
-        }
-        gram_into(&self.blocks, &mut self.gram);
-        self.factor.factorise(&self.gram)
-    }
-
-    /// The reduced normal equations of [`Self::factorise`]; `false` when there are none or
-    /// they do not factorise. Kept out of line: the usual solve (six or more coordinates)
-    /// never runs it.
-    #[inline(never)]
-    fn factorise_reduced(&mut self, freedom: &[Dof; N]) -> bool {
-        let Some(system) = self.reduced_system.as_mut() else {
-            return false;
-        };
-        let mut k = 0;
-        for (b, dof) in self.blocks.iter().zip(freedom.iter()) {
-            let (directions, count) = free_directions(dof);
-            for e in directions.iter().take(count) {
-                if let Some(c) = system.columns.get_mut(k) {
-                    *c = b * e;
-                }
-                k += 1;
-            }
-        }
-        let mut normal = [[0.0; 6]; 6];
-        for (row, ci) in normal.iter_mut().zip(system.columns.iter()).take(k) {
-            for (v, cj) in row.iter_mut().zip(system.columns.iter()).take(k) {
-                *v = ci.dot(cj);
-            }
-        }
-        system.factor.factorise(&normal, k, 1e-10)
-    }
-
-    /// `out = Aᵀ (A Aᵀ)⁺ y` (the minimum-norm least-squares solution of `A x = y`) through the
-    /// reduced factors; valid only when `self.reduced`.
-    fn reduced_solve(
-        &self,
-        freedom: &[Dof; N],
-        y: &Vector6<f64>,
-        out: &mut [Vector3<f64>; N],
-    ) -> Result<(), Error> {
-        let Some(system) = self.reduced_system.as_ref().filter(|_| self.reduced) else {
-            return Err(Error::NumericalFailure {
-                what: "reduced least-squares solve without factors",
-            });
-        };
-        let mut t = [0.0; 6];
-        for (ti, c) in t
-            .iter_mut()
-            .zip(system.columns.iter())
-            .take(self.coordinates)
-        {
-            *ti = c.dot(y);
-        }
-        system.factor.solve_in_place(&mut t);
-        let mut k = 0;
-        for (o, dof) in out.iter_mut().zip(freedom.iter()) {
-            let (directions, count) = free_directions(dof);
-            *o = Vector3::zeros();
-            for e in directions.iter().take(count) {
-                *o += e * t.get(k).copied().unwrap_or(0.0);
-                k += 1;
-            }
-        }
-        if out.iter().all(|v| v.iter().all(|x| x.is_finite())) {
-            Ok(())
-        } else {
-            Err(Error::NumericalFailure {
-                what: "reduced least-squares solve",
-            })
-        }
-    }
 }
 
 /// One minimum-norm step: `F⁺ = F_ref + Aᵀ (A Aᵀ)⁻¹ rhs` with `rhs = ε + A (F − F_ref)`
@@ -645,9 +544,55 @@ pub fn solve_min_norm_from<const N: usize>(
     start: Option<&[Vector3<f64>; N]>,
 ) -> Result<SolveInfo, Error> {
     let freedom = &Dof::all(freedom);
+    let mut pending = Pending([None; N]);
+    let problem = Problem {
+        params,
+        target,
+        external_force,
+        cog_reference,
+        reference,
+        freedom,
+        settings,
+    };
+    let result = iterate(&problem, kin, forces, start, &mut pending);
+    // Whatever the outcome, `kin` ends with the angles of the last forces applied, as the
+    // sines and cosines of its geometry are.
+    pending.write_into(kin);
+    result
+}
+
+/// The fixed inputs of one solve.
+struct Problem<'a, const N: usize> {
+    params: &'a RobotParams<N>,
+    target: &'a Vector6<f64>,
+    external_force: &'a Vector3<f64>,
+    cog_reference: &'a Vector3<f64>,
+    reference: &'a [Vector3<f64>; N],
+    freedom: &'a [Dof; N],
+    settings: &'a SolveSettings,
+}
+
+/// The iteration of [`solve_min_norm_from`]; the angles of the trial poses are left in
+/// `pending`.
+fn iterate<const N: usize>(
+    problem: &Problem<'_, N>,
+    kin: &mut Kinematics<N>,
+    forces: &mut [Vector3<f64>; N],
+    start: Option<&[Vector3<f64>; N]>,
+    pending: &mut Pending<N>,
+) -> Result<SolveInfo, Error> {
+    let Problem {
+        params,
+        target,
+        external_force,
+        cog_reference,
+        reference,
+        freedom,
+        settings,
+    } = *problem;
     let mut work = Workspace::new(freedom);
     let mut rank_deficient = false;
-    let mut lambda = if let Some(start) = start {
+    let mut thrusts = if let Some(start) = start {
         for ((f, s), dof) in forces.iter_mut().zip(start.iter()).zip(freedom.iter()) {
             *f = match *dof {
                 Dof::Free => *s,
@@ -658,7 +603,7 @@ pub fn solve_min_norm_from<const N: usize>(
                 Dof::Off => Vector3::zeros(),
             };
         }
-        apply(params, kin, forces, freedom)?
+        apply(params, kin, forces, freedom, pending)?
     } else {
         // Closed form at the incoming geometry (eq. 50 / eq. 65).
         if !geometric_blocks_into(kin, freedom, &mut work.blocks) {
@@ -676,7 +621,7 @@ pub fn solve_min_norm_from<const N: usize>(
         *forces = *reference;
         work.factorise(freedom)?;
         rank_deficient = !min_norm_step(&work, freedom, forces, reference, &start_residual)?;
-        apply(params, kin, forces, freedom)?
+        apply(params, kin, forces, freedom, pending)?
     };
     let mut info = SolveInfo {
         iterations: 1,
@@ -693,14 +638,14 @@ pub fn solve_min_norm_from<const N: usize>(
             Some(epsilon) => epsilon,
             None => {
                 let w = target_at(kin, target, external_force, cog_reference);
-                w - achieved_wrench(kin, &lambda)
+                w - achieved_wrench(kin, &thrusts.lambda)
             }
         };
         info.residual = crate::math::norm(&epsilon);
         if !exact_blocks_into(
             kin,
             forces,
-            &lambda,
+            &thrusts,
             freedom,
             external_force,
             &mut work.blocks,
@@ -731,17 +676,24 @@ pub fn solve_min_norm_from<const N: usize>(
         previous = (info.residual, info.kkt_residual);
         let previous_forces = *forces;
         // Stepping back only needs the angles: the geometry follows from the forces.
-        let previous_angles = Angles::of(kin);
+        let previous_angles = Angles::of(kin, pending);
         rank_deficient |= !min_norm_step(&work, freedom, forces, reference, &epsilon)?;
         info.rank_deficient = rank_deficient;
         let full_step = *forces;
-        lambda = apply_from(params, kin, forces, freedom, Some(&previous_angles))?;
+        thrusts = apply_from(
+            params,
+            kin,
+            forces,
+            freedom,
+            pending,
+            Some(&previous_angles),
+        )?;
         // Globalisation: halve the step while it increases the wrench residual markedly (far
         // from the solution the linearisation can overshoot); near the solution full steps.
         let mut alpha = 1.0;
         for _ in 0..8 {
             let w_new = target_at(kin, target, external_force, cog_reference);
-            let epsilon_new = w_new - achieved_wrench(kin, &lambda);
+            let epsilon_new = w_new - achieved_wrench(kin, &thrusts.lambda);
             let new_residual = crate::math::norm(&epsilon_new);
             if new_residual <= info.residual.max(settings.residual_tolerance) * 1.5 {
                 accepted_residual = Some(epsilon_new);
@@ -755,7 +707,14 @@ pub fn solve_min_norm_from<const N: usize>(
             {
                 *f = p + (s - p) * alpha;
             }
-            lambda = apply_from(params, kin, forces, freedom, Some(&previous_angles))?;
+            thrusts = apply_from(
+                params,
+                kin,
+                forces,
+                freedom,
+                pending,
+                Some(&previous_angles),
+            )?;
         }
         info.iterations += 1;
     }
@@ -766,6 +725,10 @@ pub fn solve_min_norm_from<const N: usize>(
     }
     Ok(info)
 }
+
+mod workspace;
+
+use workspace::Workspace;
 
 #[cfg(test)]
 mod tests;
