@@ -234,31 +234,47 @@ struct Ldl {
 /// written into `out` (its strictly lower triangle and diagonal; the rest of `out.l` is never
 /// read), so nothing is copied.
 fn ldl_6x6_into(a: &Matrix6<f64>, floor: f64, out: &mut Ldl) -> bool {
+    // One call per column with the column index a constant: every loop has a fixed trip count
+    // and unrolls (the same operations in the same order as a loop over j would do).
+    let columns = &a.data.0;
+    ldl_column::<0>(columns, floor, out)
+        && ldl_column::<1>(columns, floor, out)
+        && ldl_column::<2>(columns, floor, out)
+        && ldl_column::<3>(columns, floor, out)
+        && ldl_column::<4>(columns, floor, out)
+        && ldl_column::<5>(columns, floor, out)
+}
+
+/// Column `J` of [`ldl_6x6_into`] (columns `0..J` done): `d_J` and `L_iJ` for `i > J`, from
+/// column `J` of the symmetric matrix (`columns[J][i] = a_iJ`). `false` when `d_J` is not above
+/// `floor`.
+#[inline(always)]
+fn ldl_column<const J: usize>(columns: &[[f64; 6]; 6], floor: f64, out: &mut Ldl) -> bool {
     let Ldl { l, d } = out;
-    for j in 0..6 {
-        let row_j = l.get(j).copied().unwrap_or([0.0; 6]);
-        // w_k = L_jk d_k for k < j.
-        let mut w = [0.0; 6];
-        let mut dj = a.get((j, j)).copied().unwrap_or(0.0);
-        for ((wk, ljk), dk) in w.iter_mut().zip(row_j.iter()).zip(d.iter()).take(j) {
-            *wk = ljk * dk;
-            dj -= ljk * *wk;
+    let (Some(row_j), Some(column)) = (l.get(J).copied(), columns.get(J)) else {
+        return false;
+    };
+    // w_k = L_Jk d_k for k < J.
+    let mut w = [0.0; 6];
+    let mut dj = column.get(J).copied().unwrap_or(0.0);
+    for ((wk, ljk), dk) in w.iter_mut().zip(row_j.iter()).zip(d.iter()).take(J) {
+        *wk = ljk * dk;
+        dj -= ljk * *wk;
+    }
+    // Not above the floor, or NaN.
+    if dj <= floor || dj.is_nan() {
+        return false;
+    }
+    if let Some(slot) = d.get_mut(J) {
+        *slot = dj;
+    }
+    for (row_i, &a_ij) in l.iter_mut().zip(column.iter()).skip(J + 1) {
+        let mut v = a_ij;
+        for (lik, wk) in row_i.iter().zip(w.iter()).take(J) {
+            v -= lik * wk;
         }
-        // Not above the floor, or NaN.
-        if dj <= floor || dj.is_nan() {
-            return false;
-        }
-        if let Some(slot) = d.get_mut(j) {
-            *slot = dj;
-        }
-        for (i, row_i) in l.iter_mut().enumerate().skip(j + 1) {
-            let mut v = a.get((i, j)).copied().unwrap_or(0.0);
-            for (lik, wk) in row_i.iter().zip(w.iter()).take(j) {
-                v -= lik * wk;
-            }
-            if let Some(slot) = row_i.get_mut(j) {
-                *slot = v / dj;
-            }
+        if let Some(slot) = row_i.get_mut(J) {
+            *slot = v / dj;
         }
     }
     true
@@ -280,34 +296,51 @@ impl Ldl {
         l * Matrix6::from_diagonal(&Vector6::from(self.d)) * l.transpose()
     }
 
-    /// Solves `L D Lᵀ x = b`: forward substitution, the diagonal, back substitution.
+    /// Solves `L D Lᵀ x = b`: forward substitution, the diagonal, back substitution (one
+    /// call per row with the row index a constant, so that every loop unrolls).
     fn solve(&self, b: &Vector6<f64>) -> Vector6<f64> {
         let mut y = [b.x, b.y, b.z, b.w, b.a, b.b];
-        for i in 1..6 {
-            let (done, rest) = y.split_at_mut(i);
-            let row = self.l.get(i).copied().unwrap_or([0.0; 6]);
-            let s: f64 = row.iter().zip(done.iter()).map(|(l, y)| l * y).sum();
-            if let Some(slot) = rest.first_mut() {
-                *slot -= s;
-            }
-        }
+        self.forward_row::<1>(&mut y);
+        self.forward_row::<2>(&mut y);
+        self.forward_row::<3>(&mut y);
+        self.forward_row::<4>(&mut y);
+        self.forward_row::<5>(&mut y);
         for (yi, di) in y.iter_mut().zip(self.d.iter()) {
             *yi /= di;
         }
-        for i in (0..5).rev() {
-            let (head, solved) = y.split_at_mut(i + 1);
-            let s: f64 = self
-                .l
-                .iter()
-                .skip(i + 1)
-                .zip(solved.iter())
-                .map(|(row, x)| row.get(i).copied().unwrap_or(0.0) * x)
-                .sum();
-            if let Some(slot) = head.last_mut() {
-                *slot -= s;
-            }
-        }
+        self.backward_row::<4>(&mut y);
+        self.backward_row::<3>(&mut y);
+        self.backward_row::<2>(&mut y);
+        self.backward_row::<1>(&mut y);
+        self.backward_row::<0>(&mut y);
         Vector6::from(y)
+    }
+
+    /// Forward substitution, row `I`: `y_I −= Σ_k<I L_Ik y_k`.
+    #[inline(always)]
+    fn forward_row<const I: usize>(&self, y: &mut [f64; 6]) {
+        let (done, rest) = y.split_at_mut(I);
+        let row = self.l.get(I).copied().unwrap_or([0.0; 6]);
+        let s: f64 = row.iter().zip(done.iter()).map(|(l, y)| l * y).sum();
+        if let Some(slot) = rest.first_mut() {
+            *slot -= s;
+        }
+    }
+
+    /// Back substitution, row `I`: `y_I −= Σ_r>I L_rI y_r`.
+    #[inline(always)]
+    fn backward_row<const I: usize>(&self, y: &mut [f64; 6]) {
+        let (head, solved) = y.split_at_mut(I + 1);
+        let s: f64 = self
+            .l
+            .iter()
+            .skip(I + 1)
+            .zip(solved.iter())
+            .map(|(row, x)| row.get(I).copied().unwrap_or(0.0) * x)
+            .sum();
+        if let Some(slot) = head.last_mut() {
+            *slot -= s;
+        }
     }
 }
 
@@ -445,7 +478,11 @@ impl SymmetricFactor {
     /// zero (the previous factors are then no longer valid).
     pub fn factorise(&mut self, a: &Matrix6<f64>) -> Result<(), Error> {
         self.factorised = false;
-        if !a.iter().all(|v| v.is_finite()) {
+        // A finite sum has finite terms: one addition per entry instead of a test of each
+        // (an overflowing sum of finite entries is told apart by the test of each).
+        let entries = a.as_slice();
+        let sum: f64 = entries.iter().sum();
+        if !sum.is_finite() && !entries.iter().all(|v| v.is_finite()) {
             return Err(Error::NumericalFailure {
                 what: "symmetric solve input",
             });

@@ -13,35 +13,45 @@ use crate::Error;
 /// Only the upper triangle is formed and mirrored: each entry is the same sum, in the same
 /// order, as in `Σ_i A_i A_iᵀ`.
 fn gram_into<const N: usize>(blocks: &[Matrix6x3<f64>; N], gram: &mut Matrix6<f64>) {
-    gram.fill(0.0);
+    // Column-major storage: `g[c][r]` is entry (r, c).
+    let g = &mut gram.data.0;
+    *g = [[0.0; 6]; 6];
     for b in blocks.iter() {
-        for r in 0..6 {
-            for c in r..6 {
-                let (Some(x0), Some(x1), Some(x2), Some(y0), Some(y1), Some(y2)) = (
-                    b.get((r, 0)),
-                    b.get((r, 1)),
-                    b.get((r, 2)),
-                    b.get((c, 0)),
-                    b.get((c, 1)),
-                    b.get((c, 2)),
-                ) else {
-                    continue;
-                };
-                let v = x0 * y0 + x1 * y1 + x2 * y2;
-                if let Some(g) = gram.get_mut((r, c)) {
-                    *g += v;
-                }
+        let [g0, g1, g2, g3, g4, g5] = &mut *g;
+        let columns = &b.data.0;
+        gram_column::<0>(columns, g0);
+        gram_column::<1>(columns, g1);
+        gram_column::<2>(columns, g2);
+        gram_column::<3>(columns, g3);
+        gram_column::<4>(columns, g4);
+        gram_column::<5>(columns, g5);
+    }
+    let upper = *g;
+    for (c, column) in g.iter_mut().enumerate() {
+        for (r, slot) in column.iter_mut().enumerate().skip(c + 1) {
+            if let Some(&v) = upper.get(r).and_then(|col| col.get(c)) {
+                *slot = v;
             }
         }
     }
-    for r in 0..6 {
-        for c in 0..r {
-            if let Some(v) = gram.get((c, r)).copied() {
-                if let Some(g) = gram.get_mut((r, c)) {
-                    *g = v;
-                }
-            }
-        }
+}
+
+/// Entries (r, C), r ≤ C, of one block's `A_i A_iᵀ` added into column C of the Gram matrix:
+/// row r of the block times row C (`x₀y₀ + x₁y₁ + x₂y₂`). `C` is a constant, so the loop unrolls.
+#[inline(always)]
+fn gram_column<const C: usize>(block_columns: &[[f64; 6]; 3], out: &mut [f64; 6]) {
+    let [c0, c1, c2] = block_columns;
+    let (Some(y0), Some(y1), Some(y2)) = (c0.get(C), c1.get(C), c2.get(C)) else {
+        return;
+    };
+    for (((slot, x0), x1), x2) in out
+        .iter_mut()
+        .zip(c0.iter())
+        .zip(c1.iter())
+        .zip(c2.iter())
+        .take(C + 1)
+    {
+        *slot += x0 * y0 + x1 * y1 + x2 * y2;
     }
 }
 
