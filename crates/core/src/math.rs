@@ -268,7 +268,11 @@ fn ldl_column<const J: usize>(columns: &[[f64; 6]; 6], floor: f64, out: &mut Ldl
     if let Some(slot) = d.get_mut(J) {
         *slot = dj;
     }
-    for (row_i, &a_ij) in l.iter_mut().zip(column.iter()).skip(J + 1) {
+    // Rows below J (sub-slices, not `skip`, which does not always inline).
+    let (Some(rows_below), Some(column_below)) = (l.get_mut(J + 1..), column.get(J + 1..)) else {
+        return true;
+    };
+    for (row_i, &a_ij) in rows_below.iter_mut().zip(column_below.iter()) {
         let mut v = a_ij;
         for (lik, wk) in row_i.iter().zip(w.iter()).take(J) {
             v -= lik * wk;
@@ -331,10 +335,9 @@ impl Ldl {
     #[inline(always)]
     fn backward_row<const I: usize>(&self, y: &mut [f64; 6]) {
         let (head, solved) = y.split_at_mut(I + 1);
-        let s: f64 = self
-            .l
+        let below = self.l.get(I + 1..).unwrap_or(&[]);
+        let s: f64 = below
             .iter()
-            .skip(I + 1)
             .zip(solved.iter())
             .map(|(row, x)| row.get(I).copied().unwrap_or(0.0) * x)
             .sum();
