@@ -339,8 +339,11 @@ impl<const N: usize> Kinematics<N> {
         // Everything but p_Fi (and v_i) is independent of the CoG: written in the first pass,
         // which also sums the mass moments; p_Fi follows once the CoG is known.
         let mut rotor_origins = [Vector3::zeros(); N];
-        for (i, origin_slot) in rotor_origins.iter_mut().enumerate() {
-            let (Some(&tr), Some(link)) = (self.trig.get(i), params.links.get(i)) else {
+        // `0..N`: every index is in range of the `[_; N]` arrays, so their checks fold away.
+        for i in 0..N {
+            let (Some(&tr), Some(link), Some(origin_slot)) =
+                (self.trig.get(i), params.links.get(i), rotor_origins.get_mut(i))
+            else {
                 continue;
             };
             let Some(pose) = self.gimbal_pose(params, i, &tr) else {
