@@ -341,9 +341,11 @@ impl<const N: usize> Kinematics<N> {
         let mut rotor_origins = [Vector3::zeros(); N];
         // `0..N`: every index is in range of the `[_; N]` arrays, so their checks fold away.
         for i in 0..N {
-            let (Some(&tr), Some(link), Some(origin_slot)) =
-                (self.trig.get(i), params.links.get(i), rotor_origins.get_mut(i))
-            else {
+            let (Some(&tr), Some(link), Some(origin_slot)) = (
+                self.trig.get(i),
+                params.links.get(i),
+                rotor_origins.get_mut(i),
+            ) else {
                 continue;
             };
             let Some(pose) = self.gimbal_pose(params, i, &tr) else {
