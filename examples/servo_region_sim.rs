@@ -14,9 +14,8 @@
 //! * `.`: neither.
 //!
 //! The simulated largest unstable ζ per ω_n (largest ζ of the grid with D or O) is printed
-//! beside the App. C–D boundaries, computed here by the analysis code of
-//! `crates/analysis/examples/servo_region.rs` (`common/servo_model.rs`, through
-//! `common/fig6c_region.rs`). Last, the three gimbal servo models (eq. 13 PD, the source
+//! beside the App. C–D boundaries, computed here by `aerolink_analysis::servo_region` (the
+//! analysis of `crates/analysis/examples/servo_region.rs`). Last, the three gimbal servo models (eq. 13 PD, the source
 //! simulator's effort PID, the hardware-like position servo) hover in the same pose.
 //!
 //! `cargo run --release --example servo_region_sim [-- --duration SECONDS] [--bound RAD_S]`
@@ -27,20 +26,13 @@
 //! (thrust without DRAGON (12)'s lag);
 //! `--grid-only` stops after the region table.
 
-#[path = "../crates/analysis/examples/common/servo_model.rs"]
-mod servo_model;
-
-#[path = "../crates/analysis/examples/common/fig6c_region.rs"]
-mod fig6c_region;
-
 use std::sync::{Arc, Mutex};
 
+use aerolink::analysis::servo_region::{Form, Method, PoseRegion};
 use aerolink::core::control::ControlMethod;
 use aerolink::core::multilink::{RobotModel, DRAGON_QUAD};
 use aerolink::scenarios::flight::{run_scenario, Scenario, ScenarioOptions, ScenarioSummary};
 use aerolink::sim::config::{GimbalServoModel, PositionServoConfig};
-use fig6c_region::{Fig6c, Form};
-use servo_model::Method;
 
 type Res<T> = Result<T, Box<dyn std::error::Error>>;
 
@@ -267,7 +259,8 @@ fn main() -> Res<()> {
     println!("# set-up changes: {v:?}");
     VARIANT.set(v).map_err(|_| "variant set twice")?;
     let grid_only = args.iter().any(|a| a == "--grid-only");
-    let analysis = Fig6c::new()?;
+    // The analysis at eq. 15's I_φ (4.80e-3), as the boundary tables of fidelity.md.
+    let analysis = PoseRegion::quad_fig6c(RobotModel::new(DRAGON_QUAD)?.roll_inertia()[0])?;
 
     // Baselines: the default servo (eq. 13, 25 rad/s, 0.7).
     let baseline = run_all(&METHODS.map(|m| (m, Servo::Pd(25.0, 0.7))), duration, bound)?;

@@ -3,8 +3,8 @@
 //! roll servos of eq. 13 at k_φ,p = ω_n², k_φ,d = 2 ζ ω_n; a run is *unstable* when it diverges
 //! or its gyro power above 1 Hz (after 2 s) exceeds 1e-2 (rad/s)² (RMS 0.1 rad/s; the default
 //! servo's runs: 1–3e-5) — the criterion of the root crate's `examples/servo_region_sim.rs`.
-//! The analysis verdict is computed here by the analysis code of
-//! `crates/analysis/examples/servo_region.rs` (D_conv and eq. 163, continuous and sampled at
+//! The analysis verdict is computed here by `aerolink_analysis::servo_region` (the analysis of
+//! `crates/analysis/examples/servo_region.rs`: D_conv and eq. 163, continuous and sampled at
 //! 40 Hz with one period of latency), at cells far from its boundaries:
 //!
 //! * ω_n 25 rad/s, ζ 0.02: the analysis says the conventional method is unstable (boundaries
@@ -21,18 +21,11 @@
 //! disagreement (docs/src/fidelity.md, item 6), pinned here so that a change of either side
 //! shows.
 
-#[path = "../../../analysis/examples/common/servo_model.rs"]
-mod servo_model;
-
-#[path = "../../../analysis/examples/common/fig6c_region.rs"]
-mod fig6c_region;
-
+use aerolink_analysis::servo_region::{Form, Method, PoseRegion};
 use aerolink_core::control::ControlMethod;
 use aerolink_core::multilink::{RobotModel, DRAGON_QUAD};
 use aerolink_scenarios::flight::{run_scenario, Scenario, ScenarioOptions, ScenarioSummary};
 use aerolink_sim::config::GimbalServoModel;
-use fig6c_region::{Fig6c, Form};
-use servo_model::Method;
 
 /// The roll servo of a run: eq. 13 with (ω_n, ζ), or another model.
 #[derive(Debug, Clone, Copy)]
@@ -70,7 +63,9 @@ fn high_band_power(s: &ScenarioSummary) -> f64 {
 
 #[test]
 fn simulation_against_the_analysis_in_the_fig6c_pose() {
-    let analysis = Fig6c::new().expect("analysis");
+    // The analysis at eq. 15's I_φ (4.80e-3), as the boundary tables of fidelity.md.
+    let i_phi = RobotModel::new(DRAGON_QUAD).expect("quad").roll_inertia()[0];
+    let analysis = PoseRegion::quad_fig6c(i_phi).expect("analysis");
     let methods = [ControlMethod::Conventional, ControlMethod::Proposed];
     // (servo, its (ω_n, ζ) for the analysis, whether simulation and analysis agree).
     let cells = [
