@@ -13,6 +13,20 @@ pub enum SimError {
         /// What it must be.
         requirement: &'static str,
     },
+    /// A gimbal roll inertia I_φ the robot cannot be given
+    /// ([`crate::world::with_roll_inertia`]; DRAGON (13), (15)).
+    #[error(
+        "simulator setting `roll_inertia` = {value} kg m²: must be a number in [{min:.4e}, {max}] kg m² \
+         (below {min:.4e} a gimbal's pitch module would be no physical body; {max} is MAX_ROLL_INERTIA)"
+    )]
+    RollInertia {
+        /// The value given \[kg m²\].
+        value: f64,
+        /// The smallest value the robot admits \[kg m²\].
+        min: f64,
+        /// The largest value accepted \[kg m²\].
+        max: f64,
+    },
     /// rapier did not build or hold what was asked of it (a joint refused, a body missing).
     #[error("physics world: {what}")]
     World {
@@ -66,7 +80,9 @@ impl SimError {
     /// True when a setting or input was at fault, false for a failed run or computation.
     pub fn bad_input(&self) -> bool {
         match self {
-            SimError::InvalidOption { .. } | SimError::UnknownTopic { .. } => true,
+            SimError::InvalidOption { .. }
+            | SimError::RollInertia { .. }
+            | SimError::UnknownTopic { .. } => true,
             SimError::Core(e) => matches!(
                 e,
                 aerolink_core::Error::NonFinite { .. }

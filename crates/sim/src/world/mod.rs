@@ -28,9 +28,13 @@ use crate::SimError;
 mod build;
 mod contacts;
 mod frames;
+mod roll_inertia;
 pub use self::build::*;
 pub use self::contacts::*;
 pub use self::frames::*;
+pub use self::roll_inertia::{
+    roll_inertia_range, roll_inertias, with_roll_inertia, MAX_ROLL_INERTIA,
+};
 
 /// Inertias of gimbal `i`'s moving parts about its own axes at pitch angle `theta` [kg m²]:
 /// `(about the roll axis: roll + pitch modules, about the pitch axis: pitch module)`.

@@ -7,6 +7,7 @@ mod mcap_log_roundtrip;
 mod momentum_conservation;
 mod plate_friction_twist;
 mod push_impulse;
+mod roll_inertia_step;
 mod rvm_bar_modes;
 mod sensors_seeded;
 mod world_matches_core_kinematics;
