@@ -122,6 +122,31 @@ pub struct ScenarioOptions {
     /// Once a rotor is found failed, move the joints to the three-rotor form
     /// ([`fault_tolerance::three_rotor_form`]), default true.
     pub reconfigure_on_failure: bool,
+    /// Gimbal roll inertia I_φ \[kg m²\] of every gimbal (DRAGON (13), (15), (22), (33)): the
+    /// inertia distal to the roll joint about the roll axis at θ = 0, set by moving the rotors
+    /// along their arm ([`aerolink_sim::world::with_roll_inertia`]); the simulated world and the
+    /// controller's model are both built from the changed robot ([`Self::robot_model`]).
+    /// `None` (default) = the robot's own (the quad: 5.68e-3). Accepted range:
+    /// [`aerolink_sim::world::roll_inertia_range`] (the quad: [9.8e-4, 1]).
+    pub roll_inertia: Option<f64>,
+}
+
+impl ScenarioOptions {
+    /// The robot a run with these options flies: `model`, with every gimbal's roll inertia set
+    /// to [`Self::roll_inertia`] when it is given. Errors (a bad input,
+    /// [`aerolink_sim::SimError::RollInertia`]) when the robot cannot take that inertia.
+    pub fn robot_model<const N: usize>(
+        &self,
+        model: RobotModel<N>,
+    ) -> Result<RobotModel<N>, ScenarioError> {
+        match self.roll_inertia {
+            None => Ok(model),
+            Some(i_phi) => Ok(RobotModel::new(aerolink_sim::world::with_roll_inertia(
+                model.params(),
+                i_phi,
+            )?)?),
+        }
+    }
 }
 
 impl Default for ScenarioOptions {
@@ -138,6 +163,7 @@ impl Default for ScenarioOptions {
             rotor_monitor: None,
             rotor_monitor_config: aerolink_core::control::RotorMonitorConfig::default(),
             reconfigure_on_failure: true,
+            roll_inertia: None,
         }
     }
 }
@@ -558,6 +584,8 @@ pub fn run_scenario_with_source(
     extra: &mut [&mut dyn SimObserver<4>],
     source: Option<&mut dyn SetpointSource<4>>,
 ) -> Result<ScenarioSummary, ScenarioError> {
+    // One robot for the world and the controller (the roll inertia of the options).
+    let model = options.robot_model(model)?;
     let (start, end) = scenario.joints();
     let q0 = JointAngles::<4>::from_slice(&start)?;
     let q1 = JointAngles::<4>::from_slice(&end)?;
@@ -645,6 +673,7 @@ pub fn run_scenario_with_source(
     });
     summary.rotor_failure =
         failure.summary(failed.and_then(|r| out_at.get(r).copied().flatten()), form);
+    summary.roll_inertia = aerolink_sim::world::roll_inertias(model.params()).to_vec();
     Ok(summary)
 }
 
@@ -685,5 +714,6 @@ pub fn scenario_summary<const N: usize>(
         faults: Vec::new(),
         rotors_out: Vec::new(),
         rotor_failure: None,
+        roll_inertia: Vec::new(),
     }
 }

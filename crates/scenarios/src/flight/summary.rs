@@ -54,6 +54,10 @@ pub struct ScenarioSummary {
     pub rotors_out: Vec<usize>,
     /// What happened around the first rotor failure, if a rotor failed.
     pub rotor_failure: Option<RotorFailureSummary>,
+    /// I_φ of each gimbal of the simulated robot about its roll axis at θ = 0 \[kg m²\]
+    /// (DRAGON (13), (15); `aerolink_sim::world::roll_inertias`): the robot's own or
+    /// `ScenarioOptions::roll_inertia`. Empty when the engine did not report it.
+    pub roll_inertia: Vec<f64>,
 }
 
 impl ScenarioSummary {
@@ -98,6 +102,7 @@ struct ScenarioSummaryJson<'a> {
     faults: &'a [aerolink_sim::faults::Fault],
     rotors_out: &'a [usize],
     rotor_failure: Option<&'a RotorFailureSummary>,
+    roll_inertia: &'a [f64],
 }
 
 impl Serialize for ScenarioSummary {
@@ -134,6 +139,7 @@ impl Serialize for ScenarioSummary {
             faults: &self.faults,
             rotors_out: &self.rotors_out,
             rotor_failure: self.rotor_failure.as_ref(),
+            roll_inertia: &self.roll_inertia,
         }
         .serialize(serializer)
     }
