@@ -30,6 +30,7 @@ pub fn manipulation_duration(family: &str, args: &SimArgs) -> Result<Option<f64>
             ("servo-kd", args.servo_kd.is_some()),
             ("gimbal-servo", args.gimbal_servo.is_some()),
             ("servo-delay", args.servo_delay.is_some()),
+            ("roll-inertia", args.roll_inertia.is_some()),
             ("rate", args.rate.is_some()),
             ("dt", args.dt.is_some()),
             ("large-thrust-avoidance", args.large_thrust_avoidance),

@@ -20,6 +20,7 @@ pub fn options(args: &SimArgs) -> Result<RvmOptions, CliError> {
             ("servo-kd", args.servo_kd.is_some()),
             ("gimbal-servo", args.gimbal_servo.is_some()),
             ("servo-delay", args.servo_delay.is_some()),
+            ("roll-inertia", args.roll_inertia.is_some()),
             ("large-thrust-avoidance", args.large_thrust_avoidance),
             ("robot", args.robot.is_some()),
         ],

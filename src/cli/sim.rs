@@ -117,12 +117,28 @@ pub fn options(args: &SimArgs, scenario: Scenario) -> Result<ScenarioOptions, Cl
         .map_err(|e| CliError::input(format!("--fault {e}")))?;
     options.rotor_monitor = args.rotor_monitor.map(|s| s == OnOff::On);
     options.reconfigure_on_failure = !args.no_reconfigure;
+    // Its range depends on the robot: checked against it in `flight_model`.
+    options.roll_inertia = args.roll_inertia;
     let _ = scenario;
     options
         .config
         .validate()
         .map_err(|e| CliError::input(format!("simulator settings: {e}")))?;
     Ok(options)
+}
+
+/// The robot of a flight run: `--robot` (default the quad) with `--roll-inertia` applied, which
+/// is refused here, naming it, when the robot cannot take it (exit 2).
+pub fn flight_model(
+    args: &SimArgs,
+    options: &ScenarioOptions,
+) -> Result<aerolink::core::multilink::RobotModel<4>, CliError> {
+    let model = super::quad_model(args.robot.as_ref())?;
+    // The run applies it again from the options; this checks it before anything is written.
+    options
+        .robot_model(model)
+        .map_err(|e| CliError::input(format!("--roll-inertia: {e}")))?;
+    Ok(model)
 }
 
 /// Runs one scenario with an optional MCAP log and a progress bar on a terminal.
@@ -197,7 +213,7 @@ pub fn run(args: SimArgs) -> Result<(), CliError> {
     let stop = super::stop_flag();
     options.stop_flag = Some(stop);
     let summary = run_one(
-        super::quad_model(args.robot.as_ref())?,
+        flight_model(&args, &options)?,
         scenario,
         &options,
         args.mcap.as_ref(),

@@ -91,6 +91,13 @@ pub struct SimArgs {
     /// \[s\] (default 0.01; 0 = none), rounded to physics steps.
     #[arg(long, allow_hyphen_values = true, value_name = "SECONDS")]
     pub servo_delay: Option<f64>,
+    /// Flight scenarios: gimbal roll inertia I_φ [kg m²] of every gimbal (DRAGON (13), (15)):
+    /// the inertia distal to the roll joint about its axis at θ = 0, set by moving the rotors
+    /// along their arm (mass unchanged), for the simulated world and the controller's model
+    /// alike; default the robot's own (the quad: 5.68e-3). The quad takes [9.8e-4, 1] (below, a
+    /// pitch module would be no physical body); any --gimbal-servo.
+    #[arg(long, allow_hyphen_values = true, value_name = "KG_M2")]
+    pub roll_inertia: Option<f64>,
     /// Control rate \[Hz\] (default 40; at most 1 / --dt).
     #[arg(long, allow_hyphen_values = true)]
     pub rate: Option<f64>,

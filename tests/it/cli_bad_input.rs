@@ -10,8 +10,26 @@
 #[test]
 fn bad_input_exits_with_code_2_and_names_the_argument() {
     // (arguments, the argument the message must name)
-    let cases: [(&[&str], &str); 17] = [
+    let cases: [(&[&str], &str); 22] = [
         (&["sim", "hover", "--modules", "1"], "--modules"),
+        // The gimbal roll inertia (issue 16): the flight scenarios' only; [9.8e-4, 1] for the quad.
+        (
+            &["sim", "grasp-box", "--roll-inertia", "0.01"],
+            "--roll-inertia",
+        ),
+        (
+            &["sim", "rvm-sag", "--roll-inertia", "0.01"],
+            "--roll-inertia",
+        ),
+        (
+            &["sim", "vertical-rhombus", "--roll-inertia", "5e-4"],
+            "--roll-inertia",
+        ),
+        (
+            &["sim", "vertical-rhombus", "--roll-inertia=-1"],
+            "--roll-inertia",
+        ),
+        (&["sim", "hover", "--roll-inertia", "nan"], "--roll-inertia"),
         (&["sim", "hover", "--segments", "3"], "--segments"),
         (&["sim", "hover", "--rvm", "off"], "--rvm"),
         (&["sim", "rvm-sag", "--servo-kp", "1"], "--servo-kp"),

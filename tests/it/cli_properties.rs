@@ -111,6 +111,11 @@ const CASES: &[(&[&str], &str, Value)] = &[
         "--fault",
         Value::Fault,
     ),
+    (
+        &["sim", "vertical-rhombus", "--duration", "0.2", "--json"],
+        "--roll-inertia",
+        Value::Number,
+    ),
 ];
 
 fn config() -> Config {

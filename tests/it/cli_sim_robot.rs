@@ -65,3 +65,42 @@ fn a_malformed_robot_file_and_robot_for_an_rvm_scenario_are_refused_naming_the_o
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--robot"));
 }
+
+/// `--roll-inertia` (issue 16) is the I_φ simulated: the summary reports it for every gimbal,
+/// for the built-in quad and for the 2021 URDF (which the option changes the same way); the
+/// default is the robot's own (the quad's 5.68e-3 kg m², written out from its bodies).
+#[test]
+fn the_roll_inertia_option_is_the_one_the_summary_reports() {
+    let own = 0.0004
+        + 0.4578 * (0.00042f64.powi(2) + 0.01523f64.powi(2))
+        + 0.0048
+        + 0.4235 * (0.00046f64.powi(2) + (0.037f64 - 0.0073).powi(2));
+    for (robot, value, expected) in [
+        (None, None, own),
+        (None, Some("0.02"), 0.02),
+        (Some(URDF), Some("0.03"), 0.03),
+    ] {
+        let mut args = vec!["sim", "vertical-rhombus", "--json", "--duration", "0.3"];
+        if let Some(r) = robot {
+            args.extend(["--robot", r]);
+        }
+        if let Some(v) = value {
+            args.extend(["--roll-inertia", v]);
+        }
+        let out = aerolink(&args);
+        assert!(
+            out.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: Value = serde_json::from_slice(&out.stdout).expect("JSON summary");
+        let got = triple(&v, "roll_inertia");
+        assert_eq!(got.len(), 4, "{args:?}");
+        for g in got {
+            assert!(
+                (g - expected).abs() <= 1e-12 * expected,
+                "{args:?}: {g} vs {expected}"
+            );
+        }
+    }
+}
