@@ -216,9 +216,15 @@ pub(crate) fn scenario_options(
 /// `rate` \[Hz\]. `faults`: faults to inject, as on the command line (`"rotor-out@5:2"`,
 /// `"mocap-loss@5:0.5"`, …; see `aerolink sim --help`); `rotor_monitor`: rotor-failure detection
 /// on or off (default: on for the `rotor-failure` scenarios); the summary's `faults`,
-/// `rotors_out` and `rotor_failure` are in `metrics`. The GIL is released during the run.
+/// `rotors_out` and `rotor_failure` are in `metrics`. `roll_inertia`: the gimbal roll inertia
+/// I_φ \[kg m²\] of every gimbal (DRAGON (13), (15), (22), (33); the inertia distal to the
+/// roll joint about its axis at θ = 0, set by moving the rotors along their arm, for the world
+/// and the controller's model alike; default the quad's own 5.68e-3; `metrics["roll_inertia"]`
+/// reports it), in `sim.roll_inertia_range()`; a bad value raises `ValueError` naming it.
+/// `physics_dt`: the physics step \[s\] in [1e-5, 0.01] (default 0.001; at most the control
+/// period). The GIL is released during the run.
 #[pyfunction]
-#[pyo3(signature = (scenario, controller="proposed", duration=None, seed=0, *, mcap=None, servo_kp=None, servo_kd=None, rate=None, large_thrust_avoidance=false, faults=Vec::new(), rotor_monitor=None))]
+#[pyo3(signature = (scenario, controller="proposed", duration=None, seed=0, *, mcap=None, servo_kp=None, servo_kd=None, rate=None, large_thrust_avoidance=false, faults=Vec::new(), rotor_monitor=None, roll_inertia=None, physics_dt=None))]
 #[allow(clippy::too_many_arguments)] // reason: Python keyword arguments
 fn run(
     py: Python<'_>,
@@ -233,6 +239,8 @@ fn run(
     large_thrust_avoidance: bool,
     faults: Vec<String>,
     rotor_monitor: Option<bool>,
+    roll_inertia: Option<f64>,
+    physics_dt: Option<f64>,
 ) -> PyResult<SimResult> {
     let (scenario_value, mut options) = scenario_options(
         scenario,
@@ -253,7 +261,24 @@ fn run(
     aerolink_sim::faults::FaultSchedule::new(options.faults.clone(), 4)
         .map_err(|e| PyValueError::new_err(format!("faults: {e}")))?;
     options.rotor_monitor = rotor_monitor;
+    options.roll_inertia = roll_inertia;
+    if let Some(dt) = physics_dt {
+        options.config.physics_dt = dt;
+        options
+            .config
+            .validate()
+            .and_then(|_| {
+                options
+                    .config
+                    .check_duration(options.duration.unwrap_or(1.0))
+            })
+            .map_err(|e| PyValueError::new_err(format!("physics_dt: {e}")))?;
+    }
     let model = dragon_quad().map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    // Checked here, before the run, so that a bad value is a ValueError naming it.
+    options
+        .robot_model(model)
+        .map_err(|e| PyValueError::new_err(format!("roll_inertia: {e}")))?;
     let mut logger = mcap_logger(mcap.as_deref())?;
     let mut recorder = Recorder::default();
     let summary = py
@@ -385,6 +410,18 @@ fn manipulation_scenarios() -> Vec<(String, String)> {
         .collect()
 }
 
+/// `(min, max, own)`: the interval of the gimbal roll inertia I_φ \[kg m²\] that `run(...,
+/// roll_inertia=…)` accepts for the quad (`aerolink_sim::world::roll_inertia_range`; below
+/// `min` a pitch module would be no physical body, its principal moments breaking the triangle
+/// inequality; `max` is `MAX_ROLL_INERTIA`, 1) and the quad's own I_φ (DRAGON (13), (15)).
+#[pyfunction]
+fn roll_inertia_range() -> PyResult<(f64, f64, f64)> {
+    let model = dragon_quad().map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    let (min, max) = aerolink_sim::world::roll_inertia_range(model.params());
+    let own = aerolink_sim::world::roll_inertias(model.params())[0];
+    Ok((min, max, own))
+}
+
 /// The scenario names with a one-line description each.
 #[pyfunction]
 fn scenarios() -> Vec<(String, String)> {
@@ -400,6 +437,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<SimResult>()?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(scenarios, m)?)?;
+    m.add_function(wrap_pyfunction!(roll_inertia_range, m)?)?;
     m.add_function(wrap_pyfunction!(run_manipulation, m)?)?;
     m.add_function(wrap_pyfunction!(manipulation_scenarios, m)?)?;
     Ok(())

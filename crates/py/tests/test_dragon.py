@@ -241,3 +241,44 @@ def test_max_contact_force_bad_input(quad):
         quad.max_contact_force(thrust_max=float("nan"))
     with pytest.raises(ValueError, match=r"q: expected shape \(6,\)"):
         quad.max_contact_force(q=np.zeros(4))
+
+
+def _d_conv_unstable(w, z, c_i_phi, k_tau=(15.0, 0.3, 5.0)):
+    """D_conv(s) = s^3 (s^2 + k_d s + k_p) + k_p (k_td s^2 + k_tp s + k_ti)(1 - c I_phi s^2)
+    (docs/src/fidelity.md item 6), its roots by numpy (companion eigenvalues, not Routh)."""
+    kp, kd = w * w, 2.0 * z * w
+    ktp, kti, ktd = k_tau
+    poly = np.polyadd(np.polymul([1.0, 0.0, 0.0, 0.0], [1.0, kd, kp]), kp * np.polymul([ktd, ktp, kti], [-c_i_phi, 0.0, 1.0]))
+    return np.roots(poly).real.max() >= 0.0
+
+
+@pytest.mark.parametrize("i_phi", [5.68e-3, 5.68e-2])
+def test_servo_region_boundaries_are_the_roots_of_the_loops_for_the_roll_inertia(quad, i_phi):
+    # Robot.servo_region (aerolink_analysis::servo_region, Routh-Hurwitz) against numpy's roots
+    # of D_conv and the closed form of eq. 38, from its couplings c (eq. 157).
+    omegas = [15.0, 40.0, 150.0]
+    a = quad.servo_region(dragon.normal_form(), omegas, i_phi, dragon.fig6c_attitude(), zeta=[0.1, 0.7])
+    assert a["roll_inertia"] == i_phi and [axis for axis, _ in a["couplings"]] == [0, 1]
+    c = max(c for _, c in a["couplings"])
+    grid = 0.005 * np.arange(1, 301)
+    for j, w in enumerate(omegas):
+        # eq. 38: unstable iff k_d <= k_p k_td c I_phi, i.e. zeta <= w k_td c I_phi / 2.
+        assert a["eq38"][j] == pytest.approx(max([z for z in grid if z <= w * 5.0 * c * i_phi / 2.0], default=0.0))
+        by_roots = max([z for z in grid if any(_d_conv_unstable(w, z, cc * i_phi) for _, cc in a["couplings"])], default=0.0)
+        assert a["d_conv"][j] == pytest.approx(by_roots), (w, a["d_conv"][j], by_roots)
+        for k, z in enumerate([0.1, 0.7]):
+            assert a["critical_roll_inertia"][j][k] == pytest.approx(2.0 * z / (w * 5.0 * c), rel=1e-9)
+    # The boundaries grow with I_phi: at 10 x the quad's, eq. 38 alone reaches zeta 0.5 at 150 rad/s.
+    if i_phi > 0.01:
+        assert a["eq38"][2] >= 0.5
+
+
+def test_servo_region_bad_input(quad):
+    q, att = dragon.normal_form(), dragon.fig6c_attitude()
+    for bad in [float("nan"), -1.0, 1e4]:
+        with pytest.raises(ValueError, match="roll_inertia"):
+            quad.servo_region(q, [25.0], bad, att)
+    with pytest.raises(ValueError, match="omega_n"):
+        quad.servo_region(q, [25.0, 0.0], 0.01, att)
+    with pytest.raises(ValueError, match="zeta"):
+        quad.servo_region(q, [25.0], 0.01, att, zeta=[float("inf")])

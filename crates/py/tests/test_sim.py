@@ -84,6 +84,31 @@ def test_bad_arguments_raise():
     ]
 
 
+def test_the_roll_inertia_is_the_one_simulated_and_bad_ones_raise_naming_it():
+    low, high, own = sim.roll_inertia_range()
+    # The quad's own I_phi written out from its bodies (roll module ixx 0.0004, CoG (-0.02767,
+    # 0.00042, 0.01523); pitch module ixx 0.0048, CoG (0, 0.00046, -0.0073) 0.037 m up the roll
+    # frame's z; parallel-axis), and the smallest: the pitch module's iyy = ixx + izz.
+    roll = 0.0004 + 0.4578 * (0.00042**2 + 0.01523**2)
+    pitch = 0.0048 + 0.4235 * (0.00046**2 + (0.037 - 0.0073) ** 2)
+    assert own == pytest.approx(roll + pitch, rel=1e-12)
+    assert low == pytest.approx(own - (2 * 0.0048 - 0.0002) / 2, rel=1e-9) and high == 1.0
+    assert sim.run("hover", duration=0.2).metrics["roll_inertia"] == pytest.approx([own] * 4, rel=1e-12)
+    r = sim.run("vertical-rhombus", duration=0.2, roll_inertia=0.02, physics_dt=5e-4)
+    assert r.metrics["roll_inertia"] == pytest.approx([0.02] * 4, rel=1e-12)
+    assert r.outcome == "completed" and np.allclose(np.diff(r.time), 0.025)  # 40 Hz, also at 0.5 ms
+    coarse = sim.run("vertical-rhombus", duration=0.2, roll_inertia=0.02)
+    assert coarse.time.shape == r.time.shape and not np.array_equal(coarse.phi, r.phi)  # the step is used
+    for bad in [float("nan"), float("inf"), -float("inf"), 0.0, -1e-3, low * 0.999, high * 1.001, 1e300]:
+        with pytest.raises(ValueError, match=r"^roll_inertia: .*roll_inertia"):
+            sim.run("hover", duration=0.1, roll_inertia=bad)
+    for bad in [float("nan"), 0.0, 1e-6, 0.05]:
+        with pytest.raises(ValueError, match=r"^physics_dt: "):
+            sim.run("hover", duration=0.1, physics_dt=bad)
+    with pytest.raises(TypeError):
+        sim.run_manipulation("grasp-box", duration=0.1, roll_inertia=0.01)
+
+
 def test_a_rotor_out_from_python_is_detected_and_in_the_summary():
     # Rotor 2 stops at 1 s; the monitor marks it out within 0.3 s (the 30 N quad then falls
     # during the reconfiguration: docs/src/results/scenarios.md, "Flying through faults").

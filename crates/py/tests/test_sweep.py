@@ -21,7 +21,7 @@ import uuid
 import numpy as np
 import pytest
 
-from aerolink import sweep
+from aerolink import dragon, sim, sweep
 
 pa = pytest.importorskip("pyarrow")
 pq = pytest.importorskip("pyarrow.parquet")
@@ -249,6 +249,15 @@ def test_a_hanging_ray_task_is_cancelled_at_the_timeout_and_retried(ray_instance
         ({"function": "flight", "grid": {"scenario": ["hover", "hovering"]}}, "scenario"),  # unknown scenario
         ({"function": "grasp", "fixed": {"scenario": "push-plate-side"}}, "scenario"),
         ({"function": "oscillation", "fixed": {"omega_n": 25.0, "zeta": 0.7}, "sample": {"controller": sweep.Choice(("pid",))}}, "controller"),
+        # Values the oscillation built-in refuses, before anything runs (issue 16: the I_phi axis).
+        ({"function": "oscillation", "fixed": {"omega_n": 25.0, "zeta": 0.7}, "grid": {"roll_inertia": [0.01, -1.0]}}, "roll_inertia"),
+        ({"function": "oscillation", "fixed": {"omega_n": 25.0, "zeta": 0.7, "roll_inertia": 5e-4}}, "roll_inertia"),
+        ({"function": "oscillation", "fixed": {"omega_n": 25.0, "zeta": 0.7, "roll_inertia": 2.0}}, "roll_inertia"),
+        ({"function": "oscillation", "fixed": {"omega_n": 25.0, "zeta": 0.7}, "sample": {"roll_inertia": sweep.Uniform(0.0, 0.01)}}, "roll_inertia"),
+        ({"function": "oscillation", "fixed": {"omega_n": 25.0, "zeta": 0.7}, "sample": {"roll_inertia": sweep.Normal(-1.0, 0.1)}}, "roll_inertia"),  # checked as drawn
+        ({"function": "oscillation", "fixed": {"omega_n": 0.0, "zeta": 0.7}}, "omega_n"),
+        ({"function": "oscillation", "fixed": {"omega_n": 25.0, "zeta": -0.1}}, "zeta"),
+        ({"function": "oscillation", "fixed": {"omega_n": 25.0, "zeta": 0.7, "physics_dt": 0.1}}, "physics_dt"),
     ],
 )
 def test_bad_studies_raise_naming_the_key_and_write_nothing(kwargs, key, tmp_path):
@@ -324,6 +333,8 @@ method = ["two-stage", "conventional"]
         ('function = "allocate"\ngrids = {}\n', "grids"),  # unknown study key
         ('function = "allocate"\n[sample]\ntx = { gaussian = [0, 1] }\n', "tx.gaussian"),
         ('function = "allocate"\n[grid\n', "file"),  # not TOML
+        ('function = "oscillation"\n[fixed]\nomega_n = 25.0\nzeta = 0.7\n[grid]\nroll_inertia = [0.01, 0.0]\n', "roll_inertia"),
+        ('function = "oscillation"\n[fixed]\nomega_n = 25.0\nzeta = 0.7\nroll_inertia = "heavy"\n', "roll_inertia"),
     ],
 )
 def test_bad_study_files_exit_2_naming_the_key(text, key, tmp_path, capsys):
@@ -386,6 +397,13 @@ def test_the_cli_sweep_hands_over_to_the_entry_point(tmp_path):
                           capture_output=True, text=True, timeout=120, env=env)
     assert proc.returncode == 2 and "tx: must be finite" in proc.stderr
     assert not (tmp_path / "bad.parquet").exists()
+    # The oscillation study's I_phi key: a value below the quad's smallest exits 2 naming it.
+    heavy = tmp_path / "heavy.toml"
+    heavy.write_text('function = "oscillation"\n[fixed]\nomega_n = 25.0\nzeta = 0.7\n[grid]\nroll_inertia = [0.0057, 1e-4]\n')
+    proc = subprocess.run([str(binary), "sweep", str(heavy), "--out", str(tmp_path / "heavy.parquet")],
+                          capture_output=True, text=True, timeout=120, env=env)
+    assert proc.returncode == 2 and ": roll_inertia: must be a gimbal roll inertia in" in proc.stderr, proc.stderr
+    assert not (tmp_path / "heavy.parquet").exists()
     for args, message in [
         ([str(tmp_path / "missing.toml")], "STUDY: no study file"),
         ([str(good), "--workers", "0"], "--workers"),
@@ -404,3 +422,19 @@ def test_the_oscillation_builtin_reports_a_divergence_without_metrics():
     assert row["gyro_power_above_1hz"] is None and row["rms_e_R"] is None
     steady = sweep.oscillation(omega_n=94.0, zeta=0.7, controller="conventional", duration=3.0, seed=0)
     assert steady["verdict"] == "." and steady["gyro_power_above_1hz"] > 0.0
+    assert steady["simulated_roll_inertia"] == pytest.approx(sim.roll_inertia_range()[2], rel=1e-12)
+
+
+def test_the_oscillation_builtin_takes_the_roll_inertia_and_the_analysis_boundary_moves_with_it():
+    # The same well-damped conventional servo (94 rad/s, zeta 0.7): stable at the quad's own
+    # I_phi (5.68e-3), diverged at 10 x (0.0568) within a second -- where the analysis (eq. 38
+    # alone and D_conv) has moved its boundary from below 0.06 to above 0.3.
+    own = sim.roll_inertia_range()[2]
+    heavy = sweep.oscillation(omega_n=94.0, zeta=0.7, controller="conventional", duration=3.0, roll_inertia=10 * own, physics_dt=5e-4)
+    assert heavy["simulated_roll_inertia"] == pytest.approx(10 * own, rel=1e-12)
+    assert heavy["verdict"] == "D" and heavy["diverged_at"] < 1.0
+    robot = dragon.Robot.quad()
+    q, attitude = dragon.normal_form(), dragon.fig6c_attitude()
+    for i_phi, (low, high) in [(own, (0.0, 0.06)), (10 * own, (0.3, 0.35))]:
+        a = robot.servo_region(q, [94.0], i_phi, attitude)
+        assert low <= a["eq38"][0] <= high and low <= a["d_conv"][0] <= high, a

@@ -171,6 +171,16 @@ class Robot:
         torque_min: float = 0.0,
     ) -> ContactForce:
         """Maximum grasp contact force (eq. 98-102)."""
+    def servo_region(
+        self,
+        q: ArrayLike,
+        omega_n: List[float],
+        roll_inertia: float,
+        attitude: Optional[ArrayLike] = None,
+        zeta: Optional[List[float]] = None,
+    ) -> Dict[str, Any]:
+        """Largest unstable zeta per omega_n by App. C-D (eq38, d_conv, d_conv_sampled, eq163,
+        eq163_sampled) for the roll inertia I_phi; with zeta, the critical I_phi of eq. 38."""
 
 class PoseController:
     """Conventional (eq. 23-30) or splitted (eq. 40-44) pose control of the CoG."""
@@ -411,8 +421,11 @@ def run(
     large_thrust_avoidance: bool = False,
     faults: List[str] = ...,
     rotor_monitor: Optional[bool] = None,
+    roll_inertia: Optional[float] = None,
+    physics_dt: Optional[float] = None,
 ) -> SimResult: ...
 def scenarios() -> List[Tuple[str, str]]: ...
+def roll_inertia_range() -> Tuple[float, float, float]: ...
 def run_manipulation(
     scenario: str,
     duration: Optional[float] = None,

@@ -4,6 +4,9 @@
 (Fig. 6(c)/15), ``"disturbance"``) with the ``"proposed"`` or ``"conventional"`` controller and
 returns a :class:`SimResult` with the metrics and numpy time series at the control rate;
 ``mcap=PATH`` also writes a Foxglove-ready MCAP log. :func:`scenarios` lists the scenarios.
+``roll_inertia=I`` gives every gimbal the roll inertia I_phi [kg m^2] (DRAGON (13), (15); the
+inertia distal to the roll joint about its axis, world and controller alike);
+:func:`roll_inertia_range` is ``(min, max, own)`` of the quad.
 
 :func:`run_manipulation` runs a grasp (``"grasp-box"``, ``"grasp-cylinder"``: thrust grasp, Alg. 2
 mass estimation, transport) or plate-pushing scenario (``"push-plate-side"``,
@@ -34,6 +37,7 @@ from ._aerolink import (
     SimResult,
     manipulation_scenarios,
     open_loop_hover,
+    roll_inertia_range,
     run,
     run_manipulation,
     scenarios,
@@ -72,6 +76,7 @@ __all__ = [
     "manipulation_scenarios",
     "open_loop_hover",
     "publish_setpoint",
+    "roll_inertia_range",
     "run",
     "run_manipulation",
     "scenarios",

@@ -3,7 +3,8 @@ on a local process pool (default) or on Ray.
 
 A :class:`Study` is a function of one parameter point -- a built-in (:data:`BUILTINS`:
 ``"flight"`` (:func:`aerolink.sim.run`), ``"oscillation"`` (the Fig. 6(c) pose with a gimbal servo
-of natural frequency ``omega_n`` and damping ``zeta``), ``"manipulation"`` and ``"grasp"``
+of natural frequency ``omega_n`` and damping ``zeta`` and the gimbal roll inertia
+``roll_inertia``), ``"manipulation"`` and ``"grasp"``
 (:func:`aerolink.sim.run_manipulation`), ``"placement"`` (:meth:`aerolink.rvm.Bar.place`),
 ``"allocate"`` (:meth:`aerolink.dragon.Robot.allocate`)) or any picklable function of keyword
 arguments that returns a dict (or a scalar) -- plus the parameters:
@@ -42,8 +43,9 @@ A study file (TOML, read by :func:`load_study`; ``python -m aerolink.sweep STUDY
     # mass = { uniform = [0.2, 1.2] }   (also loguniform, normal = [mean, std], choice = [...])
 
 Invalid studies (unknown function or key, a parameter the function does not take, a missing one,
-an empty range, NaN) raise :class:`StudyError` (a ``ValueError``) naming the key, before anything
-is written; the entry point exits with status 2.
+an empty range, NaN, a value a built-in refuses: ``oscillation``'s ``omega_n`` <= 0, ``zeta`` < 0,
+``roll_inertia`` outside :func:`aerolink.sim.roll_inertia_range`) raise :class:`StudyError` (a
+``ValueError``) naming the key, before anything is written; the entry point exits with status 2.
 """
 
 from __future__ import annotations
@@ -327,6 +329,21 @@ class Study:
             for v in values:
                 if v not in allowed:
                     raise StudyError(key, f"expected one of {', '.join(map(repr, allowed))}, got {v!r}")
+        for key, check in _builtin_ranges(f).items():
+            values = []
+            if key in self.grid:
+                values = list(self.grid[key])
+            elif key in self.fixed:
+                values = [self.fixed[key]]
+            elif key in self.sample:
+                dist = self.sample[key]
+                # Sampled values are checked as drawn (points()); the bounds of a bounded
+                # distribution already here.
+                values = list(dist.values) if isinstance(dist, Choice) else [
+                    getattr(dist, a) for a in ("low", "high") if hasattr(dist, a)
+                ]
+            for v in values:
+                _check_range(key, check, v)
         given = set(seen) | ({self.seed_parameter} if self._passes_seed(params, takes_any) else set())
         for key, p in params.items():
             if p.default is inspect.Parameter.empty and key not in given:
@@ -352,6 +369,7 @@ class Study:
         self.validate()
         params, takes_any = _parameters(self.resolve())
         passes_seed = self._passes_seed(params, takes_any)
+        ranges = _builtin_ranges(self.resolve())
         keys = list(self.grid)
         out = []
         combos = itertools.product(*(list(self.grid[k]) for k in keys)) if keys else [()]
@@ -363,6 +381,8 @@ class Study:
                     rng = np.random.default_rng(np.random.SeedSequence(int(self.seed), spawn_key=(index, 0)))
                     for k, dist in self.sample.items():
                         p[k] = _plain(dist.draw(rng))
+                        if k in ranges:
+                            _check_range(k, ranges[k], p[k])
                 for k, v in self.fixed.items():
                     p[k] = _plain(v)
                 if passes_seed:
@@ -1026,26 +1046,72 @@ def flight(
 OSCILLATION_THRESHOLDS = (1e-2, 1e-3)
 
 
+def _roll_inertia_message(value: Any) -> Optional[str]:
+    """Why ``value`` is no gimbal roll inertia :func:`aerolink.sim.run` takes (None: it is one)."""
+    if value is None:
+        return None
+    from . import sim
+
+    low, high, _ = sim.roll_inertia_range()
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) or not low <= float(value) <= high:
+        return (
+            f"must be a gimbal roll inertia in [{low:.4e}, {high:g}] kg m^2 (below, a pitch module of the "
+            f"quad would be no physical body), got {value!r}"
+        )
+    return None
+
+
+def _physics_dt_message(value: Any) -> Optional[str]:
+    """Why ``value`` is no physics step :func:`aerolink.sim.run` takes (None: it is one)."""
+    if value is None:
+        return None
+    ok = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
+    if ok and 1e-5 <= float(value) <= 0.01:
+        return None
+    return f"must be a physics step in [1e-5, 0.01] s, got {value!r}"
+
+
+def _number_message(bound: str) -> Callable[[Any], Optional[str]]:
+    """A check that a value is a finite number ``bound`` ("> 0" or ">= 0")."""
+
+    def check(value: Any) -> Optional[str]:
+        ok = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool) and math.isfinite(value)
+        ok = ok and (value > 0.0 if bound == "> 0" else value >= 0.0)
+        return None if ok else f"must be a number {bound}, got {value!r}"
+
+    return check
+
+
 def oscillation(
     omega_n: float,
     zeta: float,
     controller: str = "conventional",
     duration: float = 6.0,
     seed: int = 0,
+    roll_inertia: Optional[float] = None,
+    physics_dt: Optional[float] = None,
 ) -> Dict[str, Any]:
     """The Fig. 6(c) pose (``vertical-rhombus``) with the gimbal roll servos of eq. 13 at
     natural frequency ``omega_n`` [rad/s] and damping ratio ``zeta`` (k_p = omega_n^2,
-    k_d = 2 zeta omega_n; pitch servos at the default): diverged (and when), the gyro power
-    above 1 Hz, RMS ||e_R||, and the verdict "D" (diverged), "O" / "o" (gyro power above
-    1 Hz > 1e-2 / 1e-3 (rad/s)^2) or "."."""
+    k_d = 2 zeta omega_n; pitch servos at the default) and the gimbal roll inertia
+    ``roll_inertia`` I_phi [kg m^2] (DRAGON (13), (15), (22), (33); None: the quad's own,
+    5.68e-3; in :func:`aerolink.sim.roll_inertia_range`) and the physics step ``physics_dt``
+    [s] (None: the simulator's 1 ms; the built-in study uses 0.5 ms, see docs/src/sweep.md):
+    diverged (and when), the gyro power
+    above 1 Hz, RMS ||e_R||, the I_phi simulated (``simulated_roll_inertia``, gimbal 1), and the
+    verdict "D" (diverged), "O" / "o" (gyro power above 1 Hz > 1e-2 / 1e-3 (rad/s)^2) or "."."""
     from . import sim
 
-    if not (math.isfinite(omega_n) and omega_n > 0.0):
-        raise ValueError(f"omega_n: must be > 0 [rad/s], got {omega_n}")
-    if not (math.isfinite(zeta) and zeta >= 0.0):
-        raise ValueError(f"zeta: must be >= 0, got {zeta}")
+    for key, value, bound in (("omega_n", omega_n, "> 0"), ("zeta", zeta, ">= 0"), ("duration", duration, "> 0")):
+        message = _number_message(bound)(value)
+        if message:
+            raise ValueError(f"{key}: {message}")
+    message = _roll_inertia_message(roll_inertia)
+    if message:
+        raise ValueError(f"roll_inertia: {message}")
     r = sim.run(
-        "vertical-rhombus", controller, duration, seed, servo_kp=omega_n**2, servo_kd=2.0 * zeta * omega_n
+        "vertical-rhombus", controller, duration, seed, servo_kp=omega_n**2, servo_kd=2.0 * zeta * omega_n,
+        roll_inertia=roll_inertia, physics_dt=physics_dt,
     )
     m = r.metrics
     diverged = bool(m["diverged"])
@@ -1074,6 +1140,7 @@ def oscillation(
         "gyro_power_above_1hz": power,
         "rms_e_R": None if m["rms_e_R"] is None else float(np.linalg.norm(m["rms_e_R"])),
         "gimbal_rate_rms": None if m["gimbal_rate_rms"] is None else float(m["gimbal_rate_rms"]),
+        "simulated_roll_inertia": float(m["roll_inertia"][0]),
         "outcome": m["outcome"],
     }
 
@@ -1209,6 +1276,26 @@ def _builtin_choices(f: Callable[..., Any]) -> Dict[str, List[str]]:
     if f is allocate:
         return {"method": ["two-stage", "paper", "conventional"]}
     return {}
+
+
+def _builtin_ranges(f: Callable[..., Any]) -> Dict[str, Callable[[Any], Optional[str]]]:
+    """The value checks of the built-ins' numeric parameters (checked before anything runs): a
+    function of the value returning why it is refused, or None."""
+    if f is oscillation:
+        return {
+            "omega_n": _number_message("> 0"),
+            "zeta": _number_message(">= 0"),
+            "duration": _number_message("> 0"),
+            "roll_inertia": _roll_inertia_message,
+            "physics_dt": _physics_dt_message,
+        }
+    return {}
+
+
+def _check_range(key: str, check: Callable[[Any], Optional[str]], value: Any) -> None:
+    message = check(value)
+    if message:
+        raise StudyError(key, message)
 
 
 #: Built-in study functions by name (the ``function`` of a study file).

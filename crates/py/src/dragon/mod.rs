@@ -9,6 +9,7 @@ mod flight;
 mod kinematics;
 mod pose;
 mod robot;
+mod servo_region;
 
 pub use allocation::{Allocation, Feasibility};
 pub use contact::ContactForce;

@@ -13,6 +13,7 @@ use pyo3::prelude::*;
 use super::allocation::{allocate_n, feasibility_n, Allocation, Feasibility};
 use super::contact::{max_contact_n, ContactForce};
 use super::kinematics::{kinematics_n, Kinematics};
+use super::servo_region::servo_region_n;
 use crate::arrays::{array1, mat3_or, scalar};
 
 /// A DRAGON-type robot model of 2..=8 links (`RobotModel<N>` of the core).
@@ -208,6 +209,32 @@ impl Robot {
             .validate()
             .map_err(|e| PyValueError::new_err(format!("max_contact_force: {e}")))?;
         with_robot!(&self.robot, model => max_contact_n(py, model, q, width, &limits))
+    }
+
+    /// The gimbal-servo region of the pose (`q` (2(N−1),), `attitude` {W}R_{CoG}, identity
+    /// when None) by the linear analysis of DRAGON Sec. 3.1.3 / App. C–D with Table 2's gains
+    /// and the roll inertia `roll_inertia` I_φ \[kg m²\] (`aerolink_analysis::servo_region`):
+    /// per servo natural frequency of `omega_n` \[rad/s\] (k_φ,p = ω_n², k_φ,d = 2ζω_n), the
+    /// largest unstable damping ratio ζ on the 0.005 grid up to 1.5 (0: stable on the whole
+    /// grid) of `eq38` (the conventional actuator loop alone, eq. 38–39: the verdict of
+    /// `aerolink dragon oscillation --map`), `d_conv` / `d_conv_sampled` (the conventional
+    /// attitude loop with the servo, continuous / 40 Hz with one period of latency), `eq163` /
+    /// `eq163_sampled` (the proposed method, eq. 163), and the `couplings` [(axis, c)] of
+    /// eq. 157. With `zeta` (a list), also `critical_roll_inertia[i][j]`: the I_φ at which
+    /// eq. 38 loses its damping for (`omega_n[i]`, `zeta[j]`) \[kg m²\].
+    #[pyo3(signature = (q, omega_n, roll_inertia, attitude=None, zeta=None))]
+    fn servo_region(
+        &self,
+        py: Python<'_>,
+        q: &Bound<'_, PyAny>,
+        omega_n: Vec<f64>,
+        roll_inertia: f64,
+        attitude: Option<&Bound<'_, PyAny>>,
+        zeta: Option<Vec<f64>>,
+    ) -> PyResult<Py<pyo3::types::PyDict>> {
+        with_robot!(&self.robot, model => servo_region_n(
+            py, model, q, omega_n, roll_inertia, attitude, zeta,
+        ))
     }
 
     fn __repr__(&self) -> String {
