@@ -343,6 +343,8 @@ pub struct PoseController {
     position_integral: Vector3<f64>,
     /// ∫ (−e_R) dt of the clamped attitude error (paper's sign), CoG frame \[s\].
     attitude_integral: Vector3<f64>,
+    /// The integrators may shrink but not grow ([`Self::hold_integral_growth`]).
+    hold_growth: bool,
 }
 
 impl Default for PoseController {
@@ -353,6 +355,7 @@ impl Default for PoseController {
             mode: ControlMode::default(),
             position_integral: Vector3::zeros(),
             attitude_integral: Vector3::zeros(),
+            hold_growth: false,
         }
     }
 }
@@ -423,6 +426,7 @@ fn pid_axis(
     integral: f64,
     dt: f64,
     splitted: bool,
+    hold_growth: bool,
 ) -> AxisOut {
     let (e, s_err) = clamp_sym(err_p, g.limit_err_p);
     let (p_term, s_p) = clamp_sym(g.kp * e, g.limit_p);
@@ -431,7 +435,9 @@ fn pid_axis(
     // it stands, is at the sum limit in the direction the error would push it.
     let (i_old, _) = clamp_sym(g.ki * integral, g.limit_i);
     let pre = p_term + i_old + d_term;
-    let held = pre.abs() >= g.limit_sum && pre * e > 0.0;
+    // Held as well while the actuators saturate (`hold_growth`), unless the error would shrink
+    // the integral.
+    let held = (pre.abs() >= g.limit_sum && pre * e > 0.0) || (hold_growth && e * integral >= 0.0);
     let candidate = if held { integral } else { integral + e * dt };
     // Integral clamp so that |K_i ∫e| ≤ limit_i; a zero gain keeps the integral at zero.
     let integral_max = if g.ki > 0.0 { g.limit_i / g.ki } else { 0.0 };
@@ -460,6 +466,7 @@ fn pid_group(
     integral: &Vector3<f64>,
     dt: f64,
     splitted: bool,
+    hold_growth: bool,
 ) -> GroupOut {
     let [x, y, z] = AXES.map(|c| {
         let g = AxisPid {
@@ -472,7 +479,15 @@ fn pid_group(
             limit_d: c(&limits.d),
             limit_sum: c(&limits.sum),
         };
-        pid_axis(&g, c(err_p), c(err_d), c(integral), dt, splitted)
+        pid_axis(
+            &g,
+            c(err_p),
+            c(err_d),
+            c(integral),
+            dt,
+            splitted,
+            hold_growth,
+        )
     });
     GroupOut {
         full: Vector3::new(x.full, y.full, z.full),
@@ -571,6 +586,7 @@ impl PoseController {
             mode,
             position_integral: Vector3::zeros(),
             attitude_integral: Vector3::zeros(),
+            hold_growth: false,
         })
     }
 
@@ -611,6 +627,17 @@ impl PoseController {
     /// The attitude integrator `∫ (−e_R) dt` (paper's sign, clamped error), CoG frame \[s\].
     pub fn attitude_integral(&self) -> Vector3<f64> {
         self.attitude_integral
+    }
+
+    /// Anti-windup for saturated actuators: while `hold` is set, every [`Self::update`] lets
+    /// each integrator of eq. 23–28 / 40–44 shrink but not grow in magnitude (an axis whose
+    /// integral is zero does not integrate). For a caller whose last command was clamped at the
+    /// thrust or gimbal limits: the wrench the integrators ask for was not produced, so
+    /// integrating its error further only winds them up (the controller's own output limits
+    /// are handled by the conditional integration of [`PidLimits`]). Off by default; stays as
+    /// set until changed.
+    pub fn hold_integral_growth(&mut self, hold: bool) {
+        self.hold_growth = hold;
     }
 
     /// One control step: eq. 23–30 (conventional) or eq. 40–44 (splitted).
@@ -687,6 +714,7 @@ impl PoseController {
             &self.position_integral,
             dt,
             splitted,
+            self.hold_growth,
         );
         // Rotational PID in the CoG frame on the paper's signs (−e_R, −e_ω) [rad/s²].
         let att = pid_group(
@@ -699,6 +727,7 @@ impl PoseController {
             &self.attitude_integral,
             dt,
             splitted,
+            self.hold_growth,
         );
 
         // Feed-forward (eq. 25, 29).

@@ -110,6 +110,11 @@ pub struct FlightController<const N: usize> {
     /// Rotor-failure detection (off unless [`Self::enable_rotor_monitor`]) and the thrusts
     /// commanded in the last period, which it compares with the observer's residual.
     rotor_monitor: Option<(RotorMonitor<N>, Option<[f64; N]>)>,
+    /// Hold the pose integrators' growth after a clamped command
+    /// ([`Self::set_integrator_hold_on_saturation`]).
+    integrator_hold_on_saturation: bool,
+    /// Whether the last command was clamped at a thrust or gimbal limit.
+    last_clamped: bool,
 }
 
 impl<const N: usize> FlightController<N> {
@@ -140,6 +145,8 @@ impl<const N: usize> FlightController<N> {
             payload_inertia: Matrix3::zeros(),
             kinematics: None,
             rotor_monitor: None,
+            integrator_hold_on_saturation: false,
+            last_clamped: false,
         })
     }
 
@@ -158,6 +165,30 @@ impl<const N: usize> FlightController<N> {
             None => None,
         };
         Ok(())
+    }
+
+    /// Anti-windup for a saturated command (off by default): when on, after a step whose
+    /// command was clamped at the thrust or gimbal limits (`AllocationReport::thrust_clamped`,
+    /// `gimbal_clamped`) the next step's pose integrators may shrink but not grow
+    /// ([`PoseController::hold_integral_growth`]). Meant for flight with rotors out, where the
+    /// remaining rotors run at their limits for seconds (issue 18: it halves the RMS position
+    /// error after a rotor failure, docs/src/results/scenarios.md). Off by default so that the
+    /// simulated reproductions of the paper's figures stay as measured.
+    pub fn set_integrator_hold_on_saturation(&mut self, on: bool) {
+        self.integrator_hold_on_saturation = on;
+        if !on {
+            self.pose.hold_integral_growth(false);
+        }
+    }
+
+    /// The pose controller (its gains and integrators, DRAGON (23)–(30), (40)–(44)).
+    pub fn pose(&self) -> &PoseController {
+        &self.pose
+    }
+
+    /// Whether [`Self::set_integrator_hold_on_saturation`] is on.
+    pub fn integrator_hold_on_saturation(&self) -> bool {
+        self.integrator_hold_on_saturation
     }
 
     /// The rotor monitor, when on (its per-rotor health, loss estimates and residual).
@@ -288,6 +319,8 @@ impl<const N: usize> FlightController<N> {
                 dt,
             )?;
         }
+        self.pose
+            .hold_integral_growth(self.integrator_hold_on_saturation && self.last_clamped);
         let desired =
             self.pose
                 .update(mass, &inertia, self.model.gravity(), &state, &setpoint, dt)?;
@@ -310,6 +343,7 @@ impl<const N: usize> FlightController<N> {
         if let Some((_, last)) = &mut self.rotor_monitor {
             *last = Some(command.lambda);
         }
+        self.last_clamped = report.thrust_clamped || report.gimbal_clamped;
         Ok(StepOutput {
             command,
             desired,

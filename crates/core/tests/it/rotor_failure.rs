@@ -24,8 +24,9 @@ use aerolink_core::control::allocation::{
     AllocationMethod, AllocationReport, AllocationRequest, AllocationStatus, Allocator,
     AllocatorConfig, Command,
 };
-use aerolink_core::control::pose::RigidState;
+use aerolink_core::control::pose::{PoseSetpoint, RigidState};
 use aerolink_core::control::rotor_health::{RotorHealth, RotorMonitor, RotorMonitorConfig};
+use aerolink_core::control::{ControlMethod, FlightController, RobotEstimate};
 use aerolink_core::multilink::quad::NORMAL_FORM;
 use aerolink_core::multilink::wrench::achieved_wrench;
 use aerolink_core::multilink::{JointAngles, Kinematics, RobotModel, DRAGON_QUAD};
@@ -415,5 +416,67 @@ fn three_rotors_cannot_hold_the_normal_form_within_the_paper_rotors_30_n() {
         }
         let most = rest.iter().map(|&i| cmd.lambda[i]).fold(0.0, f64::max);
         assert!(most > 30.0, "rotor {out} out: {most} N");
+    }
+}
+
+/// [`FlightController::set_integrator_hold_on_saturation`]: with rotors of 22 N (hover needs
+/// about 18–21 N each), 1 m below the setpoint the z P term asks for m (g + 2.8) ≈ 101 N > 88 N,
+/// so the command is clamped. The first step integrates the error (no clamped command before
+/// it): ∫e_z = 1 m · dt. With the hold off the second step integrates again (2 dt); with it on
+/// the integral stays at dt. A step whose command is not clamped integrates as usual.
+#[test]
+fn a_clamped_command_holds_the_pose_integrators_when_asked() {
+    let mut params = DRAGON_QUAD;
+    for l in params.links.iter_mut() {
+        l.gimbal.thrust_max = 22.0;
+    }
+    let model = RobotModel::new(params).unwrap();
+    let q = JointAngles::from_slice(&NORMAL_FORM).unwrap();
+    let kin = model.kinematics(&q, &[0.0; 4], &[0.0; 4]).unwrap();
+    let estimate = RobotEstimate {
+        root_position: Vector3::zeros(),
+        root_velocity: Vector3::zeros(),
+        root_attitude: Matrix3::identity(),
+        root_angular_velocity: Vector3::zeros(),
+        q,
+        phi: [0.0; 4],
+        theta: [0.0; 4],
+    };
+    let below = PoseSetpoint {
+        position: kin.cog_in_root + Vector3::new(0.0, 0.0, 1.0),
+        ..PoseSetpoint::default()
+    };
+    let at = PoseSetpoint {
+        position: kin.cog_in_root + Vector3::new(0.0, 0.0, 0.01),
+        ..PoseSetpoint::default()
+    };
+    let dt = 0.025;
+    for hold in [false, true] {
+        let mut c = FlightController::with_defaults(model, ControlMethod::Proposed).unwrap();
+        assert!(!c.integrator_hold_on_saturation());
+        c.set_integrator_hold_on_saturation(hold);
+        let first = c
+            .step(&estimate, &below, &[Vector3::zeros(); 4], dt)
+            .unwrap();
+        assert!(first.report.thrust_clamped, "{:?}", first.command.lambda);
+        let z1 = c.pose().position_integral().z;
+        assert!((z1 - dt).abs() < 1e-12, "{z1}");
+        let second = c
+            .step(&estimate, &below, &[Vector3::zeros(); 4], dt)
+            .unwrap();
+        assert!(second.report.thrust_clamped);
+        let z2 = c.pose().position_integral().z;
+        if hold {
+            assert_eq!(z2, z1);
+        } else {
+            assert!((z2 - 2.0 * dt).abs() < 1e-12, "{z2}");
+        }
+        // 1 cm below: not clamped; the step after it integrates again (+0.01 m · dt), held or not.
+        let third = c.step(&estimate, &at, &[Vector3::zeros(); 4], dt).unwrap();
+        assert!(!third.report.thrust_clamped, "{:?}", third.command.lambda);
+        let z3 = c.pose().position_integral().z;
+        c.step(&estimate, &at, &[Vector3::zeros(); 4], dt).unwrap();
+        let z4 = c.pose().position_integral().z;
+        assert!((z4 - (z3 + 0.01 * dt)).abs() < 1e-12, "{z3} {z4}");
     }
 }

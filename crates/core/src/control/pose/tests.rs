@@ -240,6 +240,56 @@ fn integral_stays_within_its_limit_and_recovers_when_the_error_reverses() {
     assert!(w.saturated_axes[5]);
 }
 
+#[test]
+fn held_integrators_shrink_but_do_not_grow() {
+    let i = inertia();
+    let dt = 0.025;
+    let state = RigidState::default();
+    let up = PoseSetpoint {
+        position: Vector3::new(0.0, 0.0, 0.1),
+        attitude: crate::math::rot_x(0.05),
+        ..PoseSetpoint::default()
+    };
+    let down = PoseSetpoint {
+        position: Vector3::new(0.0, 0.0, -0.1),
+        attitude: crate::math::rot_x(-0.05),
+        ..PoseSetpoint::default()
+    };
+    // Held from zero: nothing is integrated, in either direction.
+    let mut c = PoseController::new(PoseGains::default(), ControlMode::Splitted).unwrap();
+    c.hold_integral_growth(true);
+    for sp in [&up, &down] {
+        for _ in 0..40 {
+            c.update(M, &i, G, &state, sp, dt).unwrap();
+        }
+        assert_eq!(c.position_integral(), Vector3::zeros());
+        assert_eq!(c.attitude_integral(), Vector3::zeros());
+    }
+    // Built up without the hold: 40 steps of 0.1 m give ∫e = 40 · 0.1 · dt.
+    c.hold_integral_growth(false);
+    for _ in 0..40 {
+        c.update(M, &i, G, &state, &up, dt).unwrap();
+    }
+    let built = 40.0 * 0.1 * dt;
+    assert!((c.position_integral().z - built).abs() < 1e-12);
+    let position_built = c.position_integral().z;
+    let attitude_built = c.attitude_integral().x;
+    assert!(attitude_built.abs() > 0.0);
+    // Held, an error that would grow it leaves it where it is ...
+    c.hold_integral_growth(true);
+    for _ in 0..40 {
+        c.update(M, &i, G, &state, &up, dt).unwrap();
+    }
+    assert_eq!(c.position_integral().z, position_built);
+    assert_eq!(c.attitude_integral().x, attitude_built);
+    // ... and an error that shrinks it is integrated as without the hold.
+    for _ in 0..10 {
+        c.update(M, &i, G, &state, &down, dt).unwrap();
+    }
+    assert!((c.position_integral().z - (built - 10.0 * 0.1 * dt)).abs() < 1e-12);
+    assert!(c.attitude_integral().x.abs() < attitude_built.abs());
+}
+
 /// Rigid body: m r̈ = R f − m g e_z, I ω̇ = τ − ω × Iω, q̇ = ½ q ⊗ (0, ω).
 #[derive(Clone, Copy)]
 struct Body {
