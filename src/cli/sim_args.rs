@@ -143,6 +143,11 @@ pub struct SimArgs {
     /// of moving them to the three-rotor form.
     #[arg(long)]
     pub no_reconfigure: bool,
+    /// Flight scenarios: after a command clamped at the thrust or gimbal limits, hold the pose
+    /// controller's integrators (they may shrink, not grow): anti-windup for flight at the
+    /// rotors' limits (default on for the rotor-failure scenarios, off otherwise).
+    #[arg(long, allow_hyphen_values = true, value_enum, value_name = "on|off")]
+    pub integrator_hold: Option<OnOff>,
 }
 
 /// A switch on the command line.

@@ -360,6 +360,18 @@ fn bad_fault_arguments_exit_2_naming_the_argument() {
             &["sim", "hover", "--rotor-monitor", "maybe"],
             "--rotor-monitor",
         ),
+        (
+            &["sim", "rotor-failure", "--integrator-hold", "maybe"],
+            "--integrator-hold",
+        ),
+        (
+            &["sim", "grasp-box", "--integrator-hold", "on"],
+            "--integrator-hold",
+        ),
+        (
+            &["sim", "rvm-sag", "--integrator-hold", "off"],
+            "--integrator-hold",
+        ),
     ];
     for (args, needle) in cases {
         assert_refused(args, needle);

@@ -122,6 +122,11 @@ pub struct ScenarioOptions {
     /// Once a rotor is found failed, move the joints to the three-rotor form
     /// ([`fault_tolerance::three_rotor_form`]), default true.
     pub reconfigure_on_failure: bool,
+    /// Anti-windup for a saturated command
+    /// ([`aerolink_core::control::FlightController::set_integrator_hold_on_saturation`]):
+    /// `None` = the scenario's default (on for the `rotor-failure` scenarios, whose remaining
+    /// rotors run at their limits, off otherwise).
+    pub integrator_hold: Option<bool>,
     /// Gimbal roll inertia I_φ \[kg m²\] of every gimbal (DRAGON (13), (15), (22), (33)): the
     /// inertia distal to the roll joint about the roll axis at θ = 0, set by moving the rotors
     /// along their arm ([`aerolink_sim::world::with_roll_inertia`]); the simulated world and the
@@ -163,6 +168,7 @@ impl Default for ScenarioOptions {
             rotor_monitor: None,
             rotor_monitor_config: aerolink_core::control::RotorMonitorConfig::default(),
             reconfigure_on_failure: true,
+            integrator_hold: None,
             roll_inertia: None,
         }
     }
@@ -289,6 +295,12 @@ impl<const N: usize> CoreFlightController<N> {
         self.controller.enable_rotor_monitor(Some(config))?;
         self.reconfigure = reconfigure;
         Ok(())
+    }
+
+    /// Anti-windup for a saturated command
+    /// ([`aerolink_core::control::FlightController::set_integrator_hold_on_saturation`]).
+    pub fn set_integrator_hold_on_saturation(&mut self, on: bool) {
+        self.controller.set_integrator_hold_on_saturation(on);
     }
 
     /// When each rotor was first reported out \[s\] (`None`: never).
@@ -621,6 +633,11 @@ pub fn run_scenario_with_source(
         controller
             .enable_rotor_monitor(options.rotor_monitor_config, options.reconfigure_on_failure)?;
     }
+    controller.set_integrator_hold_on_saturation(
+        options
+            .integrator_hold
+            .unwrap_or(scenario.expects_rotor_failure()),
+    );
     let mut metrics = FlightMetrics::new(options.settle_time, cog, attitude);
     let mut failure = RotorFailureMetrics::new(cog);
     let duration = options.duration.unwrap_or(scenario.default_duration());

@@ -41,6 +41,37 @@ fn rotor_failure_is_found_within_0_3_s_and_the_quad_flies_on() {
     }
 }
 
+/// The integrator hold (default on in the rotor-failure scenarios) against the same run without
+/// it: the remaining rotors run at their limits for seconds after the failure, the held
+/// integrators do not wind up, and the RMS position error from 3 s after the failure is
+/// smaller (2026-12-18: 0.181 against 0.215 m, seed 0).
+#[test]
+fn holding_the_integrators_at_the_limits_lowers_the_error_after_a_rotor_failure() {
+    let run = |hold: Option<bool>| {
+        let options = ScenarioOptions {
+            integrator_hold: hold,
+            ..ScenarioOptions::default()
+        };
+        run_scenario(quad_36n(), Scenario::RotorFailure, &options, &mut []).expect("run")
+    };
+    let held = run(None);
+    let free = run(Some(false));
+    let rms = |s: &aerolink_scenarios::flight::ScenarioSummary| {
+        s.rotor_failure
+            .as_ref()
+            .and_then(|f| f.rms_e_r_after_3s)
+            .expect("an RMS after the failure")
+    };
+    println!("held {} m, not held {} m", rms(&held), rms(&free));
+    assert!(held.diverged.is_none() && free.diverged.is_none());
+    assert!(
+        rms(&held) < 0.9 * rms(&free),
+        "{} {}",
+        rms(&held),
+        rms(&free)
+    );
+}
+
 #[test]
 fn a_failure_in_the_middle_of_the_transformation_is_survived_with_the_2026_rotors() {
     let options = ScenarioOptions::default();
