@@ -29,7 +29,9 @@ pub struct FlightMetrics {
     gyro_dt: f64,
     /// Largest thrust \[N\].
     pub max_thrust: f64,
-    /// Time spent with a thrust at a limit \[s\].
+    /// Time spent with a thrust at a limit \[s\]: at its maximum, or at its minimum λ_min. A
+    /// rotor below its minimum is not driven (it is out, e.g. a `rotor-out` fault) and does not
+    /// count.
     pub saturation_time: f64,
     /// Largest ‖e_r‖ after the settle time \[m\].
     pub max_position_error: f64,
@@ -164,7 +166,7 @@ impl FlightMetrics {
         let mut saturated = false;
         for (l, lim) in m.thrust.iter().zip(m.thrust_limits.iter()) {
             self.max_thrust = self.max_thrust.max(*l);
-            saturated |= *l >= lim[1] - 1e-9 || *l <= lim[0] + 1e-9;
+            saturated |= *l >= lim[1] - 1e-9 || (*l - lim[0]).abs() <= 1e-9;
         }
         if saturated {
             self.saturation_time += self.gyro_dt;

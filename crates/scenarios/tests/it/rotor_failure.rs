@@ -130,3 +130,41 @@ fn a_push_is_not_a_rotor_failure() {
     assert!(s.diverged.is_none(), "{}", s.outcome);
     assert!(s.rotors_out.is_empty(), "{:?}", s.rotors_out);
 }
+
+/// The flight metrics' saturation time counts a rotor at its maximum or at its minimum λ_min,
+/// not a rotor below its minimum (out: a `rotor-out` fault gives 0 N). Samples every 5 ms
+/// (1 ms physics steps, every fifth), each worth 5 ms.
+#[test]
+fn a_rotor_that_is_out_is_not_counted_as_saturated() {
+    use aerolink_scenarios::flight::{FlightMetrics, MetricsSample};
+    use nalgebra::{Matrix3, Vector3};
+    let limits = [[2.0, 36.0]; 4];
+    let phi_rate = [0.0; 4];
+    let mut metrics = FlightMetrics::new(0.0, Vector3::zeros(), Matrix3::identity());
+    let thrusts = [
+        [20.0, 0.0, 20.0, 20.0],  // rotor 2 out: not saturated
+        [20.0, 0.0, 36.0, 20.0],  // a rotor at its maximum
+        [2.0, 0.0, 20.0, 20.0],   // a rotor at its minimum
+        [20.0, 1.5, 20.0, 20.0],  // below the minimum: not driven
+        [20.0, 20.0, 20.0, 20.0], // all within
+    ];
+    for (k, thrust) in thrusts.iter().enumerate() {
+        metrics.sample(&MetricsSample {
+            time: 0.005 * (k + 1) as f64,
+            steps: 5 * (k as u64 + 1),
+            physics_dt: 0.001,
+            cog: Vector3::zeros(),
+            root_attitude: Matrix3::identity(),
+            root_angular_velocity: Vector3::zeros(),
+            phi_rate: &phi_rate,
+            thrust,
+            thrust_limits: &limits,
+        });
+    }
+    assert_eq!(metrics.samples(), 5);
+    assert!(
+        (metrics.saturation_time - 0.010).abs() < 1e-12,
+        "{}",
+        metrics.saturation_time
+    );
+}
