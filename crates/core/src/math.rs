@@ -610,6 +610,35 @@ mod tests {
     }
 
     #[test]
+    fn factorise_refuses_non_finite_entries_but_not_finite_ones_whose_sum_overflows() {
+        // Six diagonal entries of 1e308: finite, but their sum is +∞ (the per-entry test decides).
+        let big = Matrix6::identity() * 1e308;
+        let f = SymmetricFactor::new(&big).unwrap();
+        assert!(f.factorised);
+        let (x, full) = f.solve(&Vector6::repeat(1e308)).unwrap();
+        assert!(full && (x - Vector6::repeat(1.0)).norm() < 1e-15, "{x}");
+        // One NaN or ±∞ anywhere.
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            for (r, c) in [(0, 0), (2, 5), (5, 2), (4, 1)] {
+                let mut a = Matrix6::identity();
+                a[(r, c)] = bad;
+                assert!(
+                    matches!(
+                        SymmetricFactor::new(&a),
+                        Err(Error::NumericalFailure { .. })
+                    ),
+                    "{bad} at ({r}, {c})"
+                );
+            }
+        }
+        // +∞ and −∞ together sum to NaN: refused as well.
+        let mut a = Matrix6::identity();
+        a[(1, 3)] = f64::INFINITY;
+        a[(3, 1)] = f64::NEG_INFINITY;
+        assert!(SymmetricFactor::new(&a).is_err());
+    }
+
+    #[test]
     fn hand_written_ldl_factors_and_solves_like_the_eigen_pseudo_inverse() {
         // A well-conditioned SPD matrix: the L D Lᵀ path against the eigen path of the same
         // matrix, against A x = b, and L D Lᵀ against A.

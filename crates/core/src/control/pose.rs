@@ -435,10 +435,22 @@ fn pid_axis(
     // it stands, is at the sum limit in the direction the error would push it.
     let (i_old, _) = clamp_sym(g.ki * integral, g.limit_i);
     let pre = p_term + i_old + d_term;
-    // Held as well while the actuators saturate (`hold_growth`), unless the error would shrink
-    // the integral.
-    let held = (pre.abs() >= g.limit_sum && pre * e > 0.0) || (hold_growth && e * integral >= 0.0);
-    let candidate = if held { integral } else { integral + e * dt };
+    let held = pre.abs() >= g.limit_sum && pre * e > 0.0;
+    let candidate = if held {
+        integral
+    } else if hold_growth {
+        // The actuators saturate: the integral may shrink toward zero, not grow or pass it.
+        let next = integral + e * dt;
+        if next * integral <= 0.0 {
+            0.0
+        } else if next.abs() < integral.abs() {
+            next
+        } else {
+            integral
+        }
+    } else {
+        integral + e * dt
+    };
     // Integral clamp so that |K_i ∫e| ≤ limit_i; a zero gain keeps the integral at zero.
     let integral_max = if g.ki > 0.0 { g.limit_i / g.ki } else { 0.0 };
     let (new_integral, s_int) = clamp_sym(candidate, integral_max);
@@ -630,8 +642,10 @@ impl PoseController {
     }
 
     /// Anti-windup for saturated actuators: while `hold` is set, every [`Self::update`] lets
-    /// each integrator of eq. 23–28 / 40–44 shrink but not grow in magnitude (an axis whose
-    /// integral is zero does not integrate). For a caller whose last command was clamped at the
+    /// each integrator of eq. 23–28 / 40–44 shrink but not grow in magnitude: a step that would
+    /// carry it past zero stops it at zero, and an axis whose integral is zero does not
+    /// integrate. The hold does not set [`DesiredWrench::saturated`] (nothing of this controller
+    /// clips). For a caller whose last command was clamped at the
     /// thrust or gimbal limits: the wrench the integrators ask for was not produced, so
     /// integrating its error further only winds them up (the controller's own output limits
     /// are handled by the conditional integration of [`PidLimits`]). Off by default; stays as

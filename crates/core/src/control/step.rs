@@ -171,9 +171,11 @@ impl<const N: usize> FlightController<N> {
     /// command was clamped at the thrust or gimbal limits (`AllocationReport::thrust_clamped`,
     /// `gimbal_clamped`) the next step's pose integrators may shrink but not grow
     /// ([`PoseController::hold_integral_growth`]). Meant for flight with rotors out, where the
-    /// remaining rotors run at their limits for seconds (issue 18: it halves the RMS position
-    /// error after a rotor failure, docs/src/results/scenarios.md). Off by default so that the
-    /// simulated reproductions of the paper's figures stay as measured.
+    /// remaining rotors run at their limits for seconds (issue 18: the RMS position error from
+    /// 3 s after a rotor failure falls from 0.215 to 0.181 m in hover, 0.119 to 0.064 m in the
+    /// Fig. 6(c) pose and 0.230 to 0.103 m in the transformation, docs/src/results/scenarios.md).
+    /// Off by default so that the simulated reproductions of the paper's figures stay as
+    /// measured. [`Self::reset`] forgets the last command.
     pub fn set_integrator_hold_on_saturation(&mut self, on: bool) {
         self.integrator_hold_on_saturation = on;
         if !on {
@@ -248,6 +250,8 @@ impl<const N: usize> FlightController<N> {
     /// Resets integrators, warm start and hysteresis.
     pub fn reset(&mut self) {
         self.pose.reset();
+        self.pose.hold_integral_growth(false);
+        self.last_clamped = false;
         self.allocator.reset();
     }
 
@@ -337,6 +341,8 @@ impl<const N: usize> FlightController<N> {
         let mut command = Command::default();
         // The kinematics are not needed after the allocation: it works on them in place (only
         // their gimbal part, which the next step recomputes).
+        // A step that fails commands nothing: the next one is not held for it.
+        self.last_clamped = false;
         let report =
             self.allocator
                 .allocate_in_place(&self.model, kin, &request, &mut command, probe)?;

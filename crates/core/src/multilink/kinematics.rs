@@ -290,25 +290,29 @@ impl<const N: usize> Kinematics<N> {
         Ok(())
     }
 
-    /// The stored gimbal angles φ, θ and their sines/cosines, for a caller that writes new
-    /// ones in place and then calls [`Self::update_gimbal_geometry_stored`] (the allocation
-    /// iterations, which have the sines and cosines from the vectored forces, eq. 51–53,
-    /// without any trigonometric call); `trig[i]` must be those of `phi[i]`, `theta[i]` to
-    /// round-off.
-    pub(crate) fn gimbal_angles_mut(
-        &mut self,
-    ) -> (&mut [f64; N], &mut [f64; N], &mut [GimbalTrig; N]) {
-        (&mut self.phi, &mut self.theta, &mut self.trig)
+    /// The stored gimbal angles φ, θ, for a caller that has moved the geometry with
+    /// [`Self::gimbal_trig_mut`] and [`Self::update_gimbal_geometry_from_trig`] and now writes
+    /// the angles of those sines and cosines (the allocation, when a solve ends).
+    pub(crate) fn gimbal_angles_mut(&mut self) -> (&mut [f64; N], &mut [f64; N]) {
+        (&mut self.phi, &mut self.theta)
     }
 
-    /// [`Self::update_gimbal_geometry`] for the angles stored through
-    /// [`Self::gimbal_angles_mut`] (no copy of the angle arrays).
-    pub(crate) fn update_gimbal_geometry_stored(
+    /// The sines and cosines of the gimbal angles that the geometry uses, for a caller that
+    /// writes new ones in place and then calls [`Self::update_gimbal_geometry_from_trig`]: the
+    /// allocation iterations, which have them from the vectored forces (eq. 51–53) without
+    /// any trigonometric call. Until that caller writes the matching angles
+    /// ([`Self::gimbal_angles_mut`]), `phi` and `theta` are those of an earlier pose.
+    pub(crate) fn gimbal_trig_mut(&mut self) -> &mut [GimbalTrig; N] {
+        &mut self.trig
+    }
+
+    /// [`Self::update_gimbal_geometry`] from the stored sines and cosines
+    /// ([`Self::gimbal_trig_mut`]); `phi` and `theta` are not read. Non-finite sines or
+    /// cosines end in the geometry's own check (an error, nothing half-valid returned).
+    pub(crate) fn update_gimbal_geometry_from_trig(
         &mut self,
         params: &RobotParams<N>,
     ) -> Result<(), Error> {
-        crate::error::check_finite("gimbal roll angles phi", &self.phi)?;
-        crate::error::check_finite("gimbal pitch angles theta", &self.theta)?;
         self.update(params, false)
     }
 

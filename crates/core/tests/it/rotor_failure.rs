@@ -478,5 +478,14 @@ fn a_clamped_command_holds_the_pose_integrators_when_asked() {
         c.step(&estimate, &at, &[Vector3::zeros(); 4], dt).unwrap();
         let z4 = c.pose().position_integral().z;
         assert!((z4 - (z3 + 0.01 * dt)).abs() < 1e-12, "{z3} {z4}");
+        // `reset` forgets the clamped command: the next step integrates from zero.
+        let clamped = c
+            .step(&estimate, &below, &[Vector3::zeros(); 4], dt)
+            .unwrap();
+        assert!(clamped.report.thrust_clamped);
+        c.reset();
+        c.step(&estimate, &at, &[Vector3::zeros(); 4], dt).unwrap();
+        let z5 = c.pose().position_integral().z;
+        assert!((z5 - 0.01 * dt).abs() < 1e-12, "{z5}");
     }
 }

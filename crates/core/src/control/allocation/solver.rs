@@ -244,7 +244,7 @@ impl<const N: usize> Pending<N> {
     /// Evaluates the angles and writes them into `kin` (what every apply wrote before the
     /// `atan2` was deferred: the same numbers).
     fn write_into(&self, kin: &mut Kinematics<N>) {
-        let (phi, theta, _) = kin.gimbal_angles_mut();
+        let (phi, theta) = kin.gimbal_angles_mut();
         for ((pending, p), t) in self.0.iter().zip(phi.iter_mut()).zip(theta.iter_mut()) {
             if let Some((pa, ta)) = pending {
                 *p = pa.value();
@@ -300,7 +300,7 @@ fn apply_from<const N: usize>(
         lambda: [0.0; N],
         rho: [0.0; N],
     };
-    let (_, _, trig) = kin.gimbal_angles_mut();
+    let trig = kin.gimbal_trig_mut();
     for i in 0..N {
         let (Some(f), Some(fr)) = (forces.get(i), freedom.get(i)) else {
             continue;
@@ -326,7 +326,7 @@ fn apply_from<const N: usize>(
             }
         }
     }
-    kin.update_gimbal_geometry_stored(params)?;
+    kin.update_gimbal_geometry_from_trig(params)?;
     Ok(out)
 }
 

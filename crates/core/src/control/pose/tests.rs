@@ -288,6 +288,36 @@ fn held_integrators_shrink_but_do_not_grow() {
     }
     assert!((c.position_integral().z - (built - 10.0 * 0.1 * dt)).abs() < 1e-12);
     assert!(c.attitude_integral().x.abs() < attitude_built.abs());
+    // Held, it does not pass zero: 0.075 m s are left, and a 1 m error the other way takes off
+    // 0.025 m s a step (0.05, 0.025, then about zero or past it): it stops at zero and stays.
+    let far_down = PoseSetpoint {
+        position: Vector3::new(0.0, 0.0, -1.0),
+        attitude: crate::math::rot_x(-1.0),
+        ..PoseSetpoint::default()
+    };
+    let (mut z, mut x) = (c.position_integral().z, c.attitude_integral().x);
+    for k in 0..6 {
+        let w = c.update(M, &i, G, &state, &far_down, dt).unwrap();
+        let (z_now, x_now) = (c.position_integral().z, c.attitude_integral().x);
+        assert!((0.0..=z).contains(&z_now), "step {k}: {z} → {z_now}");
+        assert!(
+            x_now * attitude_built >= 0.0 && x_now.abs() <= x.abs(),
+            "{x} → {x_now}"
+        );
+        if k < 2 {
+            assert!((z_now - (z - dt)).abs() < 1e-12, "step {k}: {z_now}");
+        }
+        (z, x) = (z_now, x_now);
+        // The hold itself clips nothing: z is within all its limits here.
+        assert!(!w.saturated_axes[2]);
+    }
+    assert_eq!(z, 0.0);
+    assert_eq!(x, 0.0);
+    // At the setpoint, held: nothing moves and nothing is reported saturated.
+    let w = c
+        .update(M, &i, G, &state, &PoseSetpoint::default(), dt)
+        .unwrap();
+    assert!(!w.saturated, "{:?}", w.saturated_axes);
 }
 
 /// Rigid body: m r̈ = R f − m g e_z, I ω̇ = τ − ω × Iω, q̇ = ½ q ⊗ (0, ω).

@@ -26,14 +26,14 @@ fn gram_into<const N: usize>(blocks: &[Matrix6x3<f64>; N], gram: &mut Matrix6<f6
         gram_column::<4>(columns, g4);
         gram_column::<5>(columns, g5);
     }
-    // Entry (r, c) below the diagonal is entry (c, r): g[c][r] = g[r][c].
-    let upper = *g;
-    for (c, column) in g.iter_mut().enumerate() {
-        for (r, slot) in column.iter_mut().enumerate() {
-            if r > c {
-                if let Some(&v) = upper.get(r).and_then(|col| col.get(c)) {
-                    *slot = v;
-                }
+    // Entry (r, c) below the diagonal is entry (c, r): g[c][r] = g[r][c], in place.
+    for c in 0..6 {
+        for r in c + 1..6 {
+            let upper = g.get(r).and_then(|column| column.get(c)).copied();
+            if let (Some(v), Some(slot)) =
+                (upper, g.get_mut(c).and_then(|column| column.get_mut(r)))
+            {
+                *slot = v;
             }
         }
     }
