@@ -104,3 +104,28 @@ fn the_roll_inertia_option_is_the_one_the_summary_reports() {
         }
     }
 }
+
+/// `--integrator-hold on|off` reaches the controller, and the summary says which: on by default
+/// in the rotor-failure scenarios, off elsewhere, and the option overrides both.
+#[test]
+fn the_integrator_hold_option_is_the_one_the_summary_reports() {
+    for (scenario, value, expected) in [
+        ("rotor-failure", None, true),
+        ("rotor-failure", Some("off"), false),
+        ("hover", None, false),
+        ("hover", Some("on"), true),
+    ] {
+        let mut args = vec!["sim", scenario, "--json", "--duration", "0.3"];
+        if let Some(v) = value {
+            args.extend(["--integrator-hold", v]);
+        }
+        let out = aerolink(&args);
+        assert!(
+            out.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: Value = serde_json::from_slice(&out.stdout).expect("JSON summary");
+        assert_eq!(v["integrator_hold"], expected, "{args:?}");
+    }
+}

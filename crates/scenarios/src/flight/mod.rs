@@ -633,11 +633,10 @@ pub fn run_scenario_with_source(
         controller
             .enable_rotor_monitor(options.rotor_monitor_config, options.reconfigure_on_failure)?;
     }
-    controller.set_integrator_hold_on_saturation(
-        options
-            .integrator_hold
-            .unwrap_or(scenario.expects_rotor_failure()),
-    );
+    let integrator_hold = options
+        .integrator_hold
+        .unwrap_or(scenario.expects_rotor_failure());
+    controller.set_integrator_hold_on_saturation(integrator_hold);
     let mut metrics = FlightMetrics::new(options.settle_time, cog, attitude);
     let mut failure = RotorFailureMetrics::new(cog);
     let duration = options.duration.unwrap_or(scenario.default_duration());
@@ -691,6 +690,7 @@ pub fn run_scenario_with_source(
     summary.rotor_failure =
         failure.summary(failed.and_then(|r| out_at.get(r).copied().flatten()), form);
     summary.roll_inertia = aerolink_sim::world::roll_inertias(model.params()).to_vec();
+    summary.integrator_hold = integrator_hold;
     Ok(summary)
 }
 
@@ -732,5 +732,6 @@ pub fn scenario_summary<const N: usize>(
         rotors_out: Vec::new(),
         rotor_failure: None,
         roll_inertia: Vec::new(),
+        integrator_hold: false,
     }
 }

@@ -58,6 +58,9 @@ pub struct ScenarioSummary {
     /// (DRAGON (13), (15); `aerolink_sim::world::roll_inertias`): the robot's own or
     /// `ScenarioOptions::roll_inertia`. Empty when the engine did not report it.
     pub roll_inertia: Vec<f64>,
+    /// Whether the controller held its integrators after clamped commands
+    /// (`ScenarioOptions::integrator_hold`, anti-windup at the rotors' limits).
+    pub integrator_hold: bool,
 }
 
 impl ScenarioSummary {
@@ -103,6 +106,7 @@ struct ScenarioSummaryJson<'a> {
     rotors_out: &'a [usize],
     rotor_failure: Option<&'a RotorFailureSummary>,
     roll_inertia: &'a [f64],
+    integrator_hold: bool,
 }
 
 impl Serialize for ScenarioSummary {
@@ -140,6 +144,7 @@ impl Serialize for ScenarioSummary {
             rotors_out: &self.rotors_out,
             rotor_failure: self.rotor_failure.as_ref(),
             roll_inertia: &self.roll_inertia,
+            integrator_hold: self.integrator_hold,
         }
         .serialize(serializer)
     }
