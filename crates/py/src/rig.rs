@@ -491,6 +491,7 @@ impl ScenarioRig {
             phi_rate: &phi_rate,
             thrust: self.actuators.thrust(),
             thrust_limits: &limits,
+            thrust_cap: self.actuators.thrust_cap(),
         });
         Ok(())
     }

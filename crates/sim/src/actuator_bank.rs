@@ -111,6 +111,12 @@ impl<const N: usize> ActuatorBank<N> {
         &self.thrust
     }
 
+    /// The faults' cap on each rotor's thrust now \[N\] (∞ when healthy, 0 for a rotor that is
+    /// out; [`Self::set_faults`]).
+    pub fn thrust_cap(&self) -> &[f64; N] {
+        &self.thrust_cap
+    }
+
     /// The joint servo references now, `[pitch_i, yaw_i]`.
     pub fn joint_reference(&self) -> &[[JointReference; 2]; N] {
         &self.joint_reference

@@ -318,6 +318,12 @@ impl<const N: usize> Simulation<N> {
         self.actuators.thrust()
     }
 
+    /// The faults' cap on each rotor's thrust now \[N\]: ∞ when healthy, 0 for a rotor that
+    /// is out (`rotor-out`, `rotor-weak` with k = 0), k λ_max for a weak one.
+    pub fn thrust_cap(&self) -> &[f64; N] {
+        self.actuators.thrust_cap()
+    }
+
     /// The last controller output (for loggers), if any.
     pub fn last_output(&self) -> Option<&ControllerOutput<N>> {
         self.last_output.as_ref()

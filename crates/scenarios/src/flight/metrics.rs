@@ -29,9 +29,8 @@ pub struct FlightMetrics {
     gyro_dt: f64,
     /// Largest thrust \[N\].
     pub max_thrust: f64,
-    /// Time spent with a thrust at a limit \[s\]: at its maximum, or at its minimum λ_min. A
-    /// rotor below its minimum is not driven (it is out, e.g. a `rotor-out` fault) and does not
-    /// count.
+    /// Time spent with a rotor's thrust at a limit \[s\]: at its minimum λ_min or at its maximum
+    /// (a weak rotor's: its fault cap). A rotor that is out (cap 0) does not count.
     pub saturation_time: f64,
     /// Largest ‖e_r‖ after the settle time \[m\].
     pub max_position_error: f64,
@@ -60,6 +59,8 @@ pub struct MetricsSample<'a, const N: usize> {
     pub thrust: &'a [f64; N],
     /// Thrust limits `[λ_min, λ_max]` per rotor \[N\].
     pub thrust_limits: &'a [[f64; 2]; N],
+    /// The faults' cap on each rotor's thrust \[N\] (∞ when healthy, 0 when out).
+    pub thrust_cap: &'a [f64; N],
 }
 
 impl FlightMetrics {
@@ -164,9 +165,17 @@ impl FlightMetrics {
             self.phi_samples += 1;
         }
         let mut saturated = false;
-        for (l, lim) in m.thrust.iter().zip(m.thrust_limits.iter()) {
+        for ((l, lim), cap) in m
+            .thrust
+            .iter()
+            .zip(m.thrust_limits.iter())
+            .zip(m.thrust_cap.iter())
+        {
             self.max_thrust = self.max_thrust.max(*l);
-            saturated |= *l >= lim[1] - 1e-9 || (*l - lim[0]).abs() <= 1e-9;
+            // A rotor that is out gives nothing: not a saturation.
+            if *cap > 0.0 {
+                saturated |= *l >= lim[1].min(*cap) - 1e-9 || *l <= lim[0] + 1e-9;
+            }
         }
         if saturated {
             self.saturation_time += self.gyro_dt;
@@ -190,6 +199,7 @@ impl<const N: usize> SimObserver<N> for FlightMetrics {
             phi_rate: &js.phi_rate,
             thrust: sim.thrust(),
             thrust_limits: &limits,
+            thrust_cap: sim.thrust_cap(),
         });
         Ok(())
     }

@@ -131,9 +131,9 @@ fn a_push_is_not_a_rotor_failure() {
     assert!(s.rotors_out.is_empty(), "{:?}", s.rotors_out);
 }
 
-/// The flight metrics' saturation time counts a rotor at its maximum or at its minimum λ_min,
-/// not a rotor below its minimum (out: a `rotor-out` fault gives 0 N). Samples every 5 ms
-/// (1 ms physics steps, every fifth), each worth 5 ms.
+/// The flight metrics' saturation time counts a rotor at its maximum, at its minimum λ_min or
+/// at its fault cap (weak), not a rotor that is out (cap 0, e.g. a `rotor-out` fault). Samples
+/// every 5 ms (1 ms physics steps, every fifth), each worth 5 ms.
 #[test]
 fn a_rotor_that_is_out_is_not_counted_as_saturated() {
     use aerolink_scenarios::flight::{FlightMetrics, MetricsSample};
@@ -141,14 +141,18 @@ fn a_rotor_that_is_out_is_not_counted_as_saturated() {
     let limits = [[2.0, 36.0]; 4];
     let phi_rate = [0.0; 4];
     let mut metrics = FlightMetrics::new(0.0, Vector3::zeros(), Matrix3::identity());
+    let out = [f64::INFINITY, 0.0, f64::INFINITY, f64::INFINITY];
+    let healthy = [f64::INFINITY; 4];
+    let weak = [f64::INFINITY, f64::INFINITY, f64::INFINITY, 12.0];
     let thrusts = [
-        [20.0, 0.0, 20.0, 20.0],  // rotor 2 out: not saturated
-        [20.0, 0.0, 36.0, 20.0],  // a rotor at its maximum
-        [2.0, 0.0, 20.0, 20.0],   // a rotor at its minimum
-        [20.0, 1.5, 20.0, 20.0],  // below the minimum: not driven
-        [20.0, 20.0, 20.0, 20.0], // all within
+        ([20.0, 0.0, 20.0, 20.0], out),      // rotor 2 out: not saturated
+        ([20.0, 0.0, 36.0, 20.0], out),      // a rotor at its maximum
+        ([2.0, 0.0, 20.0, 20.0], out),       // a rotor at its minimum
+        ([20.0, 20.0, 20.0, 12.0], weak),    // a weak rotor at its cap
+        ([20.0, 20.0, 20.0, 11.0], weak),    // below its cap
+        ([20.0, 20.0, 20.0, 20.0], healthy), // all within
     ];
-    for (k, thrust) in thrusts.iter().enumerate() {
+    for (k, (thrust, cap)) in thrusts.iter().enumerate() {
         metrics.sample(&MetricsSample {
             time: 0.005 * (k + 1) as f64,
             steps: 5 * (k as u64 + 1),
@@ -159,11 +163,12 @@ fn a_rotor_that_is_out_is_not_counted_as_saturated() {
             phi_rate: &phi_rate,
             thrust,
             thrust_limits: &limits,
+            thrust_cap: cap,
         });
     }
-    assert_eq!(metrics.samples(), 5);
+    assert_eq!(metrics.samples(), 6);
     assert!(
-        (metrics.saturation_time - 0.010).abs() < 1e-12,
+        (metrics.saturation_time - 0.015).abs() < 1e-12,
         "{}",
         metrics.saturation_time
     );
