@@ -152,3 +152,38 @@ fn jacobians_match_central_differences_for_four_links() {
 fn jacobians_match_central_differences_for_six_links() {
     check_many::<6>(3);
 }
+
+/// The gradients of (λ, φ, θ) with respect to the vectored force (the inverse of eq. 51–53,
+/// `wrench::thrust_gradients`, which the allocation's blocks use through the chain rule) match
+/// central differences of `vectored_force_to_thrust` over 500 random forces away from the
+/// singular roll axis; forces on it are refused.
+#[test]
+fn thrust_gradients_match_central_differences() {
+    use aerolink_core::multilink::wrench::{thrust_gradients, vectored_force_to_thrust};
+    let mut rng = Rng(17);
+    let mut worst: f64 = 0.0;
+    for _ in 0..500 {
+        let f = Vector3::new(
+            rng.uniform(-20.0, 20.0),
+            rng.uniform(-20.0, 20.0),
+            rng.uniform(1.0, 30.0),
+        );
+        let (gl, gp, gt) = thrust_gradients(&f).expect("regular force");
+        for k in 0..3 {
+            let mut e = Vector3::zeros();
+            e[k] = STEP;
+            let (l1, p1, t1) = vectored_force_to_thrust(&(f + e));
+            let (l0, p0, t0) = vectored_force_to_thrust(&(f - e));
+            for (analytic, numeric) in [
+                (gl[k], (l1 - l0) / (2.0 * STEP)),
+                (gp[k], (p1 - p0) / (2.0 * STEP)),
+                (gt[k], (t1 - t0) / (2.0 * STEP)),
+            ] {
+                worst = worst.max((analytic - numeric).abs());
+            }
+        }
+    }
+    assert!(worst < 1e-7, "{worst}");
+    assert!(thrust_gradients(&Vector3::new(5.0, 0.0, 0.0)).is_none());
+    assert!(thrust_gradients(&Vector3::zeros()).is_none());
+}
