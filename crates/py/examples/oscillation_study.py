@@ -14,14 +14,17 @@ continuous and at 40 Hz + one period (the conventional attitude loop with the se
 I_phi is the inertia distal to each gimbal roll joint about its axis at theta = 0, set by
 moving the rotors along their arm (``sim.run(roll_inertia=...)``; world and controller alike);
 "own" is the quad's, 5.68e-3 kg m^2 (``sim.roll_inertia_range()``), and the analysis uses the
-same value. Physics step 0.5 ms (the default 1 ms is not converged for fast servos on heavy
-gimbals: docs/src/sweep.md). Small grid (the test command): I_phi own and 10 x own x omega_n
-25, 94 rad/s x zeta 0.02, 0.7 x both controllers, 3 s runs (16 runs). ``--full``: I_phi 1, 3,
-10, 30 x own (the scales of ``dragon oscillation --map``; 30 x own, 0.17 kg m^2, is past eq. 38's
-critical I_phi of every cell with omega_n >= 60 rad/s) x omega_n 10, 15, 25, 40, 60, 94, 150, 250
-x zeta 0.02, 0.05, 0.1, 0.2, 0.4, 0.7 x both, 6 s runs (384 runs). sim.run's divergence bound is
-the simulator's default (100 rad/s on |omega_root| + sum |q_dot|), not the 1000 of
-fidelity.md's simulated table. Writes DIR/oscillation_study.parquet and DIR/oscillation_study.png.
+same value. Small grid (the test command): I_phi own and 3 x own x omega_n 25, 94 rad/s x zeta
+0.02, 0.7 x both controllers, 3 s runs (16 runs), the simulator's 1 ms physics step.
+``--full``: I_phi 1, 3, 10, 30 x own (the scales of ``dragon oscillation --map``; 30 x own,
+0.17 kg m^2, is past eq. 38's critical I_phi of every cell with omega_n >= 60 rad/s) x omega_n
+10, 15, 25, 40, 60, 94, 150, 250 x zeta 0.02, 0.05, 0.1, 0.2, 0.4, 0.7 x both, 6 s runs (384
+runs), physics step 0.1 ms. The 1 ms (and 0.5 ms) step is not converged for fast, well-damped servos on heavy gimbals: the
+servo's explicit torque on a light link diverges numerically (docs/src/sweep.md, where the
+steps are compared cell by cell); the small grid's 16 verdicts are the same at 1, 0.5 and
+0.1 ms. sim.run's divergence bound is the simulator's default (100 rad/s on |omega_root| +
+sum |q_dot|), not the 1000 of fidelity.md's simulated table. Writes
+DIR/oscillation_study.parquet and DIR/oscillation_study.png.
 """
 
 import argparse
@@ -37,8 +40,8 @@ FULL_OMEGA = [10.0, 15.0, 25.0, 40.0, 60.0, 94.0, 150.0, 250.0]
 FULL_ZETA = [0.02, 0.05, 0.1, 0.2, 0.4, 0.7]
 #: Multiples of the quad's own I_phi (--full): the scales of `dragon oscillation --map`.
 FULL_SCALES = [1, 3, 10, 30]
-#: Physics step of every run [s] (converged to the 0.1 ms results on the cells of sweep.md).
-PHYSICS_DT = 5e-4
+#: Physics step of the runs [s]: full grid, small grid (docs/src/sweep.md: step convergence).
+PHYSICS_DT = {"full": 1e-4, "small": 1e-3}
 #: The analysis lines per controller: (key of Robot.servo_region, label, line style).
 ANALYSIS = {
     "conventional": [
@@ -70,13 +73,14 @@ def main():
     if args.full:
         omegas, zetas, scales, duration = FULL_OMEGA, FULL_ZETA, FULL_SCALES, 6.0
     else:
-        omegas, zetas, scales, duration = [25.0, 94.0], [0.02, 0.7], [1, 10], 3.0
+        omegas, zetas, scales, duration = [25.0, 94.0], [0.02, 0.7], [1, 3], 3.0
+    grid = "full" if args.full else "small"
     inertias = [own * k for k in scales]
     # roll_inertia first: the own-I_phi points keep the indices (and seeds) of the study without it.
     study = sweep.Study(
         "oscillation",
         grid={"roll_inertia": inertias, "controller": ["conventional", "proposed"], "omega_n": omegas, "zeta": zetas},
-        fixed={"duration": duration, "physics_dt": PHYSICS_DT},
+        fixed={"duration": duration, "physics_dt": PHYSICS_DT[grid]},
         seed=6,
     )
     started = time.perf_counter()
@@ -119,16 +123,23 @@ def main():
                 ax.step(omegas, z, where="mid", color="k", ls=ls, lw=1.0, label=f"analysis: {label}")
             ax.set_xscale("log")
             ax.set_yscale("log")
-            ax.set_ylim(0.01, 6.0)
+            ax.set_ylim(0.01, 2.0)
             ax.set_title(f"{controller}, $I_\\varphi$ = {i_phi:.3g} kg m$^2$ ({k}x own)", fontsize=9)
             ax.grid(alpha=0.3, which="both")
-            ax.legend(fontsize=6, loc="upper right")
         row_axes[0].set_ylabel(r"damping ratio $\zeta$ (unstable below the lines)")
     for ax in axes[-1]:
         ax.set_xlabel(r"gimbal roll servo $\omega_n$ [rad/s]")
-    grid = "full" if args.full else "small"
+    for column in range(2):
+        # One legend per column, below it (the markers of every panel: the union of the rows').
+        handles = {}
+        for ax in axes[:, column]:
+            for h, label in zip(*ax.get_legend_handles_labels()):
+                handles.setdefault(label, h)
+        axes[-1, column].legend(
+            handles.values(), handles.keys(), fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=2
+        )
     fig.suptitle(
-        f"Fig. 6(c) pose, {grid} grid: {len(results)} runs of {duration:.0f} s (physics step {PHYSICS_DT * 1e3:g} ms), "
+        f"Fig. 6(c) pose, {grid} grid: {len(results)} runs of {duration:.0f} s (physics step {PHYSICS_DT[grid] * 1e3:g} ms), "
         f"{wall:.0f} s on {results.workers} {results.backend} workers"
     )
     path = args.out / "oscillation_study.png"
