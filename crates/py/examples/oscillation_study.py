@@ -126,7 +126,7 @@ def main():
             ax.set_ylim(0.01, 2.0)
             ax.set_title(f"{controller}, $I_\\varphi$ = {i_phi:.3g} kg m$^2$ ({k}x own)", fontsize=9)
             ax.grid(alpha=0.3, which="both")
-        row_axes[0].set_ylabel(r"damping ratio $\zeta$ (unstable below the lines)")
+        row_axes[0].set_ylabel(r"damping ratio $\zeta$")
     for ax in axes[-1]:
         ax.set_xlabel(r"gimbal roll servo $\omega_n$ [rad/s]")
     for column in range(2):
@@ -140,7 +140,7 @@ def main():
         )
     fig.suptitle(
         f"Fig. 6(c) pose, {grid} grid: {len(results)} runs of {duration:.0f} s (physics step {PHYSICS_DT[grid] * 1e3:g} ms), "
-        f"{wall:.0f} s on {results.workers} {results.backend} workers"
+        f"{wall:.0f} s on {results.workers} {results.backend} workers\n(the analysis: unstable below its lines)"
     )
     path = args.out / "oscillation_study.png"
     fig.savefig(path, dpi=100)
