@@ -1,7 +1,9 @@
 //! Criterion benches of the hot path (DESIGN.md): one full control step (kinematics + splitted
 //! control + two-stage allocation), the allocation alone, conventional vs two-stage, and the
 //! growth with the number of links N = 2, 4, 6, 8. Inputs are fixed poses with a slowly varying
-//! error, so every iteration does the same kind of work as in flight. The unit of cost is
+//! error, so every iteration does the same kind of work as in flight; the controller is reset
+//! every 120 steps (the firmware's 20 warm-up and 100 timed steps), so that its integrators
+//! do not wind up over criterion's iterations. The unit of cost is
 //! `min_norm_cholesky_6x12`: one minimum-norm solve `x = Aᵀ (A Aᵀ)⁻¹ b` of the quad's 6×12
 //! vectored-force map A = Q̃ (DRAGON (49)–(50)) by a Cholesky factorisation of the 6×6 normal
 //! matrix; docs/src/firmware.md reports every step as a multiple of it.
@@ -59,6 +61,13 @@ fn step_bench<const N: usize>(
     c.bench_function(id, |b| {
         b.iter(|| {
             k += 1;
+            // A cycle of 120 steps from a reset, as the firmware runs (20 warm-up + 100 timed):
+            // without it the integrators of the constant position error wind up over the
+            // millions of iterations criterion runs, and the bench measures the saturated
+            // wrench of a wound-up controller (N = 8: 97 µs instead of 14 µs, 2026-12-18).
+            if k % 120 == 0 {
+                controller.reset();
+            }
             est.root_position.x = 0.01 * ((k % 100) as f64 / 100.0);
             let out = controller
                 .step(black_box(&est), &setpoint, &[Vector3::zeros(); N], 0.025)
