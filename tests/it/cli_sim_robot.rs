@@ -8,18 +8,23 @@ use crate::common::aerolink;
 
 const URDF: &str = "../shared/data/dragon_quad_2021.urdf";
 
-fn hover(robot: Option<&str>) -> Value {
-    let mut args = vec!["sim", "hover", "--json", "--duration", "6", "--seed", "3"];
-    if let Some(r) = robot {
-        args.extend(["--robot", r]);
-    }
-    let out = aerolink(&args);
+/// The JSON summary of a `sim … --json` run that must succeed.
+fn summary(args: &[&str]) -> Value {
+    let out = aerolink(args);
     assert!(
         out.status.success(),
         "{args:?}: {}",
         String::from_utf8_lossy(&out.stderr)
     );
     serde_json::from_slice(&out.stdout).expect("JSON summary")
+}
+
+fn hover(robot: Option<&str>) -> Value {
+    let mut args = vec!["sim", "hover", "--json", "--duration", "6", "--seed", "3"];
+    if let Some(r) = robot {
+        args.extend(["--robot", r]);
+    }
+    summary(&args)
 }
 
 fn triple(v: &Value, key: &str) -> Vec<f64> {
@@ -87,13 +92,7 @@ fn the_roll_inertia_option_is_the_one_the_summary_reports() {
         if let Some(v) = value {
             args.extend(["--roll-inertia", v]);
         }
-        let out = aerolink(&args);
-        assert!(
-            out.status.success(),
-            "{args:?}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let v: Value = serde_json::from_slice(&out.stdout).expect("JSON summary");
+        let v = summary(&args);
         let got = triple(&v, "roll_inertia");
         assert_eq!(got.len(), 4, "{args:?}");
         for g in got {
@@ -119,13 +118,7 @@ fn the_integrator_hold_option_is_the_one_the_summary_reports() {
         if let Some(v) = value {
             args.extend(["--integrator-hold", v]);
         }
-        let out = aerolink(&args);
-        assert!(
-            out.status.success(),
-            "{args:?}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let v: Value = serde_json::from_slice(&out.stdout).expect("JSON summary");
+        let v = summary(&args);
         assert_eq!(v["integrator_hold"], expected, "{args:?}");
     }
 }
