@@ -258,6 +258,13 @@ def test_a_hanging_ray_task_is_cancelled_at_the_timeout_and_retried(ray_instance
         ({"function": "oscillation", "fixed": {"omega_n": 0.0, "zeta": 0.7}}, "omega_n"),
         ({"function": "oscillation", "fixed": {"omega_n": 25.0, "zeta": -0.1}}, "zeta"),
         ({"function": "oscillation", "fixed": {"omega_n": 25.0, "zeta": 0.7, "physics_dt": 0.1}}, "physics_dt"),
+        # The other simulation built-ins' values, also before anything runs.
+        ({"function": "grasp", "grid": {"object_mass": [0.5, 7.0]}}, "object_mass"),
+        ({"function": "grasp", "sample": {"object_mass": sweep.Uniform(-0.5, 0.5)}}, "object_mass"),
+        ({"function": "grasp", "fixed": {"duration": 0.0}}, "duration"),
+        ({"function": "manipulation", "fixed": {"duration": -1.0}}, "duration"),
+        ({"function": "flight", "fixed": {"servo_kp": 0.0}}, "servo_kp"),
+        ({"function": "flight", "grid": {"duration": [1.0, math.inf]}}, "duration"),
     ],
 )
 def test_bad_studies_raise_naming_the_key_and_write_nothing(kwargs, key, tmp_path):

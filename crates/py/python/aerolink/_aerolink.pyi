@@ -426,6 +426,9 @@ def run(
 ) -> SimResult: ...
 def scenarios() -> List[Tuple[str, str]]: ...
 def roll_inertia_range() -> Tuple[float, float, float]: ...
+
+#: The largest ``object_mass`` [kg] of the grasp scenarios (:func:`run_manipulation`).
+MAX_OBJECT_MASS: float
 def run_manipulation(
     scenario: str,
     duration: Optional[float] = None,

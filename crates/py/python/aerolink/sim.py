@@ -29,6 +29,7 @@ RVM bar (``aerolink serve rvm-…``, service ``aerolink/<robot>/rvm-setpoint``):
 import time as _time
 
 from ._aerolink import (
+    MAX_OBJECT_MASS,
     RvmSetpointReceiver,
     RvmSetpointSender,
     SetpointReceiver,
@@ -67,6 +68,7 @@ def publish_setpoint(position, attitude=None, *, robot="quad", velocity=None, an
 
 
 __all__ = [
+    "MAX_OBJECT_MASS",
     "RvmSetpointReceiver",
     "RvmSetpointSender",
     "SetpointReceiver",

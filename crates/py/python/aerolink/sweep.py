@@ -44,8 +44,10 @@ A study file (TOML, read by :func:`load_study`; ``python -m aerolink.sweep STUDY
 
 Invalid studies (unknown function or key, a parameter the function does not take, a missing one,
 an empty range, NaN, a value a built-in refuses: ``oscillation``'s ``omega_n`` <= 0, ``zeta`` < 0,
-``roll_inertia`` outside :func:`aerolink.sim.roll_inertia_range`) raise :class:`StudyError` (a
-``ValueError``) naming the key, before anything is written; the entry point exits with status 2.
+``roll_inertia`` outside :func:`aerolink.sim.roll_inertia_range`; ``grasp``'s ``object_mass``
+outside (0, :data:`aerolink.sim.MAX_OBJECT_MASS`]; a ``duration`` or servo gain <= 0) raise
+:class:`StudyError` (a ``ValueError``) naming the key, before anything is written; the entry point
+exits with status 2.
 """
 
 from __future__ import annotations
@@ -1278,9 +1280,37 @@ def _builtin_choices(f: Callable[..., Any]) -> Dict[str, List[str]]:
     return {}
 
 
+def _optional(check: Callable[[Any], Optional[str]]) -> Callable[[Any], Optional[str]]:
+    """``check`` for a parameter whose None means the default."""
+    return lambda value: None if value is None else check(value)
+
+
+def _object_mass_message(value: Any) -> Optional[str]:
+    """Why ``value`` is no object mass of the grasp scenarios (None: it is one), the range of
+    :data:`aerolink.sim.MAX_OBJECT_MASS`."""
+    if value is None:
+        return None
+    from . import sim
+
+    ok = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
+    if ok and math.isfinite(value) and 0.0 < float(value) <= sim.MAX_OBJECT_MASS:
+        return None
+    return f"must be an object mass in (0, {sim.MAX_OBJECT_MASS:g}] kg, got {value!r}"
+
+
 def _builtin_ranges(f: Callable[..., Any]) -> Dict[str, Callable[[Any], Optional[str]]]:
     """The value checks of the built-ins' numeric parameters (checked before anything runs): a
     function of the value returning why it is refused, or None."""
+    if f is grasp:
+        return {"duration": _optional(_number_message("> 0")), "object_mass": _object_mass_message}
+    if f is manipulation:
+        return {"duration": _optional(_number_message("> 0"))}
+    if f is flight:
+        return {
+            "duration": _optional(_number_message("> 0")),
+            "servo_kp": _optional(_number_message("> 0")),
+            "servo_kd": _optional(_number_message("> 0")),
+        }
     if f is oscillation:
         return {
             "omega_n": _number_message("> 0"),
