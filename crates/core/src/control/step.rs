@@ -247,7 +247,8 @@ impl<const N: usize> FlightController<N> {
         &mut self.allocator
     }
 
-    /// Resets integrators, warm start and hysteresis.
+    /// Resets integrators, warm start and hysteresis, and forgets whether the last command was
+    /// clamped ([`Self::set_integrator_hold_on_saturation`]).
     pub fn reset(&mut self) {
         self.pose.reset();
         self.pose.hold_integral_growth(false);
@@ -339,10 +340,10 @@ impl<const N: usize> FlightController<N> {
             internal_forces: *internal_forces,
         };
         let mut command = Command::default();
-        // The kinematics are not needed after the allocation: it works on them in place (only
-        // their gimbal part, which the next step recomputes).
         // A step that fails commands nothing: the next one is not held for it.
         self.last_clamped = false;
+        // The kinematics are not needed after the allocation: it works on them in place (only
+        // their gimbal part, which the next step recomputes).
         let report =
             self.allocator
                 .allocate_in_place(&self.model, kin, &request, &mut command, probe)?;
