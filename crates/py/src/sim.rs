@@ -441,6 +441,9 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run_manipulation, m)?)?;
     m.add_function(wrap_pyfunction!(manipulation_scenarios, m)?)?;
     // The largest `object_mass` [kg] of the grasp scenarios (`run_manipulation`).
-    m.add("MAX_OBJECT_MASS", aerolink_scenarios::grasp::MAX_OBJECT_MASS)?;
+    m.add(
+        "MAX_OBJECT_MASS",
+        aerolink_scenarios::grasp::MAX_OBJECT_MASS,
+    )?;
     Ok(())
 }
