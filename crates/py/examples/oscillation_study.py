@@ -17,7 +17,8 @@ moving the rotors along their arm (``sim.run(roll_inertia=...)``; world and cont
 same value. Small grid (the test command): I_phi own and 3 x own x omega_n 25, 94 rad/s x zeta
 0.02, 0.7 x both controllers, 3 s runs (16 runs), the simulator's 1 ms physics step.
 ``--full``: I_phi 1, 3, 10, 30 x own (the scales of ``dragon oscillation --map``; 30 x own,
-0.17 kg m^2, is past eq. 38's critical I_phi of every cell with omega_n >= 60 rad/s) x omega_n
+0.17 kg m^2, is past eq. 38's critical I_phi of every cell with omega_n >= 94 rad/s, and at
+60 rad/s of those with zeta <= 0.6) x omega_n
 10, 15, 25, 40, 60, 94, 150, 250 x zeta 0.02, 0.05, 0.1, 0.2, 0.4, 0.7 x both, 6 s runs (384
 runs), physics step 0.1 ms. The 1 ms (and 0.5 ms) step is not converged for fast, well-damped servos on heavy gimbals: the
 servo's explicit torque on a light link diverges numerically (docs/src/sweep.md, where the

@@ -434,10 +434,11 @@ def test_the_oscillation_builtin_reports_a_divergence_without_metrics():
 
 def test_the_oscillation_builtin_takes_the_roll_inertia_and_the_analysis_boundary_moves_with_it():
     # The same well-damped conventional servo (94 rad/s, zeta 0.7): stable at the quad's own
-    # I_phi (5.68e-3), diverged at 10 x (0.0568) within a second -- where the analysis (eq. 38
-    # alone and D_conv) has moved its boundary from below 0.06 to above 0.3.
+    # I_phi (5.68e-3), diverged at 10 x (0.0568) within a second at a converged 0.1 ms step
+    # (docs/src/sweep.md). The analysis moves its boundary with I_phi, from below 0.06 to
+    # 0.3-0.35, but still calls zeta 0.7 stable there: one of the cells it misses.
     own = sim.roll_inertia_range()[2]
-    heavy = sweep.oscillation(omega_n=94.0, zeta=0.7, controller="conventional", duration=3.0, roll_inertia=10 * own, physics_dt=5e-4)
+    heavy = sweep.oscillation(omega_n=94.0, zeta=0.7, controller="conventional", duration=3.0, roll_inertia=10 * own, physics_dt=1e-4)
     assert heavy["simulated_roll_inertia"] == pytest.approx(10 * own, rel=1e-12)
     assert heavy["verdict"] == "D" and heavy["diverged_at"] < 1.0
     robot = dragon.Robot.quad()

@@ -1098,7 +1098,8 @@ def oscillation(
     k_d = 2 zeta omega_n; pitch servos at the default) and the gimbal roll inertia
     ``roll_inertia`` I_phi [kg m^2] (DRAGON (13), (15), (22), (33); None: the quad's own,
     5.68e-3; in :func:`aerolink.sim.roll_inertia_range`) and the physics step ``physics_dt``
-    [s] (None: the simulator's 1 ms; the built-in study uses 0.5 ms, see docs/src/sweep.md):
+    [s] (None: the simulator's 1 ms; ``oscillation_study.py --full`` uses 0.1 ms, its small grid
+    1 ms, see docs/src/sweep.md):
     diverged (and when), the gyro power
     above 1 Hz, RMS ||e_R||, the I_phi simulated (``simulated_roll_inertia``, gimbal 1), and the
     verdict "D" (diverged), "O" / "o" (gyro power above 1 Hz > 1e-2 / 1e-3 (rad/s)^2) or "."."""

@@ -14,8 +14,10 @@
 //! isotropic in the x–z plane of `{F_i}`, so it adds exactly Δ_i about the roll axis at every
 //! pitch angle θ, nothing about the pitch axis, and Δ_i about the thrust axis (as rotors
 //! further out do). Mass, CoG, geometry, thrust and the servo gains stay; the θ dependence of
-//! I_φ (from the pitch module's CoG offset, for the quad at most +2.1e-4 kg m² at θ = ±π/2) stays
-//! the model's own.
+//! I_φ (from the pitch module's CoG offset, for the quad +2.1e-4 kg m² at θ = ±π/2 and at most
+//! +4.6e-4 kg m² at θ = ±π, the ends of its pitch range) stays the model's own. Only the
+//! inertia tensor changes: the gimbal's `rotor_arm` (eq. 15's l, read by
+//! `RobotModel::roll_inertia`, the MCAP rotor markers and the URDF export) keeps its value.
 //!
 //! A value is refused when it is not finite, ≤ 0, above [`MAX_ROLL_INERTIA`], or so small that
 //! some pitch module would stop being a physical body (positive definite with principal moments
@@ -29,8 +31,8 @@ use crate::SimError;
 /// Largest gimbal roll inertia I_φ [`with_roll_inertia`] accepts \[kg m²\]: 1, 176 × the quad's
 /// 5.68e-3 and twice the I_φ at which the conventional actuator loop of eq. 38 loses its
 /// damping with the default servo in the Fig. 6(c) pose (≈ 0.47 kg m²), so that the analysis's
-/// critical values can be simulated. Already at 0.07 the four gimbals outweigh the quad's
-/// I_Σ,xx = 0.28 kg m² (the rotors sit 0.42 m out on their arm); the simulated quad no
+/// critical values can be simulated. Already at 0.07 the four gimbals' I_φ add up to the quad's
+/// I_Σ,xx of 0.28 kg m² (the rotors would sit 0.42 m out on their arm); the simulated quad no
 /// longer flies from about 30 × its own I_φ on (docs/src/sweep.md). Beyond 1 nothing of a
 /// DRAGON-type robot is left, and the f32 bodies of rapier get inertia ratios above 10⁴.
 pub const MAX_ROLL_INERTIA: f64 = 1.0;
