@@ -85,13 +85,9 @@ fn main() -> Res<()> {
     }
 
     // c I_φ per axis with a non-zero coupling (the axes whose torque φ carries, eq. 35).
-    let couplings: Vec<(usize, f64)> = probe
-        .axes
-        .iter()
-        .enumerate()
-        .filter(|(_, a)| a.coupling.abs() > 1e-9)
-        .map(|(i, a)| (i, a.coupling))
-        .collect();
+    let couplings =
+        aerolink_analysis::servo_region::PoseRegion::new(&model, &q, &attitude, gains, i_model)?
+            .couplings;
     let loop_of = |w: f64, z: f64, axis: usize, c: f64, i_phi: f64| AttitudeLoop {
         k_p: w * w,
         k_d: 2.0 * z * w,

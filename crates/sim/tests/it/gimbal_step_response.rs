@@ -70,16 +70,18 @@ fn pitch_step_matches_eq14_closed_form() {
     assert!(e < 0.01, "pitch step response off by {:.3} %", 100.0 * e);
 }
 
-/// gimbal 1's roll angle after a roll step of `step` \[rad\] with the link held fixed, under
+/// Gimbal 1's roll angle after a roll step of `step` \[rad\] with the link held fixed (fixed
+/// root, gravity and thrust off, ideal sensors), robot `params` in the normal form, under
 /// `servo`, physics step `dt` \[s\]: `(time, φ, φ̇)` per physics step for `duration` \[s\], and
-/// the roll inertia I_φ.
-fn roll_step(
+/// the roll inertia I_φ of gimbal 1. Also used by `roll_inertia_step`.
+pub(crate) fn roll_step(
+    params: &aerolink_core::multilink::RobotParams<4>,
     servo: aerolink_sim::config::GimbalServoModel,
     step: f64,
     duration: f64,
     dt: f64,
 ) -> (Vec<(f64, f64, f64)>, f64) {
-    let model = RobotModel::new(DRAGON_QUAD).unwrap();
+    let model = RobotModel::new(*params).unwrap();
     let q = JointAngles::from_slice(&NORMAL_FORM).unwrap();
     let config = SimConfig {
         fixed_root: true,
@@ -119,7 +121,7 @@ fn roll_step(
 fn source_pid_step_is_the_damped_oscillator_of_p_and_the_urdf_damping() {
     let servo = aerolink_sim::config::GimbalServoModel::source_pid();
     let step = 0.02;
-    let (trace, i_phi) = roll_step(servo, step, 0.4, 1e-4);
+    let (trace, i_phi) = roll_step(&DRAGON_QUAD, servo, step, 0.4, 1e-4);
     let (p, c) = (50.0, 0.1);
     let closed = ServoParams {
         kp: p / i_phi,
@@ -150,7 +152,7 @@ fn source_pid_step_is_the_damped_oscillator_of_p_and_the_urdf_damping() {
 fn position_servo_step_is_delayed_torque_and_speed_limited_and_ends_on_the_quantised_goal() {
     let servo = aerolink_sim::config::GimbalServoModel::position();
     let step = 1.0;
-    let (trace, i_phi) = roll_step(servo, step, 1.0, 1e-3);
+    let (trace, i_phi) = roll_step(&DRAGON_QUAD, servo, step, 1.0, 1e-3);
     let (tau_max, w_max, delay, pulse) = (3.0, 12.5, 0.01, 0.001534);
     let t_m = i_phi * w_max / tau_max;
     let mut worst = 0.0f64;

@@ -13,13 +13,14 @@
 //!   kg m²: the servo scales its torque by the same inertia that the world turns.
 
 use aerolink_core::control::actuators::ServoParams;
-use aerolink_core::multilink::{quad::NORMAL_FORM, JointAngles, RobotModel, DRAGON_QUAD};
-use aerolink_sim::config::{GimbalServoModel, SensorConfig};
+use aerolink_core::multilink::DRAGON_QUAD;
+use aerolink_sim::config::GimbalServoModel;
 use aerolink_sim::world::with_roll_inertia;
-use aerolink_sim::{ActuatorCommand, InitialState, SimConfig, Simulation};
+use aerolink_sim::SimConfig;
 
 /// Gimbal 1's roll angle after a roll step of `step` \[rad\], link fixed, robot with I_φ =
-/// `i_phi`: `(time, φ)` per physics step of `dt` over `duration` \[s\].
+/// `i_phi`: `(time, φ)` per physics step of `dt` over `duration` \[s\]
+/// (`gimbal_step_response::roll_step` on the changed robot).
 fn roll_step(
     i_phi: f64,
     servo: GimbalServoModel,
@@ -27,31 +28,9 @@ fn roll_step(
     duration: f64,
     dt: f64,
 ) -> Vec<(f64, f64)> {
-    let model = RobotModel::new(with_roll_inertia(&DRAGON_QUAD, i_phi).unwrap()).unwrap();
-    let q = JointAngles::from_slice(&NORMAL_FORM).unwrap();
-    let config = SimConfig {
-        fixed_root: true,
-        gravity_enabled: false,
-        thrust_enabled: false,
-        sensors: SensorConfig::ideal(),
-        gimbal_servo_model: servo,
-        physics_dt: dt,
-        ..SimConfig::default()
-    };
-    let initial = InitialState {
-        q,
-        ..InitialState::default()
-    };
-    let mut sim = Simulation::with_initial_state(model, config, &initial).unwrap();
-    let mut cmd = ActuatorCommand::at_joints(q);
-    cmd.phi[0] = step;
-    sim.set_command(cmd);
-    (0..(duration / dt).round() as usize)
-        .map(|_| {
-            sim.step().unwrap();
-            (sim.time(), sim.joint_state().phi[0])
-        })
-        .collect()
+    let params = with_roll_inertia(&DRAGON_QUAD, i_phi).unwrap();
+    let (trace, _) = crate::gimbal_step_response::roll_step(&params, servo, step, duration, dt);
+    trace.into_iter().map(|(t, phi, _)| (t, phi)).collect()
 }
 
 fn worst_error(trace: &[(f64, f64)], closed: &ServoParams, step: f64) -> f64 {
