@@ -497,6 +497,48 @@ pub fn tau_min_fixed_phi_with_normal<const N: usize>(
     })
 }
 
+/// Whether `τ'_min(φ) ≥ bound` (eq. 78, 80–81) follows from a lower bound that needs no facet
+/// search; `false` means "not shown", not "smaller" (then compute [`tau_min_fixed_phi`]).
+///
+/// For the generators `g_k` of [`tau_min_fixed_phi`] and any unit `n`, the support
+/// `Σ_k |n · g_k| ≥ (Σ_k (n · g_k)²)^½ = (nᵀ M n)^½ ≥ λ_min(M)^½` with `M = Σ_k g_k g_kᵀ`, so a
+/// positive definite `M − b² I` (leading minors, with `b²` raised by 1e-9 relative for
+/// round-off) shows it. The facet search returns 0 only when its generators are parallel or
+/// zero within [`PARALLEL_TOLERANCE`] / [`ZERO_TOLERANCE`] or its radius is below
+/// `PARALLEL_TOLERANCE Σ_k ‖g_k‖`; both bound λ_min(M) or the radius by
+/// `2N t² trace(M)` (t the larger tolerance), so the test also requires `b²` above that. The
+/// singularity avoidance's decision (eq. 82) uses it: in the normal form λ_min(M)^½ ≈ 0.34 m
+/// against τ̲ = 0.15 m, and the 28-facet search is skipped.
+pub fn tau_min_fixed_phi_at_least<const N: usize>(kin: &Kinematics<N>, bound: f64) -> bool {
+    if !(bound.is_finite() && bound > 0.0) {
+        return false;
+    }
+    // The six distinct entries of the symmetric M.
+    let (mut xx, mut xy, mut xz, mut yy, mut yz, mut zz) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    for (p, r) in kin.rotor_positions.iter().zip(kin.gimbal_rotations.iter()) {
+        for axis in [r.column(0), r.column(2)] {
+            let g = p.cross(&axis);
+            xx += g.x * g.x;
+            xy += g.x * g.y;
+            xz += g.x * g.z;
+            yy += g.y * g.y;
+            yz += g.y * g.z;
+            zz += g.z * g.z;
+        }
+    }
+    let trace = xx + yy + zz;
+    let tolerance = PARALLEL_TOLERANCE.max(ZERO_TOLERANCE);
+    let b2 = bound * bound * (1.0 + 1e-9);
+    // (N as f64: a count, exact for any array length a robot has.)
+    if !(trace.is_finite() && b2 > 2.0 * N as f64 * tolerance * tolerance * trace) {
+        return false;
+    }
+    let (a, d, f) = (xx - b2, yy - b2, zz - b2);
+    let minor2 = a * d - xy * xy;
+    let det = a * (d * f - yz * yz) - xy * (xy * f - yz * xz) + xz * (xy * yz - d * xz);
+    a > 0.0 && minor2 > 0.0 && det > 0.0
+}
+
 /// All four measures of [`Feasibility`] for one pose, with the `{CoG}` z axis as "up" for
 /// f'_min (eq. 5–10, 77–81).
 pub fn feasibility<const N: usize>(kin: &Kinematics<N>) -> Feasibility {

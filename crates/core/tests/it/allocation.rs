@@ -600,3 +600,50 @@ fn warm_start_meets_the_tolerances_and_stays_near_the_cold_start() {
         "{warm_iterations} vs {cold_iterations}"
     );
 }
+
+#[test]
+fn the_avoidance_decision_is_that_of_both_measures_computed() {
+    // `singularity::bounds_violated` skips f'_min when f̲ · margin ≤ 0 and τ'_min's facet
+    // search when a lower bound already shows it; its decision must be the plain one,
+    // `τ'_min < τ̲ m || f'_min < f̲ m`, from `fixed_phi_feasibility` (both measures computed).
+    use aerolink_core::control::allocation::singularity::{bounds_violated, fixed_phi_feasibility};
+    let model = RobotModel::new(DRAGON_QUAD).unwrap();
+    let mut rng = Rng(0xdec1);
+    let mut violated = [0, 0];
+    for k in 0..400 {
+        let q = if k == 0 {
+            JointAngles::from_slice(&aerolink_core::multilink::quad::NORMAL_FORM).unwrap()
+        } else {
+            random_joints(&mut rng, model.params(), 0.1)
+        };
+        let phi = common::random_angles::<4>(&mut rng, 1.2);
+        let theta = common::random_angles::<4>(&mut rng, 1.2);
+        let kin = model.kinematics(&q, &phi, &theta).unwrap();
+        let up = Vector3::new(rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), 1.0);
+        let (f, t) = fixed_phi_feasibility(&kin, &up);
+        let thresholds = [
+            (0.15, 0.0),
+            (0.3, 0.0),
+            (0.05, 0.5),
+            (0.15, -1.0),
+            (0.15, f64::NAN),
+        ];
+        for (tau_threshold, f_threshold) in thresholds {
+            let config = AllocatorConfig {
+                tau_min_threshold: tau_threshold,
+                f_min_threshold: f_threshold,
+                ..AllocatorConfig::default()
+            };
+            for margin in [1.0, 1.2] {
+                let plain = t < tau_threshold * margin || f < f_threshold * margin;
+                let fast = bounds_violated(&kin, &up, &config, margin);
+                assert_eq!(
+                    fast, plain,
+                    "pose {k}: τ' {t}, f' {f}, ({tau_threshold}, {f_threshold}) × {margin}"
+                );
+                violated[usize::from(plain)] += 1;
+            }
+        }
+    }
+    assert!(violated[0] > 200 && violated[1] > 200, "{violated:?}");
+}

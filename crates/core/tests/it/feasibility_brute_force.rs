@@ -14,7 +14,7 @@
 
 use aerolink_core::multilink::feasibility::{
     f_min, f_min_fixed_phi, f_min_fixed_phi_with_up, tau_min, tau_min_fixed_phi,
-    zonotope_inradius_2d, zonotope_inradius_3d,
+    tau_min_fixed_phi_at_least, zonotope_inradius_2d, zonotope_inradius_3d,
 };
 use aerolink_core::multilink::quad::{fig6c_attitude, DRAGON_QUAD, NORMAL_FORM};
 use aerolink_core::multilink::{JointAngles, Kinematics, RobotModel, RobotParams};
@@ -320,6 +320,59 @@ fn quad_tau_min_and_fixed_phi_measures_equal_brute_force() {
             brute_force_2d(&force_generators_fixed_phi(&kin)),
         );
     }
+}
+
+#[test]
+fn tau_min_fixed_phi_lower_bound_is_sound_and_is_the_smallest_singular_value() {
+    // `tau_min_fixed_phi_at_least(kin, b)` tests λ_min(Σ g gᵀ) ≥ b² for the generators of eq.
+    // 78: true just below σ_min (nalgebra's eigenvalues of the matrix built here), false just
+    // above, and whenever true the facet search's τ'_min is at least b. Random quad poses and
+    // the normal form (where the avoidance's decision relies on it: σ_min ≈ 0.34 > τ̲ = 0.15).
+    let model = RobotModel::new(DRAGON_QUAD).unwrap();
+    let mut rng = Rng(0x51_6a);
+    let mut poses = vec![(NORMAL_FORM.to_vec(), [0.0; 4], [0.0; 4])];
+    for _ in 0..200 {
+        poses.push(random_pose::<4>(&mut rng));
+    }
+    let mut shown = 0;
+    for (k, (q, phi, theta)) in poses.iter().enumerate() {
+        let kin = model
+            .kinematics(&JointAngles::from_slice(q).unwrap(), phi, theta)
+            .unwrap();
+        let g = torque_generators_fixed_phi(&kin);
+        let m = g
+            .iter()
+            .fold(nalgebra::Matrix3::zeros(), |m, v| m + v * v.transpose());
+        let sigma_min = m.symmetric_eigenvalues().min().max(0.0).sqrt();
+        let exact = tau_min_fixed_phi(&kin);
+        assert!(
+            exact >= sigma_min * (1.0 - 1e-12),
+            "pose {k}: {exact} < {sigma_min}"
+        );
+        if sigma_min > 1e-6 {
+            assert!(
+                tau_min_fixed_phi_at_least(&kin, sigma_min * 0.999),
+                "pose {k}"
+            );
+        }
+        assert!(
+            !tau_min_fixed_phi_at_least(&kin, sigma_min * 1.001 + 1e-12),
+            "pose {k}"
+        );
+        for bound in [0.05, 0.1, 0.15, 0.18, 0.3] {
+            if tau_min_fixed_phi_at_least(&kin, bound) {
+                shown += 1;
+                assert!(exact >= bound, "pose {k}: τ'_min {exact} < {bound}");
+            }
+        }
+        if k == 0 {
+            assert!(tau_min_fixed_phi_at_least(&kin, 0.15 * 1.2), "normal form");
+        }
+        for bad in [0.0, -0.1, f64::NAN, f64::INFINITY] {
+            assert!(!tau_min_fixed_phi_at_least(&kin, bad));
+        }
+    }
+    assert!(shown > 100, "{shown}");
 }
 
 fn check_f_min_is_rotor_count<const N: usize>(rng: &mut Rng) {

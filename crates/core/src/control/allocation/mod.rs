@@ -444,13 +444,9 @@ impl<const N: usize> Allocator<N> {
         )?;
         let stage1_free_forces = forces;
         probe(StageMark::Stage1);
-        // Only `engaged` and `roll_offset` of the outcome enter the report (its τ'_min is
-        // recomputed for the final command), so no τ'_min is computed when avoidance is off.
-        let mut singularity = singularity::SingularityOutcome {
-            engaged: false,
-            roll_offset: 0.0,
-            tau_min_fixed_phi: f64::NAN,
-        };
+        // The report's τ'_min is computed for the final command (when asked for), so none is
+        // computed here when avoidance is off.
+        let mut singularity = singularity::SingularityOutcome::inactive();
         let mut avoided = [None; AVOIDANCE_WARM_SLOTS];
         if method != AllocationMethod::Conventional && self.config.singularity_avoidance && !any_out
         {

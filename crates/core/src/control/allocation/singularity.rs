@@ -12,7 +12,9 @@ use nalgebra::{Vector3, Vector6};
 
 use super::solver::{solve_min_norm_from, RotorFreedom, SolveInfo};
 use super::AllocatorConfig;
-use crate::multilink::feasibility::{f_min_fixed_phi_with_up, tau_min_fixed_phi};
+use crate::multilink::feasibility::{
+    f_min_fixed_phi_with_up, tau_min_fixed_phi, tau_min_fixed_phi_at_least,
+};
 use crate::multilink::kinematics::Kinematics;
 use crate::multilink::params::RobotParams;
 use crate::Error;
@@ -24,17 +26,14 @@ pub struct SingularityOutcome {
     pub engaged: bool,
     /// Signed offset applied to the pivot rotor \[rad\].
     pub roll_offset: f64,
-    /// τ'_min(φ) after the decision \[m\].
-    pub tau_min_fixed_phi: f64,
 }
 
 impl SingularityOutcome {
     /// The outcome when nothing is done.
-    pub fn inactive<const N: usize>(kin: &Kinematics<N>) -> Self {
+    pub fn inactive() -> Self {
         Self {
             engaged: false,
             roll_offset: 0.0,
-            tau_min_fixed_phi: tau_min_fixed_phi(kin),
         }
     }
 }
@@ -43,18 +42,53 @@ impl SingularityOutcome {
 /// roll offset \[rad\] and the vectored forces (link frames \[N\]).
 pub type WarmResolve<const N: usize> = (f64, [Vector3<f64>; N]);
 
-/// One tried roll offset: (offset, τ'_min, forces, stage-1 info, f'_min). Its kinematics stay
-/// in the slot the attempt was solved in (see [`avoid`]), so no attempt copies them.
-type Attempt<const N: usize> = (f64, f64, [Vector3<f64>; N], SolveInfo, f64);
+/// One tried roll offset: (offset, τ'_min, forces, stage-1 info). Its kinematics stay in the
+/// slot the attempt was solved in (see [`avoid`]), so no attempt copies them. τ'_min is
+/// [`TauMin::MeetsBounds`] when the bounds of eq. 82–83 were shown to hold without it.
+type Attempt<const N: usize> = (f64, TauMin, [Vector3<f64>; N], SolveInfo);
+
+/// τ'_min(φ) of an attempt, as far as the avoidance needs it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum TauMin {
+    /// Computed \[m\]; the attempt meets the bounds when also f'_min ≥ f̲.
+    Value { tau_min: f64, meets_bounds: bool },
+    /// Not computed: f̲ ≤ 0 and [`tau_min_fixed_phi_at_least`] shows τ'_min ≥ τ̲, so the
+    /// attempt meets the bounds (and beats every earlier attempt, which did not).
+    MeetsBounds,
+    /// Not asked for: the re-solve at the ramped offset, which is kept whatever it gives.
+    NotJudged,
+}
 
 /// `(f'_min(φ), τ'_min(φ))` for the φ in `kin` (eq. 77–78). The force polygon lies in the plane
 /// normal to `up`, the direction of the desired force (gravity compensation in hover); a zero
 /// `up` falls back to the CoG frame's z.
 pub fn fixed_phi_feasibility<const N: usize>(kin: &Kinematics<N>, up: &Vector3<f64>) -> (f64, f64) {
-    let f = f_min_fixed_phi_with_up(kin, up)
+    (f_min_fixed_phi_or_zero(kin, up), tau_min_fixed_phi(kin))
+}
+
+/// f'_min(φ) of [`fixed_phi_feasibility`] (≥ 0: an inscribed radius, 0 when undefined).
+fn f_min_fixed_phi_or_zero<const N: usize>(kin: &Kinematics<N>, up: &Vector3<f64>) -> f64 {
+    f_min_fixed_phi_with_up(kin, up)
         .or_else(|_| f_min_fixed_phi_with_up(kin, &Vector3::z()))
-        .unwrap_or(0.0);
-    (f, tau_min_fixed_phi(kin))
+        .unwrap_or(0.0)
+}
+
+/// Whether the bounds of eq. 82–83 are violated for the φ in `kin`:
+/// `τ'_min(φ) < τ̲ · margin` or `f'_min(φ) < f̲ · margin` (`margin` the hysteresis factor). The
+/// same decision as from [`fixed_phi_feasibility`], with less work: f'_min (≥ 0) is not
+/// computed when `f̲ · margin ≤ 0`, and τ'_min's facet search is skipped when
+/// [`tau_min_fixed_phi_at_least`] already shows the bound.
+pub fn bounds_violated<const N: usize>(
+    kin: &Kinematics<N>,
+    up: &Vector3<f64>,
+    config: &AllocatorConfig,
+    margin: f64,
+) -> bool {
+    let tau_bound = config.tau_min_threshold * margin;
+    let f_bound = config.f_min_threshold * margin;
+    let tau_violated =
+        !tau_min_fixed_phi_at_least(kin, tau_bound) && tau_min_fixed_phi(kin) < tau_bound;
+    tau_violated || (f_bound > 0.0 && f_min_fixed_phi_or_zero(kin, up) < f_bound)
 }
 
 /// The "up" direction of a wrench: its force part, or z when it is zero.
@@ -112,19 +146,18 @@ pub fn avoid<const N: usize>(
         }
     };
     let up = up_of(target);
-    let (f0, t0) = fixed_phi_feasibility(kin, &up);
     let margin = if state.engaged {
         1.0 + config.hysteresis
     } else {
         1.0
     };
-    let needed = t0 < config.tau_min_threshold * margin || f0 < config.f_min_threshold * margin;
+    let needed = bounds_violated(kin, &up, config, margin);
     state.engaged = needed;
     let pivot = (N / 2).saturating_sub(1);
     let (Some(&phi_pivot), Some(link_rotation)) =
         (kin.phi.get(pivot), kin.link_rotations.get(pivot))
     else {
-        return Ok(SingularityOutcome::inactive(kin));
+        return Ok(SingularityOutcome::inactive());
     };
     // The attempts are solved in two kinematics slots, filled from `kin` when first used: the
     // best attempt so far keeps its slot, the next one is solved in the other. A slot that held
@@ -133,43 +166,61 @@ pub fn avoid<const N: usize>(
     let base_phi = kin.phi;
     let base_theta = kin.theta;
     let mut slots: [Option<Kinematics<N>>; 2] = [None, None];
-    let solve_with = |offset: f64, trial_kin: &mut Kinematics<N>| -> Result<Attempt<N>, Error> {
-        let fixed_phi = phi_pivot + offset;
-        let mut phi = base_phi;
-        if let Some(p) = phi.get_mut(pivot) {
-            *p = fixed_phi;
-        }
-        trial_kin.update_gimbal_geometry(params, &phi, &base_theta)?;
-        let mut freedom = [RotorFreedom::Free; N];
-        if let Some(f) = freedom.get_mut(pivot) {
-            *f = RotorFreedom::FixedRoll(fixed_phi);
-        }
-        let mut trial_reference = *reference;
-        if let Some(r) = trial_reference.get_mut(pivot) {
-            let normal = crate::math::rot_x(fixed_phi).column(1).into_owned();
-            *r -= normal * normal.dot(r);
-        }
-        let mut trial_forces = *forces;
-        let start = warm
-            .iter()
-            .flatten()
-            .find(|(o, _)| o.to_bits() == offset.to_bits())
-            .map(|(_, f)| f);
-        let info = solve_min_norm_from(
-            params,
-            trial_kin,
-            target,
-            external_force,
-            cog_reference,
-            &trial_reference,
-            &freedom,
-            &config.solve,
-            &mut trial_forces,
-            start,
-        )?;
-        let (f1, t1) = fixed_phi_feasibility(trial_kin, &up);
-        Ok((offset, t1, trial_forces, info, f1))
-    };
+    // `judge`: whether the attempt's τ'_min (and f'_min) is needed, i.e. it is one of the
+    // search's attempts (not the re-solve at the ramped offset).
+    let solve_with =
+        |offset: f64, trial_kin: &mut Kinematics<N>, judge: bool| -> Result<Attempt<N>, Error> {
+            let fixed_phi = phi_pivot + offset;
+            let mut phi = base_phi;
+            if let Some(p) = phi.get_mut(pivot) {
+                *p = fixed_phi;
+            }
+            trial_kin.update_gimbal_geometry(params, &phi, &base_theta)?;
+            let mut freedom = [RotorFreedom::Free; N];
+            if let Some(f) = freedom.get_mut(pivot) {
+                *f = RotorFreedom::FixedRoll(fixed_phi);
+            }
+            let mut trial_reference = *reference;
+            if let Some(r) = trial_reference.get_mut(pivot) {
+                let normal = crate::math::rot_x(fixed_phi).column(1).into_owned();
+                *r -= normal * normal.dot(r);
+            }
+            let mut trial_forces = *forces;
+            let start = warm
+                .iter()
+                .flatten()
+                .find(|(o, _)| o.to_bits() == offset.to_bits())
+                .map(|(_, f)| f);
+            let info = solve_min_norm_from(
+                params,
+                trial_kin,
+                target,
+                external_force,
+                cog_reference,
+                &trial_reference,
+                &freedom,
+                &config.solve,
+                &mut trial_forces,
+                start,
+            )?;
+            // f'_min ≥ 0 always, so a bound f̲ ≤ 0 holds without computing it.
+            let f_free = config.f_min_threshold <= 0.0;
+            let tau = if !judge {
+                TauMin::NotJudged
+            } else if f_free && tau_min_fixed_phi_at_least(trial_kin, config.tau_min_threshold) {
+                TauMin::MeetsBounds
+            } else {
+                let tau_min = tau_min_fixed_phi(trial_kin);
+                let meets_bounds = tau_min >= config.tau_min_threshold
+                    && (f_free
+                        || f_min_fixed_phi_or_zero(trial_kin, &up) >= config.f_min_threshold);
+                TauMin::Value {
+                    tau_min,
+                    meets_bounds,
+                }
+            };
+            Ok((offset, tau, trial_forces, info))
+        };
     // The slot `index` (0 or 1), filled from `kin` on first use.
     fn slot<'a, const N: usize>(
         slots: &'a mut [Option<Kinematics<N>>; 2],
@@ -199,11 +250,26 @@ pub fn avoid<const N: usize>(
             let trial = solve_with(
                 sign * config.roll_offset * attempt as f64,
                 slot(&mut slots, index, kin),
+                true,
             )?;
             keep(&trial);
-            let (f1, t1) = (trial.4, trial.1);
-            let better = wanted.as_ref().is_none_or(|(b, _)| trial.1 > b.1);
-            let done = t1 >= config.tau_min_threshold && f1 >= config.f_min_threshold;
+            // Every earlier attempt missed the bounds (else the loop had stopped), so one that
+            // meets them without a computed τ'_min is better than each.
+            let (better, done) = match (trial.1, wanted.as_ref().map(|(b, _)| b.1)) {
+                (TauMin::MeetsBounds, _) => (true, true),
+                (TauMin::Value { meets_bounds, .. }, None) => (true, meets_bounds),
+                (
+                    TauMin::Value {
+                        tau_min,
+                        meets_bounds,
+                    },
+                    Some(TauMin::Value { tau_min: best, .. }),
+                ) => (tau_min > best, meets_bounds),
+                // (Not reached: such a best attempt ended the loop, and every attempt here is
+                // judged.)
+                (TauMin::Value { meets_bounds, .. }, Some(_)) => (false, meets_bounds),
+                (TauMin::NotJudged, _) => (false, false),
+            };
             if better {
                 wanted = Some((trial, index));
             }
@@ -221,25 +287,23 @@ pub fn avoid<const N: usize>(
         return Ok(SingularityOutcome {
             engaged: false,
             roll_offset: 0.0,
-            tau_min_fixed_phi: t0,
         });
     }
     let (chosen, index) = match wanted {
         Some((w, i)) if (w.0 - state.applied_offset).abs() < 1e-12 => (w, i),
         _ => {
             let index = wanted.as_ref().map_or(0, |(_, i)| 1 - i);
-            let trial = solve_with(state.applied_offset, slot(&mut slots, index, kin))?;
+            let trial = solve_with(state.applied_offset, slot(&mut slots, index, kin), false)?;
             keep(&trial);
             (trial, index)
         }
     };
-    let (offset, t1, f, info, _) = chosen;
+    let (offset, _, f, info) = chosen;
     *kin = *slot(&mut slots, index, kin);
     *forces = f;
     *stage1 = info;
     Ok(SingularityOutcome {
         engaged: true,
         roll_offset: offset,
-        tau_min_fixed_phi: t1,
     })
 }
