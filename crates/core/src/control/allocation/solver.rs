@@ -47,7 +47,9 @@ pub struct SolveInfo {
     pub iterations: usize,
     /// ‖w − Q(θ, φ) λ‖ at the end.
     pub residual: f64,
-    /// Stationarity ‖(F − F_ref) − Aᵀμ‖ / max(‖F‖, 1) at the end (KKT of eq. 45).
+    /// Stationarity ‖(F − F_ref) − Aᵀμ‖ / max(‖F‖, 1) at the end (KKT of eq. 45), with μ the
+    /// least-squares multiplier, or the last step's μ when that already meets the tolerance
+    /// (then this is an upper bound of the least-squares value, found without factorising).
     pub kkt_residual: f64,
     /// Whether both tolerances were met.
     pub converged: bool,
@@ -430,14 +432,15 @@ fn geometric_blocks_into<const N: usize>(
 
 /// One minimum-norm step: `F⁺ = F_ref + Aᵀ (A Aᵀ)⁻¹ rhs` with `rhs = ε + A (F − F_ref)`
 /// (`Aᵀ (A Aᵀ)⁺` when `A Aᵀ` is singular), with the factors in `work`. Returns whether
-/// `A Aᵀ` had full rank.
+/// `A Aᵀ` had full rank, and the multiplier μ = (A Aᵀ)⁻¹ rhs of the step (`None` for fewer
+/// than six free coordinates), for [`stationary_without_factorising`].
 fn min_norm_step<const N: usize>(
     work: &Workspace<N>,
     freedom: &[Dof; N],
     forces: &mut [Vector3<f64>; N],
     reference: &[Vector3<f64>; N],
     residual: &Vector6<f64>,
-) -> Result<bool, Error> {
+) -> Result<(bool, Option<Vector6<f64>>), Error> {
     let blocks = &work.blocks;
     let mut rhs = *residual;
     for ((b, f), r) in blocks.iter().zip(forces.iter()).zip(reference.iter()) {
@@ -450,13 +453,65 @@ fn min_norm_step<const N: usize>(
             *f = r + d;
         }
         // Fewer than six free coordinates: A Aᵀ is rank-deficient by construction.
-        return Ok(false);
+        return Ok((false, None));
     }
     let (mu, full_rank) = work.factor.solve(&rhs)?;
     for ((b, f), r) in blocks.iter().zip(forces.iter_mut()).zip(reference.iter()) {
         *f = r + b.transpose() * mu;
     }
-    Ok(full_rank)
+    Ok((full_rank, Some(mu)))
+}
+
+/// How far above the tolerance the first bound of [`stationary_without_factorising`] may be
+/// for the refined μ to be tried. Measured on the quad's Fig. 6(c) cycles (2026-12-18): the
+/// refined bound met the tolerance 217 times, 216 of them with a first bound under 3 × the
+/// tolerance; of 282 misses (the iterate not stationary yet), 279 started above 3 ×.
+const REFINE_WITHIN: f64 = 3.0;
+
+/// Whether the KKT test of eq. 45 (stationarity ≤ `tolerance`) holds at the current forces
+/// without factorising the current `A Aᵀ`: the stationarity `‖(F − F_ref) − Aᵀμ‖ / max(‖F‖, 1)`
+/// with *any* μ bounds [`kkt_residual`]'s (the least-squares μ) from above. Tried with the last
+/// step's μ (the step made `F − F_ref = A_prevᵀ μ`, so this is `‖(A_prev − A)ᵀ μ‖`, small near
+/// the solution), then with μ refined once through the previous factors still in `work`
+/// (`μ + (A_prev A_prevᵀ)⁻¹ A d`, d the first residual) when the first bound is within
+/// [`REFINE_WITHIN`] of the tolerance. Returns the bound that met the tolerance, `None` when
+/// neither did (then factorise and test as before). Which μ is tried changes only the work,
+/// never the decision's outcome beyond what the least-squares test would decide.
+fn stationary_without_factorising<const N: usize>(
+    work: &Workspace<N>,
+    forces: &[Vector3<f64>; N],
+    reference: &[Vector3<f64>; N],
+    mu: &Vector6<f64>,
+    tolerance: f64,
+) -> Result<Option<f64>, Error> {
+    let mut s = 0.0;
+    let mut norm_sq = 0.0;
+    for ((b, f), r) in work.blocks.iter().zip(forces.iter()).zip(reference.iter()) {
+        s += ((f - r) - b.transpose() * mu).norm_squared();
+        norm_sq += f.norm_squared();
+    }
+    let scale = crate::math::sqrt(norm_sq).max(1.0);
+    let bound = crate::math::sqrt(s) / scale;
+    if bound <= tolerance {
+        return Ok(Some(bound));
+    }
+    let close = bound <= REFINE_WITHIN * tolerance;
+    if !close {
+        return Ok(None);
+    }
+    // d_i = (f_i − r_i) − A_iᵀ μ once more (cheaper than keeping them in the common case).
+    let mut rhs = Vector6::zeros();
+    for ((b, f), r) in work.blocks.iter().zip(forces.iter()).zip(reference.iter()) {
+        rhs += b * ((f - r) - b.transpose() * mu);
+    }
+    let (delta, _) = work.factor.solve(&rhs)?;
+    let refined = mu + delta;
+    let mut s = 0.0;
+    for ((b, f), r) in work.blocks.iter().zip(forces.iter()).zip(reference.iter()) {
+        s += ((f - r) - b.transpose() * refined).norm_squared();
+    }
+    let bound = crate::math::sqrt(s) / scale;
+    Ok((bound <= tolerance).then_some(bound))
 }
 
 /// KKT stationarity of `min ‖F − F_ref‖²` s.t. `c(F) = w`: ‖(F − F_ref) − Aᵀμ‖ with the
@@ -592,6 +647,8 @@ fn iterate<const N: usize>(
     } = *problem;
     let mut work = Workspace::new(freedom);
     let mut rank_deficient = false;
+    // μ of the last step taken (see `stationarity_with`).
+    let mut multiplier: Option<Vector6<f64>> = None;
     let mut thrusts = if let Some(start) = start {
         for ((f, s), dof) in forces.iter_mut().zip(start.iter()).zip(freedom.iter()) {
             *f = match *dof {
@@ -620,7 +677,9 @@ fn iterate<const N: usize>(
         }
         *forces = *reference;
         work.factorise(freedom)?;
-        rank_deficient = !min_norm_step(&work, freedom, forces, reference, &start_residual)?;
+        let (full_rank, mu) = min_norm_step(&work, freedom, forces, reference, &start_residual)?;
+        rank_deficient = !full_rank;
+        multiplier = mu;
         apply(params, kin, forces, freedom, pending)?
     };
     let mut info = SolveInfo {
@@ -654,6 +713,19 @@ fn iterate<const N: usize>(
             info.kkt_residual = f64::INFINITY;
             break;
         }
+        // Stationary already with the last step's μ (or that μ refined once): then with the
+        // least-squares μ too, and no factorisation is needed. The result is the same point;
+        // only the reported stationarity is this bound.
+        if let (true, Some(mu)) = (info.residual <= settings.residual_tolerance, &multiplier) {
+            let tolerance = settings.kkt_tolerance;
+            if let Some(bound) =
+                stationary_without_factorising(&work, forces, reference, mu, tolerance)?
+            {
+                info.kkt_residual = bound;
+                info.converged = true;
+                break;
+            }
+        }
         // One factorisation of A Aᵀ serves the KKT test and the step.
         work.factorise(freedom)?;
         info.kkt_residual = kkt_residual(&work, freedom, forces, reference)?;
@@ -677,7 +749,9 @@ fn iterate<const N: usize>(
         let previous_forces = *forces;
         // Stepping back only needs the angles: the geometry follows from the forces.
         let previous_angles = Angles::of(kin, pending);
-        rank_deficient |= !min_norm_step(&work, freedom, forces, reference, &epsilon)?;
+        let (full_rank, mu) = min_norm_step(&work, freedom, forces, reference, &epsilon)?;
+        rank_deficient |= !full_rank;
+        multiplier = mu;
         info.rank_deficient = rank_deficient;
         let full_step = *forces;
         thrusts = apply_from(

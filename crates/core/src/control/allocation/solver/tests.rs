@@ -66,9 +66,9 @@ fn fewer_than_six_coordinates_solve_the_reduced_system_like_the_eigen_pseudo_inv
             let reference = [Vector3::new(next(), next(), next()) * 0.1, Vector3::zeros()];
             let residual = Vector6::from_fn(|_, _| next());
             let (mut by_reduced, mut by_eigen) = (forces, forces);
-            let full_reduced =
+            let (full_reduced, _) =
                 min_norm_step(&reduced, freedom, &mut by_reduced, &reference, &residual).unwrap();
-            let full_eigen =
+            let (full_eigen, _) =
                 min_norm_step(&eigen, freedom, &mut by_eigen, &reference, &residual).unwrap();
             assert!(!full_reduced && !full_eigen, "rank-deficient either way");
             for (x, y) in by_reduced.iter().zip(by_eigen.iter()) {
@@ -111,4 +111,71 @@ fn fewer_than_six_coordinates_solve_the_reduced_system_like_the_eigen_pseudo_inv
             }
         }
     }
+}
+
+#[test]
+fn stationarity_without_factorising_never_accepts_what_the_least_squares_test_refuses() {
+    // Three free rotors (9 coordinates, the 6×6 path). A_prev is factorised; the blocks then
+    // move to A = A_prev + ΔA of several sizes, and F − F_ref = A_prevᵀ μ (the point a step
+    // reached) plus a perturbation. Whenever the shortcut accepts, the least-squares
+    // stationarity of `kkt_residual` (its own factorisation of A Aᵀ) is within it; it accepts
+    // near the solution, and refuses where the least-squares test refuses.
+    let freedom = [Dof::Free; 3];
+    let mut accepted = 0;
+    let mut refused_by_both = 0;
+    for seed in 0..300 {
+        let mut next = numbers(7_000 + seed);
+        let mut work = Workspace::new(&freedom);
+        for b in work.blocks.iter_mut() {
+            *b = Matrix6x3::from_fn(|_, _| next());
+        }
+        work.factorise(&freedom).unwrap();
+        let mu = Vector6::from_fn(|_, _| next());
+        let reference = [
+            Vector3::new(next(), next(), next()) * 0.1,
+            Vector3::zeros(),
+            Vector3::new(next(), next(), next()) * 0.1,
+        ];
+        let mut forces = reference;
+        for ((f, b), r) in forces
+            .iter_mut()
+            .zip(work.blocks.iter())
+            .zip(reference.iter())
+        {
+            *f = r + b.transpose() * mu;
+        }
+        // ΔA from 1e-10 to 1e-4 relative, and a perturbation of F off A_prevᵀ μ.
+        let size = 10f64.powf(-10.0 + 6.0 * (seed % 7) as f64 / 6.0);
+        for b in work.blocks.iter_mut() {
+            *b += Matrix6x3::from_fn(|_, _| next()) * size;
+        }
+        if seed % 3 == 0 {
+            for f in forces.iter_mut() {
+                *f += Vector3::new(next(), next(), next()) * size;
+            }
+        }
+        let tolerance = 1e-6;
+        let shortcut =
+            stationary_without_factorising(&work, &forces, &reference, &mu, tolerance).unwrap();
+        let mut fresh = Workspace::new(&freedom);
+        fresh.blocks = work.blocks;
+        fresh.factorise(&freedom).unwrap();
+        let least_squares = kkt_residual(&fresh, &freedom, &forces, &reference).unwrap();
+        match shortcut {
+            Some(bound) => {
+                accepted += 1;
+                assert!(bound <= tolerance, "seed {seed}: {bound}");
+                assert!(
+                    least_squares <= bound * (1.0 + 1e-9) + 1e-15,
+                    "seed {seed}: least squares {least_squares} > bound {bound}"
+                );
+            }
+            None if least_squares > tolerance => refused_by_both += 1,
+            None => {}
+        }
+    }
+    assert!(
+        accepted > 50 && refused_by_both > 50,
+        "{accepted} / {refused_by_both}"
+    );
 }
