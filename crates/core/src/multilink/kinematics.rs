@@ -61,6 +61,8 @@ pub struct Kinematics<const N: usize> {
     fixed_second_moment: Matrix3<f64>,
     root_link_rotations: [Matrix3<f64>; N],
     root_link_origins: [Vector3<f64>; N],
+    /// Origins of the gimbal roll frames `{G_i}` (root frame): q only.
+    root_roll_origins: [Vector3<f64>; N],
     /// `cog_rotation_in_root` is exactly the identity (base link = root link): then the
     /// root-to-CoG rotations of [`Self::update`] are skipped (they would multiply by 1 and add 0).
     cog_axes_are_root: bool,
@@ -202,6 +204,7 @@ impl<const N: usize> Kinematics<N> {
             fixed_second_moment,
             root_link_rotations,
             root_link_origins,
+            root_roll_origins: [Vector3::zeros(); N],
             cog_axes_are_root: false,
             trig: [GimbalTrig::of(0.0, 0.0); N],
         };
@@ -210,6 +213,15 @@ impl<const N: usize> Kinematics<N> {
             .copied()
             .unwrap_or_else(Matrix3::identity);
         kin.cog_axes_are_root = kin.cog_rotation_in_root == Matrix3::identity();
+        // The roll frames' origins depend on q only (as in `gimbal_pose`).
+        for ((o, link), (rl, ol)) in kin
+            .root_roll_origins
+            .iter_mut()
+            .zip(params.links.iter())
+            .zip(root_link_rotations.iter().zip(root_link_origins.iter()))
+        {
+            *o = ol + rl * v3(&link.gimbal.roll_origin);
+        }
         // `{CoG}R_{L_i}` depends on q only: computed here, not in every gimbal update.
         let rbt = kin.cog_rotation_in_root.transpose();
         for (r, rl) in kin
@@ -337,58 +349,104 @@ impl<const N: usize> Kinematics<N> {
         let rb = self.cog_rotation_in_root;
         let rbt = rb.transpose();
         let same_axes = self.cog_axes_are_root;
-        // Root axes → CoG axes (nothing to do when they are the same axes).
-        let v = |x: Vector3<f64>| if same_axes { x } else { rbt * x };
-        let m = |x: Matrix3<f64>| if same_axes { x } else { rbt * x };
         // Everything but p_Fi (and v_i) is independent of the CoG: written in the first pass,
-        // which also sums the mass moments; p_Fi follows once the CoG is known.
+        // which also sums the mass moments; p_Fi follows once the CoG is known. The first pass
+        // writes root-frame values straight into the arrays (no temporaries to copy); they are
+        // turned into CoG axes afterwards when the two differ.
         let mut rotor_origins = [Vector3::zeros(); N];
         // `0..N`: every index is in range of the `[_; N]` arrays, so their checks fold away.
         for i in 0..N {
-            let (Some(&tr), Some(link), Some(origin_slot)) = (
+            let (
+                Some(tr),
+                Some(link),
+                Some(rl),
+                Some(&roll_origin),
+                Some(origin_slot),
+                Some(roll_rotation),
+                Some(rotor_rotation),
+            ) = (
                 self.trig.get(i),
                 params.links.get(i),
+                self.root_link_rotations.get(i),
+                self.root_roll_origins.get(i),
                 rotor_origins.get_mut(i),
-            ) else {
-                continue;
-            };
-            let Some(pose) = self.gimbal_pose(params, i, &tr) else {
+                self.gimbal_rotations.get_mut(i),
+                self.rotor_rotations.get_mut(i),
+            )
+            else {
                 continue;
             };
             let g = &link.gimbal;
-            mass_moment +=
-                pose.roll_cog * g.roll_module.mass + pose.pitch_cog * g.pitch_module.mass;
+            // The gimbal pose of `gimbal_pose`, term by term.
+            *roll_rotation = times_rot_x(rl, tr.sin_phi, tr.cos_phi);
+            *rotor_rotation = times_rot_y(roll_rotation, tr.sin_theta, tr.cos_theta);
+            let rotor_origin =
+                roll_origin + *roll_rotation * Vector3::new(0.0, 0.0, g.pitch_offset);
+            let roll_cog = roll_origin + *roll_rotation * g.roll_module.cog_vector();
+            let pitch_cog = rotor_origin + *rotor_rotation * g.pitch_module.cog_vector();
+            mass_moment += roll_cog * g.roll_module.mass + pitch_cog * g.pitch_module.mass;
             if with_inertia {
-                second_moment += pose.roll_rotation
-                    * g.roll_module.inertia_matrix()
-                    * pose.roll_rotation.transpose()
-                    + point_inertia(g.roll_module.mass, &pose.roll_cog)
-                    + pose.rotor_rotation
-                        * g.pitch_module.inertia_matrix()
-                        * pose.rotor_rotation.transpose()
-                    + point_inertia(g.pitch_module.mass, &pose.pitch_cog);
+                second_moment +=
+                    *roll_rotation * g.roll_module.inertia_matrix() * roll_rotation.transpose()
+                        + point_inertia(g.roll_module.mass, &roll_cog)
+                        + *rotor_rotation
+                            * g.pitch_module.inertia_matrix()
+                            * rotor_rotation.transpose()
+                        + point_inertia(g.pitch_module.mass, &pitch_cog);
             }
-            *origin_slot = pose.rotor_origin;
-            let u = v(pose.rotor_rotation.column(2).into_owned());
-            let a = pose.roll_axis;
-            let b = pose.pitch_axis;
-            let d_roll_cog = a.cross(&(pose.roll_cog - pose.roll_origin));
-            let d_pitch_cog_phi = a.cross(&(pose.pitch_cog - pose.roll_origin));
-            let d_pitch_cog_theta = b.cross(&(pose.pitch_cog - pose.rotor_origin));
-            let d_cog_phi = (d_roll_cog * g.roll_module.mass
-                + d_pitch_cog_phi * g.pitch_module.mass)
-                / total_mass;
-            let d_cog_theta = d_pitch_cog_theta * (g.pitch_module.mass / total_mass);
-            let d_rotor_phi = a.cross(&(pose.rotor_origin - pose.roll_origin));
-            set(&mut self.gimbal_rotations, i, m(pose.roll_rotation));
-            set(&mut self.rotor_rotations, i, m(pose.rotor_rotation));
-            set(&mut self.thrust_directions, i, u);
-            set(&mut self.roll_axes, i, v(a));
-            set(&mut self.pitch_axes, i, v(b));
-            set(&mut self.d_cog_d_phi, i, v(d_cog_phi));
-            set(&mut self.d_cog_d_theta, i, v(d_cog_theta));
-            set(&mut self.d_rotor_d_phi, i, v(d_rotor_phi));
+            *origin_slot = rotor_origin;
+            let a = rl.column(0);
+            let b = roll_rotation.column(1);
+            if let (
+                Some(u),
+                Some(roll_axis),
+                Some(pitch_axis),
+                Some(d_cog_phi),
+                Some(d_cog_theta),
+                Some(d_rotor_phi),
+            ) = (
+                self.thrust_directions.get_mut(i),
+                self.roll_axes.get_mut(i),
+                self.pitch_axes.get_mut(i),
+                self.d_cog_d_phi.get_mut(i),
+                self.d_cog_d_theta.get_mut(i),
+                self.d_rotor_d_phi.get_mut(i),
+            ) {
+                *u = rotor_rotation.column(2).into_owned();
+                *roll_axis = a.into_owned();
+                *pitch_axis = b.into_owned();
+                let d_roll_cog = a.cross(&(roll_cog - roll_origin));
+                let d_pitch_cog_phi = a.cross(&(pitch_cog - roll_origin));
+                let d_pitch_cog_theta = b.cross(&(pitch_cog - rotor_origin));
+                *d_cog_phi = (d_roll_cog * g.roll_module.mass
+                    + d_pitch_cog_phi * g.pitch_module.mass)
+                    / total_mass;
+                *d_cog_theta = d_pitch_cog_theta * (g.pitch_module.mass / total_mass);
+                *d_rotor_phi = a.cross(&(rotor_origin - roll_origin));
+            }
         }
+        // Root axes → CoG axes (nothing to do when they are the same axes).
+        if !same_axes {
+            for r in self
+                .gimbal_rotations
+                .iter_mut()
+                .chain(self.rotor_rotations.iter_mut())
+            {
+                *r = rbt * *r;
+            }
+            for v in self
+                .thrust_directions
+                .iter_mut()
+                .chain(self.roll_axes.iter_mut())
+                .chain(self.pitch_axes.iter_mut())
+                .chain(self.d_cog_d_phi.iter_mut())
+                .chain(self.d_cog_d_theta.iter_mut())
+                .chain(self.d_rotor_d_phi.iter_mut())
+            {
+                *v = rbt * *v;
+            }
+        }
+        let v = |x: Vector3<f64>| if same_axes { x } else { rbt * x };
         let cog = mass_moment / total_mass;
         self.cog_in_root = cog;
         if with_inertia {
