@@ -540,6 +540,53 @@ fn the_avoidance_offset_ramps_in_at_its_rate_and_holds() {
     );
 }
 
+#[test]
+fn avoidance_attempts_that_are_not_kept_leave_the_stage_one_pose() {
+    // In the Fig. 6(c) hover the avoidance is needed and tries its offsets; with a rate of 0
+    // (or a zero offset) no attempt is kept, so the command must be the one without the
+    // avoidance, bit for bit (the attempts were solved in copies, not in the stage-1 pose).
+    // With the default rate an attempt is kept (solved in place) and the command differs.
+    use aerolink_core::multilink::quad::{fig6c_attitude, NORMAL_FORM};
+    let model = RobotModel::new(DRAGON_QUAD).unwrap();
+    let q = JointAngles::from_slice(&NORMAL_FORM).unwrap();
+    let f =
+        fig6c_attitude().transpose() * Vector3::new(0.0, 0.0, model.total_mass() * model.gravity());
+    let request = AllocationRequest::wrench(Vector6::new(f.x, f.y, f.z, 0.0, 0.0, 0.0));
+    let kin = model.kinematics(&q, &[0.0; 4], &[0.0; 4]).unwrap();
+    let run = |config: AllocatorConfig| {
+        let mut command = Command::default();
+        let report = Allocator::new(config)
+            .allocate(&model, &kin, &request, &mut command)
+            .unwrap();
+        (command, report)
+    };
+    let (plain, _) = run(AllocatorConfig {
+        singularity_avoidance: false,
+        ..AllocatorConfig::default()
+    });
+    for config in [
+        AllocatorConfig {
+            roll_offset_rate: 0.0,
+            ..AllocatorConfig::default()
+        },
+        AllocatorConfig {
+            roll_offset: 0.0,
+            ..AllocatorConfig::default()
+        },
+    ] {
+        let (command, report) = run(config);
+        assert!(!report.singularity_avoidance, "{report:?}");
+        assert_eq!(command, plain);
+    }
+    let (moved, report) = run(AllocatorConfig::default());
+    assert!(
+        report.singularity_avoidance && report.roll_offset != 0.0,
+        "{report:?}"
+    );
+    assert!(report.residual <= 1e-6, "{report:?}");
+    assert_ne!(moved, plain);
+}
+
 /// The warm start (`AllocatorConfig::warm_start`, opt-in): along slowly varying wrenches
 /// (5e-4 relative per step, as between control cycles) on random poses, every warm-started
 /// allocation meets the same tolerances as the cold start (final residual ≤ 1e-6 when

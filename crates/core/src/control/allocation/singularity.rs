@@ -154,15 +154,26 @@ pub fn avoid<const N: usize>(
     let needed = bounds_violated(kin, &up, config, margin);
     state.engaged = needed;
     let pivot = (N / 2).saturating_sub(1);
-    let (Some(&phi_pivot), Some(link_rotation)) =
+    let (Some(&phi_pivot), Some(&link_rotation)) =
         (kin.phi.get(pivot), kin.link_rotations.get(pivot))
     else {
         return Ok(SingularityOutcome::inactive());
     };
-    // The attempts are solved in two kinematics slots, filled from `kin` when first used: the
-    // best attempt so far keeps its slot, the next one is solved in the other. A slot that held
-    // an earlier attempt is as good as a fresh copy of `kin`: the geometry update rewrites every
-    // gimbal-dependent field from the angles, and the rest (q part, I_Σ) is the same.
+    // The attempts are solved in two kinematics slots: the best attempt so far keeps its
+    // slot, the next one is solved in the other. A slot that held an earlier attempt is as
+    // good as a fresh copy of `kin`: the geometry update rewrites every gimbal-dependent field
+    // from the angles, and the rest (q part, I_Σ) is the same. Slot 0 is `kin` itself when an
+    // attempt is sure to be kept (then `kin` is overwritten anyway): the avoidance is needed,
+    // and the offsets (> 0, the same side as the one applied) and the rate (> 0) cannot bring
+    // the applied offset to zero. Otherwise slot 0 is a copy, filled on first use, and `kin`
+    // stays the stage-1 pose until an attempt is kept.
+    let rate = config.roll_offset_rate.max(0.0);
+    let kin_is_first_slot = needed
+        && config.roll_offset > 1e-9
+        && config.roll_offset.is_finite()
+        && rate > 1e-9
+        && rate.is_finite()
+        && state.applied_offset.is_finite();
     let base_phi = kin.phi;
     let base_theta = kin.theta;
     let mut slots: [Option<Kinematics<N>>; 2] = [None, None];
@@ -221,12 +232,17 @@ pub fn avoid<const N: usize>(
             };
             Ok((offset, tau, trial_forces, info))
         };
-    // The slot `index` (0 or 1), filled from `kin` on first use.
+    // The slot `index` (0 or 1): `kin` for 0 when `kin_is_first_slot`, else a copy of `kin`
+    // made on first use.
     fn slot<'a, const N: usize>(
         slots: &'a mut [Option<Kinematics<N>>; 2],
         index: usize,
-        kin: &Kinematics<N>,
+        kin: &'a mut Kinematics<N>,
+        kin_is_first_slot: bool,
     ) -> &'a mut Kinematics<N> {
+        if index == 0 && kin_is_first_slot {
+            return kin;
+        }
         let [first, second] = slots;
         let chosen = if index == 0 { first } else { second };
         chosen.get_or_insert_with(|| *kin)
@@ -249,7 +265,7 @@ pub fn avoid<const N: usize>(
             let index = wanted.as_ref().map_or(0, |(_, i)| 1 - i);
             let trial = solve_with(
                 sign * config.roll_offset * attempt as f64,
-                slot(&mut slots, index, kin),
+                slot(&mut slots, index, kin, kin_is_first_slot),
                 true,
             )?;
             keep(&trial);
@@ -279,7 +295,6 @@ pub fn avoid<const N: usize>(
         }
     }
     let wanted_offset = wanted.as_ref().map_or(0.0, |(w, _)| w.0);
-    let rate = config.roll_offset_rate.max(0.0);
     let step = (wanted_offset - state.applied_offset).clamp(-rate, rate);
     state.applied_offset += step;
     if state.applied_offset.abs() < 1e-12 {
@@ -289,17 +304,22 @@ pub fn avoid<const N: usize>(
             roll_offset: 0.0,
         });
     }
-    let (chosen, index) = match wanted {
-        Some((w, i)) if (w.0 - state.applied_offset).abs() < 1e-12 => (w, i),
+    let (offset, _, f, info) = match wanted {
+        Some((w, index)) if (w.0 - state.applied_offset).abs() < 1e-12 => {
+            // The attempt kept: into `kin` unless it was solved there.
+            if !(index == 0 && kin_is_first_slot) {
+                *kin = *slot(&mut slots, index, kin, kin_is_first_slot);
+            }
+            w
+        }
         _ => {
-            let index = wanted.as_ref().map_or(0, |(_, i)| 1 - i);
-            let trial = solve_with(state.applied_offset, slot(&mut slots, index, kin), false)?;
+            // The re-solve at the applied offset is kept whatever it gives, so it is solved
+            // in `kin` itself (whatever attempt `kin` held before is not kept).
+            let trial = solve_with(state.applied_offset, kin, false)?;
             keep(&trial);
-            (trial, index)
+            trial
         }
     };
-    let (offset, _, f, info) = chosen;
-    *kin = *slot(&mut slots, index, kin);
     *forces = f;
     *stage1 = info;
     Ok(SingularityOutcome {
