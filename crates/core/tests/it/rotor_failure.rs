@@ -178,6 +178,55 @@ fn conventional_minimum_without_a_rotor_meets_the_kkt_conditions() {
     }
 }
 
+#[test]
+fn with_a_rotor_out_every_method_allocates_the_full_wrench_in_one_stage() {
+    // `Allocator::set_rotors_out`: the two-stage and paper methods run the single stage of the
+    // full wrench (stage 2 with φ fixed would have exactly six coordinates for three rotors).
+    // With a truncated wrench that differs from the full one, their commands must equal the
+    // conventional method's (whose single-stage minimum the KKT test above checks), bit for
+    // bit, and meet the full wrench, not the truncated one. With all four rotors the two-stage
+    // command differs (stage 1 allocates the truncated wrench).
+    let model = unlimited_quad();
+    let mut rng = Rng(18);
+    for k in 0..10 {
+        let q = if k == 0 {
+            JointAngles::<4>::from_slice(&NORMAL_FORM).unwrap()
+        } else {
+            random_joints(&mut rng, model.params(), 0.2)
+        };
+        let kin = model.kinematics(&q, &[0.0; 4], &[0.0; 4]).unwrap();
+        let mut request = hover_request(&model, Vector3::new(0.2, -0.1, 0.05));
+        request.truncated = request.full;
+        request.truncated[3] += 0.3;
+        request.truncated[5] -= 0.2;
+        for out in 0..4 {
+            let (conventional, c_report) =
+                allocate_without(&model, &kin, &request, AllocationMethod::Conventional, out);
+            if c_report.status != AllocationStatus::Converged {
+                continue;
+            }
+            for method in [AllocationMethod::TwoStage, AllocationMethod::Paper] {
+                let (cmd, report) = allocate_without(&model, &kin, &request, method, out);
+                assert_eq!(cmd, conventional, "pose {k}, rotor {out} out, {method:?}");
+                assert_eq!(report.iterations, report.stage1.iterations);
+                assert!(report.residual <= 1e-6, "{report:?}");
+            }
+        }
+        let mut all = Allocator::new(AllocatorConfig::default());
+        let mut both = Command::default();
+        all.allocate(&model, &kin, &request, &mut both).unwrap();
+        let mut conventional_all = Allocator::new(AllocatorConfig {
+            method: AllocationMethod::Conventional,
+            ..AllocatorConfig::default()
+        });
+        let mut one = Command::default();
+        conventional_all
+            .allocate(&model, &kin, &request, &mut one)
+            .unwrap();
+        assert_ne!(both, one, "pose {k}: four rotors, two stages");
+    }
+}
+
 /// A rigid body (the quad, fixed pose) hovering on its commanded thrusts, integrated here;
 /// `true_thrust` turns the commanded thrusts into what the rotors give at time t, `push` is an
 /// external force (world) at a point of the body (CoG frame). The monitor sees the state at

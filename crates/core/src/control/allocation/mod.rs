@@ -222,7 +222,7 @@ pub struct AllocationReport {
     pub status: AllocationStatus,
     /// Stage 1 (or the single stage of the conventional method).
     pub stage1: SolveInfo,
-    /// Stage 2 (equal to stage 1 for the conventional method).
+    /// Stage 2 (equal to stage 1 for the conventional method and with a rotor out).
     pub stage2: SolveInfo,
     /// ‖w_tr − Q(θ_tr, φ_tr) λ_tr‖ after stage 1.
     pub truncated_residual: f64,
@@ -300,11 +300,16 @@ impl<const N: usize> Allocator<N> {
 
     /// Marks the rotors that are out (`true`: failed or switched off, e.g. by
     /// [`crate::control::rotor_health::RotorMonitor`]). From the next allocation on they get no
-    /// thrust (λ_i = 0, their gimbals left where they are) and the others meet the wrench alone:
-    /// stage 1 over 3 (N − 1) coordinates, stage 2 over 2 (N − 1). While a rotor is out the
-    /// singularity avoidance (eq. 82–89, whose f'_min / τ'_min count every rotor), Alg. 1 and
-    /// the warm start are not run, and [`AllocationMethod::Paper`] runs the minimum-norm stages
-    /// (its literal Newton steps of eq. 60–63 move every λ).
+    /// thrust (λ_i = 0, their gimbals left where they are) and the others meet the wrench alone,
+    /// in a single stage: the full wrench over λ, φ, θ of the remaining rotors (3 (N − 1)
+    /// coordinates, eq. 45–53 with `w` for `w_tr`, as [`AllocationMethod::Conventional`]).
+    /// Stage 2 with φ fixed would have 2 (N − 1) coordinates, for the quad's three rotors exactly
+    /// the wrench's six: no redundancy left, and near the poses where τ'_min collapses (Fig. 6(c),
+    /// the transformation) its thrusts ran to hundreds of newtons and the simulated quad
+    /// diverged (docs/src/faults.md). While a rotor is out the singularity avoidance (eq. 82–89,
+    /// whose f'_min / τ'_min count every rotor), Alg. 1 and the warm start are not run, and
+    /// [`AllocationMethod::Paper`] runs the minimum-norm stage (its literal Newton steps of eq.
+    /// 60–63 move every λ).
     pub fn set_rotors_out(&mut self, out: [bool; N]) {
         if out != self.rotors_out {
             self.warm_forces = None;
@@ -396,7 +401,9 @@ impl<const N: usize> Allocator<N> {
         } else {
             method
         };
-        let stage1_target = if method == AllocationMethod::Conventional {
+        // With a rotor out, one stage on the full wrench (see `set_rotors_out`).
+        let single_stage = method == AllocationMethod::Conventional || any_out;
+        let stage1_target = if single_stage {
             request.full
         } else {
             request.truncated
@@ -479,7 +486,7 @@ impl<const N: usize> Allocator<N> {
         let mut stage2 = stage1;
         let mut stage2_forces = forces;
         let mut sr_damping = None;
-        if method != AllocationMethod::Conventional {
+        if !single_stage {
             // Stage 2: φ fixed at the stage-1 result (eq. 62–69).
             let mut fixed = [RotorFreedom::Free; N];
             for ((slot, p), &out) in fixed
@@ -613,12 +620,7 @@ impl<const N: usize> Allocator<N> {
             stage2,
             truncated_residual,
             residual,
-            iterations: stage1.iterations
-                + if method == AllocationMethod::Conventional {
-                    0
-                } else {
-                    stage2.iterations
-                },
+            iterations: stage1.iterations + if single_stage { 0 } else { stage2.iterations },
             sr_damping,
             thrust_gap,
             singularity_avoidance: singularity.engaged,
