@@ -2,12 +2,13 @@
 //!
 //! * `rotor-failure` (rotor 2 out at t = 5 s, normal form) with the 2026 rotors (36 N,
 //!   `models/dragon_quad_36n.toml`), seeds 0–3: the monitor marks rotor 2 — and only it — out
-//!   within 0.3 s, and the quad flies on (no divergence) in the three-rotor form; the same for
-//!   the failure in the middle of the transformation (seed 0). Without the
-//!   detection (monitor off) the same failure ends in a divergence. With the paper's 30 N
-//!   rotors no three-rotor hover within reach exists during the move (aerolink-core test
-//!   `three_rotors_cannot_hold_the_normal_form_within_the_paper_rotors_30_n`): that run is in
-//!   the docs, not here.
+//!   within 0.3 s, and the quad flies on (no divergence) in the three-rotor form, losing at
+//!   most 0.3 m of altitude (the acceptance); the same, with RMS ‖e_r‖ ≤ 0.1 m from
+//!   3 s after the failure, for the failure in the middle of the transformation and in the
+//!   Fig. 6(c) pose (seeds 0–3; before the single-stage allocation with a rotor out, six of
+//!   those eight runs diverged). Without the detection (monitor off) the same failure ends in
+//!   a divergence. The integrator hold, with the paper's 30 N rotors (which run at their
+//!   limits for 2 s after the failure), lowers the RMS error.
 //! * A 0.5 s motion-capture loss in hover: no divergence, the CoG within 5 cm of its setpoint
 //!   (the controller propagates its last estimate with the gyro).
 //! * The monitor on in the `disturbance` scenario (a 20 N push) marks nothing out.
@@ -38,13 +39,15 @@ fn rotor_failure_is_found_within_0_3_s_and_the_quad_flies_on() {
         assert!((0.0..=0.3).contains(&delay), "seed {seed}: {delay} s");
         assert!(s.diverged.is_none(), "seed {seed}: {}", s.outcome);
         assert!(failure.three_rotor_form_thrust.is_some_and(|t| t < 36.0));
+        assert!(failure.altitude_loss <= 0.3, "seed {seed}: {failure:?}");
     }
 }
 
 /// The integrator hold (default on in the rotor-failure scenarios) against the same run without
-/// it: the remaining rotors run at their limits for seconds after the failure, the held
-/// integrators do not wind up, and the RMS position error from 3 s after the failure is
-/// smaller (2026-12-18: 0.181 against 0.215 m, seed 0).
+/// it, with the paper's 30 N rotors: they run at their limits for about 2 s after the failure,
+/// the held integrators do not wind up, and the RMS position error from 3 s after the failure
+/// is smaller (2026-12-18: 0.146 against 0.308 m, seed 0). (With the 36 N rotors the command is
+/// clamped for 0.05 s only and the hold changes nothing measurable.)
 #[test]
 fn holding_the_integrators_at_the_limits_lowers_the_error_after_a_rotor_failure() {
     let run = |hold: Option<bool>| {
@@ -52,7 +55,8 @@ fn holding_the_integrators_at_the_limits_lowers_the_error_after_a_rotor_failure(
             integrator_hold: hold,
             ..ScenarioOptions::default()
         };
-        run_scenario(quad_36n(), Scenario::RotorFailure, &options, &mut []).expect("run")
+        let quad = RobotModel::new(DRAGON_QUAD).expect("quad");
+        run_scenario(quad, Scenario::RotorFailure, &options, &mut []).expect("run")
     };
     let held = run(None);
     let free = run(Some(false));
@@ -72,23 +76,39 @@ fn holding_the_integrators_at_the_limits_lowers_the_error_after_a_rotor_failure(
     );
 }
 
+/// Seeds 0–3 of a rotor-failure scenario with the 36 N rotors: detected within 0.3 s, no
+/// divergence, altitude loss ≤ 0.3 m and RMS ‖e_r‖ ≤ 0.1 m from 3 s after the failure.
+fn survived_within_the_acceptance(scenario: Scenario) {
+    for seed in 0..4 {
+        let mut options = ScenarioOptions::default();
+        options.config.seed = seed;
+        let s = run_scenario(quad_36n(), scenario, &options, &mut []).expect("run");
+        let failure = s.rotor_failure.as_ref().expect("a rotor failed");
+        println!("{scenario:?} seed {seed}: {} {failure:?}", s.outcome);
+        assert_eq!(s.rotors_out, vec![2], "seed {seed}");
+        assert!(
+            failure
+                .detection_delay
+                .is_some_and(|d| (0.0..=0.3).contains(&d)),
+            "seed {seed}: {failure:?}"
+        );
+        assert!(s.diverged.is_none(), "seed {seed}: {}", s.outcome);
+        assert!(failure.altitude_loss <= 0.3, "seed {seed}: {failure:?}");
+        assert!(
+            failure.rms_e_r_after_3s.is_some_and(|r| r <= 0.1),
+            "seed {seed}: {failure:?}"
+        );
+    }
+}
+
 #[test]
 fn a_failure_in_the_middle_of_the_transformation_is_survived_with_the_2026_rotors() {
-    let options = ScenarioOptions::default();
-    let s = run_scenario(
-        quad_36n(),
-        Scenario::RotorFailureTransform,
-        &options,
-        &mut [],
-    )
-    .expect("run");
-    let failure = s.rotor_failure.as_ref().expect("a rotor failed");
-    println!("transform: {} {failure:?}", s.outcome);
-    assert_eq!(s.rotors_out, vec![2]);
-    assert!(failure
-        .detection_delay
-        .is_some_and(|d| (0.0..=0.3).contains(&d)));
-    assert!(s.diverged.is_none(), "{}", s.outcome);
+    survived_within_the_acceptance(Scenario::RotorFailureTransform);
+}
+
+#[test]
+fn a_failure_in_the_fig6c_pose_is_survived_with_the_2026_rotors() {
+    survived_within_the_acceptance(Scenario::RotorFailureRhombus);
 }
 
 #[test]
