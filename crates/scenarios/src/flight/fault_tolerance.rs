@@ -30,6 +30,11 @@ pub const FAILED_ROTOR: usize = 1;
 /// quad's joint speed limit of 0.31 rad/s).
 pub const MAX_FORM_CHANGE: f64 = 1.0;
 
+/// How far inside the joint limits [`three_rotor_form`] keeps its targets \[rad\]: a joint
+/// servo settling on a target at the limit overshoots it slightly (0.6 mrad seen), and the
+/// controller refuses measured joint angles beyond the limits, which ended such a run.
+pub const FORM_JOINT_MARGIN: f64 = 0.01;
+
 impl Scenario {
     /// The faults the scenario itself injects (none for the scenarios without a failure).
     pub fn faults(&self) -> Vec<Fault> {
@@ -125,7 +130,8 @@ fn hover_without<const N: usize>(
     ))
 }
 
-/// The joint angles within `max_change` \[rad\] of `start` (and the joint limits) at which the
+/// The joint angles within `max_change` \[rad\] of `start` (and [`FORM_JOINT_MARGIN`] inside
+/// the joint limits) at which the
 /// three-rotor hover (rotor `out` lost) has every remaining rotor pushing up and needs the
 /// least thrust of its strongest rotor ([`three_rotor_hover`]): a pattern search (steps 0.2,
 /// 0.1, 0.05, 0.025 rad on each joint coordinate) on `largest λ + 10 · shortfall`. Returns the
@@ -176,7 +182,7 @@ pub fn three_rotor_form<const N: usize>(
                     };
                     let v = (*slot + sign * step)
                         .clamp(from - max_change, from + max_change)
-                        .clamp(limits[0], limits[1]);
+                        .clamp(limits[0] + FORM_JOINT_MARGIN, limits[1] - FORM_JOINT_MARGIN);
                     if v == *slot {
                         continue;
                     }

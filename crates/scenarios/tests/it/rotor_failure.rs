@@ -46,7 +46,7 @@ fn rotor_failure_is_found_within_0_3_s_and_the_quad_flies_on() {
 /// The integrator hold (default on in the rotor-failure scenarios) against the same run without
 /// it, with the paper's 30 N rotors: they run at their limits for about 2 s after the failure,
 /// the held integrators do not wind up, and the RMS position error from 3 s after the failure
-/// is smaller (2026-12-18: 0.146 against 0.308 m, seed 0). (With the 36 N rotors the command is
+/// is smaller (2026-12-18: 0.095 against 0.151 m, seed 0). (With the 36 N rotors the command is
 /// clamped for 0.05 s only and the hold changes nothing measurable.)
 #[test]
 fn holding_the_integrators_at_the_limits_lowers_the_error_after_a_rotor_failure() {
