@@ -234,7 +234,7 @@ pub struct AllocationReport {
     pub sr_damping: Option<f64>,
     /// ‖λ − λ_tr‖∞ \[N\]: how far the refined thrusts (after Alg. 1 when it engaged, before the
     /// thrust limits) lie from the rough ones of stage 1, the gap DRAGON Alg. 1 bounds by Δλ
-    /// (Sec. 3.6.1); 0 for the conventional method.
+    /// (Sec. 3.6.1); 0 for the conventional method and with a rotor out (one stage).
     pub thrust_gap: f64,
     /// Whether singularity avoidance moved φ this cycle.
     pub singularity_avoidance: bool,

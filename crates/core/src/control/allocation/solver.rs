@@ -36,7 +36,8 @@ pub enum RotorFreedom {
     /// The rotor is out (failed or switched off): its columns of A are zero, so its force
     /// stays at its reference F_ref,i (give a zero reference for no force, as the allocator
     /// does), and its gimbal angles stay where they are. The others meet the wrench alone
-    /// (N − 1 rotors: 3 (N − 1) coordinates in stage 1, 2 (N − 1) in stage 2).
+    /// (N − 1 rotors: 3 (N − 1) coordinates with φ free, 2 (N − 1) with φ fixed; the allocator
+    /// uses only the former while a rotor is out, see `Allocator::set_rotors_out`).
     Off,
 }
 
