@@ -32,7 +32,8 @@ pub const MAX_FORM_CHANGE: f64 = 1.0;
 
 /// How far inside the joint limits [`three_rotor_form`] keeps its targets \[rad\]: a joint
 /// servo settling on a target at the limit overshoots it slightly (0.6 mrad seen), and the
-/// controller refuses measured joint angles beyond the limits, which ended such a run.
+/// controller refuses measured joint angles beyond the limits, which ended such a run. A joint
+/// whose range is narrower than twice this keeps its own limits.
 pub const FORM_JOINT_MARGIN: f64 = 0.01;
 
 impl Scenario {
@@ -180,9 +181,20 @@ pub fn three_rotor_form<const N: usize>(
                     let (Some(slot), Some(&from)) = (slot, from) else {
                         continue;
                     };
-                    let v = (*slot + sign * step)
-                        .clamp(from - max_change, from + max_change)
-                        .clamp(limits[0] + FORM_JOINT_MARGIN, limits[1] - FORM_JOINT_MARGIN);
+                    let reach = max_change.max(0.0);
+                    // The limits less the margin, or the limits themselves for a joint
+                    // whose range is narrower than twice the margin.
+                    let (lo, hi) = if limits[0] + FORM_JOINT_MARGIN <= limits[1] - FORM_JOINT_MARGIN
+                    {
+                        (limits[0] + FORM_JOINT_MARGIN, limits[1] - FORM_JOINT_MARGIN)
+                    } else {
+                        (limits[0], limits[1])
+                    };
+                    let v = within(
+                        within(*slot + sign * step, from - reach, from + reach),
+                        lo,
+                        hi,
+                    );
                     if v == *slot {
                         continue;
                     }
@@ -207,6 +219,16 @@ pub fn three_rotor_form<const N: usize>(
     }
     let thrust = best_value.and_then(|(_, l, short)| (short <= 0.0).then_some(l));
     (best, thrust)
+}
+
+/// `x` clamped to `[lo, hi]` without `f64::clamp`'s panic on an empty or NaN interval (then
+/// the midpoint).
+fn within(x: f64, lo: f64, hi: f64) -> f64 {
+    if lo <= hi {
+        x.max(lo).min(hi)
+    } else {
+        0.5 * (lo + hi)
+    }
 }
 
 /// Share of the remaining rotors' maximum thrust the three-rotor form's hover may need: the

@@ -193,3 +193,37 @@ fn a_rotor_that_is_out_is_not_counted_as_saturated() {
         metrics.saturation_time
     );
 }
+
+#[test]
+fn the_form_search_takes_narrow_joint_ranges_and_a_negative_reach() {
+    // `three_rotor_form` keeps its targets `FORM_JOINT_MARGIN` inside the joint limits; a
+    // joint whose range is narrower than twice that (here 5 mrad) keeps its own limits and
+    // must not stop the search (`f64::clamp` panics on an empty interval), and a negative
+    // reach means no change.
+    use aerolink_core::multilink::quad::NORMAL_FORM;
+    use aerolink_core::multilink::JointAngles;
+    use aerolink_scenarios::flight::fault_tolerance::{three_rotor_form, FORM_JOINT_MARGIN};
+    let mut params = DRAGON_QUAD;
+    params.links[0].joint.pitch_limits = [0.0, 0.005];
+    let model = RobotModel::new(params).expect("quad with a narrow joint");
+    let start = JointAngles::<4>::from_slice(&NORMAL_FORM).expect("normal form");
+    let level = nalgebra::Matrix3::identity();
+    let (q, _) = three_rotor_form(&model, &start, &level, 1, 1.0);
+    assert!((0.0..=0.005).contains(&q.pitch[0]), "{q:?}");
+    for k in 0..3 {
+        let j = &model.params().links[k].joint;
+        if k > 0 {
+            let inside = j.pitch_limits[0] + FORM_JOINT_MARGIN - 1e-12
+                ..=j.pitch_limits[1] - FORM_JOINT_MARGIN + 1e-12;
+            assert!(
+                inside.contains(&q.pitch[k]) || q.pitch[k] == start.pitch[k],
+                "{q:?}"
+            );
+        }
+        assert!(
+            q.yaw[k] <= j.yaw_limits[1] - FORM_JOINT_MARGIN + 1e-12 || q.yaw[k] == start.yaw[k]
+        );
+    }
+    let (unchanged, _) = three_rotor_form(&model, &start, &level, 1, -1.0);
+    assert_eq!(unchanged, start);
+}
