@@ -27,6 +27,7 @@ pub fn manipulation_duration(family: &str, args: &SimArgs) -> Result<Option<f64>
             ("rotor-monitor", args.rotor_monitor.is_some()),
             ("no-reconfigure", args.no_reconfigure),
             ("integrator-hold", args.integrator_hold.is_some()),
+            ("gimbal-integral", args.gimbal_integral.is_some()),
             ("servo-kp", args.servo_kp.is_some()),
             ("servo-kd", args.servo_kd.is_some()),
             ("gimbal-servo", args.gimbal_servo.is_some()),

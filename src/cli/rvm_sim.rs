@@ -17,6 +17,7 @@ pub fn options(args: &SimArgs) -> Result<RvmOptions, CliError> {
             ("rotor-monitor", args.rotor_monitor.is_some()),
             ("no-reconfigure", args.no_reconfigure),
             ("integrator-hold", args.integrator_hold.is_some()),
+            ("gimbal-integral", args.gimbal_integral.is_some()),
             ("servo-kp", args.servo_kp.is_some()),
             ("servo-kd", args.servo_kd.is_some()),
             ("gimbal-servo", args.gimbal_servo.is_some()),

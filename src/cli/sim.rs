@@ -118,6 +118,7 @@ pub fn options(args: &SimArgs, scenario: Scenario) -> Result<ScenarioOptions, Cl
     options.rotor_monitor = args.rotor_monitor.map(|s| s == OnOff::On);
     options.reconfigure_on_failure = !args.no_reconfigure;
     options.integrator_hold = args.integrator_hold.map(|s| s == OnOff::On);
+    options.gimbal_integral = args.gimbal_integral.map(|s| s == OnOff::On);
     // Its range depends on the robot: checked against it in `flight_model`.
     options.roll_inertia = args.roll_inertia;
     let _ = scenario;

@@ -148,6 +148,11 @@ pub struct SimArgs {
     /// rotors' limits (default on for the rotor-failure scenarios, off otherwise).
     #[arg(long, allow_hyphen_values = true, value_enum, value_name = "on|off")]
     pub integrator_hold: Option<OnOff>,
+    /// Flight scenarios: add to each gimbal command the integral of its servo's tracking error
+    /// (command minus encoder, 1/s, at most 0.1 rad): removes the servos' steady-state error
+    /// under load (default on for the rotor-failure scenarios, off otherwise).
+    #[arg(long, allow_hyphen_values = true, value_enum, value_name = "on|off")]
+    pub gimbal_integral: Option<OnOff>,
 }
 
 /// A switch on the command line.

@@ -372,6 +372,18 @@ fn bad_fault_arguments_exit_2_naming_the_argument() {
             &["sim", "rvm-sag", "--integrator-hold", "off"],
             "--integrator-hold",
         ),
+        (
+            &["sim", "rotor-failure", "--gimbal-integral", "maybe"],
+            "--gimbal-integral",
+        ),
+        (
+            &["sim", "grasp-box", "--gimbal-integral", "on"],
+            "--gimbal-integral",
+        ),
+        (
+            &["sim", "rvm-sag", "--gimbal-integral", "off"],
+            "--gimbal-integral",
+        ),
     ];
     for (args, needle) in cases {
         assert_refused(args, needle);

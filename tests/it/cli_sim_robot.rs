@@ -104,21 +104,25 @@ fn the_roll_inertia_option_is_the_one_the_summary_reports() {
     }
 }
 
-/// `--integrator-hold on|off` reaches the controller, and the summary says which: on by default
-/// in the rotor-failure scenarios, off elsewhere, and the option overrides both.
+/// `--integrator-hold on|off` and `--gimbal-integral on|off` reach the controller, and the
+/// summary says which: on by default in the rotor-failure scenarios, off elsewhere, and the
+/// option overrides both.
 #[test]
 fn the_integrator_hold_option_is_the_one_the_summary_reports() {
-    for (scenario, value, expected) in [
-        ("rotor-failure", None, true),
-        ("rotor-failure", Some("off"), false),
-        ("hover", None, false),
-        ("hover", Some("on"), true),
-    ] {
-        let mut args = vec!["sim", scenario, "--json", "--duration", "0.3"];
-        if let Some(v) = value {
-            args.extend(["--integrator-hold", v]);
+    for option in ["integrator-hold", "gimbal-integral"] {
+        for (scenario, value, expected) in [
+            ("rotor-failure", None, true),
+            ("rotor-failure", Some("off"), false),
+            ("hover", None, false),
+            ("hover", Some("on"), true),
+        ] {
+            let flag = format!("--{option}");
+            let mut args = vec!["sim", scenario, "--json", "--duration", "0.3"];
+            if let Some(v) = value {
+                args.extend([flag.as_str(), v]);
+            }
+            let v = summary(&args);
+            assert_eq!(v[option.replace('-', "_")], expected, "{args:?}");
         }
-        let v = summary(&args);
-        assert_eq!(v["integrator_hold"], expected, "{args:?}");
     }
 }

@@ -46,7 +46,8 @@ pub struct RotorMonitorConfig {
     /// Rotors commanded less than this are not judged \[N\], default 1.
     pub min_thrust: f64,
     /// Rotors that must remain: no rotor is marked out when fewer would be left, default 3
-    /// (two-axis gimbals: stage 2 with φ fixed needs 2 (N − k) ≥ 6 coordinates, DRAGON (62)).
+    /// (two-axis gimbals: the single stage the allocator runs with rotors out has 3 (N − k)
+    /// coordinates, and fewer than three rotors cannot meet the wrench's six in general).
     pub min_rotors: usize,
 }
 

@@ -502,8 +502,8 @@ pub fn tau_min_fixed_phi_with_normal<const N: usize>(
 ///
 /// For the generators `g_k` of [`tau_min_fixed_phi`] and any unit `n`, the support
 /// `Σ_k |n · g_k| ≥ (Σ_k (n · g_k)²)^½ = (nᵀ M n)^½ ≥ λ_min(M)^½` with `M = Σ_k g_k g_kᵀ`, so a
-/// positive definite `M − b² I` (leading minors, with `b²` raised by 1e-9 relative for
-/// round-off) shows it. The facet search returns 0 only when its generators are parallel or
+/// positive definite `M − b² I` (leading minors, with `b²` raised by 1e-9 relative and by
+/// `64 ε trace(M)` for round-off) shows it. The facet search returns 0 only when its generators are parallel or
 /// zero within [`PARALLEL_TOLERANCE`] / [`ZERO_TOLERANCE`] or its radius is below
 /// `PARALLEL_TOLERANCE Σ_k ‖g_k‖`; both bound λ_min(M) or the radius by
 /// `2N t² trace(M)` (t the larger tolerance), so the test also requires `b²` above that. The
@@ -528,7 +528,9 @@ pub fn tau_min_fixed_phi_at_least<const N: usize>(kin: &Kinematics<N>, bound: f6
     }
     let trace = xx + yy + zz;
     let tolerance = PARALLEL_TOLERANCE.max(ZERO_TOLERANCE);
-    let b2 = bound * bound * (1.0 + 1e-9);
+    // Round-off: 1e-9 relative, and an absolute slack of the order of the rounding of M's
+    // entries and minors (ε trace(M)), which matters only for bounds near 1e-8 of ‖g‖.
+    let b2 = bound * bound * (1.0 + 1e-9) + 64.0 * f64::EPSILON * trace;
     // (N as f64: a count, exact for any array length a robot has.)
     if !(trace.is_finite() && b2 > 2.0 * N as f64 * tolerance * tolerance * trace) {
         return false;

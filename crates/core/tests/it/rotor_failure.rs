@@ -188,6 +188,7 @@ fn with_a_rotor_out_every_method_allocates_the_full_wrench_in_one_stage() {
     // command differs (stage 1 allocates the truncated wrench).
     let model = unlimited_quad();
     let mut rng = Rng(18);
+    let mut checked = 0;
     for k in 0..10 {
         let q = if k == 0 {
             JointAngles::<4>::from_slice(&NORMAL_FORM).unwrap()
@@ -210,6 +211,7 @@ fn with_a_rotor_out_every_method_allocates_the_full_wrench_in_one_stage() {
                 assert_eq!(cmd, conventional, "pose {k}, rotor {out} out, {method:?}");
                 assert_eq!(report.iterations, report.stage1.iterations);
                 assert!(report.residual <= 1e-6, "{report:?}");
+                checked += 1;
             }
         }
         let mut all = Allocator::new(AllocatorConfig::default());
@@ -225,6 +227,8 @@ fn with_a_rotor_out_every_method_allocates_the_full_wrench_in_one_stage() {
             .unwrap();
         assert_ne!(both, one, "pose {k}: four rotors, two stages");
     }
+    // Most of the 10 poses × 4 rotors × 2 methods converge with three rotors.
+    assert!(checked >= 60, "only {checked} of 80 compared");
 }
 
 /// A rigid body (the quad, fixed pose) hovering on its commanded thrusts, integrated here;

@@ -127,6 +127,10 @@ pub struct ScenarioOptions {
     /// `None` = the scenario's default (on for the `rotor-failure` scenarios, whose remaining
     /// rotors run at their limits, off otherwise).
     pub integrator_hold: Option<bool>,
+    /// Integral correction of the gimbal commands for the servos' steady-state error
+    /// ([`CoreFlightController::set_gimbal_integral`]): `None` = the scenario's default (on for
+    /// the `rotor-failure` scenarios, off otherwise).
+    pub gimbal_integral: Option<bool>,
     /// Gimbal roll inertia I_φ \[kg m²\] of every gimbal (DRAGON (13), (15), (22), (33)): the
     /// inertia distal to the roll joint about the roll axis at θ = 0, set by moving the rotors
     /// along their arm ([`aerolink_sim::world::with_roll_inertia`]); the simulated world and the
@@ -169,6 +173,7 @@ impl Default for ScenarioOptions {
             rotor_monitor_config: aerolink_core::control::RotorMonitorConfig::default(),
             reconfigure_on_failure: true,
             integrator_hold: None,
+            gimbal_integral: None,
             roll_inertia: None,
         }
     }
@@ -223,6 +228,25 @@ pub struct CoreFlightController<const N: usize> {
     /// The root state from the last fresh motion-capture sample, propagated with the gyro
     /// while motion capture is lost.
     dead_reckoning: Option<DeadReckoning>,
+    /// The gimbal integral when on ([`Self::set_gimbal_integral`]).
+    gimbal_integral: Option<GimbalIntegral<N>>,
+}
+
+/// Gain of the gimbal integral \[1/s\]: a time constant of 1 s, far slower than the gimbal
+/// servos (ω_n of tens of rad/s, DRAGON (13)), so that it removes their steady-state error
+/// without acting on their dynamics.
+pub const GIMBAL_INTEGRAL_GAIN: f64 = 1.0;
+
+/// Largest correction the gimbal integral adds to a gimbal command \[rad\].
+pub const GIMBAL_INTEGRAL_LIMIT: f64 = 0.1;
+
+/// The gimbal integral's state: the corrections (φ, θ per rotor) and the allocation's angles
+/// of the last step, whose difference from the encoders' reading is integrated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct GimbalIntegral<const N: usize> {
+    phi: [f64; N],
+    theta: [f64; N],
+    last: Option<([f64; N], [f64; N])>,
 }
 
 /// How old the motion-capture sample may be before the controller stops trusting it and
@@ -281,6 +305,7 @@ impl<const N: usize> CoreFlightController<N> {
             reconfigure: false,
             form: None,
             dead_reckoning: None,
+            gimbal_integral: None,
         })
     }
 
@@ -301,6 +326,22 @@ impl<const N: usize> CoreFlightController<N> {
     /// ([`aerolink_core::control::FlightController::set_integrator_hold_on_saturation`]).
     pub fn set_integrator_hold_on_saturation(&mut self, on: bool) {
         self.controller.set_integrator_hold_on_saturation(on);
+    }
+
+    /// Turns the gimbal integral on or off (off by default; turning it on starts from zero).
+    /// A gimbal servo holding its angle against a load (the gimbal module's weight at a large
+    /// roll, the thrust's reaction) settles off its command; the allocation's thrust directions
+    /// are then not the ones flown, and the pose controller's slow integrators (Table 2) leave
+    /// the resulting wrench error as a lasting pose offset. When on, each gimbal command gets a
+    /// correction `c += k dt (allocated_prev − encoder)` (the allocation's angle of the last
+    /// step against what the encoder reads now), k = [`GIMBAL_INTEGRAL_GAIN`], `|c|` ≤
+    /// [`GIMBAL_INTEGRAL_LIMIT`], the sum kept within the gimbal's limits.
+    pub fn set_gimbal_integral(&mut self, on: bool) {
+        self.gimbal_integral = on.then_some(GimbalIntegral {
+            phi: [0.0; N],
+            theta: [0.0; N],
+            last: None,
+        });
     }
 
     /// When each rotor was first reported out \[s\] (`None`: never).
@@ -345,6 +386,57 @@ impl<const N: usize> CoreFlightController<N> {
             }
         }
         estimate
+    }
+
+    /// The gimbal commands sent to the servos: the allocation's, plus the gimbal integral's
+    /// corrections when it is on ([`Self::set_gimbal_integral`]), within the gimbal limits.
+    fn gimbal_commands(
+        &mut self,
+        dt: f64,
+        sensors: &SensorReadings<N>,
+        command: &aerolink_core::control::allocation::Command<N>,
+    ) -> ([f64; N], [f64; N]) {
+        let (mut phi, mut theta) = (command.phi, command.theta);
+        let Some(integral) = self.gimbal_integral.as_mut() else {
+            return (phi, theta);
+        };
+        // The allocation's angles of the last step are what the encoders should read now.
+        let step = |c: &mut f64, wanted: f64, read: f64| {
+            let next = *c + GIMBAL_INTEGRAL_GAIN * dt * (wanted - read);
+            if next.is_finite() {
+                *c = next.clamp(-GIMBAL_INTEGRAL_LIMIT, GIMBAL_INTEGRAL_LIMIT);
+            }
+        };
+        if let Some((wanted_phi, wanted_theta)) = integral.last {
+            for i in 0..N {
+                if let (Some(c), Some(&s), Some(&r)) = (
+                    integral.phi.get_mut(i),
+                    wanted_phi.get(i),
+                    sensors.phi.get(i),
+                ) {
+                    step(c, s, r);
+                }
+                if let (Some(c), Some(&s), Some(&r)) = (
+                    integral.theta.get_mut(i),
+                    wanted_theta.get(i),
+                    sensors.theta.get(i),
+                ) {
+                    step(c, s, r);
+                }
+            }
+        }
+        let params = self.controller.model().params();
+        for (i, link) in params.links.iter().enumerate() {
+            let g = &link.gimbal;
+            if let (Some(p), Some(c)) = (phi.get_mut(i), integral.phi.get(i)) {
+                *p = within_limits(*p + c, g.roll_limits);
+            }
+            if let (Some(t), Some(c)) = (theta.get_mut(i), integral.theta.get(i)) {
+                *t = within_limits(*t + c, g.pitch_limits);
+            }
+        }
+        integral.last = Some((command.phi, command.theta));
+        (phi, theta)
     }
 
     /// Replaces the CoG setpoint (e.g. with one received from another process).
@@ -424,11 +516,12 @@ impl<const N: usize> FlightController<N> for CoreFlightController<N> {
                 self.form = Some(form);
             }
         }
+        let (phi, theta) = self.gimbal_commands(dt, sensors, &out.command);
         let command = ActuatorCommand {
             joints: self.joint_targets(time),
             lambda: out.command.lambda,
-            phi: out.command.phi,
-            theta: out.command.theta,
+            phi,
+            theta,
         };
         let w = |v: &nalgebra::Vector6<f64>| [v[0], v[1], v[2], v[3], v[4], v[5]];
         let diagnostics = ControlDiagnostics {
@@ -637,6 +730,10 @@ pub fn run_scenario_with_source(
         .integrator_hold
         .unwrap_or(scenario.expects_rotor_failure());
     controller.set_integrator_hold_on_saturation(integrator_hold);
+    let gimbal_integral = options
+        .gimbal_integral
+        .unwrap_or(scenario.expects_rotor_failure());
+    controller.set_gimbal_integral(gimbal_integral);
     let mut metrics = FlightMetrics::new(options.settle_time, cog, attitude);
     let mut failure = RotorFailureMetrics::new(cog);
     let duration = options.duration.unwrap_or(scenario.default_duration());
@@ -691,6 +788,7 @@ pub fn run_scenario_with_source(
         failure.summary(failed.and_then(|r| out_at.get(r).copied().flatten()), form);
     summary.roll_inertia = aerolink_sim::world::roll_inertias(model.params()).to_vec();
     summary.integrator_hold = integrator_hold;
+    summary.gimbal_integral = gimbal_integral;
     Ok(summary)
 }
 
@@ -733,5 +831,11 @@ pub fn scenario_summary<const N: usize>(
         rotor_failure: None,
         roll_inertia: Vec::new(),
         integrator_hold: false,
+        gimbal_integral: false,
     }
+}
+
+/// `x` within `[limits[0], limits[1]]` (validated limits, lower ≤ upper; NaN stays NaN).
+fn within_limits(x: f64, limits: [f64; 2]) -> f64 {
+    x.max(limits[0]).min(limits[1])
 }

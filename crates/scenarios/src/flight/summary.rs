@@ -61,6 +61,9 @@ pub struct ScenarioSummary {
     /// Whether the controller held its integrators after clamped commands
     /// (`ScenarioOptions::integrator_hold`, anti-windup at the rotors' limits).
     pub integrator_hold: bool,
+    /// Whether the gimbal commands carried the integral correction of the servos'
+    /// steady-state error (`ScenarioOptions::gimbal_integral`).
+    pub gimbal_integral: bool,
 }
 
 impl ScenarioSummary {
@@ -107,6 +110,7 @@ struct ScenarioSummaryJson<'a> {
     rotor_failure: Option<&'a RotorFailureSummary>,
     roll_inertia: &'a [f64],
     integrator_hold: bool,
+    gimbal_integral: bool,
 }
 
 impl Serialize for ScenarioSummary {
@@ -145,6 +149,7 @@ impl Serialize for ScenarioSummary {
             rotor_failure: self.rotor_failure.as_ref(),
             roll_inertia: &self.roll_inertia,
             integrator_hold: self.integrator_hold,
+            gimbal_integral: self.gimbal_integral,
         }
         .serialize(serializer)
     }

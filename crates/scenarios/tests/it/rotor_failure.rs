@@ -40,13 +40,50 @@ fn rotor_failure_is_found_within_0_3_s_and_the_quad_flies_on() {
         assert!(s.diverged.is_none(), "seed {seed}: {}", s.outcome);
         assert!(failure.three_rotor_form_thrust.is_some_and(|t| t < 36.0));
         assert!(failure.altitude_loss <= 0.3, "seed {seed}: {failure:?}");
+        assert!(
+            failure.rms_e_r_after_3s.is_some_and(|r| r <= 0.1),
+            "seed {seed}: {failure:?}"
+        );
+        assert!(s.gimbal_integral && s.integrator_hold);
     }
+}
+
+/// The gimbal integral (default on in the rotor-failure scenarios) against the same hover
+/// without it: in the three-rotor form the gimbal servos settle off their commands under load
+/// (rotor 4's roll 0.028 rad), and the pose controller's slow integrators leave that as a lasting
+/// offset (RMS 0.122 m); with the integral the encoders read the allocation's angles and the
+/// RMS from 3 s after the failure is 0.020 m (2026-12-18, seed 0).
+#[test]
+fn the_gimbal_integral_removes_the_offset_after_a_rotor_failure() {
+    let run = |on: Option<bool>| {
+        let options = ScenarioOptions {
+            gimbal_integral: on,
+            ..ScenarioOptions::default()
+        };
+        run_scenario(quad_36n(), Scenario::RotorFailure, &options, &mut []).expect("run")
+    };
+    let (with, without) = (run(None), run(Some(false)));
+    let rms = |s: &aerolink_scenarios::flight::ScenarioSummary| {
+        s.rotor_failure
+            .as_ref()
+            .and_then(|f| f.rms_e_r_after_3s)
+            .expect("an RMS after the failure")
+    };
+    println!("with {} m, without {} m", rms(&with), rms(&without));
+    assert!(with.gimbal_integral && !without.gimbal_integral);
+    assert!(with.diverged.is_none() && without.diverged.is_none());
+    assert!(
+        rms(&with) < 0.5 * rms(&without),
+        "{} {}",
+        rms(&with),
+        rms(&without)
+    );
 }
 
 /// The integrator hold (default on in the rotor-failure scenarios) against the same run without
 /// it, with the paper's 30 N rotors: they run at their limits for about 2 s after the failure,
 /// the held integrators do not wind up, and the RMS position error from 3 s after the failure
-/// is smaller (2026-12-18: 0.095 against 0.151 m, seed 0). (With the 36 N rotors the command is
+/// is smaller (2026-12-18: 0.078 against 0.189 m, seed 0). (With the 36 N rotors the command is
 /// clamped for 0.05 s only and the hold changes nothing measurable.)
 #[test]
 fn holding_the_integrators_at_the_limits_lowers_the_error_after_a_rotor_failure() {

@@ -220,11 +220,11 @@ impl AllocationStatus {
 pub struct AllocationReport {
     /// Overall status.
     pub status: AllocationStatus,
-    /// Stage 1 (or the single stage of the conventional method).
+    /// Stage 1 (or the single stage: the conventional method, or with a rotor out).
     pub stage1: SolveInfo,
     /// Stage 2 (equal to stage 1 for the conventional method and with a rotor out).
     pub stage2: SolveInfo,
-    /// ‖w_tr − Q(θ_tr, φ_tr) λ_tr‖ after stage 1.
+    /// ‖w_tr − Q(θ_tr, φ_tr) λ_tr‖ after stage 1 (of the full wrench for a single stage).
     pub truncated_residual: f64,
     /// ‖w − Q(θ, φ) λ‖ of the final command (full wrench).
     pub residual: f64,

@@ -564,7 +564,7 @@ fn iterate<const N: usize>(
     } = *problem;
     let mut work = Workspace::new(freedom);
     let mut rank_deficient = false;
-    // μ of the last step taken (see `stationarity_with`).
+    // μ of the last step taken (see `stationary_without_factorising`).
     let mut multiplier: Option<Vector6<f64>> = None;
     let mut thrusts = if let Some(start) = start {
         for ((f, s), dof) in forces.iter_mut().zip(start.iter()).zip(freedom.iter()) {
