@@ -27,10 +27,13 @@ use aerolink_sim::controller::{
 };
 use aerolink_sim::sensors::SensorReadings;
 use aerolink_sim::{InitialState, RunOutcome, SimObserver, Simulation};
+use gimbal_integral::GimbalIntegral;
+pub use gimbal_integral::{GIMBAL_INTEGRAL_GAIN, GIMBAL_INTEGRAL_LIMIT};
 
 pub use crate::registry::Scenario;
 
 pub mod fault_tolerance;
+mod gimbal_integral;
 mod metrics;
 mod summary;
 pub use fault_tolerance::{RotorFailureMetrics, RotorFailureSummary};
@@ -232,23 +235,6 @@ pub struct CoreFlightController<const N: usize> {
     gimbal_integral: Option<GimbalIntegral<N>>,
 }
 
-/// Gain of the gimbal integral \[1/s\]: a time constant of 1 s, far slower than the gimbal
-/// servos (ω_n of tens of rad/s, DRAGON (13)), so that it removes their steady-state error
-/// without acting on their dynamics.
-pub const GIMBAL_INTEGRAL_GAIN: f64 = 1.0;
-
-/// Largest correction the gimbal integral adds to a gimbal command \[rad\].
-pub const GIMBAL_INTEGRAL_LIMIT: f64 = 0.1;
-
-/// The gimbal integral's state: the corrections (φ, θ per rotor) and the allocation's angles
-/// of the last step, whose difference from the encoders' reading is integrated.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct GimbalIntegral<const N: usize> {
-    phi: [f64; N],
-    theta: [f64; N],
-    last: Option<([f64; N], [f64; N])>,
-}
-
 /// How old the motion-capture sample may be before the controller stops trusting it and
 /// propagates its last estimate with the gyro \[s\] (five samples at 100 Hz).
 pub const MOCAP_TIMEOUT: f64 = 0.05;
@@ -337,11 +323,7 @@ impl<const N: usize> CoreFlightController<N> {
     /// step against what the encoder reads now), k = [`GIMBAL_INTEGRAL_GAIN`], `|c|` ≤
     /// [`GIMBAL_INTEGRAL_LIMIT`], the sum kept within the gimbal's limits.
     pub fn set_gimbal_integral(&mut self, on: bool) {
-        self.gimbal_integral = on.then_some(GimbalIntegral {
-            phi: [0.0; N],
-            theta: [0.0; N],
-            last: None,
-        });
+        self.gimbal_integral = on.then(GimbalIntegral::new);
     }
 
     /// When each rotor was first reported out \[s\] (`None`: never).
@@ -396,47 +378,12 @@ impl<const N: usize> CoreFlightController<N> {
         sensors: &SensorReadings<N>,
         command: &aerolink_core::control::allocation::Command<N>,
     ) -> ([f64; N], [f64; N]) {
-        let (mut phi, mut theta) = (command.phi, command.theta);
-        let Some(integral) = self.gimbal_integral.as_mut() else {
-            return (phi, theta);
-        };
-        // The allocation's angles of the last step are what the encoders should read now.
-        let step = |c: &mut f64, wanted: f64, read: f64| {
-            let next = *c + GIMBAL_INTEGRAL_GAIN * dt * (wanted - read);
-            if next.is_finite() {
-                *c = next.clamp(-GIMBAL_INTEGRAL_LIMIT, GIMBAL_INTEGRAL_LIMIT);
+        match self.gimbal_integral.as_mut() {
+            Some(integral) => {
+                integral.apply(dt, sensors, command, self.controller.model().params())
             }
-        };
-        if let Some((wanted_phi, wanted_theta)) = integral.last {
-            for i in 0..N {
-                if let (Some(c), Some(&s), Some(&r)) = (
-                    integral.phi.get_mut(i),
-                    wanted_phi.get(i),
-                    sensors.phi.get(i),
-                ) {
-                    step(c, s, r);
-                }
-                if let (Some(c), Some(&s), Some(&r)) = (
-                    integral.theta.get_mut(i),
-                    wanted_theta.get(i),
-                    sensors.theta.get(i),
-                ) {
-                    step(c, s, r);
-                }
-            }
+            None => (command.phi, command.theta),
         }
-        let params = self.controller.model().params();
-        for (i, link) in params.links.iter().enumerate() {
-            let g = &link.gimbal;
-            if let (Some(p), Some(c)) = (phi.get_mut(i), integral.phi.get(i)) {
-                *p = within_limits(*p + c, g.roll_limits);
-            }
-            if let (Some(t), Some(c)) = (theta.get_mut(i), integral.theta.get(i)) {
-                *t = within_limits(*t + c, g.pitch_limits);
-            }
-        }
-        integral.last = Some((command.phi, command.theta));
-        (phi, theta)
     }
 
     /// Replaces the CoG setpoint (e.g. with one received from another process).
@@ -833,9 +780,4 @@ pub fn scenario_summary<const N: usize>(
         integrator_hold: false,
         gimbal_integral: false,
     }
-}
-
-/// `x` within `[limits[0], limits[1]]` (validated limits, lower ≤ upper; NaN stays NaN).
-fn within_limits(x: f64, limits: [f64; 2]) -> f64 {
-    x.max(limits[0]).min(limits[1])
 }
