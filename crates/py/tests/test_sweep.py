@@ -126,7 +126,9 @@ def test_a_killed_local_worker_loses_no_point(reference, tmp_path):
     assert (tmp_path / "killed-worker").exists()  # the kill happened
     assert len(r) == 16 and r.retried >= 1
     killed = [row["attempts"] for row in r.rows if row["a"] == 2.0 and row["b"] == 1.0]
-    assert sorted(killed) == [1, 2]  # the grid point's two samples: the killed one ran twice
+    # The grid point's two samples: the killed one ran twice; its sibling once, or twice when it
+    # was in flight in the worker pool the kill broke (a race of the scheduling, seen in CI).
+    assert len(killed) == 2 and 2 in killed and set(killed) <= {1, 2}
     assert strip(r.results()) == strip(reference.results())
     assert pq.read_table(tmp_path / "k.parquet").num_rows == 16
 
