@@ -25,6 +25,14 @@ fn quad_36n() -> RobotModel<4> {
     RobotModel::new(params).expect("quad")
 }
 
+/// RMS ‖e_r‖ from 3 s after the failure of a run that had one.
+fn rms_after_3s(s: &aerolink_scenarios::flight::ScenarioSummary) -> f64 {
+    s.rotor_failure
+        .as_ref()
+        .and_then(|f| f.rms_e_r_after_3s)
+        .expect("an RMS after the failure")
+}
+
 #[test]
 fn rotor_failure_is_found_within_0_3_s_and_the_quad_flies_on() {
     for seed in 0..4 {
@@ -63,12 +71,7 @@ fn the_gimbal_integral_removes_the_offset_after_a_rotor_failure() {
         run_scenario(quad_36n(), Scenario::RotorFailure, &options, &mut []).expect("run")
     };
     let (with, without) = (run(None), run(Some(false)));
-    let rms = |s: &aerolink_scenarios::flight::ScenarioSummary| {
-        s.rotor_failure
-            .as_ref()
-            .and_then(|f| f.rms_e_r_after_3s)
-            .expect("an RMS after the failure")
-    };
+    let rms = rms_after_3s;
     println!("with {} m, without {} m", rms(&with), rms(&without));
     assert!(with.gimbal_integral && !without.gimbal_integral);
     assert!(with.diverged.is_none() && without.diverged.is_none());
@@ -97,12 +100,7 @@ fn holding_the_integrators_at_the_limits_lowers_the_error_after_a_rotor_failure(
     };
     let held = run(None);
     let free = run(Some(false));
-    let rms = |s: &aerolink_scenarios::flight::ScenarioSummary| {
-        s.rotor_failure
-            .as_ref()
-            .and_then(|f| f.rms_e_r_after_3s)
-            .expect("an RMS after the failure")
-    };
+    let rms = rms_after_3s;
     println!("held {} m, not held {} m", rms(&held), rms(&free));
     assert!(held.diverged.is_none() && free.diverged.is_none());
     assert!(
