@@ -17,7 +17,7 @@
 //! Frames and units follow `DESIGN.md`: SI units, `f64`, right-handed frames; wrenches are
 //! expressed in the CoG frame with torques about the composite CoG.
 #![no_std]
-#![forbid(unsafe_code)]
+#![deny(unsafe_code)]
 #![warn(missing_docs)]
 
 #[cfg(test)]

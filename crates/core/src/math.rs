@@ -79,16 +79,26 @@ pub fn atan2(y: f64, x: f64) -> f64 {
     RealField::atan2(y, x)
 }
 
+/// Square root, correctly rounded (IEEE 754) through the FPU's own instruction where the core
+/// has one: `sqrtsd` on x86_64, `fsqrt` on aarch64, and `vsqrt.f64` on a Cortex-M7 with its
+/// double-precision FPU when the feature `cortex-m7-fpu` is on (the firmware's build); elsewhere
+/// [`software_sqrt`] (within 1 ulp, almost always equal). The hardware roots are one instruction
+/// each (the software one about 40 on the Cortex-M7), and firmware and x86 host agree on them bit
+/// for bit. 0 (either sign), +∞ and NaN are returned as they are, negative numbers give NaN.
+pub fn sqrt(x: f64) -> f64 {
+    hardware_sqrt::sqrt(x)
+}
+
 /// Square root, within 1 ulp of the correctly rounded one and almost always equal to it (exact for
-/// perfect squares and powers of two).
+/// perfect squares and powers of two): [`sqrt`] where the core has no square-root instruction.
 ///
 /// `libm`'s `sqrt` (what nalgebra's `norm()` calls in `no_std`) works on the integer bits and
-/// costs about 84 instructions per call on the Cortex-M7, whose `vsqrt.f64` the core cannot reach
-/// without `unsafe`. Here: the exponent halved on the bits (relative error < 6.1 %), then four
-/// Newton steps `y ← (y + x/y)/2` (errors 1.9e-3, 1.7e-6, 1.5e-12, then round-off) and one
-/// correction with the exact residual, about 40 instructions. 0 (either sign), +∞ and NaN are returned as they are, negative numbers give NaN;
-/// subnormal inputs are scaled by 2¹⁰⁸ first.
-pub fn sqrt(x: f64) -> f64 {
+/// costs about 84 instructions per call on the Cortex-M7. Here: the exponent halved on the bits
+/// (relative error < 6.1 %), then four Newton steps `y ← (y + x/y)/2` (errors 1.9e-3, 1.7e-6,
+/// 1.5e-12, then round-off) and one correction with the exact residual, about 40 instructions.
+/// 0 (either sign), +∞ and NaN are returned as they are, negative numbers give NaN; subnormal
+/// inputs are scaled by 2¹⁰⁸ first.
+pub fn software_sqrt(x: f64) -> f64 {
     if !(x > 0.0 && x < f64::INFINITY) {
         // ±0, +∞, NaN as they are; x < 0 (including −∞) → NaN.
         return if x == 0.0 || x == f64::INFINITY || x.is_nan() {
@@ -520,6 +530,8 @@ impl SymmetricFactor {
     }
 }
 
+mod hardware_sqrt;
+
 #[cfg(test)]
 #[allow(
     clippy::unwrap_used,
@@ -573,7 +585,7 @@ mod tests {
         assert!((a * x - b).norm() < 1e-12);
     }
     #[test]
-    fn sqrt_is_within_one_ulp_of_libm_and_exact_on_perfect_squares() {
+    fn software_sqrt_is_within_one_ulp_of_libm_and_exact_on_perfect_squares() {
         use nalgebra::ComplexField;
         let ulps = |a: f64, b: f64| (a.to_bits() as i64 - b.to_bits() as i64).unsigned_abs();
         // A deterministic spread over the whole positive range, subnormals included.
@@ -589,7 +601,7 @@ mod tests {
             if !x.is_finite() {
                 continue;
             }
-            let d = ulps(sqrt(x), ComplexField::sqrt(x));
+            let d = ulps(software_sqrt(x), ComplexField::sqrt(x));
             worst = worst.max(d);
             exact += usize::from(d == 0);
         }
@@ -597,18 +609,46 @@ mod tests {
         assert!(exact > n * 999 / 1000, "{exact} of {n} correctly rounded");
         for k in 0..=3000_u32 {
             let r = f64::from(k) * 0.25;
-            assert_eq!(sqrt(r * r), r);
+            assert_eq!(software_sqrt(r * r), r);
         }
         for e in -1074..1024 {
             let x = 2f64.powi(e);
-            assert!(ulps(sqrt(x), ComplexField::sqrt(x)) == 0, "2^{e}");
+            assert!(ulps(software_sqrt(x), ComplexField::sqrt(x)) == 0, "2^{e}");
         }
-        assert_eq!(sqrt(0.0).to_bits(), 0.0f64.to_bits());
-        assert_eq!(sqrt(-0.0).to_bits(), (-0.0f64).to_bits());
-        assert_eq!(sqrt(f64::INFINITY), f64::INFINITY);
-        assert!(sqrt(-1.0).is_nan() && sqrt(f64::NAN).is_nan() && sqrt(f64::NEG_INFINITY).is_nan());
+        assert_eq!(software_sqrt(0.0).to_bits(), 0.0f64.to_bits());
+        assert_eq!(software_sqrt(-0.0).to_bits(), (-0.0f64).to_bits());
+        assert_eq!(software_sqrt(f64::INFINITY), f64::INFINITY);
+        assert!(
+            software_sqrt(-1.0).is_nan()
+                && software_sqrt(f64::NAN).is_nan()
+                && software_sqrt(f64::NEG_INFINITY).is_nan()
+        );
     }
 
+    #[test]
+    fn sqrt_is_the_correctly_rounded_root_bit_for_bit() {
+        // std's `f64::sqrt` (IEEE 754, correctly rounded) is the independent reference; the
+        // spread of the software test.
+        let mut state = 0x2545_F491_4F6C_DD1D_u64;
+        for _ in 0..200_000 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let x = f64::from_bits(state >> 1);
+            assert_eq!(sqrt(x).to_bits(), x.sqrt().to_bits(), "x = {x:e}");
+        }
+        for x in [
+            0.0,
+            -0.0,
+            f64::INFINITY,
+            f64::MIN_POSITIVE,
+            5e-324,
+            f64::MAX,
+        ] {
+            assert_eq!(sqrt(x).to_bits(), x.sqrt().to_bits(), "x = {x:e}");
+        }
+        assert!(sqrt(-1.0).is_nan() && sqrt(f64::NAN).is_nan() && sqrt(f64::NEG_INFINITY).is_nan());
+    }
     #[test]
     fn factorise_refuses_non_finite_entries_but_not_finite_ones_whose_sum_overflows() {
         // Six diagonal entries of 1e308: finite, but their sum is +∞ (the per-entry test decides).
