@@ -248,7 +248,8 @@ impl<const N: usize> Kinematics<N> {
         let roll_rotation = times_rot_x(rl, trig.sin_phi, trig.cos_phi);
         let rotor_rotation = times_rot_y(&roll_rotation, trig.sin_theta, trig.cos_theta);
         let roll_origin = ol + rl * v3(&g.roll_origin);
-        let rotor_origin = roll_origin + roll_rotation * Vector3::new(0.0, 0.0, g.pitch_offset);
+        // R (0, 0, d) = d R e_z: the products with the zeros are not formed.
+        let rotor_origin = roll_origin + roll_rotation.column(2) * g.pitch_offset;
         Some(GimbalPose {
             roll_cog: roll_origin + roll_rotation * g.roll_module.cog_vector(),
             pitch_cog: rotor_origin + rotor_rotation * g.pitch_module.cog_vector(),
@@ -380,8 +381,7 @@ impl<const N: usize> Kinematics<N> {
             // The gimbal pose of `gimbal_pose`, term by term.
             *roll_rotation = times_rot_x(rl, tr.sin_phi, tr.cos_phi);
             *rotor_rotation = times_rot_y(roll_rotation, tr.sin_theta, tr.cos_theta);
-            let rotor_origin =
-                roll_origin + *roll_rotation * Vector3::new(0.0, 0.0, g.pitch_offset);
+            let rotor_origin = roll_origin + roll_rotation.column(2) * g.pitch_offset;
             let roll_cog = roll_origin + *roll_rotation * g.roll_module.cog_vector();
             let pitch_cog = rotor_origin + *rotor_rotation * g.pitch_module.cog_vector();
             mass_moment += roll_cog * g.roll_module.mass + pitch_cog * g.pitch_module.mass;
