@@ -287,6 +287,28 @@ impl<const N: usize> Angles<N> {
             trig: *kin.gimbal_trig(),
         }
     }
+
+    /// The angles that applying `forces` (every λ > 1e-9) left in a pose: the same values,
+    /// because [`force_to_angles_trig`] is a function of the force alone.
+    fn applied(forces: &[Vector3<f64>; N], freedom: &[Dof; N]) -> Self {
+        let mut out = Self {
+            pending: Pending([None; N]),
+            trig: [GimbalTrig::of(0.0, 0.0); N],
+        };
+        for (((p, t), f), dof) in out
+            .pending
+            .0
+            .iter_mut()
+            .zip(out.trig.iter_mut())
+            .zip(forces.iter())
+            .zip(freedom.iter())
+        {
+            let angles = force_to_angles_trig(f, dof);
+            *p = Some((angles.phi, angles.theta));
+            *t = angles.trig;
+        }
+        out
+    }
 }
 
 /// [`apply`] with the angles kept for (near) zero forces given by the caller (`None`: the
@@ -664,21 +686,20 @@ fn iterate<const N: usize>(
         }
         previous = (info.residual, info.kkt_residual);
         let previous_forces = *forces;
-        // Stepping back only needs the angles: the geometry follows from the forces.
-        let previous_angles = Angles::of(kin, pending);
+        // Stepping back only needs the angles: the geometry follows from the forces. When
+        // every λ > 1e-9 they are those of `previous_forces` (`Angles::applied`), formed only
+        // if the line search steps back; otherwise (a rotor at zero thrust keeps older angles)
+        // they are copied now.
+        let all_thrusting = thrusts.lambda.iter().all(|&l| l > 1e-9);
+        let mut previous_angles = (!all_thrusting).then(|| Angles::of(kin, pending));
         let (full_rank, mu) = min_norm_step(&work, freedom, forces, reference, &epsilon)?;
         rank_deficient |= !full_rank;
         multiplier = mu;
         info.rank_deficient = rank_deficient;
         let full_step = *forces;
-        thrusts = apply_from(
-            params,
-            kin,
-            forces,
-            freedom,
-            pending,
-            Some(&previous_angles),
-        )?;
+        // A (near) zero force keeps the pose's angles: with no fallback the same as with
+        // `previous_angles`, which are still the pose's.
+        thrusts = apply_from(params, kin, forces, freedom, pending, None)?;
         // Globalisation: halve the step while it increases the wrench residual markedly (far
         // from the solution the linearisation can overshoot); near the solution full steps.
         let mut alpha = 1.0;
@@ -698,14 +719,9 @@ fn iterate<const N: usize>(
             {
                 *f = p + (s - p) * alpha;
             }
-            thrusts = apply_from(
-                params,
-                kin,
-                forces,
-                freedom,
-                pending,
-                Some(&previous_angles),
-            )?;
+            let fallback =
+                previous_angles.get_or_insert_with(|| Angles::applied(&previous_forces, freedom));
+            thrusts = apply_from(params, kin, forces, freedom, pending, Some(fallback))?;
         }
         info.iterations += 1;
     }

@@ -179,3 +179,66 @@ fn stationarity_without_factorising_never_accepts_what_the_least_squares_test_re
         "{accepted} / {refused_by_both}"
     );
 }
+
+#[test]
+fn the_angles_a_step_back_rebuilds_from_the_forces_are_those_the_pose_held() {
+    // The line search re-forms the previous iterate's angles from its forces
+    // (`Angles::applied`) instead of copying them before every step; they must be the values
+    // `apply` left in the pose, bit for bit, for free rotors and rotors with φ fixed.
+    use crate::multilink::{JointAngles, RobotParams};
+    let params = RobotParams::<4>::dragon_like();
+    let mut next = numbers(7);
+    let freedoms = [
+        [Dof::Free; 4],
+        [
+            Dof::of(RotorFreedom::FixedRoll(0.2)),
+            Dof::Free,
+            Dof::of(RotorFreedom::FixedRoll(-0.4)),
+            Dof::of(RotorFreedom::FixedRoll(1.0)),
+        ],
+    ];
+    let mut checked = 0;
+    for freedom in freedoms.iter() {
+        for _ in 0..50 {
+            let mut kin =
+                Kinematics::compute(&params, &JointAngles::default(), &[0.0; 4], &[0.0; 4])
+                    .unwrap();
+            // Forces with any direction (some along the roll axis: ρ = 0 for one rotor in
+            // five), projected into the roll plane where φ is fixed.
+            let mut forces = [Vector3::zeros(); 4];
+            for (k, (f, dof)) in forces.iter_mut().zip(freedom.iter()).enumerate() {
+                *f = Vector3::new(next(), next(), next()) * 20.0;
+                if k == checked % 5 {
+                    *f = Vector3::new(f.x, 0.0, 0.0);
+                }
+                if let Dof::FixedRoll { sin, cos, .. } = *dof {
+                    let n = Vector3::new(0.0, cos, sin);
+                    *f -= n * n.dot(f);
+                }
+            }
+            let mut pending = Pending([None; 4]);
+            let thrusts = apply(&params, &mut kin, &forces, freedom, &mut pending).unwrap();
+            assert!(thrusts.lambda.iter().all(|&l| l > 1e-9));
+            let held = Angles::of(&kin, &pending);
+            let rebuilt = Angles::applied(&forces, freedom);
+            for i in 0..4 {
+                let (Some((hp, ht)), Some((rp, rt))) = (held.pending.0[i], rebuilt.pending.0[i])
+                else {
+                    panic!("rotor {i}: no pending angles");
+                };
+                assert_eq!(hp.value().to_bits(), rp.value().to_bits(), "rotor {i} φ");
+                assert_eq!(ht.value().to_bits(), rt.value().to_bits(), "rotor {i} θ");
+                let bits = |t: &GimbalTrig| {
+                    [t.sin_phi, t.cos_phi, t.sin_theta, t.cos_theta].map(f64::to_bits)
+                };
+                assert_eq!(
+                    bits(&held.trig[i]),
+                    bits(&rebuilt.trig[i]),
+                    "rotor {i} sin/cos"
+                );
+            }
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 100);
+}
