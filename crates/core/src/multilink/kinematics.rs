@@ -354,7 +354,7 @@ impl<const N: usize> Kinematics<N> {
         // which also sums the mass moments; p_Fi follows once the CoG is known. The first pass
         // writes root-frame values straight into the arrays (no temporaries to copy); they are
         // turned into CoG axes afterwards when the two differ.
-        let mut rotor_origins = [Vector3::zeros(); N];
+        // `rotor_positions` holds the root-frame rotor origins until the CoG is known.
         // `0..N`: every index is in range of the `[_; N]` arrays, so their checks fold away.
         for i in 0..N {
             let (
@@ -370,7 +370,7 @@ impl<const N: usize> Kinematics<N> {
                 params.links.get(i),
                 self.root_link_rotations.get(i),
                 self.root_roll_origins.get(i),
-                rotor_origins.get_mut(i),
+                self.rotor_positions.get_mut(i),
                 self.gimbal_rotations.get_mut(i),
                 self.rotor_rotations.get_mut(i),
             )
@@ -464,13 +464,14 @@ impl<const N: usize> Kinematics<N> {
         {
             *o = v(ol - cog);
         }
-        for ((p_slot, t_slot), (origin, u)) in self
+        for ((p_slot, t_slot), u) in self
             .rotor_positions
             .iter_mut()
             .zip(self.thrust_torques.iter_mut())
-            .zip(rotor_origins.iter().zip(self.thrust_directions.iter()))
+            .zip(self.thrust_directions.iter())
         {
-            let p = v(origin - cog);
+            // The root-frame rotor origin of the first pass.
+            let p = v(*p_slot - cog);
             *p_slot = p;
             *t_slot = p.cross(u);
         }
