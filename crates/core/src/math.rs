@@ -489,6 +489,7 @@ impl SymmetricFactor {
 
     /// Factorises `a` in place of the previous factors; errors if it is not finite or all
     /// zero (the previous factors are then no longer valid).
+    #[inline(always)] // Inlined into the allocation iterations: fewer Cortex-M7 instructions (docs/src/firmware.md).
     pub fn factorise(&mut self, a: &Matrix6<f64>) -> Result<(), Error> {
         self.factorised = false;
         // A finite sum has finite terms: one addition per entry instead of a test of each
@@ -516,6 +517,7 @@ impl SymmetricFactor {
 
     /// `x` with `A x = b` (Cholesky) or the minimum-norm least-squares `x` (eigenvalues below
     /// [`PINV_RELATIVE_TOLERANCE`] times the largest dropped), and whether `A` had full rank.
+    #[inline(always)] // Inlined into the allocation iterations: fewer Cortex-M7 instructions (docs/src/firmware.md).
     pub fn solve(&self, b: &Vector6<f64>) -> Result<(Vector6<f64>, bool), Error> {
         check_solve_input(b)?;
         if !self.factorised {

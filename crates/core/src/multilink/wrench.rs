@@ -209,6 +209,7 @@ pub fn moment_force<const N: usize>(
 /// call it per rotor to build their blocks without the whole Jacobian). `moment_force` is
 /// [`moment_force`]. Leaves the columns unchanged when `i` is out of range.
 #[allow(clippy::too_many_arguments)]
+#[inline(always)] // Inlined into the allocation iterations: fewer Cortex-M7 instructions (docs/src/firmware.md).
 pub fn wrench_jacobian_columns<const N: usize>(
     kin: &Kinematics<N>,
     i: usize,

@@ -149,6 +149,7 @@ struct RotorAngles {
 /// sin θ = f_x/λ, cos θ = ρ/λ (the same angles as [`force_to_angles`] up to round-off). Where
 /// the spherical map is singular (ρ = 0) the angles of [`force_to_angles`] and libm sin/cos.
 /// The `atan2` of the angles is left to the end of the solve ([`Angle::Atan2`]).
+#[inline(always)] // Inlined into the allocation iterations: fewer Cortex-M7 instructions (docs/src/firmware.md).
 fn force_to_angles_trig(f: &Vector3<f64>, dof: &Dof) -> RotorAngles {
     match *dof {
         Dof::Free => {
@@ -313,6 +314,7 @@ impl<const N: usize> Angles<N> {
 
 /// [`apply`] with the angles kept for (near) zero forces given by the caller (`None`: the
 /// angles of the current pose). The sines and cosines are written into `kin` in place.
+#[inline(always)] // Inlined into the allocation iterations: fewer Cortex-M7 instructions (docs/src/firmware.md).
 fn apply_from<const N: usize>(
     params: &RobotParams<N>,
     kin: &mut Kinematics<N>,

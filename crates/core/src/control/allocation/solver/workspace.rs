@@ -130,6 +130,7 @@ impl<const N: usize> Workspace<N> {
     /// is factorised instead, which gives the same minimum-norm least-squares step
     /// `Aᵀ (A Aᵀ)⁺ = E (A E)⁺` without an eigendecomposition. If that matrix is singular too,
     /// the 6×6 path (eigenvalue pseudo-inverse) is taken.
+    #[inline(always)] // Inlined into the allocation iterations: fewer Cortex-M7 instructions (docs/src/firmware.md).
     pub(super) fn factorise(&mut self, freedom: &[Dof; N]) -> Result<(), Error> {
         self.reduced = self.reduced_system.is_some() && self.factorise_reduced(freedom);
         if self.reduced {
