@@ -500,11 +500,6 @@ impl<const N: usize> Allocator<N> {
                     RotorFreedom::FixedRoll(*p)
                 };
             }
-            let mut reference2 = reference;
-            for (r, p) in reference2.iter_mut().zip(work.phi.iter()) {
-                let normal = crate::math::rot_x(*p).column(1).into_owned();
-                *r -= normal * normal.dot(r);
-            }
             stage2 = run_stage(
                 stage_method,
                 params,
@@ -513,7 +508,8 @@ impl<const N: usize> Allocator<N> {
                     wrench: &request.full,
                     external_force: &request.external_force,
                     cog_reference: &cog_reference,
-                    reference: &reference2,
+                    // The solve projects it into the roll planes (eq. 65–69).
+                    reference: &reference,
                 },
                 &fixed,
                 &settings,

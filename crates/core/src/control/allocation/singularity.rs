@@ -191,11 +191,6 @@ pub fn avoid<const N: usize>(
             if let Some(f) = freedom.get_mut(pivot) {
                 *f = RotorFreedom::FixedRoll(fixed_phi);
             }
-            let mut trial_reference = *reference;
-            if let Some(r) = trial_reference.get_mut(pivot) {
-                let normal = crate::math::rot_x(fixed_phi).column(1).into_owned();
-                *r -= normal * normal.dot(r);
-            }
             let mut trial_forces = *forces;
             let start = warm
                 .iter()
@@ -208,7 +203,7 @@ pub fn avoid<const N: usize>(
                 target,
                 external_force,
                 cog_reference,
-                &trial_reference,
+                reference,
                 &freedom,
                 &config.solve,
                 &mut trial_forces,

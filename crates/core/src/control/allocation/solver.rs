@@ -491,7 +491,8 @@ fn min_norm_step<const N: usize>(
 ///
 /// `kin` enters with the geometry of the previous solution (warm start; its gimbal angles are
 /// overwritten with the solution's), `forces` receives the vectored forces (link frames),
-/// `reference` is F_ref (the internal wrench, eq. 74, or zero), `cog_reference` the CoG (root
+/// `reference` is F_ref (the internal wrench, eq. 74, or zero; for a rotor with φ fixed its
+/// projection into the roll plane is used, which has the same minimiser), `cog_reference` the CoG (root
 /// frame) at which `target` was computed. Only the geometry of `kin` is updated
 /// ([`Kinematics::update_gimbal_geometry`]); its `inertia` keeps the incoming value.
 #[allow(clippy::too_many_arguments)]
@@ -541,6 +542,7 @@ pub fn solve_min_norm_from<const N: usize>(
 ) -> Result<SolveInfo, Error> {
     let freedom = &Dof::all(freedom);
     let mut pending = Pending([None; N]);
+    let reference = &in_roll_planes(reference, freedom);
     let problem = Problem {
         params,
         target,
@@ -555,6 +557,20 @@ pub fn solve_min_norm_from<const N: usize>(
     // sines and cosines of its geometry are.
     pending.write_into(kin);
     result
+}
+
+/// `v` with the force of every rotor whose φ is fixed projected into its roll plane,
+/// `f − n (n · f)` with `n = (0, cos φ, sin φ)` the roll frame's y axis (eq. 65–69: such a
+/// force has no component along n). The other rotors' forces as they are.
+fn in_roll_planes<const N: usize>(v: &[Vector3<f64>; N], freedom: &[Dof; N]) -> [Vector3<f64>; N] {
+    let mut out = *v;
+    for (f, dof) in out.iter_mut().zip(freedom.iter()) {
+        if let Dof::FixedRoll { sin, cos, .. } = *dof {
+            let n = Vector3::new(0.0, cos, sin);
+            *f -= n * n.dot(f);
+        }
+    }
+    out
 }
 
 /// The fixed inputs of one solve.

@@ -242,3 +242,79 @@ fn the_angles_a_step_back_rebuilds_from_the_forces_are_those_the_pose_held() {
     }
     assert_eq!(checked, 100);
 }
+
+#[test]
+fn a_fixed_roll_rotors_reference_normal_to_its_roll_plane_does_not_move_the_solution() {
+    // ‖F − F_ref‖² over forces in the roll plane differs by a constant when F_ref gains a
+    // component along the plane's normal n = (0, cos φ, sin φ): the same minimiser. The
+    // solve projects F_ref itself, so adding c n to a rotor's reference changes nothing but
+    // round-off (the projection of r + c n is r up to it).
+    use crate::multilink::{JointAngles, RobotParams};
+    let params = RobotParams::<4>::dragon_like();
+    // The bench's planar spiral (yaw joints 1.5 rad), hovering with a small torque.
+    let mut q = JointAngles::<4>::default();
+    for y in q.yaw.iter_mut().take(3) {
+        *y = 1.5;
+    }
+    let kin0 = Kinematics::compute(&params, &q, &[0.0; 4], &[0.0; 4]).unwrap();
+    let target = Vector6::new(0.3, -0.2, kin0.total_mass * 9.81, 0.4, -0.3, 0.1);
+    let phis = [0.2, -0.1, 0.15, -0.25];
+    let freedom = [
+        RotorFreedom::FixedRoll(phis[0]),
+        RotorFreedom::Free,
+        RotorFreedom::FixedRoll(phis[2]),
+        RotorFreedom::FixedRoll(phis[3]),
+    ];
+    let mut next = numbers(11);
+    let in_plane = {
+        let mut r = [Vector3::zeros(); 4];
+        for (i, ri) in r.iter_mut().enumerate() {
+            let n = rot_x(phis[i]).column(1).into_owned();
+            let v = Vector3::new(next(), next(), next()) * 2.0;
+            *ri = v - n * n.dot(&v);
+        }
+        r
+    };
+    let solve = |reference: &[Vector3<f64>; 4]| {
+        let mut kin = kin0;
+        let mut forces = [Vector3::zeros(); 4];
+        let info = solve_min_norm(
+            &params,
+            &mut kin,
+            &target,
+            &Vector3::zeros(),
+            &kin0.cog_in_root,
+            reference,
+            &freedom,
+            &SolveSettings::default(),
+            &mut forces,
+        )
+        .unwrap();
+        assert!(info.converged, "{info:?}");
+        forces
+    };
+    let base = solve(&in_plane);
+    let mut shifted = in_plane;
+    for (i, r) in shifted.iter_mut().enumerate() {
+        if i != 1 {
+            *r += rot_x(phis[i]).column(1) * (3.0 + i as f64);
+        }
+    }
+    let moved = solve(&shifted);
+    for i in 0..4 {
+        assert!(
+            (base[i] - moved[i]).norm() < 1e-9,
+            "rotor {i}: {} vs {}",
+            base[i],
+            moved[i]
+        );
+        if i != 1 {
+            // And the forces lie in the roll planes.
+            let n = rot_x(phis[i]).column(1).into_owned();
+            assert!(n.dot(&moved[i]).abs() < 1e-9, "rotor {i}");
+        }
+    }
+    // Without the projection the shifted reference would pull the solution: the normal
+    // components (3–6 N) are far above the tolerance compared with.
+    assert!((shifted[0] - in_plane[0]).norm() > 2.9);
+}
