@@ -222,14 +222,18 @@ impl<const N: usize> Kinematics<N> {
         {
             *o = ol + rl * v3(&link.gimbal.roll_origin);
         }
-        // `{CoG}R_{L_i}` depends on q only: computed here, not in every gimbal update.
+        // `{CoG}R_{L_i}` and the roll axes (the links' x axes) depend on q only: computed
+        // here, not in every gimbal update.
         let rbt = kin.cog_rotation_in_root.transpose();
-        for (r, rl) in kin
+        for ((r, axis), rl) in kin
             .link_rotations
             .iter_mut()
+            .zip(kin.roll_axes.iter_mut())
             .zip(root_link_rotations.iter())
         {
             *r = rbt * rl;
+            let a = rl.column(0).into_owned();
+            *axis = if kin.cog_axes_are_root { a } else { rbt * a };
         }
         kin.update_gimbals(params, phi, theta)?;
         Ok(kin)
@@ -399,21 +403,18 @@ impl<const N: usize> Kinematics<N> {
             let b = roll_rotation.column(1);
             if let (
                 Some(u),
-                Some(roll_axis),
                 Some(pitch_axis),
                 Some(d_cog_phi),
                 Some(d_cog_theta),
                 Some(d_rotor_phi),
             ) = (
                 self.thrust_directions.get_mut(i),
-                self.roll_axes.get_mut(i),
                 self.pitch_axes.get_mut(i),
                 self.d_cog_d_phi.get_mut(i),
                 self.d_cog_d_theta.get_mut(i),
                 self.d_rotor_d_phi.get_mut(i),
             ) {
                 *u = rotor_rotation.column(2).into_owned();
-                *roll_axis = a.into_owned();
                 *pitch_axis = b.into_owned();
                 let d_roll_cog = a.cross(&(roll_cog - roll_origin));
                 let d_pitch_cog_phi = a.cross(&(pitch_cog - roll_origin));
@@ -437,7 +438,6 @@ impl<const N: usize> Kinematics<N> {
             for v in self
                 .thrust_directions
                 .iter_mut()
-                .chain(self.roll_axes.iter_mut())
                 .chain(self.pitch_axes.iter_mut())
                 .chain(self.d_cog_d_phi.iter_mut())
                 .chain(self.d_cog_d_theta.iter_mut())
@@ -475,7 +475,10 @@ impl<const N: usize> Kinematics<N> {
             *p_slot = p;
             *t_slot = p.cross(u);
         }
-        if !self.inertia.iter().all(|v| v.is_finite()) || !cog.iter().all(|v| v.is_finite()) {
+        // (The inertia is checked where it is computed; the geometry-only update keeps it.)
+        if (with_inertia && !self.inertia.iter().all(|v| v.is_finite()))
+            || !cog.iter().all(|v| v.is_finite())
+        {
             return Err(Error::NumericalFailure {
                 what: "forward kinematics",
             });

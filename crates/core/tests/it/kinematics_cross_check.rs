@@ -125,20 +125,37 @@ fn quad_normal_form_matches_the_data_files_independent_figures() {
 
 #[test]
 fn rotor_geometry_is_consistent() {
-    // u_i is the thrust frame's z, v_i = p_Fi × u_i; the rotor sits pitch_offset above the roll axis.
-    let model = RobotModel::new(DRAGON_QUAD).unwrap();
-    let mut rng = Rng(5);
-    for _ in 0..20 {
-        let q = random_joints(&mut rng, model.params(), 0.0);
-        let phi: [f64; 4] = random_angles(&mut rng, 3.0);
-        let theta: [f64; 4] = random_angles(&mut rng, 3.0);
-        let kin = model.kinematics(&q, &phi, &theta).unwrap();
-        for i in 0..4 {
-            assert!((kin.thrust_directions[i].norm() - 1.0).abs() < 1e-12);
-            let v = kin.rotor_positions[i].cross(&kin.thrust_directions[i]);
-            assert!((v - kin.thrust_torques[i]).norm() < 1e-12);
-            assert!(kin.roll_axes[i].dot(&kin.pitch_axes[i]).abs() < 1e-12);
-            assert!(kin.pitch_axes[i].dot(&kin.thrust_directions[i]).abs() < 1e-12);
+    // u_i is the thrust frame's z, v_i = p_Fi × u_i; the roll axis is the link's x axis, the
+    // pitch axis is normal to it and to u_i. For both CoG axes (root link and link 2) and after
+    // a gimbal-only update (which keeps the q-only roll axes of `compute`).
+    for base_link in [0, 1] {
+        let mut params = DRAGON_QUAD;
+        params.base_link = base_link;
+        let model = RobotModel::new(params).unwrap();
+        let mut rng = Rng(5);
+        for _ in 0..20 {
+            let q = random_joints(&mut rng, model.params(), 0.0);
+            let phi: [f64; 4] = random_angles(&mut rng, 3.0);
+            let theta: [f64; 4] = random_angles(&mut rng, 3.0);
+            let fresh = model.kinematics(&q, &phi, &theta).unwrap();
+            let mut updated = model.kinematics(&q, &[0.0; 4], &[0.0; 4]).unwrap();
+            updated
+                .update_gimbal_geometry(model.params(), &phi, &theta)
+                .unwrap();
+            for kin in [fresh, updated] {
+                for i in 0..4 {
+                    assert!((kin.thrust_directions[i].norm() - 1.0).abs() < 1e-12);
+                    let v = kin.rotor_positions[i].cross(&kin.thrust_directions[i]);
+                    assert!((v - kin.thrust_torques[i]).norm() < 1e-12);
+                    let link_x = kin.link_rotations[i].column(0).into_owned();
+                    assert!(
+                        (kin.roll_axes[i] - link_x).norm() < 1e-12,
+                        "base {base_link}"
+                    );
+                    assert!(kin.roll_axes[i].dot(&kin.pitch_axes[i]).abs() < 1e-12);
+                    assert!(kin.pitch_axes[i].dot(&kin.thrust_directions[i]).abs() < 1e-12);
+                }
+            }
         }
     }
 }
