@@ -411,16 +411,25 @@ fn exact_blocks_into<const N: usize>(
                 }
                 let gt = r * Vector3::new(fr.z, 0.0, -fr.x) / n2;
                 let gl = f / n;
-                let projector = Matrix3::identity() - {
-                    let a = Vector3::new(0.0, cos, sin);
-                    a * a.transpose()
-                };
-                *slot = -(jl * gl.transpose() + jt * gt.transpose()) * projector;
+                *slot =
+                    times_roll_projector(&-(jl * gl.transpose() + jt * gt.transpose()), sin, cos);
             }
             Dof::Off => *slot = Matrix6x3::zeros(),
         }
     }
     true
+}
+
+/// `x (I − a aᵀ)`, a = (0, cos φ, sin φ): a block times the projection onto a rotor's roll
+/// plane (eq. 65–69), without the products with the projector's zeros (its row and column 0
+/// are those of I): column 0 is x's own, columns 1 and 2 the same sums as in the full product
+/// (up to the sign of a zero).
+fn times_roll_projector(x: &Matrix6x3<f64>, sin: f64, cos: f64) -> Matrix6x3<f64> {
+    // Entries (1, 1), (2, 1), (1, 2), (2, 2) of I − a aᵀ as that matrix has them.
+    let (p11, p21) = (1.0 - cos * cos, 0.0 - sin * cos);
+    let (p12, p22) = (0.0 - cos * sin, 1.0 - sin * sin);
+    let (c0, c1, c2) = (x.column(0), x.column(1), x.column(2));
+    Matrix6x3::from_columns(&[c0.into_owned(), c1 * p11 + c2 * p21, c1 * p12 + c2 * p22])
 }
 
 /// Blocks of the fixed-geometry map (eq. 49, or eq. 69 written in the link frame).
@@ -445,10 +454,7 @@ fn geometric_blocks_into<const N: usize>(
         *slot = b;
         match *dof {
             Dof::Free => {}
-            Dof::FixedRoll { sin, cos, .. } => {
-                let a = Vector3::new(0.0, cos, sin);
-                *slot *= Matrix3::identity() - a * a.transpose();
-            }
+            Dof::FixedRoll { sin, cos, .. } => *slot = times_roll_projector(slot, sin, cos),
             Dof::Off => *slot = Matrix6x3::zeros(),
         }
     }

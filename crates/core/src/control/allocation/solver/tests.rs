@@ -318,3 +318,21 @@ fn a_fixed_roll_rotors_reference_normal_to_its_roll_plane_does_not_move_the_solu
     // components (3–6 N) are far above the tolerance compared with.
     assert!((shifted[0] - in_plane[0]).norm() > 2.9);
 }
+
+#[test]
+fn the_roll_projector_product_without_its_zeros_is_the_full_product() {
+    // `times_roll_projector` skips the products with the zeros of I − a aᵀ; for blocks without
+    // zero entries every entry must be the full product's, bit for bit.
+    let mut next = numbers(3);
+    for k in 0..500 {
+        let phi = 3.2 * next();
+        let (sin, cos) = crate::math::libm_sincos(phi);
+        let x = Matrix6x3::from_fn(|_, _| 10.0 * next() + if k % 2 == 0 { 0.0 } else { 1e-3 });
+        let a = Vector3::new(0.0, cos, sin);
+        let full = x * (Matrix3::identity() - a * a.transpose());
+        let skipped = times_roll_projector(&x, sin, cos);
+        for (f, s) in full.iter().zip(skipped.iter()) {
+            assert_eq!(f.to_bits(), s.to_bits(), "φ = {phi}: {f} vs {s}");
+        }
+    }
+}
