@@ -56,7 +56,29 @@ pub fn vectored_force_block<const N: usize>(
 ) -> Option<Matrix6x3<f64>> {
     let p = kin.rotor_positions.get(i)?;
     let r = kin.link_rotations.get(i)?;
-    Some(force_to_wrench(p) * r)
+    Some(force_to_wrench_times(p, r))
+}
+
+/// `[E₃; [p×]] r` ([`force_to_wrench`] times `r`) without the products with the zeros of
+/// `E₃` and `[p×]`: the top block is r, the bottom one the same sums as the full product
+/// (up to the sign of a zero).
+fn force_to_wrench_times(p: &Vector3<f64>, r: &Matrix3<f64>) -> Matrix6x3<f64> {
+    let column = |c: Vector3<f64>| {
+        // Rows of [p×] = [[0, −z, y], [z, 0, −x], [−y, x, 0]] times column j.
+        nalgebra::Vector6::new(
+            c.x,
+            c.y,
+            c.z,
+            -p.z * c.y + p.y * c.z,
+            p.z * c.x + -p.x * c.z,
+            -p.y * c.x + p.x * c.y,
+        )
+    };
+    Matrix6x3::from_columns(&[
+        column(r.column(0).into_owned()),
+        column(r.column(1).into_owned()),
+        column(r.column(2).into_owned()),
+    ])
 }
 
 /// The selection `[[1, 0], [0, 0], [0, 1]]` of eq. 69: roll-frame x and z components.

@@ -24,7 +24,7 @@ use aerolink_core::control::allocation::{
 };
 use aerolink_core::math::rpy_rotation;
 use aerolink_core::multilink::kinematics::Kinematics;
-use aerolink_core::multilink::wrench::{achieved_wrench, vectored_force_block};
+use aerolink_core::multilink::wrench::{achieved_wrench, force_to_wrench, vectored_force_block};
 use aerolink_core::multilink::{JointAngles, RobotModel, RobotParams, DRAGON_QUAD};
 use common::{random_joints, Rng};
 use nalgebra::{DMatrix, DVector, Vector3, Vector6};
@@ -93,6 +93,33 @@ fn random_poses_meet_the_wrench_or_are_flagged() {
     eprintln!("{statuses:#?}");
     eprintln!("flagged {flagged} of 1000; worst stage-1 {worst_stage1:e}, final {worst_final:e}");
     assert!(flagged < 500, "{flagged} of 1000 flagged");
+}
+
+#[test]
+fn the_vectored_force_block_is_the_force_to_wrench_map_times_the_link_rotation_bit_for_bit() {
+    // eq. 49: Q̃_i = [E₃; [p×]] {CoG}R_{L_i}; the block skips the products with the zeros of
+    // [E₃; [p×]], which must leave every (nonzero) entry as the full product has it.
+    let model = RobotModel::new(DRAGON_QUAD).unwrap();
+    let mut rng = Rng(17);
+    let mut compared = 0;
+    for _ in 0..100 {
+        let q = random_joints(&mut rng, model.params(), 0.1);
+        let phi = [rng.uniform(-1.0, 1.0), 0.3, -0.2, rng.uniform(-1.0, 1.0)];
+        let kin = model.kinematics(&q, &phi, &[0.1, -0.2, 0.3, -0.4]).unwrap();
+        for i in 0..4 {
+            let full = force_to_wrench(&kin.rotor_positions[i]) * kin.link_rotations[i];
+            let block = vectored_force_block(&kin, i).unwrap();
+            for (f, b) in full.iter().zip(block.iter()) {
+                if *f != 0.0 {
+                    assert_eq!(f.to_bits(), b.to_bits(), "rotor {i}: {f} vs {b}");
+                    compared += 1;
+                } else {
+                    assert_eq!(*b, 0.0);
+                }
+            }
+        }
+    }
+    assert!(compared > 100 * 4 * 15, "{compared} entries compared");
 }
 
 /// F = Q̃⁺ w by an SVD pseudo-inverse of the 6 × 3N matrix (eq. 50).
