@@ -15,7 +15,7 @@
 //! wrench of eq. 73–74 as `F_ref`). Everything is a sum of per-rotor 6×3 blocks, so only 6×6
 //! systems are solved.
 
-use nalgebra::{Matrix3, Matrix6x3, Vector3, Vector6};
+use nalgebra::{Matrix6x3, Vector3, Vector6};
 
 use crate::math::rot_x;
 use crate::multilink::kinematics::{GimbalTrig, Kinematics};
@@ -107,11 +107,6 @@ impl Dof {
         }
         out
     }
-}
-
-/// `Rx(φ)` from its sine and cosine (the matrix of [`rot_x`]).
-fn rot_x_of(s: f64, c: f64) -> Matrix3<f64> {
-    Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c)
 }
 
 /// A gimbal angle of a trial pose: known, or `atan2(y, x)` not evaluated yet. The iterations
@@ -401,15 +396,16 @@ fn exact_blocks_into<const N: usize>(
                 *slot = -(jl * gl.transpose() + jp * gp.transpose() + jt * gt.transpose());
             }
             Dof::FixedRoll { sin, cos, .. } => {
-                let r = rot_x_of(sin, cos);
-                let fr = r.transpose() * f;
-                let n2 = fr.x * fr.x + fr.z * fr.z;
+                // Roll-frame x and z of f (Rx(φ)ᵀ f), as in `force_to_angles_trig`.
+                let (fr_x, fr_z) = (f.x, -sin * f.y + cos * f.z);
+                let n2 = fr_x * fr_x + fr_z * fr_z;
                 // ‖f‖ as `apply` computed it.
                 let n = l;
                 if !(n2 > 1e-18 && n > 1e-9) {
                     return false;
                 }
-                let gt = r * Vector3::new(fr.z, 0.0, -fr.x) / n2;
+                // Rx(φ) (fr_z, 0, −fr_x) / n2 without the products with zeros.
+                let gt = Vector3::new(fr_z, sin * fr_x, -(cos * fr_x)) / n2;
                 let gl = f / n;
                 *slot =
                     times_roll_projector(&-(jl * gl.transpose() + jt * gt.transpose()), sin, cos);

@@ -10,6 +10,7 @@
 )]
 
 use super::*;
+use nalgebra::Matrix3;
 
 /// Deterministic pseudo-random numbers in [−1, 1).
 fn numbers(seed: u64) -> impl FnMut() -> f64 {
