@@ -541,6 +541,38 @@ pub fn tau_min_fixed_phi_at_least<const N: usize>(kin: &Kinematics<N>, bound: f6
     a > 0.0 && minor2 > 0.0 && det > 0.0
 }
 
+/// Whether `τ'_min(φ) < bound` (eq. 78, 80–81) follows from the support along the unit
+/// direction `n`; `false` means "not shown", not "larger" (then compute [`tau_min_fixed_phi`]).
+///
+/// τ'_min is the inradius of the zonotope of the generators `g_k` of [`tau_min_fixed_phi`],
+/// the smallest support `Σ_k |m · g_k|` over unit directions m, so every direction bounds it
+/// from above. The facet search finds that minimum up to round-off and to its tolerances (it
+/// skips facets of generators parallel or zero within [`PARALLEL_TOLERANCE`] /
+/// [`ZERO_TOLERANCE`], which moves its result by less than `2 PARALLEL_TOLERANCE Σ_k ‖g_k‖`),
+/// so the test asks for the support below `bound (1 − 1e-6)` less four times that slack, with
+/// `Σ_k ‖g_k‖ ≤ (2N Σ_k ‖g_k‖²)^½`: then the facet search's τ'_min is below `bound` too.
+pub fn tau_min_fixed_phi_below<const N: usize>(
+    kin: &Kinematics<N>,
+    bound: f64,
+    n: &Vector3<f64>,
+) -> bool {
+    let unit = n.norm_squared();
+    if !(bound.is_finite() && bound > 0.0 && (unit - 1.0).abs() <= 1e-12) {
+        return false;
+    }
+    let (mut support, mut squares) = (0.0, 0.0);
+    for (p, r) in kin.rotor_positions.iter().zip(kin.gimbal_rotations.iter()) {
+        for axis in [r.column(0), r.column(2)] {
+            let g = p.cross(&axis);
+            support += n.dot(&g).abs();
+            squares += g.norm_squared();
+        }
+    }
+    // (N as f64: a count, exact for any array length a robot has.)
+    let slack = 4.0 * 2.0 * PARALLEL_TOLERANCE * crate::math::sqrt(2.0 * N as f64 * squares);
+    support.is_finite() && slack.is_finite() && support < bound * (1.0 - 1e-6) - slack
+}
+
 /// All four measures of [`Feasibility`] for one pose, with the `{CoG}` z axis as "up" for
 /// f'_min (eq. 5–10, 77–81).
 pub fn feasibility<const N: usize>(kin: &Kinematics<N>) -> Feasibility {

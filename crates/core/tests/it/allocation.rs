@@ -676,6 +676,66 @@ fn warm_start_meets_the_tolerances_and_stays_near_the_cold_start() {
 }
 
 #[test]
+fn the_avoidance_decision_with_a_facet_hint_is_the_decision_without_it() {
+    // `bounds_violated_with_hint` skips τ'_min's facet search when the support along the hint
+    // (last cycle's facet normal) shows τ'_min < τ̲ m. Its decision must be the plain one for
+    // hints from a nearby pose (where it fires), for random unit hints and for a non-unit one,
+    // and the shortcut must fire only where the facet search's τ'_min is below the bound.
+    use aerolink_core::control::allocation::singularity::{
+        bounds_violated_with_hint, fixed_phi_feasibility,
+    };
+    use aerolink_core::multilink::feasibility::{
+        tau_min_fixed_phi_below, tau_min_fixed_phi_with_normal,
+    };
+    let model = RobotModel::new(DRAGON_QUAD).unwrap();
+    let mut rng = Rng(0x4147);
+    let (mut fired, mut judged) = (0, 0);
+    for k in 0..300 {
+        let q = random_joints(&mut rng, model.params(), 0.1);
+        let phi = common::random_angles::<4>(&mut rng, 1.2);
+        let theta = common::random_angles::<4>(&mut rng, 1.2);
+        let before = model.kinematics(&q, &phi, &theta).unwrap();
+        let (_, near_hint) = tau_min_fixed_phi_with_normal(&before);
+        let nudge = |a: [f64; 4], rng: &mut Rng| a.map(|v| v + rng.uniform(-0.02, 0.02));
+        let (phi, theta) = (nudge(phi, &mut rng), nudge(theta, &mut rng));
+        let kin = model.kinematics(&q, &phi, &theta).unwrap();
+        let up = Vector3::new(rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), 1.0);
+        let (f, t) = fixed_phi_feasibility(&kin, &up);
+        let random_hint = Vector3::new(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), 0.3);
+        let hints = [
+            near_hint,
+            Some(random_hint.normalize()),
+            Some(random_hint * 2.0),
+        ];
+        for tau_threshold in [0.05, 0.15, 0.3] {
+            let config = AllocatorConfig {
+                tau_min_threshold: tau_threshold,
+                ..AllocatorConfig::default()
+            };
+            for margin in [1.0, 1.2] {
+                let plain = t < tau_threshold * margin || f < config.f_min_threshold * margin;
+                for hint in hints {
+                    let mut h = hint;
+                    let decided = bounds_violated_with_hint(&kin, &up, &config, margin, &mut h);
+                    assert_eq!(
+                        decided, plain,
+                        "pose {k}: τ' {t} vs {tau_threshold} × {margin}"
+                    );
+                    if let Some(n) = hint {
+                        let shown = tau_min_fixed_phi_below(&kin, tau_threshold * margin, &n);
+                        assert!(!shown || t < tau_threshold * margin, "pose {k}");
+                        fired += usize::from(shown);
+                        judged += 1;
+                    }
+                }
+            }
+        }
+    }
+    // The nearby hints show most violations; every kind of hint was judged.
+    assert!(fired > 300, "shortcut fired {fired} times of {judged}");
+}
+
+#[test]
 fn the_avoidance_decision_is_that_of_both_measures_computed() {
     // `singularity::bounds_violated` skips f'_min when f̲ · margin ≤ 0 and τ'_min's facet
     // search when a lower bound already shows it; its decision must be the plain one,

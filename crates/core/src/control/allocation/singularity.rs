@@ -14,6 +14,7 @@ use super::solver::{solve_min_norm_from, RotorFreedom, SolveInfo};
 use super::AllocatorConfig;
 use crate::multilink::feasibility::{
     f_min_fixed_phi_with_up, tau_min_fixed_phi, tau_min_fixed_phi_at_least,
+    tau_min_fixed_phi_below, tau_min_fixed_phi_with_normal,
 };
 use crate::multilink::kinematics::Kinematics;
 use crate::multilink::params::RobotParams;
@@ -84,10 +85,29 @@ pub fn bounds_violated<const N: usize>(
     config: &AllocatorConfig,
     margin: f64,
 ) -> bool {
+    bounds_violated_with_hint(kin, up, config, margin, &mut None)
+}
+
+/// [`bounds_violated`], with the facet search also skipped when the support along `hint` (a
+/// unit torque direction, e.g. the facet normal that attained τ'_min in the previous cycle)
+/// already shows `τ'_min < τ̲ · margin` ([`tau_min_fixed_phi_below`]). When the search runs,
+/// `hint` receives the normal of the facet it found. The decision is the same as without the
+/// hint.
+pub fn bounds_violated_with_hint<const N: usize>(
+    kin: &Kinematics<N>,
+    up: &Vector3<f64>,
+    config: &AllocatorConfig,
+    margin: f64,
+    hint: &mut Option<Vector3<f64>>,
+) -> bool {
     let tau_bound = config.tau_min_threshold * margin;
     let f_bound = config.f_min_threshold * margin;
-    let tau_violated =
-        !tau_min_fixed_phi_at_least(kin, tau_bound) && tau_min_fixed_phi(kin) < tau_bound;
+    let tau_violated = !tau_min_fixed_phi_at_least(kin, tau_bound)
+        && (hint.is_some_and(|n| tau_min_fixed_phi_below(kin, tau_bound, &n)) || {
+            let (tau_min, normal) = tau_min_fixed_phi_with_normal(kin);
+            *hint = normal;
+            tau_min < tau_bound
+        });
     tau_violated || (f_bound > 0.0 && f_min_fixed_phi_or_zero(kin, up) < f_bound)
 }
 
@@ -109,6 +129,10 @@ pub struct AvoidanceState {
     /// Offset currently applied to the pivot rotor's roll \[rad\]; it moves toward the wanted
     /// offset by at most `AllocatorConfig::roll_offset_rate` per cycle.
     pub applied_offset: f64,
+    /// The unit torque direction of the facet that attained τ'_min (eq. 78) in the last
+    /// decision that searched the facets: the next decision's hint
+    /// ([`bounds_violated_with_hint`]).
+    pub tau_min_normal: Option<Vector3<f64>>,
 }
 
 /// Runs the avoidance after stage 1 (`kin`, `forces`, `stage1` hold the stage-1 result and are
@@ -151,7 +175,7 @@ pub fn avoid<const N: usize>(
     } else {
         1.0
     };
-    let needed = bounds_violated(kin, &up, config, margin);
+    let needed = bounds_violated_with_hint(kin, &up, config, margin, &mut state.tau_min_normal);
     state.engaged = needed;
     let pivot = (N / 2).saturating_sub(1);
     let (Some(&phi_pivot), Some(&link_rotation)) =
