@@ -59,11 +59,10 @@ fn gram_column<const C: usize>(block_columns: &[[f64; 6]; 3], out: &mut [f64; 6]
 }
 
 /// Working memory of one solve, allocated once on the stack and reused by every iteration:
-/// the blocks A_i, the Gram matrix and its factors (so that no iteration copies them), and for
+/// the blocks A_i, the Gram matrix's factors (so that no iteration copies them), and for
 /// a solve with fewer than six free coordinates the reduced normal matrix.
 pub(super) struct Workspace<const N: usize> {
     pub(super) blocks: [Matrix6x3<f64>; N],
-    gram: Matrix6<f64>,
     pub(super) factor: SymmetricFactor,
     /// Free coordinates of the solve: 3 per free rotor, 2 per rotor with φ fixed.
     pub(super) coordinates: usize,
@@ -108,7 +107,6 @@ impl<const N: usize> Workspace<N> {
         let coordinates = freedom.iter().map(coordinate_count).sum();
         let mut work = Self {
             blocks: [Matrix6x3::zeros(); N],
-            gram: Matrix6::zeros(),
             factor: SymmetricFactor::empty(),
             coordinates,
             reduced_system: None,
@@ -136,8 +134,11 @@ impl<const N: usize> Workspace<N> {
         if self.reduced {
             return Ok(());
         }
-        gram_into(&self.blocks, &mut self.gram);
-        self.factor.factorise(&self.gram)
+        // Formed here, not kept: only its factors are used afterwards (and `gram_into` sets
+        // every entry, so a workspace field would be zeroed for nothing in every solve).
+        let mut gram = Matrix6::zeros();
+        gram_into(&self.blocks, &mut gram);
+        self.factor.factorise(&gram)
     }
 
     /// The reduced normal equations of [`Self::factorise`]; `false` when there are none or
