@@ -84,7 +84,8 @@ pub fn atan2(y: f64, x: f64) -> f64 {
 /// double-precision FPU when the feature `cortex-m7-fpu` is on (the firmware's build); elsewhere
 /// [`software_sqrt`] (within 1 ulp, almost always equal). The hardware roots are one instruction
 /// each (the software one about 40 on the Cortex-M7), and firmware and x86 host agree on them bit
-/// for bit. 0 (either sign), +∞ and NaN are returned as they are, negative numbers give NaN.
+/// for bit (NaN results aside: their payload differs between FPUs). 0 (either sign) and +∞ are
+/// returned as they are, NaN stays NaN (quieted), negative numbers give NaN.
 pub fn sqrt(x: f64) -> f64 {
     hardware_sqrt::sqrt(x)
 }
@@ -629,8 +630,10 @@ mod tests {
 
     #[test]
     fn sqrt_is_the_correctly_rounded_root_bit_for_bit() {
-        // std's `f64::sqrt` (IEEE 754, correctly rounded) is the independent reference; the
-        // spread of the software test.
+        // std's `f64::sqrt` (IEEE 754, correctly rounded) is the reference for this host's
+        // path (a wrong intrinsic or lane would fail here); the Cortex-M7's `vsqrt.f64` is
+        // checked against it through the firmware's commands (scripts/m7-bench's host check,
+        // bit for bit). The spread of the software test.
         let mut state = 0x2545_F491_4F6C_DD1D_u64;
         for _ in 0..200_000 {
             state ^= state << 13;

@@ -1,6 +1,7 @@
 //! The FPU's square-root instruction for [`super::sqrt`]: the only `unsafe` of the core, one
-//! register-to-register instruction per target (no memory, no flags, no side effects). IEEE 754
-//! requires it to be correctly rounded, so every target here gives the same bits.
+//! register-to-register instruction per target (no memory; it sets only the FPU's cumulative
+//! exception flags, so the blocks do not claim to preserve flags). IEEE 754 requires it to be
+//! correctly rounded, so every target here gives the same bits for every non-NaN result.
 #![allow(unsafe_code)]
 
 /// `sqrtsd` (SSE2 is part of the x86_64 baseline).
@@ -27,7 +28,7 @@ pub(super) fn sqrt(x: f64) -> f64 {
             "fsqrt {y:d}, {x:d}",
             x = in(vreg) x,
             y = lateout(vreg) y,
-            options(pure, nomem, nostack, preserves_flags)
+            options(pure, nomem, nostack)
         );
     }
     y
@@ -46,7 +47,7 @@ pub(super) fn sqrt(x: f64) -> f64 {
             "vsqrt.f64 {y}, {x}",
             x = in(dreg_low16) x,
             y = lateout(dreg_low16) y,
-            options(pure, nomem, nostack, preserves_flags)
+            options(pure, nomem, nostack)
         );
     }
     y

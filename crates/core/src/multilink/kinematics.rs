@@ -451,11 +451,19 @@ impl<const N: usize> Kinematics<N> {
         self.cog_in_root = cog;
         if with_inertia {
             let inertia_root = second_moment - point_inertia(total_mass, &cog);
-            self.inertia = if same_axes {
+            let inertia = if same_axes {
                 inertia_root
             } else {
                 rbt * inertia_root * rb
             };
+            // Stored only when finite, so the geometry-only updates, which keep it, need not
+            // check it again.
+            if !inertia.iter().all(|v| v.is_finite()) {
+                return Err(Error::NumericalFailure {
+                    what: "forward kinematics",
+                });
+            }
+            self.inertia = inertia;
         }
         for (o, ol) in self
             .link_origins
@@ -475,10 +483,7 @@ impl<const N: usize> Kinematics<N> {
             *p_slot = p;
             *t_slot = p.cross(u);
         }
-        // (The inertia is checked where it is computed; the geometry-only update keeps it.)
-        if (with_inertia && !self.inertia.iter().all(|v| v.is_finite()))
-            || !cog.iter().all(|v| v.is_finite())
-        {
+        if !cog.iter().all(|v| v.is_finite()) {
             return Err(Error::NumericalFailure {
                 what: "forward kinematics",
             });

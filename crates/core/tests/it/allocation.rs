@@ -705,7 +705,8 @@ fn the_avoidance_decision_with_a_facet_hint_is_the_decision_without_it() {
         let hints = [
             near_hint,
             Some(random_hint.normalize()),
-            Some(random_hint * 2.0),
+            // Too short: its support understates every τ'_min, so it must be refused.
+            Some(random_hint.normalize() * 0.5),
         ];
         for tau_threshold in [0.05, 0.15, 0.3] {
             let config = AllocatorConfig {

@@ -142,6 +142,10 @@ fn rotor_geometry_is_consistent() {
             updated
                 .update_gimbal_geometry(model.params(), &phi, &theta)
                 .unwrap();
+            // The gimbal-only update (which keeps I_Σ) must give the fresh pose, bit for bit.
+            let mut same_inertia = updated;
+            same_inertia.inertia = fresh.inertia;
+            assert_eq!(same_inertia, fresh, "base {base_link}");
             for kin in [fresh, updated] {
                 for i in 0..4 {
                     assert!((kin.thrust_directions[i].norm() - 1.0).abs() < 1e-12);

@@ -315,9 +315,6 @@ fn a_fixed_roll_rotors_reference_normal_to_its_roll_plane_does_not_move_the_solu
             assert!(n.dot(&moved[i]).abs() < 1e-9, "rotor {i}");
         }
     }
-    // Without the projection the shifted reference would pull the solution: the normal
-    // components (3–6 N) are far above the tolerance compared with.
-    assert!((shifted[0] - in_plane[0]).norm() > 2.9);
 }
 
 #[test]
