@@ -22,7 +22,7 @@
 //! Everything is allocation-free: the robot-level functions generate the k-th generator on
 //! the fly from the kinematics instead of filling a buffer, so any N works.
 
-use nalgebra::{Vector2, Vector3};
+use nalgebra::{Matrix3, Vector2, Vector3};
 
 use super::kinematics::Kinematics;
 use crate::Error;
@@ -497,6 +497,13 @@ pub fn tau_min_fixed_phi_with_normal<const N: usize>(
     })
 }
 
+/// The two generators of τ'_min(φ) (eq. 80–81) of one rotor: `p_Fi × (R_{CoG,G_i} e_x)` and
+/// `p_Fi × (R_{CoG,G_i} e_z)`, in the order of [`tau_min_fixed_phi_with_normal`].
+#[inline(always)]
+fn tau_generator_pair(p: &Vector3<f64>, r: &Matrix3<f64>) -> [Vector3<f64>; 2] {
+    [p.cross(&r.column(0)), p.cross(&r.column(2))]
+}
+
 /// Whether `τ'_min(φ) ≥ bound` (eq. 78, 80–81) follows from a lower bound that needs no facet
 /// search; `false` means "not shown", not "smaller" (then compute [`tau_min_fixed_phi`]).
 ///
@@ -516,8 +523,7 @@ pub fn tau_min_fixed_phi_at_least<const N: usize>(kin: &Kinematics<N>, bound: f6
     // The six distinct entries of the symmetric M.
     let (mut xx, mut xy, mut xz, mut yy, mut yz, mut zz) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
     for (p, r) in kin.rotor_positions.iter().zip(kin.gimbal_rotations.iter()) {
-        for axis in [r.column(0), r.column(2)] {
-            let g = p.cross(&axis);
+        for g in tau_generator_pair(p, r) {
             xx += g.x * g.x;
             xy += g.x * g.y;
             xz += g.x * g.z;
@@ -562,8 +568,7 @@ pub fn tau_min_fixed_phi_below<const N: usize>(
     }
     let (mut support, mut squares) = (0.0, 0.0);
     for (p, r) in kin.rotor_positions.iter().zip(kin.gimbal_rotations.iter()) {
-        for axis in [r.column(0), r.column(2)] {
-            let g = p.cross(&axis);
+        for g in tau_generator_pair(p, r) {
             support += n.dot(&g).abs();
             squares += g.norm_squared();
         }
