@@ -391,18 +391,15 @@ struct GroupOut {
     saturated: [bool; 3],
 }
 
-fn cx(v: &Vector3<f64>) -> f64 {
-    v.x
+/// Component `K` of a vector (0: x, 1: y, 2: z): field access, no fallible indexing, and
+/// (a constant `K`) no call through a function pointer.
+fn component<const K: usize>(v: &Vector3<f64>) -> f64 {
+    match K {
+        0 => v.x,
+        1 => v.y,
+        _ => v.z,
+    }
 }
-fn cy(v: &Vector3<f64>) -> f64 {
-    v.y
-}
-fn cz(v: &Vector3<f64>) -> f64 {
-    v.z
-}
-
-/// Component selectors: field access, no fallible indexing.
-const AXES: [fn(&Vector3<f64>) -> f64; 3] = [cx, cy, cz];
 
 /// Symmetric clamp `x ∈ [−limit, limit]` (limit > 0, possibly ∞), and whether it clipped. Never
 /// panics (unlike `f64::clamp` with NaN bounds).
@@ -480,32 +477,64 @@ fn pid_group(
     splitted: bool,
     hold_growth: bool,
 ) -> GroupOut {
-    let [x, y, z] = AXES.map(|c| {
-        let g = AxisPid {
-            kp: c(kp),
-            ki: c(ki),
-            kd: c(kd),
-            limit_err_p: c(&limits.error_p),
-            limit_p: c(&limits.p),
-            limit_i: c(&limits.i),
-            limit_d: c(&limits.d),
-            limit_sum: c(&limits.sum),
-        };
-        pid_axis(
-            &g,
-            c(err_p),
-            c(err_d),
-            c(integral),
-            dt,
-            splitted,
-            hold_growth,
-        )
-    });
+    let inputs = GroupInputs {
+        kp,
+        ki,
+        kd,
+        limits,
+        err_p,
+        err_d,
+        integral,
+        dt,
+        splitted,
+        hold_growth,
+    };
+    let (x, y, z) = (inputs.axis::<0>(), inputs.axis::<1>(), inputs.axis::<2>());
     GroupOut {
         full: Vector3::new(x.full, y.full, z.full),
         truncated: Vector3::new(x.truncated, y.truncated, z.truncated),
         integral: Vector3::new(x.integral, y.integral, z.integral),
         saturated: [x.saturated, y.saturated, z.saturated],
+    }
+}
+
+/// The arguments of [`pid_group`].
+struct GroupInputs<'a> {
+    kp: &'a Vector3<f64>,
+    ki: &'a Vector3<f64>,
+    kd: &'a Vector3<f64>,
+    limits: &'a PidLimits,
+    err_p: &'a Vector3<f64>,
+    err_d: &'a Vector3<f64>,
+    integral: &'a Vector3<f64>,
+    dt: f64,
+    splitted: bool,
+    hold_growth: bool,
+}
+
+impl GroupInputs<'_> {
+    /// [`pid_axis`] on axis `K` (see [`component`]).
+    fn axis<const K: usize>(&self) -> AxisOut {
+        let c = component::<K>;
+        let g = AxisPid {
+            kp: c(self.kp),
+            ki: c(self.ki),
+            kd: c(self.kd),
+            limit_err_p: c(&self.limits.error_p),
+            limit_p: c(&self.limits.p),
+            limit_i: c(&self.limits.i),
+            limit_d: c(&self.limits.d),
+            limit_sum: c(&self.limits.sum),
+        };
+        pid_axis(
+            &g,
+            c(self.err_p),
+            c(self.err_d),
+            c(self.integral),
+            self.dt,
+            self.splitted,
+            self.hold_growth,
+        )
     }
 }
 
