@@ -3,9 +3,13 @@
 //! 1. recomputes every case of [`aerolink_m7::CASES`] with the same inputs on the host and
 //!    compares each step's λ, φ, θ with the firmware's `cmd` lines (f64 bit patterns) from the
 //!    QEMU log: every value must agree to 1e-9 (absolute), and every step must be present;
-//! 2. checks each case's `instructions_max` (JSON line of the firmware) against the budget file.
+//! 2. checks each case's `instructions_max` (JSON line of the firmware) against the budget file;
+//! 3. checks each case's `iterations_mean` (stage 1 and 2, two decimals) against the host's;
+//! 4. prints each case's mean and max as multiples of the unit of cost that the `unit` image
+//!    measured (its log's `{"unit":…}` line; one 6×12 minimum-norm solve by Cholesky).
 //!
-//! Usage: `host_check <qemu log> <budget.toml>`; exits 1 on any mismatch or budget overrun.
+//! Usage: `host_check <qemu log> <budget.toml> <unit log>`; exits 1 on any mismatch, budget
+//! overrun or missing unit.
 use std::collections::HashMap;
 use std::process::ExitCode;
 
@@ -55,19 +59,32 @@ fn budgets(text: &str) -> Result<HashMap<String, u64>, String> {
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().collect();
-    let (Some(log_path), Some(budget_path)) = (args.get(1), args.get(2)) else {
-        eprintln!("usage: host_check <qemu log> <budget.toml>");
+    let (Some(log_path), Some(budget_path), Some(unit_path)) =
+        (args.get(1), args.get(2), args.get(3))
+    else {
+        eprintln!("usage: host_check <qemu log> <budget.toml> <unit log>");
         return ExitCode::from(2);
     };
-    let (log, budget_text) = match (
+    let (log, budget_text, unit_log) = match (
         std::fs::read_to_string(log_path),
         std::fs::read_to_string(budget_path),
+        std::fs::read_to_string(unit_path),
     ) {
-        (Ok(a), Ok(b)) => (a, b),
-        (Err(e), _) | (_, Err(e)) => {
+        (Ok(a), Ok(b), Ok(c)) => (a, b, c),
+        (Err(e), _, _) | (_, Err(e), _) | (_, _, Err(e)) => {
             eprintln!("host_check: {e}");
             return ExitCode::from(2);
         }
+    };
+    let unit = unit_log
+        .lines()
+        .find_map(|l| l.strip_prefix("{\"unit\":"))
+        .and_then(|rest| json_field(rest, "instructions"))
+        .and_then(|v| v.parse::<u64>().ok())
+        .filter(|&u| u > 0);
+    let Some(unit) = unit else {
+        eprintln!("host_check: no unit instruction count in {unit_path}");
+        return ExitCode::FAILURE;
     };
     let budget = match budgets(&budget_text) {
         Ok(b) => b,
@@ -77,7 +94,10 @@ fn main() -> ExitCode {
         }
     };
     let mut firmware: HashMap<(String, usize), Vec<u64>> = HashMap::new();
-    let mut counts: HashMap<String, u64> = HashMap::new();
+    // "method/pose" → (instructions_mean, instructions_max).
+    let mut counts: HashMap<String, (u64, u64)> = HashMap::new();
+    // "method/pose" → the firmware's `iterations_mean` ("stage1", "stage2") as printed.
+    let mut iterations: HashMap<String, (String, String)> = HashMap::new();
     for line in log.lines() {
         if let Some(rest) = line.strip_prefix("cmd ") {
             let mut parts = rest.split_whitespace();
@@ -90,12 +110,22 @@ fn main() -> ExitCode {
                 .collect();
             firmware.insert((name.to_string(), k), bits);
         } else if line.starts_with("{\"case\"") {
-            if let (Some(name), Some(max)) = (
+            if let (Some(name), Some(mean), Some(max)) = (
                 json_field(line, "case"),
+                json_field(line, "instructions_mean"),
                 json_field(line, "instructions_max"),
             ) {
-                if let Ok(max) = max.parse::<u64>() {
-                    counts.insert(name.to_string(), max);
+                if let (Ok(mean), Ok(max)) = (mean.parse::<u64>(), max.parse::<u64>()) {
+                    counts.insert(name.to_string(), (mean, max));
+                }
+            }
+            let nested = line
+                .split_once("\"iterations_mean\":")
+                .map(|(_, rest)| rest);
+            if let (Some(name), Some(rest)) = (json_field(line, "case"), nested) {
+                if let (Some(a), Some(b)) = (json_field(rest, "stage1"), json_field(rest, "stage2"))
+                {
+                    iterations.insert(name.to_string(), (a.to_string(), b.to_string()));
                 }
             }
         }
@@ -114,6 +144,7 @@ fn main() -> ExitCode {
                 continue;
             }
         };
+        let mut host_iterations = [0usize; 2];
         for k in 1..=WARMUP_STEPS + TIMED_STEPS {
             let host = match runner.step(&mut |_| {}) {
                 Ok(c) => command_bits(&c),
@@ -123,6 +154,11 @@ fn main() -> ExitCode {
                     break;
                 }
             };
+            if k > WARMUP_STEPS {
+                let it = runner.last_iterations();
+                host_iterations[0] += it.stage1;
+                host_iterations[1] += it.stage2;
+            }
             let Some(fw) = firmware.get(&(name.clone(), k)) else {
                 eprintln!("{name} step {k}: no firmware command in the log");
                 failures += 1;
@@ -152,7 +188,32 @@ fn main() -> ExitCode {
                 }
             }
         }
-        match (counts.get(&name), budget.get(&name)) {
+        let means = host_iterations.map(|sum| {
+            let hundredths = (sum * 100 + TIMED_STEPS / 2) / TIMED_STEPS;
+            format!("{}.{:02}", hundredths / 100, hundredths % 100)
+        });
+        match iterations.get(&name) {
+            Some((a, b)) if *a == means[0] && *b == means[1] => {}
+            Some((a, b)) => {
+                eprintln!(
+                    "{name}: firmware iterations {a} / {b}, host {} / {}",
+                    means[0], means[1]
+                );
+                failures += 1;
+            }
+            None => {
+                eprintln!("{name}: no iterations_mean in the log");
+                failures += 1;
+            }
+        }
+        if let Some((mean, max)) = counts.get(&name) {
+            println!(
+                "{{\"case_in_units\":\"{name}\",\"unit_instructions\":{unit},\"mean\":{:.2},\"max\":{:.2}}}",
+                *mean as f64 / unit as f64,
+                *max as f64 / unit as f64
+            );
+        }
+        match (counts.get(&name).map(|c| &c.1), budget.get(&name)) {
             (Some(count), Some(limit)) if count <= limit => {}
             (Some(count), Some(limit)) => {
                 eprintln!("{name}: {count} instructions per step > budget {limit}");

@@ -87,7 +87,7 @@ fn main() {
 
     let model = RobotModel::new(DRAGON_QUAD).expect("model");
     let params = *model.params();
-    let mut rng = Lcg(2026_12_17);
+    let mut rng = Lcg(20_261_217);
     for (method, name) in [
         (ControlMethod::Proposed, "random/proposed"),
         (ControlMethod::PaperLiteral, "random/paper_literal"),

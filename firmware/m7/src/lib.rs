@@ -13,11 +13,14 @@
 
 use aerolink_core::control::allocation::Command;
 use aerolink_core::control::pose::PoseSetpoint;
-use aerolink_core::control::{ControlMethod, FlightController, RobotEstimate, StageMark};
+use aerolink_core::control::{
+    ControlMethod, FlightController, RobotEstimate, StageMark, StepOutput,
+};
 use aerolink_core::multilink::quad::{fig6c_attitude, NORMAL_FORM};
+use aerolink_core::multilink::wrench::vectored_force_block;
 use aerolink_core::multilink::{JointAngles, RobotModel, DRAGON_QUAD};
 use aerolink_core::Error;
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Cholesky, Matrix3, SMatrix, SVector, Vector3, Vector6};
 
 /// Links of the quad.
 pub const N: usize = 4;
@@ -149,6 +152,19 @@ pub struct Runner {
     estimate: RobotEstimate<N>,
     setpoint: PoseSetpoint,
     k: u64,
+    iterations: StageIterations,
+}
+
+/// Iterations of the two allocation stages in one step, as the step's report gives them
+/// (`SolveInfo::iterations`: the closed form or the warm start counts as the first; the
+/// conventional method has one stage, reported twice). The singularity avoidance's re-solves are
+/// not counted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct StageIterations {
+    /// Stage 1 (the single stage of the conventional method).
+    pub stage1: usize,
+    /// Stage 2 (φ fixed).
+    pub stage2: usize,
 }
 
 impl Runner {
@@ -175,7 +191,13 @@ impl Runner {
                 ..PoseSetpoint::default()
             },
             k: 0,
+            iterations: StageIterations::default(),
         })
+    }
+
+    /// The stage iterations of the last step (zero before the first).
+    pub fn last_iterations(&self) -> StageIterations {
+        self.iterations
     }
 
     /// The case's controller (e.g. to change allocator settings between steps).
@@ -191,6 +213,19 @@ impl Runner {
     /// One step: advance the estimate, run [`FlightController::step_probed`], feed the
     /// commanded gimbal angles back as the next estimate's.
     pub fn step<P: FnMut(StageMark)>(&mut self, probe: &mut P) -> Result<Command<N>, Error> {
+        let out = self.step_output(probe)?;
+        self.iterations = StageIterations {
+            stage1: out.report.stage1.iterations,
+            stage2: out.report.stage2.iterations,
+        };
+        Ok(out.command)
+    }
+
+    /// [`Self::step`] with the whole [`StepOutput`] (the command and the allocation's report).
+    pub fn step_output<P: FnMut(StageMark)>(
+        &mut self,
+        probe: &mut P,
+    ) -> Result<StepOutput<N>, Error> {
         self.k += 1;
         self.estimate.root_position.x = 0.01 * ((self.k % 100) as f64 / 100.0);
         let out = self.controller.step_probed(
@@ -202,7 +237,7 @@ impl Runner {
         )?;
         self.estimate.phi = out.command.phi;
         self.estimate.theta = out.command.theta;
-        Ok(out.command)
+        Ok(out)
     }
 }
 
@@ -218,4 +253,45 @@ pub fn command_bits(command: &Command<N>) -> [u64; VALUES_PER_STEP] {
         *slot = v.to_bits();
     }
     out
+}
+
+/// The unit of cost: one minimum-norm solve `x = Aᵀ (A Aᵀ)⁻¹ b` of the quad's 6×12
+/// vectored-force map A = Q̃ (DRAGON (49)–(50)) in the normal form, by a Cholesky factorisation
+/// of the 6×6 normal matrix: the same problem and the same nalgebra calls as the criterion bench
+/// `min_norm_cholesky_6x12`, so that the firmware can give every step as a multiple of it too.
+#[derive(Debug, Clone, Copy)]
+pub struct UnitSolve {
+    a: SMatrix<f64, 6, 12>,
+    b: Vector6<f64>,
+}
+
+impl UnitSolve {
+    /// A = Q̃ of the quad in the normal form with zero gimbal angles, b = the gravity wrench
+    /// plus a small offset (as in the bench).
+    pub fn new() -> Result<Self, Error> {
+        let model = RobotModel::new(DRAGON_QUAD)?;
+        let q = JointAngles::from_slice(&NORMAL_FORM)?;
+        let kin = model.kinematics(&q, &[0.0; N], &[0.0; N])?;
+        let mut a = SMatrix::<f64, 6, 12>::zeros();
+        for i in 0..N {
+            let block = vectored_force_block(&kin, i).ok_or(Error::NumericalFailure {
+                what: "unit solve: vectored-force block",
+            })?;
+            a.fixed_view_mut::<6, 3>(0, 3 * i).copy_from(&block);
+        }
+        let b = model.gravity_wrench(&Matrix3::identity())
+            + Vector6::new(0.3, -0.2, 0.5, 0.05, -0.04, 0.02);
+        Ok(Self { a, b })
+    }
+
+    /// The solve itself (`None` if A Aᵀ is not positive definite, which it is for the quad).
+    pub fn solve(&self) -> Option<SVector<f64, 12>> {
+        let chol = Cholesky::new(self.a * self.a.transpose())?;
+        Some(self.a.transpose() * chol.solve(&self.b))
+    }
+
+    /// ‖A x − b‖ of a solution (≈ 0: the map has full rank).
+    pub fn residual(&self, x: &SVector<f64, 12>) -> f64 {
+        (self.a * x - self.b).norm()
+    }
 }
