@@ -416,6 +416,7 @@ fn clamp_sym(x: f64, limit: f64) -> (f64, bool) {
 /// Per-axis PID with error clamp, term limits, sum limit, integral clamp and conditional
 /// integration (see the module doc).
 /// `splitted` says whether the truncated output is used (its saturation then counts).
+#[inline(always)] // Inlined into the three axes: fewer Cortex-M7 instructions (docs/src/firmware.md).
 fn pid_axis(
     g: &AxisPid,
     err_p: f64,
