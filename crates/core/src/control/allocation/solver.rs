@@ -364,6 +364,20 @@ fn target_at<const N: usize>(
     target + stack(&Vector3::zeros(), &shift.cross(external_force))
 }
 
+/// The wrench residual `ε = w − Q(θ, φ) λ` at the current geometry (the target moved with the
+/// CoG, [`target_at`]) and its norm.
+fn wrench_residual<const N: usize>(
+    kin: &Kinematics<N>,
+    target: &Vector6<f64>,
+    external_force: &Vector3<f64>,
+    cog_reference: &Vector3<f64>,
+    thrusts: &Thrusts<N>,
+) -> (Vector6<f64>, f64) {
+    let w = target_at(kin, target, external_force, cog_reference);
+    let epsilon = w - achieved_wrench(kin, &thrusts.lambda);
+    (epsilon, crate::math::norm(&epsilon))
+}
+
 /// Blocks `A_i = ∂c/∂f_i` at the current forces (6×3, link frame columns), written into
 /// `blocks` (no copy of the block array; the columns of J_w, eq. 56–59, are formed per rotor).
 /// `false` where the spherical map is singular.
@@ -648,18 +662,18 @@ fn iterate<const N: usize>(
         converged: false,
         rank_deficient,
     };
-    let mut previous = (f64::INFINITY, f64::INFINITY);
-    // The residual of the point the line search accepted (it is the next iteration's ε).
-    let mut accepted_residual: Option<Vector6<f64>> = None;
+    // Residual and stationarity of the previous iterate. Its stationarity is formed only where a
+    // test reads it (`None` until then, see `kkt_needed`).
+    let mut previous: (f64, Option<f64>) = (f64::INFINITY, Some(f64::INFINITY));
+    // The residual ε of the current point and its norm, once known (the first point's is formed
+    // at the top of the loop, every later one's at the end of the iteration that reached it).
+    let mut known_residual: Option<(Vector6<f64>, f64)> = None;
     loop {
-        let epsilon = match accepted_residual.take() {
-            Some(epsilon) => epsilon,
-            None => {
-                let w = target_at(kin, target, external_force, cog_reference);
-                w - achieved_wrench(kin, &thrusts.lambda)
-            }
+        let (epsilon, residual) = match known_residual.take() {
+            Some(known) => known,
+            None => wrench_residual(kin, target, external_force, cog_reference, &thrusts),
         };
-        info.residual = crate::math::norm(&epsilon);
+        info.residual = residual;
         if !exact_blocks_into(
             kin,
             forces,
@@ -687,7 +701,21 @@ fn iterate<const N: usize>(
         }
         // One factorisation of A Aᵀ serves the KKT test and the step.
         work.factorise(freedom)?;
-        info.kkt_residual = kkt_residual(&work, freedom, forces, reference)?;
+        // The stationarity decides nothing while the residual misses its tolerance, the cap is
+        // not reached and the residual has not stalled: it is then not formed (nor reported:
+        // a later iteration overwrites it). Where the stall test below reads the previous
+        // iterate's, that one was formed at the end of the last iteration. Skipping it changes
+        // no result: its solve fails only for a non-finite right-hand side, and then so does
+        // the step's (the same error).
+        let residual_stalled = residual_stalls(previous.0, info.residual);
+        let kkt_needed = info.residual <= settings.residual_tolerance
+            || info.iterations >= settings.max_iterations
+            || residual_stalled;
+        info.kkt_residual = if kkt_needed {
+            kkt_residual(&work, freedom, forces, reference)?
+        } else {
+            f64::INFINITY
+        };
         if info.residual <= settings.residual_tolerance
             && info.kkt_residual <= settings.kkt_tolerance
         {
@@ -699,12 +727,14 @@ fn iterate<const N: usize>(
         }
         // A wrench that cannot be met (rank-deficient blocks, e.g. two links with φ fixed)
         // stalls at its least-squares point: stop when neither measure moves any more.
-        let stalled = (previous.0 - info.residual).abs() <= 1e-12 * (1.0 + info.residual)
-            && (previous.1 - info.kkt_residual).abs() <= 1e-12 * (1.0 + info.kkt_residual);
+        let stalled = residual_stalled
+            && previous.1.is_some_and(|p| {
+                (p - info.kkt_residual).abs() <= 1e-12 * (1.0 + info.kkt_residual)
+            });
         if stalled {
             break;
         }
-        previous = (info.residual, info.kkt_residual);
+        previous = (info.residual, kkt_needed.then_some(info.kkt_residual));
         let previous_forces = *forces;
         // Stepping back only needs the angles: the geometry follows from the forces. When
         // every λ > 1e-9 they are those of `previous_forces` (`Angles::applied`), formed only
@@ -724,11 +754,10 @@ fn iterate<const N: usize>(
         // from the solution the linearisation can overshoot); near the solution full steps.
         let mut alpha = 1.0;
         for _ in 0..8 {
-            let w_new = target_at(kin, target, external_force, cog_reference);
-            let epsilon_new = w_new - achieved_wrench(kin, &thrusts.lambda);
-            let new_residual = crate::math::norm(&epsilon_new);
+            let (epsilon_new, new_residual) =
+                wrench_residual(kin, target, external_force, cog_reference, &thrusts);
             if new_residual <= info.residual.max(settings.residual_tolerance) * 1.5 {
-                accepted_residual = Some(epsilon_new);
+                known_residual = Some((epsilon_new, new_residual));
                 break;
             }
             alpha *= 0.5;
@@ -743,6 +772,17 @@ fn iterate<const N: usize>(
                 previous_angles.get_or_insert_with(|| Angles::applied(&previous_forces, freedom));
             thrusts = apply_from(params, kin, forces, freedom, pending, Some(fallback))?;
         }
+        // The next point's residual (where the line search gave up, at its last trial).
+        let (next_epsilon, next_residual) = match known_residual {
+            Some(known) => known,
+            None => wrench_residual(kin, target, external_force, cog_reference, &thrusts),
+        };
+        known_residual = Some((next_epsilon, next_residual));
+        // The next iteration's stall test will read this iterate's stationarity: form it while
+        // `work` still holds this iterate's blocks and factors.
+        if previous.1.is_none() && residual_stalls(previous.0, next_residual) {
+            previous.1 = Some(kkt_residual(&work, freedom, &previous_forces, reference)?);
+        }
         info.iterations += 1;
     }
     if !info.residual.is_finite() {
@@ -751,6 +791,12 @@ fn iterate<const N: usize>(
         });
     }
     Ok(info)
+}
+
+/// Whether the wrench residual stalled between two iterates (the first half of the stall test
+/// of [`iterate`]): `|previous − now| ≤ 1e-12 (1 + now)`.
+fn residual_stalls(previous: f64, now: f64) -> bool {
+    (previous - now).abs() <= 1e-12 * (1.0 + now)
 }
 
 mod stationarity;

@@ -11,6 +11,8 @@
 
 use super::*;
 use nalgebra::Matrix3;
+use std::format;
+use std::vec::Vec;
 
 /// Deterministic pseudo-random numbers in [−1, 1).
 fn numbers(seed: u64) -> impl FnMut() -> f64 {
@@ -333,4 +335,166 @@ fn the_roll_projector_product_without_its_zeros_is_the_full_product() {
             assert_eq!(f.to_bits(), s.to_bits(), "φ = {phi}: {f} vs {s}");
         }
     }
+}
+
+/// One solve of `target` from the pose `kin0` with the iteration cap `cap`.
+fn capped_solve<const N: usize>(
+    params: &RobotParams<N>,
+    kin0: &Kinematics<N>,
+    target: &Vector6<f64>,
+    freedom: &[RotorFreedom; N],
+    cap: usize,
+) -> (SolveInfo, [Vector3<f64>; N]) {
+    let mut kin = *kin0;
+    let mut forces = [Vector3::zeros(); N];
+    let settings = SolveSettings {
+        max_iterations: cap,
+        ..SolveSettings::default()
+    };
+    let info = solve_min_norm(
+        params,
+        &mut kin,
+        target,
+        &Vector3::zeros(),
+        &kin0.cog_in_root,
+        &[Vector3::zeros(); N],
+        freedom,
+        &settings,
+        &mut forces,
+    )
+    .unwrap();
+    (info, forces)
+}
+
+/// The stopping rule with every iterate's stationarity formed (as before it was formed only
+/// where a test reads it), applied to the iterates of the capped solves: with the cap at m
+/// the solve stops at iterate m and reports its residual and least-squares stationarity.
+fn check_stops_where_the_eager_rule_stops<const N: usize>(
+    params: &RobotParams<N>,
+    kin0: &Kinematics<N>,
+    target: &Vector6<f64>,
+    freedom: &[RotorFreedom; N],
+    label: &str,
+) -> (bool, bool) {
+    let settings = SolveSettings::default();
+    let (last, last_forces) = capped_solve(params, kin0, target, freedom, settings.max_iterations);
+    let mut iterates = Vec::new();
+    for m in 1..=last.iterations {
+        iterates.push(capped_solve(params, kin0, target, freedom, m));
+    }
+    let (at_last, forces_at_last) = iterates.last().copied().unwrap();
+    assert_eq!(
+        at_last, last,
+        "{label}: the capped solve at its end differs"
+    );
+    for (a, b) in forces_at_last.iter().zip(last_forces.iter()) {
+        for (x, y) in a.iter().zip(b.iter()) {
+            assert_eq!(x.to_bits(), y.to_bits(), "{label}: forces differ");
+        }
+    }
+    let stalls = |k: usize| {
+        k >= 1 && {
+            let (p, n) = (iterates[k - 1].0, iterates[k].0);
+            (p.residual - n.residual).abs() <= 1e-12 * (1.0 + n.residual)
+                && (p.kkt_residual - n.kkt_residual).abs() <= 1e-12 * (1.0 + n.kkt_residual)
+        }
+    };
+    let met = |info: &SolveInfo| {
+        info.residual <= settings.residual_tolerance && info.kkt_residual <= settings.kkt_tolerance
+    };
+    for (k, (info, _)) in iterates.iter().enumerate().take(iterates.len() - 1) {
+        assert!(
+            !info.converged && !met(info) && !stalls(k),
+            "{label}: the eager rule stops at iterate {} of {}",
+            k + 1,
+            last.iterations
+        );
+    }
+    let end = iterates.len() - 1;
+    let stalled = stalls(end);
+    assert!(
+        last.converged || stalled || last.iterations == settings.max_iterations,
+        "{label}: stopped at {} without a reason: {last:?}",
+        last.iterations
+    );
+    (last.converged, stalled)
+}
+
+#[test]
+fn the_solve_stops_where_the_rule_with_every_stationarity_formed_stops() {
+    // The stationarity of an iterate is formed only where a test reads it. Over converging
+    // solves (the quad, φ free or partly fixed, wrenches near and far from hover) and
+    // least-squares solves that end by stalling (two links with φ fixed: fewer than six
+    // coordinates), the solve ends at the iterate, and with the result, that the rule with
+    // every stationarity formed gives.
+    use crate::multilink::{JointAngles, RobotParams};
+    let mut next = numbers(20_261_218);
+    let params4 = RobotParams::<4>::dragon_like();
+    let mut q4 = JointAngles::<4>::default();
+    for y in q4.yaw.iter_mut().take(3) {
+        *y = 1.5;
+    }
+    let kin4 = Kinematics::compute(&params4, &q4, &[0.1, -0.05, 0.0, 0.2], &[0.0; 4]).unwrap();
+    let (mut converged, mut stalled) = (0, 0);
+    for trial in 0..12 {
+        let scale = if trial % 3 == 0 { 8.0 } else { 1.0 };
+        let target = Vector6::new(
+            scale * next(),
+            scale * next(),
+            kin4.total_mass * 9.81 * (1.0 + 0.2 * next()),
+            scale * 0.5 * next(),
+            scale * 0.5 * next(),
+            scale * 0.3 * next(),
+        );
+        let freedom = if trial % 2 == 0 {
+            [RotorFreedom::Free; 4]
+        } else {
+            [
+                RotorFreedom::FixedRoll(0.2),
+                RotorFreedom::Free,
+                RotorFreedom::FixedRoll(-0.1),
+                RotorFreedom::Free,
+            ]
+        };
+        let (c, s) = check_stops_where_the_eager_rule_stops(
+            &params4,
+            &kin4,
+            &target,
+            &freedom,
+            &format!("quad, trial {trial}"),
+        );
+        converged += usize::from(c);
+        stalled += usize::from(s);
+    }
+    let params2 = RobotParams::<2>::dragon_like();
+    let mut q2 = JointAngles::<2>::default();
+    q2.yaw[0] = 1.2;
+    let kin2 = Kinematics::compute(&params2, &q2, &[0.0; 2], &[0.0; 2]).unwrap();
+    for trial in 0..8 {
+        let target = Vector6::new(
+            next(),
+            next(),
+            kin2.total_mass * 9.81,
+            0.3 * next(),
+            0.3 * next(),
+            0.2 * next(),
+        );
+        let freedom = if trial % 2 == 0 {
+            [RotorFreedom::FixedRoll(0.1 * next()); 2]
+        } else {
+            [RotorFreedom::FixedRoll(0.3), RotorFreedom::Free]
+        };
+        let (c, s) = check_stops_where_the_eager_rule_stops(
+            &params2,
+            &kin2,
+            &target,
+            &freedom,
+            &format!("two links, trial {trial}"),
+        );
+        converged += usize::from(c);
+        stalled += usize::from(s);
+    }
+    // Both ways of ending were exercised.
+    assert!(converged >= 10, "converged {converged}");
+    assert!(stalled >= 4, "stalled {stalled}");
 }
