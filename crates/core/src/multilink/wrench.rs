@@ -227,11 +227,10 @@ pub fn moment_force<const N: usize>(
 }
 
 /// The three columns of J_w (eq. 57–59) of rotor `i` with thrust `l`, written into `d_lambda`,
-/// `d_phi`, `d_theta` (what [`wrench_jacobian`] holds for that rotor; the allocation iterations
-/// call it per rotor to build their blocks without the whole Jacobian). `moment_force` is
-/// [`moment_force`]. Leaves the columns unchanged when `i` is out of range.
+/// `d_phi`, `d_theta` (what [`wrench_jacobian`] holds for that rotor). `moment_force` is
+/// [`moment_force`]. The rotor torque per unit thrust is `kin.thrust_torques[i]` (v_i = p_Fi × u_i,
+/// eq. 2). Leaves the columns unchanged when `i` is out of range.
 #[allow(clippy::too_many_arguments)]
-#[inline(always)] // Inlined into the allocation iterations: fewer Cortex-M7 instructions (docs/src/firmware.md).
 pub fn wrench_jacobian_columns<const N: usize>(
     kin: &Kinematics<N>,
     i: usize,
@@ -241,8 +240,27 @@ pub fn wrench_jacobian_columns<const N: usize>(
     d_phi: &mut Vector6<f64>,
     d_theta: &mut Vector6<f64>,
 ) {
-    let (Some(u), Some(p), Some(a), Some(b), Some(dr), Some(dcp), Some(dct)) = (
+    if let Some((nl, np, nt)) = qlambda_jacobian_columns(kin, i, l, moment_force) {
+        *d_lambda = -nl;
+        *d_phi = -np;
+        *d_theta = -nt;
+    }
+}
+
+/// The columns of −J_w of rotor `i` (eq. 57–59 negated: the derivatives of Qλ − w by λ_i, φ_i,
+/// θ_i), which the allocation's blocks `A_i = −J_w ∂(λ, φ, θ)/∂f_i` use without negating each
+/// entry. Each is exactly the negative of [`wrench_jacobian_columns`]' (IEEE negation is exact
+/// and `x − y = −(y − x)`). `None` when `i` is out of range.
+#[inline(always)] // Inlined into the allocation iterations: fewer Cortex-M7 instructions (docs/src/firmware.md).
+pub(crate) fn qlambda_jacobian_columns<const N: usize>(
+    kin: &Kinematics<N>,
+    i: usize,
+    l: f64,
+    moment_force: &Vector3<f64>,
+) -> Option<(Vector6<f64>, Vector6<f64>, Vector6<f64>)> {
+    let (Some(u), Some(v), Some(p), Some(a), Some(b), Some(dr), Some(dcp), Some(dct)) = (
         kin.thrust_directions.get(i),
+        kin.thrust_torques.get(i),
         kin.rotor_positions.get(i),
         kin.roll_axes.get(i),
         kin.pitch_axes.get(i),
@@ -250,7 +268,7 @@ pub fn wrench_jacobian_columns<const N: usize>(
         kin.d_cog_d_phi.get(i),
         kin.d_cog_d_theta.get(i),
     ) else {
-        return;
+        return None;
     };
     let du_phi = a.cross(u);
     let du_theta = b.cross(u);
@@ -259,12 +277,15 @@ pub fn wrench_jacobian_columns<const N: usize>(
     let torque_phi = (dr.cross(u) + p.cross(&du_phi)) * l;
     let force_theta = du_theta * l;
     let torque_theta = p.cross(&du_theta) * l;
-    // ε = w − Qλ: ∂w/∂φ_i = [0; ∂c × f_ex]; −∂(Qλ)/∂φ_i = −[λ∂u; …] + [0; ∂c × Σf].
+    // ε = w − Qλ: ∂w/∂φ_i = [0; ∂c × f_ex]; −∂(Qλ)/∂φ_i = −[λ∂u; …] + [0; ∂c × Σf]. Negated:
+    // [λ∂u; torque − ∂c × Σf].
     let cog_phi = dcp.cross(moment_force);
     let cog_theta = dct.cross(moment_force);
-    *d_lambda = -stack(u, &p.cross(u));
-    *d_phi = stack(&(-force_phi), &(cog_phi - torque_phi));
-    *d_theta = stack(&(-force_theta), &(cog_theta - torque_theta));
+    Some((
+        stack(u, v),
+        stack(&force_phi, &(torque_phi - cog_phi)),
+        stack(&force_theta, &(torque_theta - cog_theta)),
+    ))
 }
 
 /// `[a; b]`.

@@ -21,8 +21,8 @@ use crate::math::rot_x;
 use crate::multilink::kinematics::{GimbalTrig, Kinematics};
 use crate::multilink::params::RobotParams;
 use crate::multilink::wrench::{
-    achieved_wrench, moment_force, stack, thrust_gradients_from, vectored_force_block,
-    vectored_force_to_thrust, wrench_jacobian_columns,
+    achieved_wrench, moment_force, qlambda_jacobian_columns, stack, thrust_gradients_from,
+    vectored_force_block, vectored_force_to_thrust,
 };
 use crate::Error;
 
@@ -399,15 +399,23 @@ fn exact_blocks_into<const N: usize>(
         ) else {
             return false;
         };
-        let (mut jl, mut jp, mut jt) = (Vector6::zeros(), Vector6::zeros(), Vector6::zeros());
-        wrench_jacobian_columns(kin, i, l, &moment_force, &mut jl, &mut jp, &mut jt);
+        // The columns of −J_w: A_i = −J_w ∂(λ, φ, θ)/∂f_i without negating each entry.
+        let Some((nl, np, nt)) = qlambda_jacobian_columns(kin, i, l, &moment_force) else {
+            return false;
+        };
         match *dof {
             Dof::Free => {
                 // λ and ρ of this force as `apply` computed them (the same square roots).
                 let Some((gl, gp, gt)) = thrust_gradients_from(f, l, rho) else {
                     return false;
                 };
-                *slot = -(jl * gl.transpose() + jp * gp.transpose() + jt * gt.transpose());
+                // Column by column the sums of `nl glᵀ + np gpᵀ + nt gtᵀ`, in its order; gp's
+                // first entry is 0/ρ² = +0, so column 0 has no φ term (up to the sign of a zero).
+                *slot = Matrix6x3::from_columns(&[
+                    nl * gl.x + nt * gt.x,
+                    nl * gl.y + np * gp.y + nt * gt.y,
+                    nl * gl.z + np * gp.z + nt * gt.z,
+                ]);
             }
             Dof::FixedRoll { sin, cos, .. } => {
                 // Roll-frame x and z of f (Rx(φ)ᵀ f), as in `force_to_angles_trig`.
@@ -422,7 +430,7 @@ fn exact_blocks_into<const N: usize>(
                 let gt = Vector3::new(fr_z, sin * fr_x, -(cos * fr_x)) / n2;
                 let gl = f / n;
                 *slot =
-                    times_roll_projector(&-(jl * gl.transpose() + jt * gt.transpose()), sin, cos);
+                    times_roll_projector(&(nl * gl.transpose() + nt * gt.transpose()), sin, cos);
             }
             Dof::Off => *slot = Matrix6x3::zeros(),
         }

@@ -498,3 +498,85 @@ fn the_solve_stops_where_the_rule_with_every_stationarity_formed_stops() {
     assert!(converged >= 10, "converged {converged}");
     assert!(stalled >= 4, "stalled {stalled}");
 }
+
+#[test]
+fn the_exact_blocks_are_the_products_of_j_w_and_the_spherical_maps_gradients() {
+    // A_i = −J_w,i ∂(λ, φ, θ)/∂f_i (eq. 51–59 by the chain rule), formed in `exact_blocks_into`
+    // from the negated columns and without the φ term of column 0 (∂φ/∂f_x = 0): every entry
+    // must equal the full product of the public J_w columns and gradients (== allows only the
+    // sign of a zero to differ).
+    use crate::multilink::wrench::{thrust_gradients_from, wrench_jacobian_columns};
+    use crate::multilink::{JointAngles, RobotParams};
+    let params = RobotParams::<4>::dragon_like();
+    let mut next = numbers(5);
+    let mut checked = 0;
+    for trial in 0..200 {
+        let mut q = JointAngles::<4>::default();
+        for (k, y) in q.yaw.iter_mut().enumerate() {
+            *y = 1.5 * next() + if k == 0 { 0.1 } else { 0.0 };
+        }
+        for p in q.pitch.iter_mut() {
+            *p = 0.5 * next();
+        }
+        let phi = [next(), next(), next(), next()];
+        let theta = [0.8 * next(), 0.8 * next(), 0.8 * next(), 0.8 * next()];
+        let kin = Kinematics::compute(&params, &q, &phi, &theta).unwrap();
+        let freedom: [Dof; 4] = core::array::from_fn(|i| {
+            if (trial + i) % 3 == 0 {
+                Dof::of(RotorFreedom::FixedRoll(phi[i]))
+            } else {
+                Dof::Free
+            }
+        });
+        let forces: [Vector3<f64>; 4] =
+            core::array::from_fn(|_| Vector3::new(3.0 * next(), 3.0 * next(), 8.0 + 4.0 * next()));
+        let thrusts = Thrusts {
+            lambda: forces.map(|f| crate::math::norm(&f)),
+            rho: forces.map(|f| crate::math::sqrt(f.y * f.y + f.z * f.z)),
+        };
+        let f_ex = Vector3::new(next(), next(), next());
+        let mut blocks = [Matrix6x3::zeros(); 4];
+        assert!(exact_blocks_into(
+            &kin,
+            &forces,
+            &thrusts,
+            &freedom,
+            &f_ex,
+            &mut blocks
+        ));
+        let moment = moment_force(&kin, &thrusts.lambda, &f_ex);
+        for i in 0..4 {
+            let (mut jl, mut jp, mut jt) = (Vector6::zeros(), Vector6::zeros(), Vector6::zeros());
+            wrench_jacobian_columns(
+                &kin,
+                i,
+                thrusts.lambda[i],
+                &moment,
+                &mut jl,
+                &mut jp,
+                &mut jt,
+            );
+            let f = forces[i];
+            let full = match freedom[i] {
+                Dof::Free => {
+                    let (gl, gp, gt) =
+                        thrust_gradients_from(&f, thrusts.lambda[i], thrusts.rho[i]).unwrap();
+                    -(jl * gl.transpose() + jp * gp.transpose() + jt * gt.transpose())
+                }
+                Dof::FixedRoll { sin, cos, .. } => {
+                    let (x, z) = (f.x, -sin * f.y + cos * f.z);
+                    let n2 = x * x + z * z;
+                    let gt = Vector3::new(z, sin * x, -(cos * x)) / n2;
+                    let gl = f / thrusts.lambda[i];
+                    times_roll_projector(&-(jl * gl.transpose() + jt * gt.transpose()), sin, cos)
+                }
+                Dof::Off => unreachable!(),
+            };
+            for (a, b) in full.iter().zip(blocks[i].iter()) {
+                assert!(a == b, "trial {trial}, rotor {i}: {a:e} vs {b:e}");
+            }
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 800);
+}
