@@ -184,7 +184,9 @@ pub struct SymmetricFactor {
     /// Whether `ldl` holds the factors of the last matrix; when not, `eigen` holds the
     /// matrix's eigendecomposition (computed once in [`Self::factorise`], used by every solve).
     factorised: bool,
-    eigen: Eigen,
+    /// `None` until a matrix did not factorise (so that a new factor zeroes no 6×6 of
+    /// eigenvectors: fewer Cortex-M7 instructions per solve).
+    eigen: Option<Eigen>,
 }
 
 /// Eigenvalues and eigenvectors (columns) of a symmetric 6×6 matrix.
@@ -470,10 +472,7 @@ impl SymmetricFactor {
                 d: [0.0; 6],
             },
             factorised: false,
-            eigen: Eigen {
-                values: Vector6::zeros(),
-                vectors: Matrix6::zeros(),
-            },
+            eigen: None,
         }
     }
 
@@ -483,7 +482,7 @@ impl SymmetricFactor {
     fn pseudo_inverse_of(a: Matrix6<f64>) -> Self {
         Self {
             factorised: false,
-            eigen: Eigen::of(a),
+            eigen: Some(Eigen::of(a)),
             ..Self::empty()
         }
     }
@@ -511,7 +510,7 @@ impl SymmetricFactor {
         // Reject Cholesky on nearly singular matrices: every pivot² must exceed 1e-10 · scale.
         self.factorised = ldl_6x6_into(a, scale * 1e-10, &mut self.ldl);
         if !self.factorised {
-            self.eigen = Eigen::of(*a);
+            self.eigen = Some(Eigen::of(*a));
         }
         Ok(())
     }
@@ -522,7 +521,11 @@ impl SymmetricFactor {
     pub fn solve(&self, b: &Vector6<f64>) -> Result<(Vector6<f64>, bool), Error> {
         check_solve_input(b)?;
         if !self.factorised {
-            return self.eigen.solve(b);
+            // Never factorised: the factor of the zero matrix, whose pseudo-inverse is zero.
+            return match &self.eigen {
+                Some(eigen) => eigen.solve(b),
+                None => Ok((Vector6::zeros(), false)),
+            };
         }
         let x = self.ldl.solve(b);
         if x.iter().all(|v| v.is_finite()) {
@@ -681,6 +684,22 @@ mod tests {
         a[(1, 3)] = f64::INFINITY;
         a[(3, 1)] = f64::NEG_INFINITY;
         assert!(SymmetricFactor::new(&a).is_err());
+    }
+
+    #[test]
+    fn a_factor_never_factorised_solves_like_the_zero_matrix_pseudo_inverse() {
+        // The zero matrix has no eigenvalue above the floor: its pseudo-inverse solve is zero
+        // and not of full rank, which `empty()` gives without storing an eigendecomposition.
+        let b = Vector6::new(1.0, -2.0, 3.0, 0.5, 0.0, -4.0);
+        let (x, full) = SymmetricFactor::empty().solve(&b).unwrap();
+        let (y, full_eigen) = SymmetricFactor::pseudo_inverse_of(Matrix6::zeros())
+            .solve(&b)
+            .unwrap();
+        assert_eq!((x, full), (y, full_eigen));
+        assert_eq!((x, full), (Vector6::zeros(), false));
+        // Non-finite right-hand sides are refused either way.
+        let nan = Vector6::new(f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0);
+        assert!(SymmetricFactor::empty().solve(&nan).is_err());
     }
 
     #[test]
