@@ -297,17 +297,20 @@ impl<const N: usize> FlightController<N> {
         };
         let state = estimate.cog_state(kin);
         probe(StageMark::Kinematics);
+        // The setpoint with a payload's weight moment; without a payload the caller's, not copied.
+        let with_payload: PoseSetpoint;
         let (mass, inertia, setpoint, payload_weight_cog) = match &self.payload {
-            None => (kin.total_mass, kin.inertia, *setpoint, Vector3::zeros()),
+            None => (kin.total_mass, kin.inertia, setpoint, Vector3::zeros()),
             Some(p) => {
                 let weight_cog = state.attitude.transpose()
                     * Vector3::new(0.0, 0.0, -p.mass * self.model.gravity());
                 let mut sp = *setpoint;
                 sp.external_torque_cog += p.position.cross(&weight_cog);
+                with_payload = sp;
                 (
                     kin.total_mass + p.mass,
                     kin.inertia + self.payload_inertia,
-                    sp,
+                    &with_payload,
                     weight_cog,
                 )
             }
@@ -328,7 +331,7 @@ impl<const N: usize> FlightController<N> {
             .hold_integral_growth(self.integrator_hold_on_saturation && self.last_clamped);
         let desired =
             self.pose
-                .update(mass, &inertia, self.model.gravity(), &state, &setpoint, dt)?;
+                .update(mass, &inertia, self.model.gravity(), &state, setpoint, dt)?;
         probe(StageMark::PoseControl);
         let request = AllocationRequest {
             full: desired.full,
