@@ -10,7 +10,7 @@
 )]
 
 use super::*;
-use nalgebra::Matrix3;
+use nalgebra::{Matrix3, Matrix6x3};
 use std::format;
 use std::vec::Vec;
 
@@ -505,7 +505,7 @@ fn the_exact_blocks_are_the_products_of_j_w_and_the_spherical_maps_gradients() {
     // from the negated columns and without the φ term of column 0 (∂φ/∂f_x = 0): every entry
     // must equal the full product of the public J_w columns and gradients (== allows only the
     // sign of a zero to differ).
-    use crate::multilink::wrench::{thrust_gradients_from, wrench_jacobian_columns};
+    use crate::multilink::wrench::{moment_force, thrust_gradients_from, wrench_jacobian_columns};
     use crate::multilink::{JointAngles, RobotParams};
     let params = RobotParams::<4>::dragon_like();
     let mut next = numbers(5);
