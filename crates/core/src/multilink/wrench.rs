@@ -249,8 +249,9 @@ pub fn wrench_jacobian_columns<const N: usize>(
 
 /// The columns of −J_w of rotor `i` (eq. 57–59 negated: the derivatives of Qλ − w by λ_i, φ_i,
 /// θ_i), which the allocation's blocks `A_i = −J_w ∂(λ, φ, θ)/∂f_i` use without negating each
-/// entry. Each is exactly the negative of [`wrench_jacobian_columns`]' (IEEE negation is exact
-/// and `x − y = −(y − x)`). `None` when `i` is out of range.
+/// entry; [`wrench_jacobian_columns`] is their negation. Against negating each entry of J_w
+/// formed directly, only the sign of a zero can differ (IEEE negation is exact, and
+/// `x − y = −(y − x)` unless x = y). `None` when `i` is out of range.
 #[inline(always)] // Inlined into the allocation iterations: fewer Cortex-M7 instructions (docs/src/firmware.md).
 pub(crate) fn qlambda_jacobian_columns<const N: usize>(
     kin: &Kinematics<N>,

@@ -609,8 +609,9 @@ fn iterate<const N: usize>(
         // not reached and the residual has not stalled: it is then not formed (nor reported:
         // a later iteration overwrites it). Where the stall test below reads the previous
         // iterate's, that one was formed at the end of the last iteration. Skipping it changes
-        // no result: its solve fails only for a non-finite right-hand side, and then so does
-        // the step's (the same error).
+        // no result while the sums stay far from f64 overflow: its solve fails only for a
+        // non-finite right-hand side or solution, and then the step's does too (the same
+        // error). Near overflow an error can come later, differ, or not come at all.
         let residual_stalled = residual_stalls(previous.0, info.residual);
         let kkt_needed = info.residual <= settings.residual_tolerance
             || info.iterations >= settings.max_iterations

@@ -503,13 +503,31 @@ fn the_solve_stops_where_the_rule_with_every_stationarity_formed_stops() {
 fn the_exact_blocks_are_the_products_of_j_w_and_the_spherical_maps_gradients() {
     // A_i = −J_w,i ∂(λ, φ, θ)/∂f_i (eq. 51–59 by the chain rule), formed in `exact_blocks_into`
     // from the negated columns and without the φ term of column 0 (∂φ/∂f_x = 0): every entry
-    // must equal the full product of the public J_w columns and gradients (== allows only the
-    // sign of a zero to differ).
-    use crate::multilink::wrench::{moment_force, thrust_gradients_from, wrench_jacobian_columns};
+    // must equal the full product of J_w's columns, written out here as eq. 57–59 give them
+    // (with p × u formed again), and the spherical map's gradients (== allows only the sign of
+    // a zero to differ). J_w itself is checked against finite differences in tests/it.
+    use crate::multilink::wrench::{moment_force, thrust_gradients_from};
+    let j_w_columns = |kin: &Kinematics<4>, i: usize, l: f64, total: &Vector3<f64>| {
+        let (u, p) = (kin.thrust_directions[i], kin.rotor_positions[i]);
+        let (a, b) = (kin.roll_axes[i], kin.pitch_axes[i]);
+        let (du_phi, du_theta) = (a.cross(&u), b.cross(&u));
+        let torque_phi = (kin.d_rotor_d_phi[i].cross(&u) + p.cross(&du_phi)) * l;
+        let torque_theta = p.cross(&du_theta) * l;
+        (
+            -stack(&u, &p.cross(&u)),
+            stack(
+                &(-(du_phi * l)),
+                &(kin.d_cog_d_phi[i].cross(total) - torque_phi),
+            ),
+            stack(
+                &(-(du_theta * l)),
+                &(kin.d_cog_d_theta[i].cross(total) - torque_theta),
+            ),
+        )
+    };
     use crate::multilink::{JointAngles, RobotParams};
     let params = RobotParams::<4>::dragon_like();
     let mut next = numbers(5);
-    let mut checked = 0;
     for trial in 0..200 {
         let mut q = JointAngles::<4>::default();
         for (k, y) in q.yaw.iter_mut().enumerate() {
@@ -546,15 +564,22 @@ fn the_exact_blocks_are_the_products_of_j_w_and_the_spherical_maps_gradients() {
         ));
         let moment = moment_force(&kin, &thrusts.lambda, &f_ex);
         for i in 0..4 {
-            let (mut jl, mut jp, mut jt) = (Vector6::zeros(), Vector6::zeros(), Vector6::zeros());
-            wrench_jacobian_columns(
+            let (jl, jp, jt) = j_w_columns(&kin, i, thrusts.lambda[i], &moment);
+            // The public columns, now the negation of the blocks' own, are these too.
+            let mut public = [Vector6::zeros(); 3];
+            let [pl, pp, pt] = &mut public;
+            crate::multilink::wrench::wrench_jacobian_columns(
                 &kin,
                 i,
                 thrusts.lambda[i],
                 &moment,
-                &mut jl,
-                &mut jp,
-                &mut jt,
+                pl,
+                pp,
+                pt,
+            );
+            assert!(
+                public == [jl, jp, jt],
+                "trial {trial}, rotor {i}: public J_w"
             );
             let f = forces[i];
             let full = match freedom[i] {
@@ -575,8 +600,6 @@ fn the_exact_blocks_are_the_products_of_j_w_and_the_spherical_maps_gradients() {
             for (a, b) in full.iter().zip(blocks[i].iter()) {
                 assert!(a == b, "trial {trial}, rotor {i}: {a:e} vs {b:e}");
             }
-            checked += 1;
         }
     }
-    assert_eq!(checked, 800);
 }
