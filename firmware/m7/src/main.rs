@@ -119,6 +119,7 @@ mod m7 {
 
         /// The pattern written over the free stack before a case (stack painting).
         const PAINT: u32 = 0xC0DE_F00D;
+
         extern "C" {
             /// End of `.bss`/heap start = lowest address the stack may grow to (cortex-m-rt).
             static _stack_end: u32;

@@ -678,10 +678,9 @@ fn iterate<const N: usize>(
             thrusts = apply_from(params, kin, forces, freedom, pending, Some(fallback))?;
         }
         // The next point's residual (where the line search gave up, at its last trial).
-        let (next_epsilon, next_residual) = match known_residual {
-            Some(known) => known,
-            None => wrench_residual(kin, target, external_force, cog_reference, &thrusts),
-        };
+        let (next_epsilon, next_residual) = known_residual.unwrap_or_else(|| {
+            wrench_residual(kin, target, external_force, cog_reference, &thrusts)
+        });
         known_residual = Some((next_epsilon, next_residual));
         // The next iteration's stall test will read this iterate's stationarity: form it while
         // `work` still holds this iterate's blocks and factors.
