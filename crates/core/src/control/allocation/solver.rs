@@ -15,7 +15,7 @@
 //! wrench of eq. 73–74 as `F_ref`). Everything is a sum of per-rotor 6×3 blocks, so only 6×6
 //! systems are solved.
 
-use nalgebra::{Vector3, Vector6};
+use nalgebra::{Matrix6x3, Vector3, Vector6};
 
 use crate::math::rot_x;
 use crate::multilink::kinematics::{GimbalTrig, Kinematics};
@@ -522,7 +522,25 @@ fn iterate<const N: usize>(
         freedom,
         settings,
     } = *problem;
-    let mut work = Workspace::new(freedom);
+    // The closed form's blocks are built in the workspace (no zeroed array first); a warm start
+    // forms its first blocks in the loop.
+    let mut work = if start.is_some() {
+        Workspace::new(freedom)
+    } else {
+        let mut complete = true;
+        let blocks = core::array::from_fn(|i| {
+            geometric_block(kin, freedom, i).unwrap_or_else(|| {
+                complete = false;
+                Matrix6x3::zeros()
+            })
+        });
+        if !complete {
+            return Err(Error::NumericalFailure {
+                what: "allocation blocks",
+            });
+        }
+        Workspace::with_blocks(freedom, blocks)
+    };
     let mut rank_deficient = false;
     // μ of the last step taken (see `stationary_without_factorising`).
     let mut multiplier: Option<Vector6<f64>> = None;
@@ -539,12 +557,7 @@ fn iterate<const N: usize>(
         }
         apply(params, kin, forces, freedom, pending)?
     } else {
-        // Closed form at the incoming geometry (eq. 50 / eq. 65).
-        if !geometric_blocks_into(kin, freedom, &mut work.blocks) {
-            return Err(Error::NumericalFailure {
-                what: "allocation blocks",
-            });
-        }
+        // Closed form at the incoming geometry (eq. 50 / eq. 65), its blocks in `work`.
         let w0 = target_at(kin, target, external_force, cog_reference);
         // With F = F_ref as the linearisation point, the step gives
         // F_ref + Q̃ᵀ(Q̃Q̃ᵀ)⁻¹(w − Q̃F_ref).
@@ -710,7 +723,7 @@ mod workspace;
 pub(crate) use blocks::geometric_blocks;
 #[cfg(test)]
 use blocks::times_roll_projector;
-use blocks::{exact_blocks_into, geometric_blocks_into};
+use blocks::{exact_blocks_into, geometric_block};
 
 use stationarity::{kkt_residual, stationary_without_factorising};
 use workspace::Workspace;

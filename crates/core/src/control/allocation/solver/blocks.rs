@@ -99,15 +99,25 @@ pub(super) fn geometric_blocks_into<const N: usize>(
     blocks: &mut [Matrix6x3<f64>; N],
 ) -> bool {
     for (i, slot) in blocks.iter_mut().enumerate() {
-        let (Some(b), Some(dof)) = (vectored_force_block(kin, i), freedom.get(i)) else {
+        let Some(b) = geometric_block(kin, freedom, i) else {
             return false;
         };
         *slot = b;
-        match *dof {
-            Dof::Free => {}
-            Dof::FixedRoll { sin, cos, .. } => *slot = times_roll_projector(slot, sin, cos),
-            Dof::Off => *slot = Matrix6x3::zeros(),
-        }
     }
     true
+}
+
+/// Rotor `i`'s block of [`geometric_blocks`]; `None` when `i` is out of range.
+#[inline(always)] // Inlined into the solve's start: fewer Cortex-M7 instructions (docs/src/firmware.md).
+pub(super) fn geometric_block<const N: usize>(
+    kin: &Kinematics<N>,
+    freedom: &[Dof; N],
+    i: usize,
+) -> Option<Matrix6x3<f64>> {
+    let (b, dof) = (vectored_force_block(kin, i)?, freedom.get(i)?);
+    Some(match *dof {
+        Dof::Free => b,
+        Dof::FixedRoll { sin, cos, .. } => times_roll_projector(&b, sin, cos),
+        Dof::Off => Matrix6x3::zeros(),
+    })
 }

@@ -104,9 +104,15 @@ fn coordinate_count(dof: &Dof) -> usize {
 
 impl<const N: usize> Workspace<N> {
     pub(super) fn new(freedom: &[Dof; N]) -> Self {
+        Self::with_blocks(freedom, [Matrix6x3::zeros(); N])
+    }
+
+    /// [`Self::new`] holding `blocks` (built in place by the caller: no zeroed array first).
+    #[inline(always)] // No copy of the blocks: fewer Cortex-M7 instructions (docs/src/firmware.md).
+    pub(super) fn with_blocks(freedom: &[Dof; N], blocks: [Matrix6x3<f64>; N]) -> Self {
         let coordinates = freedom.iter().map(coordinate_count).sum();
         let mut work = Self {
-            blocks: [Matrix6x3::zeros(); N],
+            blocks,
             factor: SymmetricFactor::empty(),
             coordinates,
             reduced_system: None,
