@@ -109,8 +109,15 @@ impl fmt::Display for Error {
 
 impl core::error::Error for Error {}
 
-/// Checks that every element of `values` is finite.
+/// Checks that every element of `values` is finite; the error names the first that is not.
 pub fn check_finite(what: &'static str, values: &[f64]) -> Result<(), Error> {
+    // A finite sum has finite terms (a NaN or an infinity makes the sum NaN or infinite): one
+    // addition per value in the usual case; the values are tested one by one only when the sum
+    // is not finite (also when finite values overflow it).
+    let sum: f64 = values.iter().sum();
+    if sum.is_finite() {
+        return Ok(());
+    }
     for (index, v) in values.iter().enumerate() {
         if !v.is_finite() {
             return Err(Error::NonFinite { what, index });
@@ -126,5 +133,37 @@ pub fn check_positive(what: &'static str, index: usize, value: f64) -> Result<()
         Ok(())
     } else {
         Err(Error::InvalidParameter { what, index, value })
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn check_finite_names_the_first_non_finite_value_and_passes_finite_values_that_overflow_a_sum()
+    {
+        assert_eq!(check_finite("v", &[1.0, -2.0, 3.5]), Ok(()));
+        assert_eq!(check_finite("v", &[]), Ok(()));
+        // Finite values whose sum overflows are finite all the same.
+        assert_eq!(check_finite("v", &[f64::MAX, f64::MAX, -1.0]), Ok(()));
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            assert_eq!(
+                check_finite("v", &[0.0, 1.0, bad, f64::NAN]),
+                Err(Error::NonFinite {
+                    what: "v",
+                    index: 2
+                })
+            );
+        }
+        // +∞ and −∞ cancel to NaN in the sum: still found, at the first.
+        assert_eq!(
+            check_finite("v", &[f64::INFINITY, f64::NEG_INFINITY]),
+            Err(Error::NonFinite {
+                what: "v",
+                index: 0
+            })
+        );
     }
 }
