@@ -569,31 +569,33 @@ impl PoseController {
         );
 
         // Translational PID in the world frame [m/s²].
-        let pos = pid_group(
-            &g.kf_p,
-            &g.kf_i,
-            &g.kf_d,
-            &g.position_limits,
-            &e_r,
-            &e_r_dot,
-            &self.position_integral,
+        let pos = GroupInputs {
+            kp: &g.kf_p,
+            ki: &g.kf_i,
+            kd: &g.kf_d,
+            limits: &g.position_limits,
+            err_p: &e_r,
+            err_d: &e_r_dot,
+            integral: &self.position_integral,
             dt,
             splitted,
-            self.hold_growth,
-        );
+            hold_growth: self.hold_growth,
+        }
+        .run();
         // Rotational PID in the CoG frame on the paper's signs (−e_R, −e_ω) [rad/s²].
-        let att = pid_group(
-            &g.ktau_p,
-            &g.ktau_i,
-            &g.ktau_d,
-            &g.attitude_limits,
-            &(-e_att),
-            &(-e_omega),
-            &self.attitude_integral,
+        let att = GroupInputs {
+            kp: &g.ktau_p,
+            ki: &g.ktau_i,
+            kd: &g.ktau_d,
+            limits: &g.attitude_limits,
+            err_p: &(-e_att),
+            err_d: &(-e_omega),
+            integral: &self.attitude_integral,
             dt,
             splitted,
-            self.hold_growth,
-        );
+            hold_growth: self.hold_growth,
+        }
+        .run();
 
         // Feed-forward (eq. 25, 29).
         let f_ff = Vector3::new(0.0, 0.0, mass * gravity) - setpoint.external_force_world;
@@ -648,7 +650,7 @@ impl PoseController {
 
 mod pid;
 
-use pid::pid_group;
+use pid::GroupInputs;
 
 #[cfg(test)]
 mod tests;

@@ -110,56 +110,33 @@ fn pid_axis(
     }
 }
 
-/// Runs [`pid_axis`] on three axes.
-#[allow(clippy::too_many_arguments)]
-pub(super) fn pid_group(
-    kp: &Vector3<f64>,
-    ki: &Vector3<f64>,
-    kd: &Vector3<f64>,
-    limits: &PidLimits,
-    err_p: &Vector3<f64>,
-    err_d: &Vector3<f64>,
-    integral: &Vector3<f64>,
-    dt: f64,
-    splitted: bool,
-    hold_growth: bool,
-) -> GroupOut {
-    let inputs = GroupInputs {
-        kp,
-        ki,
-        kd,
-        limits,
-        err_p,
-        err_d,
-        integral,
-        dt,
-        splitted,
-        hold_growth,
-    };
-    let (x, y, z) = (inputs.axis::<0>(), inputs.axis::<1>(), inputs.axis::<2>());
-    GroupOut {
-        full: Vector3::new(x.full, y.full, z.full),
-        truncated: Vector3::new(x.truncated, y.truncated, z.truncated),
-        integral: Vector3::new(x.integral, y.integral, z.integral),
-        saturated: [x.saturated, y.saturated, z.saturated],
-    }
-}
-
-/// The arguments of [`pid_group`].
-struct GroupInputs<'a> {
-    kp: &'a Vector3<f64>,
-    ki: &'a Vector3<f64>,
-    kd: &'a Vector3<f64>,
-    limits: &'a PidLimits,
-    err_p: &'a Vector3<f64>,
-    err_d: &'a Vector3<f64>,
-    integral: &'a Vector3<f64>,
-    dt: f64,
-    splitted: bool,
-    hold_growth: bool,
+/// The inputs of one three-axis PID group (translation or rotation): gains, limits, errors,
+/// the integral, and the step's settings.
+pub(super) struct GroupInputs<'a> {
+    pub(super) kp: &'a Vector3<f64>,
+    pub(super) ki: &'a Vector3<f64>,
+    pub(super) kd: &'a Vector3<f64>,
+    pub(super) limits: &'a PidLimits,
+    pub(super) err_p: &'a Vector3<f64>,
+    pub(super) err_d: &'a Vector3<f64>,
+    pub(super) integral: &'a Vector3<f64>,
+    pub(super) dt: f64,
+    pub(super) splitted: bool,
+    pub(super) hold_growth: bool,
 }
 
 impl GroupInputs<'_> {
+    /// Runs [`pid_axis`] on the three axes.
+    pub(super) fn run(&self) -> GroupOut {
+        let (x, y, z) = (self.axis::<0>(), self.axis::<1>(), self.axis::<2>());
+        GroupOut {
+            full: Vector3::new(x.full, y.full, z.full),
+            truncated: Vector3::new(x.truncated, y.truncated, z.truncated),
+            integral: Vector3::new(x.integral, y.integral, z.integral),
+            saturated: [x.saturated, y.saturated, z.saturated],
+        }
+    }
+
     /// [`pid_axis`] on axis `K` (see [`component`]).
     fn axis<const K: usize>(&self) -> AxisOut {
         let c = component::<K>;
